@@ -1,0 +1,23 @@
+//! # yawdyn
+//!
+//! Nonlinear yaw (steering) dynamics of ships and unmanned surface vehicles, after Kambali &
+//! Nataraj, "Nonlinear Dynamics of Yaw Motion of Surface Vehicles" (2022), with the corrections
+//! of `ERRATA.md`.
+//!
+//! The pipeline:
+//! 1. [`ship`]: Abkowitz coefficients (Table 1) → Nomoto T1, T2, T3, K (Eqs 27-33) → PD
+//!    autopilot and H(r) → reduced model (Eqs 14-16, 34) → Eq 17's γ, α1, α2, Δ, F.
+//! 2. [`models`]: Eq 17, Eq 15 and the linear Eq 10 as [`integrate::OdeSystem`]s.
+//! 3. [`integrate`]: RK4, Dormand–Prince 5(4) with dense output, DOP853; observers pick
+//!    stroboscopic (Poincaré) points and samples.
+//! 4. [`analysis`]: Poincaré sections, power spectra.
+//! 5. [`config`]: TOML run configs, validated once into a [`config::Spec`].
+//! 6. [`simulate`]: one time integration with its outputs; [`output`]: CSV, PNG, `run.toml`.
+
+pub mod analysis;
+pub mod config;
+pub mod integrate;
+pub mod models;
+pub mod output;
+pub mod ship;
+pub mod simulate;

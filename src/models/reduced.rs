@@ -1,0 +1,49 @@
+//! Eq 15: `a11 r'' + a12 r' + a13 r + a14 r² + a15 r³ + a16 = f cos(Ω̄ t̄)`, the reduced
+//! one-degree-of-freedom yaw-rate model in the ship's own (prime-system) time `t̄`.
+
+use super::Forced;
+use crate::integrate::{OdeSystem, State};
+use crate::ship::Reduced;
+
+/// Eq 15 with state `x = [r, r']` (prime system), forced by `f cos(Ω̄ t̄)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ReducedYaw {
+    /// The coefficients a11..a16 (Eq 34).
+    pub a: [f64; 6],
+    /// Wave-moment amplitude f.
+    pub f: f64,
+    /// Forcing frequency Ω̄ in the prime system's time.
+    pub omega_bar: f64,
+}
+
+impl ReducedYaw {
+    /// Builds Eq 15 from the reduced coefficients of the parameter chain.
+    pub fn new(r: &Reduced, f: f64, omega_bar: f64) -> Self {
+        Self {
+            a: [r.a11, r.a12, r.a13, r.a14, r.a15, r.a16],
+            f,
+            omega_bar,
+        }
+    }
+}
+
+impl Forced for ReducedYaw {
+    fn forcing_omega(&self) -> f64 {
+        self.omega_bar
+    }
+    #[inline(always)]
+    fn rhs_with_cos(&self, x: &State<2>, c: f64) -> State<2> {
+        let [a11, a12, a13, a14, a15, a16] = self.a;
+        let r = x[0];
+        let rd = x[1];
+        let rest = a12 * rd + r * (a13 + r * (a14 + a15 * r)) + a16;
+        State::<2>::new(rd, (self.f * c - rest) / a11)
+    }
+}
+
+impl OdeSystem<2> for ReducedYaw {
+    #[inline(always)]
+    fn rhs(&self, t: f64, x: &State<2>) -> State<2> {
+        self.rhs_with_cos(x, (self.omega_bar * t).cos())
+    }
+}
