@@ -14,6 +14,9 @@
 //! 5. [`config`]: TOML run configs, validated once into a [`config::Spec`].
 //! 6. [`simulate`]: one time integration with its outputs; [`output`]: CSV, PNG, `run.toml`.
 
+// NaN-rejecting range checks are written `!(x > 0.0)` on purpose.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod analysis;
 pub mod config;
 pub mod integrate;

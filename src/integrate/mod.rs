@@ -16,10 +16,12 @@
 
 // mod dop853;
 // mod dopri5;
+mod observers;
 mod rk4;
 
 // pub use dop853::Dop853;
 // pub use dopri5::Dopri5;
+pub use observers::Sampler;
 pub use rk4::Rk4;
 
 use nalgebra::SVector;
@@ -127,7 +129,7 @@ pub enum IntegrationError {
 pub trait Stepper<const N: usize> {
     /// Whether [`Stepper::dense`] is of the method's own order class (4 or better). When it is
     /// not, the driver ends steps exactly at the observer's requested stop times instead.
-    const HAS_DENSE_OUTPUT: bool;
+    fn has_dense_output(&self) -> bool;
 
     /// Short name for reports (`"rk4"`, `"dopri5"`, `"dop853"`).
     fn name(&self) -> &'static str;
@@ -276,7 +278,7 @@ where
             });
         }
         let mut t_stop = t_end;
-        if !St::HAS_DENSE_OUTPUT {
+        if !stepper.has_dense_output() {
             let s = observer.next_stop();
             if s > stepper.t() && s < t_stop {
                 t_stop = s;
@@ -370,6 +372,7 @@ impl AdaptiveOptions {
 
 /// Hairer's automatic initial step size (Hairer, Nørsett & Wanner, Sec. II.4) for a method of
 /// the given order.
+#[allow(dead_code)] // used by the adaptive methods
 pub(crate) fn initial_step<const N: usize, S: OdeSystem<N>>(
     sys: &S,
     t0: f64,

@@ -52,7 +52,9 @@ impl<const N: usize> Rk4<N> {
 }
 
 impl<const N: usize> Stepper<N> for Rk4<N> {
-    const HAS_DENSE_OUTPUT: bool = false;
+    fn has_dense_output(&self) -> bool {
+        false
+    }
 
     fn name(&self) -> &'static str {
         "rk4"

@@ -188,7 +188,9 @@ pub struct Chain {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ChainError {
     /// det N = 0: the linear model has no steady turn.
-    #[error("the damping matrix N of Eq 8 is singular (det N = {det:.3e}); check Y_v, Y_r, N_v, N_r")]
+    #[error(
+        "the damping matrix N of Eq 8 is singular (det N = {det:.3e}); check Y_v, Y_r, N_v, N_r"
+    )]
     SingularDamping {
         /// det N.
         det: f64,
@@ -466,7 +468,11 @@ mod tests {
         assert_eq!(round4(d.alpha1), 0.6457);
         assert_eq!(round4(d.alpha2), 0.0716);
         assert_eq!(round4(d.delta), 0.0107);
-        assert!((d.gamma / 0.0228 - 1.0).abs() < 0.005, "gamma = {}", d.gamma);
+        assert!(
+            (d.gamma / 0.0228 - 1.0).abs() < 0.005,
+            "gamma = {}",
+            d.gamma
+        );
         // ERRATA 9: F/f equals alpha2; b13/f = a15^(1/3) is about 2.64.
         assert!((d.F_per_f - d.alpha2).abs() < 1e-15);
         assert!((ch.reduced.b13_per_f - 2.64).abs() < 0.01);
