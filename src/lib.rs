@@ -23,4 +23,5 @@ pub mod integrate;
 pub mod models;
 pub mod output;
 pub mod ship;
+pub mod simd;
 pub mod simulate;

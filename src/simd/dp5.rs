@@ -1,0 +1,620 @@
+//! Lane-batched Dormand–Prince 5(4) for Eq 17: a step size, an accept/reject decision and a
+//! controller history per lane.
+//!
+//! Each iteration every active lane attempts one step of its own size; the accept mask
+//! (`err ≤ 1`) selects, lane by lane, the new state, FSAL stage and time or the old ones.
+//! The method is the one of Hairer's `DOPRI5`: the Dormand–Prince tableau, the RMS error norm
+//! with `sc = atol + rtol·max(|x_old|, |x_new|)`, the PI controller (`β = 0.04`,
+//! `fac ∈ [0.2, 10]`, no growth right after a rejection), the 4th-order continuous extension
+//! (Shampine's coefficients) and Hairer's initial step heuristic (computed per point in scalar
+//! arithmetic, so it is the same for every kernel).
+//!
+//! Time is kept per lane as `n T + τ` (completed periods `n`, phase time `τ ∈ [0, T)`): the
+//! stage forcing is `cos(Ω (τ + c h))`, with an argument below ~2π + Ω h, so the vectorized
+//! cosine needs almost no range reduction and has no large-argument rounding. When a step
+//! crosses `τ = T`, the Poincaré point is the dense output at `θ = (T − τ)/h` (the exact time
+//! `t_{n+1}`), and `τ` drops by `T`. Steps are capped at `T`, so a step crosses at most one
+//! boundary.
+//!
+//! A lane whose point finished or failed takes the next point of the chunk at once (refill).
+
+use super::lanes::Lanes;
+use super::math::{cos, exp2, log2};
+use super::rk4::{MAX_LANES, check_point, hermite_root};
+use super::{Dp5Options, PointResult, PointStatus};
+use crate::integrate::{IntegrationError, State, Stats, initial_step};
+use crate::models::Duffing;
+
+const EMPTY: usize = usize::MAX;
+
+// The Dormand–Prince 5(4) tableau.
+const C2: f64 = 1.0 / 5.0;
+const C3: f64 = 3.0 / 10.0;
+const C4: f64 = 4.0 / 5.0;
+const C5: f64 = 8.0 / 9.0;
+const A21: f64 = 1.0 / 5.0;
+const A31: f64 = 3.0 / 40.0;
+const A32: f64 = 9.0 / 40.0;
+const A41: f64 = 44.0 / 45.0;
+const A42: f64 = -56.0 / 15.0;
+const A43: f64 = 32.0 / 9.0;
+const A51: f64 = 19372.0 / 6561.0;
+const A52: f64 = -25360.0 / 2187.0;
+const A53: f64 = 64448.0 / 6561.0;
+const A54: f64 = -212.0 / 729.0;
+const A61: f64 = 9017.0 / 3168.0;
+const A62: f64 = -355.0 / 33.0;
+const A63: f64 = 46732.0 / 5247.0;
+const A64: f64 = 49.0 / 176.0;
+const A65: f64 = -5103.0 / 18656.0;
+const A71: f64 = 35.0 / 384.0;
+const A73: f64 = 500.0 / 1113.0;
+const A74: f64 = 125.0 / 192.0;
+const A75: f64 = -2187.0 / 6784.0;
+const A76: f64 = 11.0 / 84.0;
+// b − b̂ (the error estimate).
+const E1: f64 = 71.0 / 57600.0;
+const E3: f64 = -71.0 / 16695.0;
+const E4: f64 = 71.0 / 1920.0;
+const E5: f64 = -17253.0 / 339200.0;
+const E6: f64 = 22.0 / 525.0;
+const E7: f64 = -1.0 / 40.0;
+// Dense output (Hairer's CONTD5).
+const D1: f64 = -12715105075.0 / 11282082432.0;
+const D3: f64 = 87487479700.0 / 32700410799.0;
+const D4: f64 = -10690763975.0 / 1880347072.0;
+const D5: f64 = 701980252875.0 / 199316789632.0;
+const D6: f64 = -1453857185.0 / 822651844.0;
+const D7: f64 = 69997945.0 / 29380423.0;
+
+// Controller (Hairer): fac11 = err^(0.2 − 0.75 β), fac = fac11 / facold^β, h_new = h / fac
+// with 1/fac in [1/10, 1/0.2].
+const BETA: f64 = 0.04;
+const EXPO1: f64 = 0.2 - BETA * 0.75;
+const FACC1: f64 = 5.0;
+const FACC2: f64 = 0.1;
+
+/// One chunk of points for one kernel call.
+pub(crate) struct Dp5Job<'a> {
+    pub points: &'a [Duffing],
+    pub out: &'a mut [PointResult],
+    pub x0: [f64; 2],
+    pub opts: &'a Dp5Options,
+}
+
+/// Structure-of-arrays state of one group of lanes.
+struct Slots {
+    y: [f64; MAX_LANES],
+    v: [f64; MAX_LANES],
+    k1y: [f64; MAX_LANES],
+    k1v: [f64; MAX_LANES],
+    tau: [f64; MAX_LANES],
+    h: [f64; MAX_LANES],
+    /// facold^β of the controller.
+    pfo: [f64; MAX_LANES],
+    /// 1.0 when the last attempt was rejected.
+    lastrej: [f64; MAX_LANES],
+    /// Completed periods.
+    n: [f64; MAX_LANES],
+    acc: [f64; MAX_LANES],
+    rej: [f64; MAX_LANES],
+    gamma: [f64; MAX_LANES],
+    a1: [f64; MAX_LANES],
+    a2: [f64; MAX_LANES],
+    delta: [f64; MAX_LANES],
+    f: [f64; MAX_LANES],
+    omega: [f64; MAX_LANES],
+    period: [f64; MAX_LANES],
+    hmax: [f64; MAX_LANES],
+    active: [f64; MAX_LANES],
+    ymin: [f64; MAX_LANES],
+    ymax: [f64; MAX_LANES],
+    /// Dense output at the period boundary crossed in the last attempt.
+    yb: [f64; MAX_LANES],
+    vb: [f64; MAX_LANES],
+    evals0: [u64; MAX_LANES],
+    point: [usize; MAX_LANES],
+}
+
+impl Slots {
+    fn new() -> Self {
+        let z = [0.0; MAX_LANES];
+        Self {
+            y: z,
+            v: z,
+            k1y: z,
+            k1v: z,
+            tau: z,
+            h: z,
+            pfo: z,
+            lastrej: z,
+            n: z,
+            acc: z,
+            rej: z,
+            gamma: z,
+            a1: z,
+            a2: z,
+            delta: z,
+            f: z,
+            omega: z,
+            period: [1.0; MAX_LANES],
+            hmax: z,
+            active: z,
+            ymin: z,
+            ymax: z,
+            yb: z,
+            vb: z,
+            evals0: [0; MAX_LANES],
+            point: [EMPTY; MAX_LANES],
+        }
+    }
+
+    /// Makes `lane` idle with finite zeros everywhere.
+    fn clear(&mut self, lane: usize) {
+        for a in [
+            &mut self.y,
+            &mut self.v,
+            &mut self.k1y,
+            &mut self.k1v,
+            &mut self.tau,
+            &mut self.h,
+            &mut self.gamma,
+            &mut self.a1,
+            &mut self.a2,
+            &mut self.delta,
+            &mut self.f,
+            &mut self.omega,
+            &mut self.hmax,
+            &mut self.active,
+        ] {
+            a[lane] = 0.0;
+        }
+        self.period[lane] = 1.0;
+        self.point[lane] = EMPTY;
+    }
+
+    /// Puts point `i` into `lane` at `t = 0`, with Hairer's initial step.
+    fn load(&mut self, lane: usize, i: usize, p: &Duffing, x0: [f64; 2], opts: &Dp5Options) {
+        let period = std::f64::consts::TAU / p.omega;
+        let hmax = opts.tol.h_max.min(period);
+        let xs = State::<2>::new(x0[0], x0[1]);
+        // f(0, x0) with cos(0) = 1.
+        let f0 = State::<2>::new(x0[1], p.p.forcing - p.internal(x0[0], x0[1]));
+        let mut evals = 1u64;
+        let tol = crate::integrate::AdaptiveOptions {
+            h_max: hmax,
+            ..opts.tol
+        };
+        let h0 = if opts.tol.h0 > 0.0 {
+            opts.tol.h0
+        } else {
+            initial_step(p, 0.0, &xs, &f0, 5.0, &tol, &mut evals)
+        };
+        self.y[lane] = x0[0];
+        self.v[lane] = x0[1];
+        self.k1y[lane] = f0[0];
+        self.k1v[lane] = f0[1];
+        self.tau[lane] = 0.0;
+        self.h[lane] = h0.min(hmax);
+        self.pfo[lane] = 1e-4f64.powf(BETA);
+        self.lastrej[lane] = 0.0;
+        self.n[lane] = 0.0;
+        self.acc[lane] = 0.0;
+        self.rej[lane] = 0.0;
+        self.gamma[lane] = p.p.gamma;
+        self.a1[lane] = p.p.alpha1;
+        self.a2[lane] = p.p.alpha2;
+        self.delta[lane] = p.p.delta;
+        self.f[lane] = p.p.forcing;
+        self.omega[lane] = p.omega;
+        self.period[lane] = period;
+        self.hmax[lane] = hmax;
+        self.active[lane] = 1.0;
+        self.ymin[lane] = x0[0];
+        self.ymax[lane] = x0[0];
+        self.evals0[lane] = evals;
+        self.point[lane] = i;
+    }
+
+    fn stats(&self, lane: usize) -> Stats {
+        let acc = self.acc[lane] as u64;
+        let rej = self.rej[lane] as u64;
+        Stats {
+            rhs_evals: self.evals0[lane] + 6 * (acc + rej),
+            accepted: acc,
+            rejected: rej,
+        }
+    }
+}
+
+/// Options as vectors.
+#[derive(Clone, Copy)]
+struct Consts<L> {
+    rtol: L,
+    atol: L,
+    safe: L,
+    hmin: L,
+    bound: L,
+    max_steps: L,
+    transient: L,
+    /// transient − 1
+    transient_m1: L,
+    /// transient + record − 1
+    last: L,
+    track: bool,
+}
+
+/// The acceleration of Eq 17, `g − γ y' − (α1 + α2 y²) y` with `g = F cos(Ωt) − Δ`.
+#[inline(always)]
+fn accel<L: Lanes>(y: L, v: L, g: L, gamma: L, a1: L, a2: L) -> L {
+    let a = a2.mul_add(y.mul(y), a1);
+    a.neg_mul_add(y, gamma.neg_mul_add(v, g))
+}
+
+#[inline(always)]
+fn eq<L: Lanes>(a: L, b: L) -> L::M {
+    L::m_and(L::le(a, b), L::le(b, a))
+}
+
+/// `k1·c1 + k2·c2 + …` for one component.
+#[inline(always)]
+fn comb<L: Lanes, const K: usize>(k: [L; K], c: [f64; K]) -> L {
+    let mut s = k[0].mul(L::splat(c[0]));
+    for i in 1..K {
+        s = k[i].mul_add(L::splat(c[i]), s);
+    }
+    s
+}
+
+/// Evaluates the continuous extension with coefficients `r` at `θ`, and its θ-derivative.
+#[inline(always)]
+fn dense<L: Lanes>(r: &[L; 5], th: L) -> (L, L) {
+    let one = L::splat(1.0);
+    let u = one.sub(th);
+    let c = u.mul_add(r[4], r[3]);
+    let b = th.mul_add(c, r[2]);
+    let a = u.mul_add(b, r[1]);
+    let p = th.mul_add(a, r[0]);
+    let dc = L::splat(0.0).sub(r[4]);
+    let db = th.mul_add(dc, c);
+    let da = u.mul_sub(db, b);
+    let dp = th.mul_add(da, a);
+    (p, dp)
+}
+
+/// Bit masks of what happened in one attempt, lane by lane.
+#[derive(Clone, Copy, Default)]
+struct Events {
+    cross: u64,
+    diverged: u64,
+    underflow: u64,
+    max_steps: u64,
+}
+
+impl Events {
+    fn any(&self) -> u64 {
+        self.cross | self.diverged | self.underflow | self.max_steps
+    }
+}
+
+/// One step attempt for the `L::W` lanes starting at `at`.
+#[inline(always)]
+fn attempt<L: Lanes>(s: &mut Slots, at: usize, k: &Consts<L>) -> Events {
+    // Plain macros, not closures: closures would be compiled without the entry point's
+    // target features and could keep the intrinsics out of line.
+    macro_rules! ld {
+        ($a:expr) => {
+            L::load(&$a[at..])
+        };
+    }
+    macro_rules! st {
+        ($x:expr, $a:expr) => {
+            $x.store(&mut $a[at..])
+        };
+    }
+    let zero = L::splat(0.0);
+    let one = L::splat(1.0);
+    let act = L::lt(L::splat(0.5), ld!(s.active));
+    let (y, v, k1y, k1v) = (ld!(s.y), ld!(s.v), ld!(s.k1y), ld!(s.k1v));
+    let (tau, period, omega) = (ld!(s.tau), ld!(s.period), ld!(s.omega));
+    let (gamma, a1, a2, delta, f) = (ld!(s.gamma), ld!(s.a1), ld!(s.a2), ld!(s.delta), ld!(s.f));
+    let hmax = ld!(s.hmax);
+    let h = ld!(s.h).min(hmax);
+
+    // Forcing at the stage phases Ω (τ + c h); c6 = c7 = 1.
+    macro_rules! g {
+        ($c:expr) => {
+            f.mul_sub(cos(omega.mul(h.mul_add(L::splat($c), tau))), delta)
+        };
+    }
+    let (g2, g3, g4, g5, g6) = (g!(C2), g!(C3), g!(C4), g!(C5), g!(1.0));
+    macro_rules! acc {
+        ($yy:expr, $vv:expr, $gg:expr) => {
+            accel($yy, $vv, $gg, gamma, a1, a2)
+        };
+    }
+    let y2 = h.mul_add(k1y.mul(L::splat(A21)), y);
+    let v2 = h.mul_add(k1v.mul(L::splat(A21)), v);
+    let (k2y, k2v) = (v2, acc!(y2, v2, g2));
+    let y3 = h.mul_add(comb([k1y, k2y], [A31, A32]), y);
+    let v3 = h.mul_add(comb([k1v, k2v], [A31, A32]), v);
+    let (k3y, k3v) = (v3, acc!(y3, v3, g3));
+    let y4 = h.mul_add(comb([k1y, k2y, k3y], [A41, A42, A43]), y);
+    let v4 = h.mul_add(comb([k1v, k2v, k3v], [A41, A42, A43]), v);
+    let (k4y, k4v) = (v4, acc!(y4, v4, g4));
+    let y5 = h.mul_add(comb([k1y, k2y, k3y, k4y], [A51, A52, A53, A54]), y);
+    let v5 = h.mul_add(comb([k1v, k2v, k3v, k4v], [A51, A52, A53, A54]), v);
+    let (k5y, k5v) = (v5, acc!(y5, v5, g5));
+    let c6 = [A61, A62, A63, A64, A65];
+    let y6 = h.mul_add(comb([k1y, k2y, k3y, k4y, k5y], c6), y);
+    let v6 = h.mul_add(comb([k1v, k2v, k3v, k4v, k5v], c6), v);
+    let (k6y, k6v) = (v6, acc!(y6, v6, g6));
+    let c7 = [A71, A73, A74, A75, A76];
+    let yn = h.mul_add(comb([k1y, k3y, k4y, k5y, k6y], c7), y);
+    let vn = h.mul_add(comb([k1v, k3v, k4v, k5v, k6v], c7), v);
+    let (k7y, k7v) = (vn, acc!(yn, vn, g6));
+
+    // Error estimate, RMS norm.
+    let ce = [E1, E3, E4, E5, E6, E7];
+    let ey = h.mul(comb([k1y, k3y, k4y, k5y, k6y, k7y], ce));
+    let ev = h.mul(comb([k1v, k3v, k4v, k5v, k6v, k7v], ce));
+    let sy = k.rtol.mul_add(y.abs().max(yn.abs()), k.atol);
+    let sv = k.rtol.mul_add(v.abs().max(vn.abs()), k.atol);
+    let (qy, qv) = (ey.div(sy), ev.div(sv));
+    let err = qy.mul_add(qy, qv.mul(qv)).mul(L::splat(0.5)).sqrt();
+    // NaN or ∞ (a blown-up trial) count as a huge error: reject and shrink.
+    let big = L::splat(1e300);
+    let err = L::select(L::le(err, big), err, big);
+
+    // PI controller.
+    let lerr = log2(err.max(L::splat(1e-30)));
+    let fac11 = exp2(L::splat(EXPO1).mul(lerr));
+    let fac = fac11
+        .div(ld!(s.pfo))
+        .div(k.safe)
+        .min(L::splat(FACC1))
+        .max(L::splat(FACC2));
+    let accept = L::m_and(act, L::le(err, one));
+    let lastrej = L::lt(L::splat(0.5), ld!(s.lastrej));
+    let h_acc = h.div(fac).min(hmax);
+    let h_acc = L::select(lastrej, h_acc.min(h), h_acc);
+    let h_rej = h.div(fac11.div(k.safe).min(L::splat(FACC1)));
+    let hnew = L::select(accept, h_acc, h_rej);
+    let lfo = lerr.max(L::splat((1e-4f64).log2()));
+    let pfo = L::select(accept, exp2(L::splat(BETA).mul(lfo)), ld!(s.pfo));
+    let nacc = ld!(s.acc).add(L::select(accept, one, zero));
+    let nrej = ld!(s.rej).add(L::select(L::m_andnot(act, accept), one, zero));
+
+    let tau1 = tau.add(h);
+    let cross = L::m_and(accept, L::le(period, tau1));
+    let n = ld!(s.n);
+    let inside = L::m_and(L::le(yn.abs(), k.bound), L::le(vn.abs(), k.bound));
+    let diverged = L::m_andnot(accept, inside);
+    let underflow = L::m_and(act, L::lt(hnew, k.hmin));
+    let max_steps = L::m_and(act, L::le(k.max_steps, nacc.add(nrej)));
+
+    let mut ymin = ld!(s.ymin);
+    let mut ymax = ld!(s.ymax);
+    let turn = if k.track {
+        // Lanes whose step lies (partly) in the recorded window [transient T, t_end].
+        let start_cross = L::m_and(cross, eq(n, k.transient_m1));
+        let in_win = L::m_or(L::le(k.transient, n), start_cross);
+        L::m_and(L::m_and(accept, in_win), L::le(v.mul(vn), zero))
+    } else {
+        L::le(one, zero)
+    };
+    if L::m_any(L::m_or(cross, turn)) {
+        let ydiff = yn.sub(y);
+        let vdiff = vn.sub(v);
+        let by = h.mul_sub(k1y, ydiff);
+        let bv = h.mul_sub(k1v, vdiff);
+        let cd = [D1, D3, D4, D5, D6, D7];
+        let ry = [
+            y,
+            ydiff,
+            by,
+            ydiff.sub(h.mul(k7y)).sub(by),
+            h.mul(comb([k1y, k3y, k4y, k5y, k6y, k7y], cd)),
+        ];
+        let rv = [
+            v,
+            vdiff,
+            bv,
+            vdiff.sub(h.mul(k7v)).sub(bv),
+            h.mul(comb([k1v, k3v, k4v, k5v, k6v, k7v], cd)),
+        ];
+        let thb = period.sub(tau).div(h);
+        let (yb, _) = dense(&ry, thb);
+        let (vb, _) = dense(&rv, thb);
+        st!(yb, s.yb);
+        st!(vb, s.vb);
+        if k.track {
+            // Window start: the range begins at the boundary value.
+            let start = L::m_and(cross, eq(n, k.transient_m1));
+            ymin = L::select(start, yb, ymin);
+            ymax = L::select(start, yb, ymax);
+            if L::m_any(turn) {
+                let th0 = hermite_root(y, v, yn, vn, h);
+                let (pv, dpv) = dense(&rv, th0);
+                let th1 = th0.sub(pv.div(dpv));
+                let ok = L::le(th1.sub(th0).abs(), one);
+                let th = L::select(ok, th1, th0).min(one).max(zero);
+                let (e, _) = dense(&ry, th);
+                // Only the part of the step inside the window counts.
+                let lo = L::select(start, thb, zero);
+                let end = L::m_and(cross, eq(n, k.last));
+                let hi = L::select(end, thb, one);
+                let m = L::m_and(turn, L::m_and(L::le(lo, th), L::le(th, hi)));
+                ymin = L::select(m, ymin.min(e), ymin);
+                ymax = L::select(m, ymax.max(e), ymax);
+            }
+            // Window end: include the final value.
+            let end = L::m_and(cross, eq(n, k.last));
+            ymin = L::select(end, ymin.min(yb), ymin);
+            ymax = L::select(end, ymax.max(yb), ymax);
+        }
+    }
+
+    st!(L::select(accept, yn, y), s.y);
+    st!(L::select(accept, vn, v), s.v);
+    st!(L::select(accept, k7y, k1y), s.k1y);
+    st!(L::select(accept, k7v, k1v), s.k1v);
+    let tau_new = L::select(cross, tau1.sub(period), tau1);
+    st!(L::select(accept, tau_new, tau), s.tau);
+    st!(n.add(L::select(cross, one, zero)), s.n);
+    st!(hnew, s.h);
+    st!(pfo, s.pfo);
+    st!(L::select(accept, zero, one), s.lastrej);
+    st!(nacc, s.acc);
+    st!(nrej, s.rej);
+    st!(ymin, s.ymin);
+    st!(ymax, s.ymax);
+    Events {
+        cross: L::m_bits(cross) << at,
+        diverged: L::m_bits(diverged) << at,
+        underflow: L::m_bits(underflow) << at,
+        max_steps: L::m_bits(max_steps) << at,
+    }
+}
+
+fn norm2(y: f64, v: f64) -> f64 {
+    let (a, b) = (y.abs(), v.abs());
+    if !(a <= b) { a } else { b }
+}
+
+/// Integrates every point of `job` with a group of `V` vectors of `L` lanes.
+#[inline(always)]
+pub(crate) fn run<L: Lanes, const V: usize>(job: Dp5Job<'_>) {
+    let nl = L::W * V;
+    assert!(nl <= MAX_LANES, "group of {nl} lanes exceeds {MAX_LANES}");
+    let Dp5Job {
+        points,
+        out,
+        x0,
+        opts,
+    } = job;
+    let total = opts.transient + opts.record;
+    let k = Consts {
+        rtol: L::splat(opts.tol.rtol),
+        atol: L::splat(opts.tol.atol),
+        safe: L::splat(opts.tol.safety),
+        hmin: L::splat(opts.tol.h_min),
+        bound: L::splat(opts.divergence_bound),
+        max_steps: L::splat(opts.max_steps as f64),
+        transient: L::splat(opts.transient as f64),
+        transient_m1: L::splat(opts.transient as f64 - 1.0),
+        last: L::splat(total as f64 - 1.0),
+        track: opts.track_range,
+    };
+    let mut s = Slots::new();
+    let mut next = 0usize;
+    loop {
+        let mut any_active = false;
+        for lane in 0..nl {
+            if s.point[lane] == EMPTY {
+                s.clear(lane);
+                while next < points.len() {
+                    let i = next;
+                    next += 1;
+                    out[i].reset(opts.record as usize);
+                    match check_point(&points[i]) {
+                        Ok(()) => {
+                            s.load(lane, i, &points[i], x0, opts);
+                            break;
+                        }
+                        Err(e) => {
+                            out[i].final_state = x0;
+                            out[i].status = PointStatus::Failed(e);
+                        }
+                    }
+                }
+            }
+            any_active |= s.point[lane] != EMPTY;
+        }
+        if !any_active {
+            break;
+        }
+        let mut ev = Events::default();
+        for i in 0..V {
+            let e = attempt::<L>(&mut s, i * L::W, &k);
+            ev.cross |= e.cross;
+            ev.diverged |= e.diverged;
+            ev.underflow |= e.underflow;
+            ev.max_steps |= e.max_steps;
+        }
+        let mut bits = ev.any();
+        while bits != 0 {
+            let lane = bits.trailing_zeros() as usize;
+            bits &= bits - 1;
+            let b = 1u64 << lane;
+            let i = s.point[lane];
+            let r = &mut out[i];
+            let t = s.n[lane] * s.period[lane] + s.tau[lane];
+            if ev.diverged & b != 0 {
+                let (y, v) = (s.y[lane], s.v[lane]);
+                fail(
+                    &mut s,
+                    lane,
+                    r,
+                    t,
+                    IntegrationError::Diverged {
+                        t,
+                        norm: norm2(y, v),
+                        bound: opts.divergence_bound,
+                    },
+                );
+                continue;
+            }
+            if ev.cross & b != 0 {
+                let n = s.n[lane] as u32;
+                if n > opts.transient {
+                    r.poincare.push([s.yb[lane], s.vb[lane]]);
+                }
+                if n == total {
+                    r.final_state = [s.yb[lane], s.vb[lane]];
+                    r.t_final = n as f64 * s.period[lane];
+                    r.stats = s.stats(lane);
+                    if opts.track_range {
+                        r.y_range = Some([s.ymin[lane], s.ymax[lane]]);
+                    }
+                    r.status = PointStatus::Done;
+                    s.point[lane] = EMPTY;
+                    s.active[lane] = 0.0;
+                    continue;
+                }
+            }
+            if ev.underflow & b != 0 {
+                let h = s.h[lane];
+                fail(
+                    &mut s,
+                    lane,
+                    r,
+                    t,
+                    IntegrationError::StepSizeUnderflow { t, h },
+                );
+            } else if ev.max_steps & b != 0 {
+                let h = s.h[lane];
+                fail(
+                    &mut s,
+                    lane,
+                    r,
+                    t,
+                    IntegrationError::MaxStepsExceeded {
+                        t,
+                        h,
+                        max_steps: opts.max_steps,
+                    },
+                );
+            }
+        }
+    }
+}
+
+fn fail(s: &mut Slots, lane: usize, r: &mut PointResult, t: f64, e: IntegrationError) {
+    r.final_state = [s.y[lane], s.v[lane]];
+    r.t_final = t;
+    r.stats = s.stats(lane);
+    r.status = PointStatus::Failed(e);
+    s.point[lane] = EMPTY;
+    s.active[lane] = 0.0;
+}

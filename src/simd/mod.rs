@@ -1,0 +1,568 @@
+//! Lane-batched SIMD kernels for independent sweeps of Eq 17.
+//!
+//! A sweep integrates many points (Ω, or any of the five coefficients) from the same initial
+//! state. These kernels integrate `L` points at once, one per SIMD lane (structure of arrays),
+//! and return, per point, exactly what a scalar run with a stroboscope would: the Poincaré
+//! points, the final state, the work counters and a status. Two methods:
+//!
+//! - [`sweep_rk4`]: classic RK4 with `h_i = T_i / steps_per_period` (step-aligned stroboscope).
+//!   The forcing `cos(Ω t)` comes from one table shared by all lanes: the stage phases
+//!   `2π (j + c) / n` repeat every period and do not depend on Ω (see `rk4.rs`). Lanes agree
+//!   with [`crate::integrate::Rk4`] driven by a [`crate::integrate::Sampler`] to rounding (the
+//!   tests bound the difference by 1e-12 on non-chaotic points).
+//! - [`sweep_dp5`]: Dormand–Prince 5(4) with a step size, an accept/reject decision and an
+//!   error-control history per lane (masks), Hairer's PI controller, FSAL, and Poincaré points
+//!   from the 4th-order dense output at the exact times `t_n = 2πn/Ω`. The forcing uses a
+//!   vectorized cosine (Cody–Waite reduction + minimax polynomials, ~1 ulp) of the phase
+//!   within the current period, so the argument stays below ~2π + Ω h.
+//!
+//! # Conventions (both methods)
+//! - Every point starts at `t = 0` from `x0 = [y, y']`.
+//! - Poincaré points are `(y, y')(t_n)` for `n = transient + 1 ..= transient + record`, with
+//!   `t_n = n T` and `T = 2π/Ω`; the run ends at `t_end = (transient + record) T`, and
+//!   [`PointResult::final_state`] is the state there (the last Poincaré point).
+//! - With [`Rk4Options::track_range`] (or [`Dp5Options::track_range`]), `y_range` is the
+//!   `[min, max]` of `y` over the recorded window `[transient T, t_end]`: the window's end values
+//!   and every extremum inside it, each located in the step where `y'` changes sign (cubic
+//!   Hermite for RK4; Hermite start + one Newton step on the dense output for DP5). The
+//!   response amplitude is `(max − min)/2` ([`PointResult::amplitude`]).
+//! - A point whose state leaves `|y|, |y'| ≤ divergence_bound` (or becomes NaN/∞) fails with
+//!   [`IntegrationError::Diverged`] at the end time of the first such step; DP5 also fails
+//!   with `StepSizeUnderflow` and `MaxStepsExceeded`; a point with Ω ≤ 0 or a non-finite
+//!   coefficient fails with `InvalidOption` before any work. The other lanes go on, and the idle
+//!   lane takes the next point (refill).
+//!
+//! # Determinism
+//! A point's result is a pure function of (point, `x0`, options, kernel): lanes never mix,
+//! and a refilled lane starts its own time at 0. Results do not depend on the chunking, the
+//! grouping into lanes or the number of rayon threads, bit for bit. Kernels with the same FMA
+//! semantics even agree bit for bit with each other (`avx512x8`, `avx2x4`, `portable` and
+//! `scalar-fma`; `sse2x2` and `scalar`); with and without FMA they differ by rounding.
+//!
+//! # Dispatch
+//! [`Kernel::Auto`] picks at run time the widest unit present: AVX-512F, else AVX2 + FMA,
+//! else SSE2 (every x86-64), and the portable kernel on other architectures. The default
+//! release build needs no `-C target-cpu`. [`KernelInfo`] names the kernel that ran.
+//!
+//! # Example
+//! ```
+//! use yawdyn::models::{Duffing, DuffingParams};
+//! use yawdyn::simd::{sweep_rk4, PointResult, Rk4Options};
+//! let p = DuffingParams { gamma: 0.05, alpha1: 0.1, alpha2: 0.5, delta: 0.01, forcing: 0.5 };
+//! let points: Vec<Duffing> = (0..10).map(|i| Duffing::new(p, 0.2 + 0.2 * i as f64)).collect();
+//! let opts = Rk4Options { transient: 5, record: 3, ..Rk4Options::default() };
+//! let mut out = vec![PointResult::default(); points.len()];
+//! let info = sweep_rk4(&points, [0.0, 0.0], &opts, &mut out).unwrap();
+//! assert_eq!(out[3].poincare.len(), 3);
+//! println!("{} lanes per vector with {}", info.lanes, info.name);
+//! ```
+
+mod dp5;
+mod lanes;
+mod math;
+mod rk4;
+
+use crate::integrate::{AdaptiveOptions, IntegrationError, Stats};
+use crate::models::Duffing;
+use rayon::prelude::*;
+
+/// One point of a sweep: Eq 17 with its forcing frequency.
+pub type DuffingPoint = Duffing;
+
+/// Options of [`sweep_rk4`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rk4Options {
+    /// RK4 steps per forcing period, `h = T / steps_per_period`. Default 200.
+    pub steps_per_period: u32,
+    /// Forcing periods integrated before recording. Default 500.
+    pub transient: u32,
+    /// Recorded periods (one Poincaré point each), at least 1. Default 200.
+    pub record: u32,
+    /// A point fails when `|y|` or `|y'|` exceeds this (or is not finite). Default 1e8.
+    pub divergence_bound: f64,
+    /// Track `[min, max]` of `y` over the recorded window from located extrema. Default true.
+    pub track_range: bool,
+    /// Points per parallel chunk; 0 picks a multiple of the kernel's lane count. Default 0.
+    pub chunk: usize,
+}
+
+impl Default for Rk4Options {
+    fn default() -> Self {
+        Self {
+            steps_per_period: 200,
+            transient: 500,
+            record: 200,
+            divergence_bound: 1e8,
+            track_range: true,
+            chunk: 0,
+        }
+    }
+}
+
+impl Rk4Options {
+    /// Checks the options; the error names the bad value.
+    pub fn validate(&self) -> Result<(), KernelError> {
+        if self.steps_per_period < 1 {
+            return Err(KernelError::InvalidOption(
+                "steps_per_period = 0 must be at least 1".into(),
+            ));
+        }
+        if self.record < 1 {
+            return Err(KernelError::InvalidOption(
+                "record = 0 periods: at least one period must be recorded".into(),
+            ));
+        }
+        check_bound(self.divergence_bound)
+    }
+}
+
+/// Options of [`sweep_dp5`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Dp5Options {
+    /// Tolerances and step limits (`rtol`, `atol`, `h0`, `h_max`, `h_min`, `safety`); `h0 = 0`
+    /// picks the first step by Hairer's heuristic. The step is also capped at the period `T`.
+    pub tol: AdaptiveOptions,
+    /// Step attempts (accepted + rejected) per point before `MaxStepsExceeded`. Default 10^8.
+    pub max_steps: u64,
+    /// Forcing periods integrated before recording. Default 500.
+    pub transient: u32,
+    /// Recorded periods (one Poincaré point each), at least 1. Default 200.
+    pub record: u32,
+    /// A point fails when `|y|` or `|y'|` exceeds this (or is not finite). Default 1e8.
+    pub divergence_bound: f64,
+    /// Track `[min, max]` of `y` over the recorded window from located extrema. Default true.
+    pub track_range: bool,
+    /// Points per parallel chunk; 0 picks a multiple of the kernel's lane count. Default 0.
+    pub chunk: usize,
+}
+
+impl Default for Dp5Options {
+    fn default() -> Self {
+        Self {
+            tol: AdaptiveOptions::default(),
+            max_steps: 100_000_000,
+            transient: 500,
+            record: 200,
+            divergence_bound: 1e8,
+            track_range: true,
+            chunk: 0,
+        }
+    }
+}
+
+impl Dp5Options {
+    /// Checks the options; the error names the bad value.
+    pub fn validate(&self) -> Result<(), KernelError> {
+        self.tol
+            .validate()
+            .map_err(|e| KernelError::InvalidOption(e.to_string()))?;
+        if self.record < 1 {
+            return Err(KernelError::InvalidOption(
+                "record = 0 periods: at least one period must be recorded".into(),
+            ));
+        }
+        if self.max_steps < 1 {
+            return Err(KernelError::InvalidOption(
+                "max_steps = 0 must be at least 1".into(),
+            ));
+        }
+        check_bound(self.divergence_bound)
+    }
+}
+
+fn check_bound(b: f64) -> Result<(), KernelError> {
+    if !(b > 0.0) {
+        return Err(KernelError::InvalidOption(format!(
+            "divergence_bound = {b} must be > 0"
+        )));
+    }
+    Ok(())
+}
+
+/// How a point ended.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub enum PointStatus {
+    /// Not integrated yet (the state of a fresh [`PointResult`]).
+    #[default]
+    Pending,
+    /// The end time was reached; all Poincaré points are recorded.
+    Done,
+    /// The point failed; the fields of the result hold the state where it stopped.
+    Failed(IntegrationError),
+}
+
+/// The result of one point.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct PointResult {
+    /// Poincaré points `[y, y']` at `t_n`, `n = transient + 1 ..` (all `record` of them when
+    /// done, those reached before a failure otherwise).
+    pub poincare: Vec<[f64; 2]>,
+    /// The state at `t_final`.
+    pub final_state: [f64; 2],
+    /// `(transient + record) T` when done; the end of the failing step otherwise.
+    pub t_final: f64,
+    /// Work counters (RHS evaluations, accepted and rejected steps).
+    pub stats: Stats,
+    /// `[min, max]` of `y` over the recorded window (when tracked and done).
+    pub y_range: Option<[f64; 2]>,
+    /// How the point ended.
+    pub status: PointStatus,
+}
+
+impl PointResult {
+    /// The response amplitude `(max − min)/2` of `y` over the recorded window, when tracked.
+    pub fn amplitude(&self) -> Option<f64> {
+        self.y_range.map(|[lo, hi]| 0.5 * (hi - lo))
+    }
+
+    /// Clears the result for a new run, keeping the Poincaré buffer (capacity `record`).
+    fn reset(&mut self, record: usize) {
+        self.poincare.clear();
+        self.poincare.reserve_exact(record);
+        self.final_state = [f64::NAN; 2];
+        self.t_final = 0.0;
+        self.stats = Stats::default();
+        self.y_range = None;
+        self.status = PointStatus::Pending;
+    }
+}
+
+/// Which kernel to run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Kernel {
+    /// The widest kernel this CPU supports (the default).
+    Auto,
+    /// 8 lanes per `zmm` register (x86-64 with AVX-512F).
+    Avx512,
+    /// 4 lanes per `ymm` register (x86-64 with AVX2 and FMA).
+    Avx2,
+    /// 2 lanes per `xmm` register, no FMA (every x86-64).
+    Sse2,
+    /// 4 lanes on plain arrays with `f64::mul_add` (any architecture; the one used off x86).
+    Portable,
+    /// One lane, no FMA: the scalar path (same bits as `Sse2`).
+    Scalar,
+    /// One lane with `f64::mul_add`: the scalar path with the rounding of the FMA kernels.
+    ScalarFma,
+}
+
+impl Kernel {
+    /// Every concrete kernel (not `Auto`).
+    pub const ALL: [Kernel; 6] = [
+        Kernel::Avx512,
+        Kernel::Avx2,
+        Kernel::Sse2,
+        Kernel::Portable,
+        Kernel::Scalar,
+        Kernel::ScalarFma,
+    ];
+
+    /// Whether this CPU can run the kernel.
+    pub fn is_supported(self) -> bool {
+        match self {
+            Kernel::Auto | Kernel::Portable | Kernel::Scalar | Kernel::ScalarFma => true,
+            #[cfg(target_arch = "x86_64")]
+            Kernel::Avx512 => std::arch::is_x86_feature_detected!("avx512f"),
+            #[cfg(target_arch = "x86_64")]
+            Kernel::Avx2 => {
+                std::arch::is_x86_feature_detected!("avx2")
+                    && std::arch::is_x86_feature_detected!("fma")
+            }
+            #[cfg(target_arch = "x86_64")]
+            Kernel::Sse2 => true,
+            #[cfg(not(target_arch = "x86_64"))]
+            Kernel::Avx512 | Kernel::Avx2 | Kernel::Sse2 => false,
+        }
+    }
+
+    /// The concrete kernel `Auto` stands for on this CPU (others map to themselves).
+    pub fn resolve(self) -> Kernel {
+        if self != Kernel::Auto {
+            return self;
+        }
+        [Kernel::Avx512, Kernel::Avx2, Kernel::Sse2]
+            .into_iter()
+            .find(|k| k.is_supported())
+            .unwrap_or(Kernel::Portable)
+    }
+
+    /// Every kernel this CPU supports.
+    pub fn available() -> Vec<Kernel> {
+        Kernel::ALL
+            .into_iter()
+            .filter(|k| k.is_supported())
+            .collect()
+    }
+
+    /// Short name, e.g. `"avx512x8"` (instruction set and lanes per vector).
+    pub fn name(self) -> &'static str {
+        match self.resolve() {
+            Kernel::Avx512 => "avx512x8",
+            Kernel::Avx2 => "avx2x4",
+            Kernel::Sse2 => "sse2x2",
+            Kernel::Portable => "portablex4",
+            Kernel::Scalar => "scalar",
+            Kernel::ScalarFma => "scalar-fma",
+            Kernel::Auto => unreachable!("resolve() never returns Auto"),
+        }
+    }
+
+    /// Lanes per vector.
+    pub fn lanes(self) -> usize {
+        match self.resolve() {
+            Kernel::Avx512 => 8,
+            Kernel::Avx2 | Kernel::Portable => 4,
+            Kernel::Sse2 => 2,
+            _ => 1,
+        }
+    }
+
+    /// Vectors interleaved per group (to hide the FMA latency), per method.
+    fn vectors(self, method: Method) -> usize {
+        match (self.resolve(), method) {
+            (Kernel::Avx512, Method::Rk4) => x86v::AVX512_RK4,
+            (Kernel::Avx512, Method::Dp5) => x86v::AVX512_DP5,
+            (Kernel::Avx2 | Kernel::Sse2, _) => 4,
+            (Kernel::Portable, _) => 2,
+            _ => 1,
+        }
+    }
+}
+
+/// Group sizes of the AVX-512 kernels.
+mod x86v {
+    pub(super) const AVX512_RK4: usize = 6;
+    pub(super) const AVX512_DP5: usize = 2;
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Method {
+    Rk4,
+    Dp5,
+}
+
+/// What ran.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct KernelInfo {
+    /// The concrete kernel.
+    pub kernel: Kernel,
+    /// Its name, e.g. `"avx512x8"`.
+    pub name: &'static str,
+    /// Lanes per vector.
+    pub lanes: usize,
+    /// Lanes in flight per thread (vectors per group × lanes).
+    pub batch: usize,
+    /// Parallel chunks the points were split into.
+    pub chunks: usize,
+    /// Rayon threads available.
+    pub threads: usize,
+}
+
+/// Why a sweep could not start.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum KernelError {
+    /// An option is out of range.
+    #[error("invalid kernel option: {0}")]
+    InvalidOption(String),
+    /// `out` does not have one slot per point.
+    #[error("output has {out} slots for {points} points; pass one PointResult per point")]
+    OutputLength {
+        /// Number of points.
+        points: usize,
+        /// Number of output slots.
+        out: usize,
+    },
+    /// The requested kernel needs an instruction set this CPU lacks.
+    #[error("kernel {0:?} is not supported on this CPU; use Kernel::Auto")]
+    Unsupported(Kernel),
+}
+
+/// Integrates every point with lane-batched RK4 on the best kernel of this CPU, in parallel
+/// over chunks (rayon, deterministic). `out[i]` receives the result of `points[i]`.
+pub fn sweep_rk4(
+    points: &[DuffingPoint],
+    x0: [f64; 2],
+    opts: &Rk4Options,
+    out: &mut [PointResult],
+) -> Result<KernelInfo, KernelError> {
+    sweep_rk4_with(Kernel::Auto, points, x0, opts, out)
+}
+
+/// [`sweep_rk4`] on a chosen kernel.
+pub fn sweep_rk4_with(
+    kernel: Kernel,
+    points: &[DuffingPoint],
+    x0: [f64; 2],
+    opts: &Rk4Options,
+    out: &mut [PointResult],
+) -> Result<KernelInfo, KernelError> {
+    opts.validate()?;
+    let (k, info, chunk) = prepare(kernel, Method::Rk4, points.len(), out.len(), opts.chunk, 2)?;
+    let table = rk4::CosTable::new(opts.steps_per_period);
+    points
+        .par_chunks(chunk)
+        .zip(out.par_chunks_mut(chunk))
+        .for_each(|(p, o)| {
+            let job = rk4::Rk4Job {
+                points: p,
+                out: o,
+                x0,
+                opts,
+                table: &table,
+            };
+            dispatch::run_rk4(k, job);
+        });
+    Ok(info)
+}
+
+/// Integrates every point with lane-batched Dormand–Prince 5(4) on the best kernel of this
+/// CPU, in parallel over chunks (rayon, deterministic). `out[i]` receives `points[i]`.
+pub fn sweep_dp5(
+    points: &[DuffingPoint],
+    x0: [f64; 2],
+    opts: &Dp5Options,
+    out: &mut [PointResult],
+) -> Result<KernelInfo, KernelError> {
+    sweep_dp5_with(Kernel::Auto, points, x0, opts, out)
+}
+
+/// [`sweep_dp5`] on a chosen kernel.
+pub fn sweep_dp5_with(
+    kernel: Kernel,
+    points: &[DuffingPoint],
+    x0: [f64; 2],
+    opts: &Dp5Options,
+    out: &mut [PointResult],
+) -> Result<KernelInfo, KernelError> {
+    opts.validate()?;
+    let (k, info, chunk) = prepare(kernel, Method::Dp5, points.len(), out.len(), opts.chunk, 8)?;
+    points
+        .par_chunks(chunk)
+        .zip(out.par_chunks_mut(chunk))
+        .for_each(|(p, o)| {
+            let job = dp5::Dp5Job {
+                points: p,
+                out: o,
+                x0,
+                opts,
+            };
+            dispatch::run_dp5(k, job);
+        });
+    Ok(info)
+}
+
+/// Resolves the kernel, checks the lengths, and picks the chunk size.
+fn prepare(
+    kernel: Kernel,
+    method: Method,
+    n: usize,
+    n_out: usize,
+    chunk: usize,
+    groups_per_chunk: usize,
+) -> Result<(Kernel, KernelInfo, usize), KernelError> {
+    if n != n_out {
+        return Err(KernelError::OutputLength {
+            points: n,
+            out: n_out,
+        });
+    }
+    let k = kernel.resolve();
+    if !k.is_supported() {
+        return Err(KernelError::Unsupported(k));
+    }
+    let batch = k.lanes() * k.vectors(method);
+    let chunk = if chunk == 0 {
+        batch * groups_per_chunk
+    } else {
+        chunk
+    };
+    let info = KernelInfo {
+        kernel: k,
+        name: k.name(),
+        lanes: k.lanes(),
+        batch,
+        chunks: n.div_ceil(chunk),
+        threads: rayon::current_num_threads(),
+    };
+    Ok((k, info, chunk.max(1)))
+}
+
+/// The entry points per kernel. The group sizes here must match [`Kernel::vectors`].
+mod dispatch {
+    use super::lanes::Arr;
+    use super::{Kernel, dp5, rk4};
+
+    pub(super) fn run_rk4(k: Kernel, job: rk4::Rk4Job<'_>) {
+        match k {
+            #[cfg(target_arch = "x86_64")]
+            Kernel::Avx512 => {
+                // SAFETY: `prepare` checked `is_supported()`, i.e. AVX-512F was detected.
+                unsafe { x86::rk4_avx512(job) }
+            }
+            #[cfg(target_arch = "x86_64")]
+            Kernel::Avx2 => {
+                // SAFETY: `prepare` checked `is_supported()`: AVX2 and FMA were detected.
+                unsafe { x86::rk4_avx2(job) }
+            }
+            #[cfg(target_arch = "x86_64")]
+            Kernel::Sse2 => x86::rk4_sse2(job),
+            Kernel::Portable => rk4::run::<Arr<4, true>, 2>(job),
+            Kernel::Scalar => rk4::run::<Arr<1, false>, 1>(job),
+            Kernel::ScalarFma => rk4::run::<Arr<1, true>, 1>(job),
+            _ => unreachable!("kernel {k:?} was resolved and checked by prepare()"),
+        }
+    }
+
+    pub(super) fn run_dp5(k: Kernel, job: dp5::Dp5Job<'_>) {
+        match k {
+            #[cfg(target_arch = "x86_64")]
+            Kernel::Avx512 => {
+                // SAFETY: `prepare` checked `is_supported()`, i.e. AVX-512F was detected.
+                unsafe { x86::dp5_avx512(job) }
+            }
+            #[cfg(target_arch = "x86_64")]
+            Kernel::Avx2 => {
+                // SAFETY: `prepare` checked `is_supported()`: AVX2 and FMA were detected.
+                unsafe { x86::dp5_avx2(job) }
+            }
+            #[cfg(target_arch = "x86_64")]
+            Kernel::Sse2 => x86::dp5_sse2(job),
+            Kernel::Portable => dp5::run::<Arr<4, true>, 2>(job),
+            Kernel::Scalar => dp5::run::<Arr<1, false>, 1>(job),
+            Kernel::ScalarFma => dp5::run::<Arr<1, true>, 1>(job),
+            _ => unreachable!("kernel {k:?} was resolved and checked by prepare()"),
+        }
+    }
+
+    /// The x86 entry points: each compiles the generic kernel with its instruction set
+    /// enabled (`#[target_feature]`); the lane methods are `#[inline(always)]` into them.
+    #[cfg(target_arch = "x86_64")]
+    mod x86 {
+        use super::super::lanes::{Avx2, Avx512, Sse2};
+        use super::super::x86v;
+        use super::{dp5, rk4};
+
+        #[target_feature(enable = "avx512f")]
+        pub(super) fn rk4_avx512(job: rk4::Rk4Job<'_>) {
+            rk4::run::<Avx512, { x86v::AVX512_RK4 }>(job)
+        }
+        #[target_feature(enable = "avx2,fma")]
+        pub(super) fn rk4_avx2(job: rk4::Rk4Job<'_>) {
+            rk4::run::<Avx2, 4>(job)
+        }
+        pub(super) fn rk4_sse2(job: rk4::Rk4Job<'_>) {
+            rk4::run::<Sse2, 4>(job)
+        }
+        #[target_feature(enable = "avx512f")]
+        pub(super) fn dp5_avx512(job: dp5::Dp5Job<'_>) {
+            dp5::run::<Avx512, { x86v::AVX512_DP5 }>(job)
+        }
+        #[target_feature(enable = "avx2,fma")]
+        pub(super) fn dp5_avx2(job: dp5::Dp5Job<'_>) {
+            dp5::run::<Avx2, 4>(job)
+        }
+        pub(super) fn dp5_sse2(job: dp5::Dp5Job<'_>) {
+            dp5::run::<Sse2, 4>(job)
+        }
+    }
+}

@@ -1,0 +1,503 @@
+//! Lane-batched classic RK4 for Eq 17 with steps aligned to each lane's forcing period.
+//!
+//! Lane `i` integrates point `i` with `h_i = T_i / n` (`n` steps per period). The stage times of
+//! step `j` in period `k` are `k T_i + (j + c) h_i` with `c ∈ {0, 1/2, 1}`, so the forcing phases
+//! `Ω_i t = 2π k + 2π (j + c) / n` are the same for every lane and every period: the cosine is a
+//! table of `2n + 1` values `cos(2π m / 2n)`, computed once per sweep from exact integer
+//! phases, and every lane reads the same (broadcast) entry. No transcendental call and no
+//! recurrence error: the table entries are within 1 ulp of the exact cosines, whereas a scalar
+//! loop that evaluates `cos(Ω t)` carries the rounding of `Ω t` (about `ulp(Ω t) ≈ 1e-12` rad
+//! near `t = 700 T`).
+//!
+//! All lanes of a group are in phase at period boundaries, so lanes are refilled there: a
+//! lane whose point finished or failed takes the next point of the chunk and starts its own
+//! period 0 while the others go on. A point's result is therefore a pure function of its
+//! parameters, whatever lane, group or thread it ran in.
+//!
+//! Divergence is checked at each period end (`|y|, |y'| ≤ bound`, which also rejects NaN and
+//! infinity); the failing step is then located exactly by re-running that lane's period from
+//! its saved start state with a check after every step (same arithmetic, so the same values).
+
+use super::lanes::Lanes;
+use super::{PointResult, PointStatus, Rk4Options};
+use crate::integrate::{IntegrationError, Stats};
+use crate::models::Duffing;
+
+/// The most lanes one group (vectors × lanes per vector) may have.
+pub(crate) const MAX_LANES: usize = 64;
+const EMPTY: usize = usize::MAX;
+
+/// `cos(2π j / n)` for `j = 0..=n` and `cos(2π (j + 1/2) / n)` for `j = 0..n`.
+#[derive(Debug, Clone)]
+pub(crate) struct CosTable {
+    full: Vec<f64>,
+    half: Vec<f64>,
+}
+
+/// `cos(2π p / m)` from the exact integer phase `p / m`, reduced to `[−π, π]` first.
+fn cos_turn(p: u64, m: u64) -> f64 {
+    let p = p % m;
+    let a = if 2 * p <= m {
+        p as f64
+    } else {
+        p as f64 - m as f64
+    };
+    (std::f64::consts::TAU * a / m as f64).cos()
+}
+
+impl CosTable {
+    pub(crate) fn new(steps: u32) -> Self {
+        let n = steps as u64;
+        Self {
+            full: (0..=n).map(|j| cos_turn(2 * j, 2 * n)).collect(),
+            half: (0..n).map(|j| cos_turn(2 * j + 1, 2 * n)).collect(),
+        }
+    }
+}
+
+/// One chunk of points for one kernel call.
+pub(crate) struct Rk4Job<'a> {
+    pub points: &'a [Duffing],
+    pub out: &'a mut [PointResult],
+    pub x0: [f64; 2],
+    pub opts: &'a Rk4Options,
+    pub table: &'a CosTable,
+}
+
+/// Per-lane coefficients, as vectors.
+#[derive(Clone, Copy)]
+struct Prm<L> {
+    gamma: L,
+    a1: L,
+    a2: L,
+    delta: L,
+    f: L,
+    h: L,
+    hh: L,
+    h6: L,
+}
+
+/// Structure-of-arrays state of one group of lanes.
+struct Slots {
+    y: [f64; MAX_LANES],
+    v: [f64; MAX_LANES],
+    gamma: [f64; MAX_LANES],
+    a1: [f64; MAX_LANES],
+    a2: [f64; MAX_LANES],
+    delta: [f64; MAX_LANES],
+    f: [f64; MAX_LANES],
+    h: [f64; MAX_LANES],
+    hh: [f64; MAX_LANES],
+    h6: [f64; MAX_LANES],
+    /// 1.0 when the lane is inside its recorded window during this period.
+    win: [f64; MAX_LANES],
+    ymin: [f64; MAX_LANES],
+    ymax: [f64; MAX_LANES],
+    y_start: [f64; MAX_LANES],
+    v_start: [f64; MAX_LANES],
+    period: [f64; MAX_LANES],
+    /// Completed periods.
+    n: [u32; MAX_LANES],
+    /// The point this lane integrates, or `EMPTY`.
+    point: [usize; MAX_LANES],
+}
+
+impl Slots {
+    fn new() -> Self {
+        Self {
+            y: [0.0; MAX_LANES],
+            v: [0.0; MAX_LANES],
+            gamma: [0.0; MAX_LANES],
+            a1: [0.0; MAX_LANES],
+            a2: [0.0; MAX_LANES],
+            delta: [0.0; MAX_LANES],
+            f: [0.0; MAX_LANES],
+            h: [0.0; MAX_LANES],
+            hh: [0.0; MAX_LANES],
+            h6: [0.0; MAX_LANES],
+            win: [0.0; MAX_LANES],
+            ymin: [0.0; MAX_LANES],
+            ymax: [0.0; MAX_LANES],
+            y_start: [0.0; MAX_LANES],
+            v_start: [0.0; MAX_LANES],
+            period: [0.0; MAX_LANES],
+            n: [0; MAX_LANES],
+            point: [EMPTY; MAX_LANES],
+        }
+    }
+
+    /// Puts point `i` into `lane`, at rest in period 0.
+    fn load(&mut self, lane: usize, i: usize, p: &Duffing, x0: [f64; 2], steps: u32) {
+        let period = std::f64::consts::TAU / p.omega;
+        let h = period / steps as f64;
+        self.y[lane] = x0[0];
+        self.v[lane] = x0[1];
+        self.gamma[lane] = p.p.gamma;
+        self.a1[lane] = p.p.alpha1;
+        self.a2[lane] = p.p.alpha2;
+        self.delta[lane] = p.p.delta;
+        self.f[lane] = p.p.forcing;
+        self.h[lane] = h;
+        self.hh[lane] = 0.5 * h;
+        self.h6[lane] = h / 6.0;
+        self.period[lane] = period;
+        self.n[lane] = 0;
+        self.point[lane] = i;
+    }
+
+    /// Makes `lane` idle: zero coefficients and state, so it computes finite zeros.
+    fn clear(&mut self, lane: usize) {
+        for a in [
+            &mut self.y,
+            &mut self.v,
+            &mut self.gamma,
+            &mut self.a1,
+            &mut self.a2,
+            &mut self.delta,
+            &mut self.f,
+            &mut self.h,
+            &mut self.hh,
+            &mut self.h6,
+            &mut self.win,
+        ] {
+            a[lane] = 0.0;
+        }
+        self.point[lane] = EMPTY;
+    }
+
+    fn prm<L: Lanes>(&self, at: usize) -> Prm<L> {
+        let r = at..at + L::W;
+        Prm {
+            gamma: L::load(&self.gamma[r.clone()]),
+            a1: L::load(&self.a1[r.clone()]),
+            a2: L::load(&self.a2[r.clone()]),
+            delta: L::load(&self.delta[r.clone()]),
+            f: L::load(&self.f[r.clone()]),
+            h: L::load(&self.h[r.clone()]),
+            hh: L::load(&self.hh[r.clone()]),
+            h6: L::load(&self.h6[r]),
+        }
+    }
+
+    fn prm_of_lane<L: Lanes>(&self, lane: usize) -> Prm<L> {
+        Prm {
+            gamma: L::splat(self.gamma[lane]),
+            a1: L::splat(self.a1[lane]),
+            a2: L::splat(self.a2[lane]),
+            delta: L::splat(self.delta[lane]),
+            f: L::splat(self.f[lane]),
+            h: L::splat(self.h[lane]),
+            hh: L::splat(self.hh[lane]),
+            h6: L::splat(self.h6[lane]),
+        }
+    }
+}
+
+/// Whether a point can be integrated; the error names the bad value.
+pub(crate) fn check_point(p: &Duffing) -> Result<(), IntegrationError> {
+    if !(p.omega.is_finite() && p.omega > 0.0) {
+        return Err(IntegrationError::InvalidOption(format!(
+            "forcing frequency Ω = {} must be finite and > 0",
+            p.omega
+        )));
+    }
+    let q = &p.p;
+    for (name, v) in [
+        ("gamma", q.gamma),
+        ("alpha1", q.alpha1),
+        ("alpha2", q.alpha2),
+        ("delta", q.delta),
+        ("forcing", q.forcing),
+    ] {
+        if !v.is_finite() {
+            return Err(IntegrationError::InvalidOption(format!(
+                "{name} = {v} must be finite"
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// The acceleration of Eq 17, `g − γ y' − (α1 + α2 y²) y` with `g = F cos(Ωt) − Δ`.
+#[inline(always)]
+fn accel<L: Lanes>(y: L, v: L, g: L, p: &Prm<L>) -> L {
+    let a = p.a2.mul_add(y.mul(y), p.a1);
+    a.neg_mul_add(y, p.gamma.neg_mul_add(v, g))
+}
+
+/// One RK4 step of Eq 17 with forcing cosines `c0` (start), `ch` (midpoint), `c1` (end).
+#[inline(always)]
+fn rk4_step<L: Lanes>(y: L, v: L, p: &Prm<L>, c0: L, ch: L, c1: L) -> (L, L) {
+    let g0 = p.f.mul_sub(c0, p.delta);
+    let gh = p.f.mul_sub(ch, p.delta);
+    let g1 = p.f.mul_sub(c1, p.delta);
+    let k1 = accel(y, v, g0, p);
+    let y2 = v.mul_add(p.hh, y);
+    let v2 = k1.mul_add(p.hh, v);
+    let k2 = accel(y2, v2, gh, p);
+    let y3 = v2.mul_add(p.hh, y);
+    let v3 = k2.mul_add(p.hh, v);
+    let k3 = accel(y3, v3, gh, p);
+    let y4 = v3.mul_add(p.h, y);
+    let v4 = k3.mul_add(p.h, v);
+    let k4 = accel(y4, v4, g1, p);
+    // x + (k1 + 2 (k2 + k3) + k4) h/6, in the order of the scalar `Rk4`.
+    let two = L::splat(2.0);
+    let sy = v2.add(v3).mul_add(two, v).add(v4);
+    let sv = k2.add(k3).mul_add(two, k1).add(k4);
+    (sy.mul_add(p.h6, y), sv.mul_add(p.h6, v))
+}
+
+/// The root `s ∈ [0, 1]` of the derivative of the cubic Hermite interpolant through
+/// `(y0, y0')` and `(y1, y1')` over a step of length `h` where `y'` changes sign.
+///
+/// `d p/ds = a s² + b s + c` has `c = h v0` and `a + b + c = h v1` of opposite signs, so it has
+/// exactly one root in `[0, 1]`; it is taken in the cancellation-free form.
+#[inline(always)]
+pub(crate) fn hermite_root<L: Lanes>(y0: L, v0: L, y1: L, v1: L, h: L) -> L {
+    let d = y1.sub(y0);
+    let hv0 = h.mul(v0);
+    let hv1 = h.mul(v1);
+    let six = L::splat(6.0);
+    let a = six.neg_mul_add(d, L::splat(3.0).mul(hv0.add(hv1)));
+    let b = six.mul_sub(d, L::splat(4.0).mul_add(hv0, hv1.add(hv1)));
+    let c = hv0;
+    let zero = L::splat(0.0);
+    let one = L::splat(1.0);
+    let disc = b.mul_sub(b, L::splat(4.0).mul(a).mul(c)).max(zero);
+    let sq = disc.sqrt();
+    let sq = L::select(L::lt(b, zero), zero.sub(sq), sq);
+    let q = L::splat(-0.5).mul(b.add(sq));
+    let s1 = c.div(q);
+    let s2 = q.div(a);
+    let in1 = L::m_and(L::le(zero, s1), L::le(s1, one));
+    L::select(in1, s1, s2).min(one).max(zero)
+}
+
+/// The value of `y` at the extremum inside a step where `y'` changes sign, from the cubic
+/// Hermite interpolant (the dense output of `Rk4`) at [`hermite_root`].
+#[inline(always)]
+pub(crate) fn hermite_extremum<L: Lanes>(y0: L, v0: L, y1: L, v1: L, h: L) -> L {
+    let s = hermite_root(y0, v0, y1, v1, h);
+    let one = L::splat(1.0);
+    let s2 = s.mul(s);
+    let s3 = s2.mul(s);
+    let h01 = s2.mul(L::splat(3.0).sub(s.add(s)));
+    let h00 = one.sub(h01);
+    let h10 = s3.sub(s2.add(s2)).add(s);
+    let h11 = s3.sub(s2);
+    h00.mul(y0)
+        .add(h01.mul(y1))
+        .add(h10.mul(h.mul(v0)))
+        .add(h11.mul(h.mul(v1)))
+}
+
+/// Runs `steps` steps of one period for all `V` vectors of the group.
+#[inline(always)]
+fn run_period<L: Lanes, const V: usize, const TRACK: bool>(s: &mut Slots, tab: &CosTable) {
+    let w = L::W;
+    let zero = L::splat(0.0);
+    let mut y = [zero; V];
+    let mut v = [zero; V];
+    let mut p = [Prm {
+        gamma: zero,
+        a1: zero,
+        a2: zero,
+        delta: zero,
+        f: zero,
+        h: zero,
+        hh: zero,
+        h6: zero,
+    }; V];
+    let mut ymin = [zero; V];
+    let mut ymax = [zero; V];
+    let mut win = [L::le(zero, zero); V];
+    for i in 0..V {
+        y[i] = L::load(&s.y[i * w..]);
+        v[i] = L::load(&s.v[i * w..]);
+        p[i] = s.prm(i * w);
+        if TRACK {
+            ymin[i] = L::load(&s.ymin[i * w..]);
+            ymax[i] = L::load(&s.ymax[i * w..]);
+            win[i] = L::lt(L::splat(0.5), L::load(&s.win[i * w..]));
+        }
+    }
+    let full = &tab.full;
+    for (j, &ch) in tab.half.iter().enumerate() {
+        let c0 = L::splat(full[j]);
+        let ch = L::splat(ch);
+        let c1 = L::splat(full[j + 1]);
+        for i in 0..V {
+            let (y1, v1) = rk4_step(y[i], v[i], &p[i], c0, ch, c1);
+            if TRACK {
+                let turn = L::m_and(win[i], L::le(v[i].mul(v1), zero));
+                if L::m_any(turn) {
+                    let e = hermite_extremum(y[i], v[i], y1, v1, p[i].h);
+                    ymax[i] = L::select(turn, ymax[i].max(e), ymax[i]);
+                    ymin[i] = L::select(turn, ymin[i].min(e), ymin[i]);
+                }
+            }
+            y[i] = y1;
+            v[i] = v1;
+        }
+    }
+    for i in 0..V {
+        y[i].store(&mut s.y[i * w..]);
+        v[i].store(&mut s.v[i * w..]);
+        if TRACK {
+            ymin[i].store(&mut s.ymin[i * w..]);
+            ymax[i].store(&mut s.ymax[i * w..]);
+        }
+    }
+}
+
+/// Re-runs the period of `lane` from its saved start state, checking after every step, and
+/// returns the first step `j` whose end state is out of bounds, with that state.
+fn locate_failure<L: Lanes>(s: &Slots, lane: usize, tab: &CosTable, bound: f64) -> (u32, f64, f64) {
+    let p = s.prm_of_lane::<L>(lane);
+    let mut y = L::splat(s.y_start[lane]);
+    let mut v = L::splat(s.v_start[lane]);
+    let b = L::splat(bound);
+    let mut buf = [0.0; MAX_LANES];
+    for (j, &ch) in tab.half.iter().enumerate() {
+        let (y1, v1) = rk4_step(
+            y,
+            v,
+            &p,
+            L::splat(tab.full[j]),
+            L::splat(ch),
+            L::splat(tab.full[j + 1]),
+        );
+        y = y1;
+        v = v1;
+        let ok = L::m_and(L::le(y.abs(), b), L::le(v.abs(), b));
+        if L::m_bits(ok) & 1 == 0 {
+            y.store(&mut buf);
+            let yy = buf[0];
+            v.store(&mut buf);
+            return (j as u32, yy, buf[0]);
+        }
+    }
+    // Unreachable when the period-end check failed (same arithmetic); report the end state.
+    (tab.half.len() as u32 - 1, s.y[lane], s.v[lane])
+}
+
+fn norm2(y: f64, v: f64) -> f64 {
+    let (a, b) = (y.abs(), v.abs());
+    if !(a <= b) { a } else { b }
+}
+
+/// Integrates every point of `job` with a group of `V` vectors of `L` lanes.
+#[inline(always)]
+pub(crate) fn run<L: Lanes, const V: usize>(job: Rk4Job<'_>) {
+    let nl = L::W * V;
+    assert!(nl <= MAX_LANES, "group of {nl} lanes exceeds {MAX_LANES}");
+    let Rk4Job {
+        points,
+        out,
+        x0,
+        opts,
+        table,
+    } = job;
+    let steps = opts.steps_per_period;
+    let total = opts.transient + opts.record;
+    let bound = opts.divergence_bound;
+    let mut s = Slots::new();
+    let mut next = 0usize;
+    loop {
+        // Refill idle lanes (all lanes are at a period boundary here).
+        for lane in 0..nl {
+            if s.point[lane] != EMPTY {
+                continue;
+            }
+            s.clear(lane);
+            while next < points.len() {
+                let i = next;
+                next += 1;
+                out[i].reset(opts.record as usize);
+                match check_point(&points[i]) {
+                    Ok(()) => {
+                        s.load(lane, i, &points[i], x0, steps);
+                        break;
+                    }
+                    Err(e) => {
+                        out[i].final_state = x0;
+                        out[i].status = PointStatus::Failed(e);
+                    }
+                }
+            }
+        }
+        let mut any_active = false;
+        let mut track = false;
+        for lane in 0..nl {
+            if s.point[lane] == EMPTY {
+                continue;
+            }
+            any_active = true;
+            let inside = s.n[lane] >= opts.transient;
+            s.win[lane] = if inside && opts.track_range { 1.0 } else { 0.0 };
+            track |= inside && opts.track_range;
+            if s.n[lane] == opts.transient {
+                s.ymin[lane] = s.y[lane];
+                s.ymax[lane] = s.y[lane];
+            }
+            s.y_start[lane] = s.y[lane];
+            s.v_start[lane] = s.v[lane];
+        }
+        if !any_active {
+            break;
+        }
+        if track {
+            run_period::<L, V, true>(&mut s, table);
+        } else {
+            run_period::<L, V, false>(&mut s, table);
+        }
+        for lane in 0..nl {
+            let i = s.point[lane];
+            if i == EMPTY {
+                continue;
+            }
+            let n = s.n[lane];
+            let (y, v) = (s.y[lane], s.v[lane]);
+            let r = &mut out[i];
+            if !(y.abs() <= bound && v.abs() <= bound) {
+                let (j, yf, vf) = locate_failure::<L>(&s, lane, table, bound);
+                let done = n as u64 * steps as u64 + j as u64 + 1;
+                let t = n as f64 * s.period[lane] + (j + 1) as f64 * s.h[lane];
+                r.final_state = [yf, vf];
+                r.t_final = t;
+                r.stats = rk4_stats(done);
+                r.status = PointStatus::Failed(IntegrationError::Diverged {
+                    t,
+                    norm: norm2(yf, vf),
+                    bound,
+                });
+                s.point[lane] = EMPTY;
+                continue;
+            }
+            let n = n + 1;
+            s.n[lane] = n;
+            if n > opts.transient {
+                r.poincare.push([y, v]);
+            }
+            if n == total {
+                r.final_state = [y, v];
+                r.t_final = n as f64 * s.period[lane];
+                r.stats = rk4_stats(n as u64 * steps as u64);
+                if opts.track_range {
+                    r.y_range = Some([s.ymin[lane].min(y), s.ymax[lane].max(y)]);
+                }
+                r.status = PointStatus::Done;
+                s.point[lane] = EMPTY;
+            }
+        }
+    }
+}
+
+fn rk4_stats(steps: u64) -> Stats {
+    Stats {
+        rhs_evals: 4 * steps,
+        accepted: steps,
+        rejected: 0,
+    }
+}
