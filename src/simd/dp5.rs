@@ -73,6 +73,10 @@ const BETA: f64 = 0.04;
 const EXPO1: f64 = 0.2 - BETA * 0.75;
 const FACC1: f64 = 5.0;
 const FACC2: f64 = 0.1;
+/// log2 of facold's floor 1e-4 (also its initial value).
+const LOG2_FACOLD_MIN: f64 = -13.287712379549449;
+const LOG2_FACC1: f64 = 2.321928094887362;
+const LOG2_FACC2: f64 = -3.321928094887362;
 
 /// One chunk of points for one kernel call.
 pub(crate) struct Dp5Job<'a> {
@@ -90,8 +94,8 @@ struct Slots {
     k1v: [f64; MAX_LANES],
     tau: [f64; MAX_LANES],
     h: [f64; MAX_LANES],
-    /// facold^β of the controller.
-    pfo: [f64; MAX_LANES],
+    /// log2(facold) of the controller.
+    lfo: [f64; MAX_LANES],
     /// 1.0 when the last attempt was rejected.
     lastrej: [f64; MAX_LANES],
     /// Completed periods.
@@ -126,7 +130,7 @@ impl Slots {
             k1v: z,
             tau: z,
             h: z,
-            pfo: z,
+            lfo: z,
             lastrej: z,
             n: z,
             acc: z,
@@ -196,7 +200,7 @@ impl Slots {
         self.k1v[lane] = f0[1];
         self.tau[lane] = 0.0;
         self.h[lane] = h0.min(hmax);
-        self.pfo[lane] = 1e-4f64.powf(BETA);
+        self.lfo[lane] = LOG2_FACOLD_MIN;
         self.lastrej[lane] = 0.0;
         self.n[lane] = 0.0;
         self.acc[lane] = 0.0;
@@ -232,7 +236,8 @@ impl Slots {
 struct Consts<L> {
     rtol: L,
     atol: L,
-    safe: L,
+    /// log2(safety factor).
+    lsafe: L,
     hmin: L,
     bound: L,
     max_steps: L,
@@ -354,34 +359,37 @@ fn attempt<L: Lanes>(s: &mut Slots, at: usize, k: &Consts<L>) -> Events {
     let vn = h.mul_add(comb([k1v, k3v, k4v, k5v, k6v], c7), v);
     let (k7y, k7v) = (vn, acc!(yn, vn, g6));
 
-    // Error estimate, RMS norm.
+    // Error estimate, RMS norm, squared: err² = ((ey/sy)² + (ev/sv)²)/2, one division.
     let ce = [E1, E3, E4, E5, E6, E7];
     let ey = h.mul(comb([k1y, k3y, k4y, k5y, k6y, k7y], ce));
     let ev = h.mul(comb([k1v, k3v, k4v, k5v, k6v, k7v], ce));
     let sy = k.rtol.mul_add(y.abs().max(yn.abs()), k.atol);
     let sv = k.rtol.mul_add(v.abs().max(vn.abs()), k.atol);
-    let (qy, qv) = (ey.div(sy), ev.div(sv));
-    let err = qy.mul_add(qy, qv.mul(qv)).mul(L::splat(0.5)).sqrt();
+    let (sy2, sv2) = (sy.mul(sy), sv.mul(sv));
+    let num = ev.mul(ev).mul_add(sy2, ey.mul(ey).mul(sv2));
+    let err2 = num.div(sy2.mul(sv2).mul(L::splat(2.0)));
     // NaN or ∞ (a blown-up trial) count as a huge error: reject and shrink.
     let big = L::splat(1e300);
-    let err = L::select(L::le(err, big), err, big);
+    let err2 = L::select(L::le(err2, big), err2, big);
 
-    // PI controller.
-    let lerr = log2(err.max(L::splat(1e-30)));
-    let fac11 = exp2(L::splat(EXPO1).mul(lerr));
-    let fac = fac11
-        .div(ld!(s.pfo))
-        .div(k.safe)
-        .min(L::splat(FACC1))
-        .max(L::splat(FACC2));
-    let accept = L::m_and(act, L::le(err, one));
+    // Hairer's PI controller in the log2 domain (no division, no power):
+    //   accepted: h_new = h / clamp(err^0.17 / facold^β / safe, 0.1, 5)
+    //   rejected: h_new = h / min(err^0.17 / safe, 5)
+    let lerr = L::splat(0.5).mul(log2(err2.max(L::splat(1e-60))));
+    let lfo = ld!(s.lfo);
+    let accept = L::m_and(act, L::le(err2, one));
+    let e_rej = k.lsafe.sub(L::splat(EXPO1).mul(lerr));
+    let e_acc = L::splat(BETA)
+        .mul_add(lfo, e_rej)
+        .max(L::splat(-LOG2_FACC1))
+        .min(L::splat(-LOG2_FACC2));
+    let e_rej = e_rej.max(L::splat(-LOG2_FACC1));
+    let hnew = h.mul(exp2(L::select(accept, e_acc, e_rej)));
     let lastrej = L::lt(L::splat(0.5), ld!(s.lastrej));
-    let h_acc = h.div(fac).min(hmax);
+    let h_acc = hnew.min(hmax);
     let h_acc = L::select(lastrej, h_acc.min(h), h_acc);
-    let h_rej = h.div(fac11.div(k.safe).min(L::splat(FACC1)));
-    let hnew = L::select(accept, h_acc, h_rej);
-    let lfo = lerr.max(L::splat((1e-4f64).log2()));
-    let pfo = L::select(accept, exp2(L::splat(BETA).mul(lfo)), ld!(s.pfo));
+    let hnew = L::select(accept, h_acc, hnew);
+    let lfo = L::select(accept, lerr.max(L::splat(LOG2_FACOLD_MIN)), lfo);
     let nacc = ld!(s.acc).add(L::select(accept, one, zero));
     let nrej = ld!(s.rej).add(L::select(L::m_andnot(act, accept), one, zero));
 
@@ -463,7 +471,7 @@ fn attempt<L: Lanes>(s: &mut Slots, at: usize, k: &Consts<L>) -> Events {
     st!(L::select(accept, tau_new, tau), s.tau);
     st!(n.add(L::select(cross, one, zero)), s.n);
     st!(hnew, s.h);
-    st!(pfo, s.pfo);
+    st!(lfo, s.lfo);
     st!(L::select(accept, zero, one), s.lastrej);
     st!(nacc, s.acc);
     st!(nrej, s.rej);
@@ -497,7 +505,7 @@ pub(crate) fn run<L: Lanes, const V: usize>(job: Dp5Job<'_>) {
     let k = Consts {
         rtol: L::splat(opts.tol.rtol),
         atol: L::splat(opts.tol.atol),
-        safe: L::splat(opts.tol.safety),
+        lsafe: L::splat(opts.tol.safety.log2()),
         hmin: L::splat(opts.tol.h_min),
         bound: L::splat(opts.divergence_bound),
         max_steps: L::splat(opts.max_steps as f64),
@@ -617,4 +625,17 @@ fn fail(s: &mut Slots, lane: usize, r: &mut PointResult, t: f64, e: IntegrationE
     r.status = PointStatus::Failed(e);
     s.point[lane] = EMPTY;
     s.active[lane] = 0.0;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn controller_constants_are_the_logs_they_name() {
+        assert_eq!(LOG2_FACOLD_MIN, 1e-4f64.log2());
+        assert_eq!(LOG2_FACC1, FACC1.log2());
+        assert_eq!(LOG2_FACC2, FACC2.log2());
+        assert!((EXPO1 - 0.17).abs() < 1e-15);
+    }
 }

@@ -332,7 +332,7 @@ impl Kernel {
 /// Group sizes of the AVX-512 kernels.
 mod x86v {
     pub(super) const AVX512_RK4: usize = 6;
-    pub(super) const AVX512_DP5: usize = 2;
+    pub(super) const AVX512_DP5: usize = 4;
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -225,12 +225,59 @@ fn accel<L: Lanes>(y: L, v: L, g: L, p: &Prm<L>) -> L {
     a.neg_mul_add(y, p.gamma.neg_mul_add(v, g))
 }
 
-/// One RK4 step of Eq 17 with forcing cosines `c0` (start), `ch` (midpoint), `c1` (end).
+/// `F cos − Δ` at the three stage phases of step `j`, lane by lane.
 #[inline(always)]
-fn rk4_step<L: Lanes>(y: L, v: L, p: &Prm<L>, c0: L, ch: L, c1: L) -> (L, L) {
-    let g0 = p.f.mul_sub(c0, p.delta);
-    let gh = p.f.mul_sub(ch, p.delta);
-    let g1 = p.f.mul_sub(c1, p.delta);
+fn forcing<L: Lanes>(p: &Prm<L>, tab: &CosTable, j: usize) -> (L, L, L) {
+    (
+        p.f.mul_sub(L::splat(tab.full[j]), p.delta),
+        p.f.mul_sub(L::splat(tab.half[j]), p.delta),
+        p.f.mul_sub(L::splat(tab.full[j + 1]), p.delta),
+    )
+}
+
+/// `F cos − Δ` at the stage phases for a group whose lanes share `F` and `Δ` (every Ω sweep):
+/// one broadcast per stage instead of a multiply-subtract per lane. The entries are computed
+/// with the lane type's own `mul_sub`, so they equal the per-lane values bit for bit.
+struct SharedForcing {
+    f: f64,
+    delta: f64,
+    full: Vec<f64>,
+    half: Vec<f64>,
+}
+
+impl SharedForcing {
+    fn new() -> Self {
+        Self {
+            f: f64::NAN,
+            delta: f64::NAN,
+            full: Vec::new(),
+            half: Vec::new(),
+        }
+    }
+
+    /// Makes the table hold `F`, `Δ` (recomputed only when they change).
+    fn set<L: Lanes>(&mut self, f: f64, delta: f64, tab: &CosTable) {
+        if f.to_bits() == self.f.to_bits() && delta.to_bits() == self.delta.to_bits() {
+            return;
+        }
+        let g = |c: f64| {
+            let mut buf = [0.0; MAX_LANES];
+            L::splat(f)
+                .mul_sub(L::splat(c), L::splat(delta))
+                .store(&mut buf);
+            buf[0]
+        };
+        self.full = tab.full.iter().map(|&c| g(c)).collect();
+        self.half = tab.half.iter().map(|&c| g(c)).collect();
+        self.f = f;
+        self.delta = delta;
+    }
+}
+
+/// One RK4 step of Eq 17; `g0`, `gh`, `g1` are `F cos(Ω t) − Δ` at the start, the midpoint
+/// and the end of the step.
+#[inline(always)]
+fn rk4_step<L: Lanes>(y: L, v: L, p: &Prm<L>, g0: L, gh: L, g1: L) -> (L, L) {
     let k1 = accel(y, v, g0, p);
     let y2 = v.mul_add(p.hh, y);
     let v2 = k1.mul_add(p.hh, v);
@@ -292,9 +339,14 @@ pub(crate) fn hermite_extremum<L: Lanes>(y0: L, v0: L, y1: L, v1: L, h: L) -> L 
         .add(h11.mul(h.mul(v1)))
 }
 
-/// Runs `steps` steps of one period for all `V` vectors of the group.
+/// Runs `steps` steps of one period for all `V` vectors of the group; with `SHARED`, the
+/// forcing comes from `shared` (all lanes have the same `F` and `Δ`).
 #[inline(always)]
-fn run_period<L: Lanes, const V: usize, const TRACK: bool>(s: &mut Slots, tab: &CosTable) {
+fn run_period<L: Lanes, const V: usize, const TRACK: bool, const SHARED: bool>(
+    s: &mut Slots,
+    tab: &CosTable,
+    shared: &SharedForcing,
+) {
     let w = L::W;
     let zero = L::splat(0.0);
     let mut y = [zero; V];
@@ -322,13 +374,19 @@ fn run_period<L: Lanes, const V: usize, const TRACK: bool>(s: &mut Slots, tab: &
             win[i] = L::lt(L::splat(0.5), L::load(&s.win[i * w..]));
         }
     }
-    let full = &tab.full;
-    for (j, &ch) in tab.half.iter().enumerate() {
-        let c0 = L::splat(full[j]);
-        let ch = L::splat(ch);
-        let c1 = L::splat(full[j + 1]);
+    for j in 0..tab.half.len() {
+        let g = if SHARED {
+            (
+                L::splat(shared.full[j]),
+                L::splat(shared.half[j]),
+                L::splat(shared.full[j + 1]),
+            )
+        } else {
+            (zero, zero, zero)
+        };
         for i in 0..V {
-            let (y1, v1) = rk4_step(y[i], v[i], &p[i], c0, ch, c1);
+            let (g0, gh, g1) = if SHARED { g } else { forcing(&p[i], tab, j) };
+            let (y1, v1) = rk4_step(y[i], v[i], &p[i], g0, gh, g1);
             if TRACK {
                 let turn = L::m_and(win[i], L::le(v[i].mul(v1), zero));
                 if L::m_any(turn) {
@@ -359,15 +417,9 @@ fn locate_failure<L: Lanes>(s: &Slots, lane: usize, tab: &CosTable, bound: f64) 
     let mut v = L::splat(s.v_start[lane]);
     let b = L::splat(bound);
     let mut buf = [0.0; MAX_LANES];
-    for (j, &ch) in tab.half.iter().enumerate() {
-        let (y1, v1) = rk4_step(
-            y,
-            v,
-            &p,
-            L::splat(tab.full[j]),
-            L::splat(ch),
-            L::splat(tab.full[j + 1]),
-        );
+    for j in 0..tab.half.len() {
+        let (g0, gh, g1) = forcing(&p, tab, j);
+        let (y1, v1) = rk4_step(y, v, &p, g0, gh, g1);
         y = y1;
         v = v1;
         let ok = L::m_and(L::le(y.abs(), b), L::le(v.abs(), b));
@@ -403,6 +455,7 @@ pub(crate) fn run<L: Lanes, const V: usize>(job: Rk4Job<'_>) {
     let total = opts.transient + opts.record;
     let bound = opts.divergence_bound;
     let mut s = Slots::new();
+    let mut uni = SharedForcing::new();
     let mut next = 0usize;
     loop {
         // Refill idle lanes (all lanes are at a period boundary here).
@@ -447,10 +500,22 @@ pub(crate) fn run<L: Lanes, const V: usize>(job: Rk4Job<'_>) {
         if !any_active {
             break;
         }
-        if track {
-            run_period::<L, V, true>(&mut s, table);
-        } else {
-            run_period::<L, V, false>(&mut s, table);
+        // Lanes sharing F and Δ (idle lanes have h = 0 and take any forcing).
+        let mut fd: Option<(u64, u64)> = None;
+        let mut shared = true;
+        for lane in (0..nl).filter(|&l| s.point[l] != EMPTY) {
+            let key = (s.f[lane].to_bits(), s.delta[lane].to_bits());
+            shared &= *fd.get_or_insert(key) == key;
+        }
+        if shared {
+            let (f, d) = fd.map_or((0.0, 0.0), |(a, b)| (f64::from_bits(a), f64::from_bits(b)));
+            uni.set::<L>(f, d, table);
+        }
+        match (track, shared) {
+            (true, true) => run_period::<L, V, true, true>(&mut s, table, &uni),
+            (true, false) => run_period::<L, V, true, false>(&mut s, table, &uni),
+            (false, true) => run_period::<L, V, false, true>(&mut s, table, &uni),
+            (false, false) => run_period::<L, V, false, false>(&mut s, table, &uni),
         }
         for lane in 0..nl {
             let i = s.point[lane];
