@@ -68,15 +68,15 @@ const D6: f64 = -1453857185.0 / 822651844.0;
 const D7: f64 = 69997945.0 / 29380423.0;
 
 // Controller (Hairer): fac11 = err^(0.2 − 0.75 β), fac = fac11 / facold^β, h_new = h / fac
-// with 1/fac in [1/10, 1/0.2].
+// with fac in [FACC2, FACC1] = [0.1, 5], i.e. the step changes by a factor in [0.2, 10].
 const BETA: f64 = 0.04;
 const EXPO1: f64 = 0.2 - BETA * 0.75;
-const FACC1: f64 = 5.0;
-const FACC2: f64 = 0.1;
 /// log2 of facold's floor 1e-4 (also its initial value).
 const LOG2_FACOLD_MIN: f64 = -13.287712379549449;
+/// log2(FACC1) = log2(5).
 const LOG2_FACC1: f64 = 2.321928094887362;
-const LOG2_FACC2: f64 = -3.321928094887362;
+/// log2(FACC2) = log2(0.1).
+const LOG2_FACC2: f64 = -std::f64::consts::LOG2_10;
 
 /// One chunk of points for one kernel call.
 pub(crate) struct Dp5Job<'a> {
@@ -634,8 +634,8 @@ mod tests {
     #[test]
     fn controller_constants_are_the_logs_they_name() {
         assert_eq!(LOG2_FACOLD_MIN, 1e-4f64.log2());
-        assert_eq!(LOG2_FACC1, FACC1.log2());
-        assert_eq!(LOG2_FACC2, FACC2.log2());
+        assert_eq!(LOG2_FACC1, 5f64.log2());
+        assert!((LOG2_FACC2 - 0.1f64.log2()).abs() < 1e-15);
         assert!((EXPO1 - 0.17).abs() < 1e-15);
     }
 }

@@ -69,6 +69,10 @@ pub(crate) trait Lanes: Copy {
     /// `2^n` for integer-valued `n` in `[-1022, 1023]`.
     fn exp2i(n: Self) -> Self;
 
+    /// `self` with the sign flipped in the lanes where the integer carried by `t` is odd, where
+    /// `t = j + 1.5·2^52` exactly (so the low mantissa bit of `t` is the parity of `j`).
+    fn flip_sign_if_odd(self, t: Self) -> Self;
+
     /// Whether any lane of `m` is set.
     #[inline(always)]
     fn m_any(m: Self::M) -> bool {
@@ -249,6 +253,136 @@ impl<const W: usize, const FMA: bool> Lanes for Arr<W, FMA> {
         }
         Self(r)
     }
+    #[inline(always)]
+    fn flip_sign_if_odd(self, t: Self) -> Self {
+        let mut r = [0.0; W];
+        for i in 0..W {
+            r[i] = f64::from_bits(self.0[i].to_bits() ^ (t.0[i].to_bits() << 63));
+        }
+        Self(r)
+    }
+}
+
+/// `V` vectors of `L` processed as one wider vector: every operation is applied to the `V`
+/// parts one after the other, so independent work sits side by side in the instruction stream
+/// (the out-of-order window then hides the FMA latency without having to look across whole
+/// steps). No closures here: they would be compiled without the entry point's target
+/// features and could keep the intrinsics out of line.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Multi<L, const V: usize>(pub [L; V]);
+
+macro_rules! multi_op {
+    ($name:ident($($arg:ident),*)) => {
+        #[inline(always)]
+        fn $name(self $(, $arg: Self)*) -> Self {
+            let mut r = self.0;
+            for i in 0..V {
+                r[i] = self.0[i].$name($($arg.0[i]),*);
+            }
+            Self(r)
+        }
+    };
+}
+
+macro_rules! multi_cmp {
+    ($name:ident) => {
+        #[inline(always)]
+        fn $name(self, b: Self) -> Self::M {
+            let mut r = [self.0[0].$name(b.0[0]); V];
+            for i in 1..V {
+                r[i] = self.0[i].$name(b.0[i]);
+            }
+            r
+        }
+    };
+}
+
+macro_rules! multi_mask {
+    ($name:ident) => {
+        #[inline(always)]
+        fn $name(a: Self::M, b: Self::M) -> Self::M {
+            let mut r = a;
+            for i in 0..V {
+                r[i] = L::$name(a[i], b[i]);
+            }
+            r
+        }
+    };
+}
+
+impl<L: Lanes, const V: usize> Lanes for Multi<L, V> {
+    const W: usize = L::W * V;
+    type M = [L::M; V];
+
+    #[inline(always)]
+    fn splat(x: f64) -> Self {
+        Self([L::splat(x); V])
+    }
+    #[inline(always)]
+    fn load(s: &[f64]) -> Self {
+        let s = &s[..L::W * V];
+        let mut r = [L::load(s); V];
+        for i in 1..V {
+            r[i] = L::load(&s[i * L::W..]);
+        }
+        Self(r)
+    }
+    #[inline(always)]
+    fn store(self, s: &mut [f64]) {
+        let s = &mut s[..L::W * V];
+        for i in 0..V {
+            self.0[i].store(&mut s[i * L::W..]);
+        }
+    }
+    multi_op!(add(b));
+    multi_op!(sub(b));
+    multi_op!(mul(b));
+    multi_op!(div(b));
+    multi_op!(mul_add(b, c));
+    multi_op!(neg_mul_add(b, c));
+    multi_op!(mul_sub(b, c));
+    multi_op!(min(b));
+    multi_op!(max(b));
+    multi_op!(abs());
+    multi_op!(sqrt());
+    multi_op!(flip_sign_if_odd(t));
+    multi_cmp!(lt);
+    multi_cmp!(le);
+    multi_mask!(m_and);
+    multi_mask!(m_or);
+    multi_mask!(m_andnot);
+    #[inline(always)]
+    fn m_bits(m: Self::M) -> u64 {
+        let mut b = 0u64;
+        for (i, &x) in m.iter().enumerate() {
+            b |= L::m_bits(x) << (i * L::W);
+        }
+        b
+    }
+    #[inline(always)]
+    fn select(m: Self::M, a: Self, b: Self) -> Self {
+        let mut r = a.0;
+        for i in 0..V {
+            r[i] = L::select(m[i], a.0[i], b.0[i]);
+        }
+        Self(r)
+    }
+    #[inline(always)]
+    fn frexp1(self) -> (Self, Self) {
+        let (mut m, mut e) = (self.0, self.0);
+        for i in 0..V {
+            (m[i], e[i]) = self.0[i].frexp1();
+        }
+        (Self(m), Self(e))
+    }
+    #[inline(always)]
+    fn exp2i(n: Self) -> Self {
+        let mut r = n.0;
+        for i in 0..V {
+            r[i] = L::exp2i(n.0[i]);
+        }
+        Self(r)
+    }
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -396,6 +530,17 @@ mod x86 {
             // SAFETY: AVX-512F present (module invariant). scalef(1, n) = 2^floor(n), exact.
             Self(unsafe { _mm512_scalef_pd(_mm512_set1_pd(1.0), n.0) })
         }
+        #[inline(always)]
+        fn flip_sign_if_odd(self, t: Self) -> Self {
+            // SAFETY: AVX-512F present (module invariant). Integer shift and xor (AVX-512F).
+            unsafe {
+                let sign = _mm512_slli_epi64::<63>(_mm512_castpd_si512(t.0));
+                Self(_mm512_castsi512_pd(_mm512_xor_si512(
+                    _mm512_castpd_si512(self.0),
+                    sign,
+                )))
+            }
+        }
     }
 
     /// Shared body of the 256- and 128-bit implementations (they differ in intrinsic names
@@ -407,7 +552,7 @@ mod x86 {
          sqrt=$sqrt:ident, and=$and:ident, or=$or:ident, andnot=$andnot:ident,
          movemask=$movemask:ident, castpd_si=$castpd_si:ident, castsi_pd=$castsi_pd:ident,
          srli=$srli:ident, slli=$slli:ident, andi=$andi:ident, ori=$ori:ident,
-         set1i=$set1i:ident) => {
+         xori=$xori:ident, set1i=$set1i:ident) => {
             #[inline(always)]
             fn splat(x: f64) -> Self {
                 // SAFETY: the feature is present (module invariant, top of lanes.rs).
@@ -510,6 +655,14 @@ mod x86 {
                     Self($castsi_pd($slli::<52>($castpd_si(t))))
                 }
             }
+            #[inline(always)]
+            fn flip_sign_if_odd(self, t: Self) -> Self {
+                // SAFETY: feature present (module invariant). Integer shift and xor.
+                unsafe {
+                    let sign = $slli::<63>($castpd_si(t.0));
+                    Self($castsi_pd($xori($castpd_si(self.0), sign)))
+                }
+            }
         };
     }
 
@@ -540,6 +693,7 @@ mod x86 {
             slli = _mm256_slli_epi64,
             andi = _mm256_and_si256,
             ori = _mm256_or_si256,
+            xori = _mm256_xor_si256,
             set1i = _mm256_set1_epi64x
         );
 
@@ -602,6 +756,7 @@ mod x86 {
             slli = _mm_slli_epi64,
             andi = _mm_and_si128,
             ori = _mm_or_si128,
+            xori = _mm_xor_si128,
             set1i = _mm_set1_epi64x
         );
 

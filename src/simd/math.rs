@@ -17,35 +17,27 @@ pub(crate) fn round<L: Lanes>(x: L) -> L {
     x.add(m).sub(m)
 }
 
-// π/2 = P1 + P2 + P3 (fdlibm's split): P1 has 31 significant bits and P2 32, so `j · P1` and
-// `j · P2` are exact for |j| < 2^21; the residual π/2 − (P1 + P2 + P3) is 1.0e-37.
+// π/2 = P1 + P2 + P3 (fdlibm's split): P1 has 31 significant bits and P2 32, so `k · P1` and
+// `k · P2` are exact for |k| < 2^21; the residual π/2 − (P1 + P2 + P3) is 1.0e-37.
 const PIO2_1: f64 = f64::from_bits(0x3ff9_21fb_5440_0000); // 1.57079632673412561417
 const PIO2_2: f64 = f64::from_bits(0x3dd0_b461_1a60_0000); // 6.07710050630396597660e-11
 const PIO2_3: f64 = f64::from_bits(0x3ba3_198a_2e03_7073); // 2.02226624879595063154e-21
 
-// Minimax polynomials on [−π/4, π/4] (Cephes `sin.c`): sin r = r + r³ S(r²),
-// cos r = 1 − r²/2 + r⁴ C(r²); their own relative error is below 0.1 ulp there.
-#[allow(clippy::excessive_precision)] // the published digits
-const SIN: [f64; 6] = [
-    1.58962301576546568060e-10,
-    -2.50507477628578072866e-8,
-    2.75573136213857245213e-6,
-    -1.98412698295895385996e-4,
-    8.33333333332211858878e-3,
-    -1.66666666666666307295e-1,
-];
-#[allow(clippy::excessive_precision)]
-const COS: [f64; 6] = [
-    -1.13585365213876817300e-11,
-    2.08757008419747316778e-9,
-    -2.75573141792967388112e-7,
-    2.48015872888517045348e-5,
-    -1.38888888888730564116e-3,
-    4.16666666666665929218e-2,
+// sin r = r + r³ S(r²) on [−π/2, π/2]: least-squares fit of the relative error on Chebyshev
+// nodes in 200-bit arithmetic; the polynomial's own relative error is 1.0e-17 (0.1 ulp).
+const SIN: [f64; 8] = [
+    2.721066875073698e-15,
+    -7.642980306560046e-13,
+    1.6058939232146187e-10,
+    -2.5052106862247402e-08,
+    2.7557319211005384e-06,
+    -0.0001984126984120831,
+    0.008333333333333191,
+    -0.16666666666666666,
 ];
 
 #[inline(always)]
-fn horner<L: Lanes>(c: &[f64; 6], z: L) -> L {
+fn horner<L: Lanes, const K: usize>(c: &[f64; K], z: L) -> L {
     let mut p = L::splat(c[0]);
     for &a in &c[1..] {
         p = p.mul_add(z, L::splat(a));
@@ -53,31 +45,28 @@ fn horner<L: Lanes>(c: &[f64; 6], z: L) -> L {
     p
 }
 
-/// `cos x` lane by lane, for `|x| < 3·10^6` (the reduction is exact up to there); about 1 ulp
-/// (the tests bound it against `f64::cos`).
+/// `cos x` lane by lane, for `|x| < 6·10^6` (the reduction is exact up to there); within
+/// 2 ulp of `f64::cos` (the tests measure it), 19 operations and no table or branch.
 ///
-/// Range reduction: `j = round(2x/π)`, `r = x − j·π/2` in three parts (Cody–Waite), so
-/// `|r| ≤ π/4` and `cos x` is `±cos r` or `±sin r` by `j mod 4`. The quadrant is found in
-/// floating point (`j − 4·round(j/4)` is in {−2, …, 2}), so no integer lanes are needed.
+/// `cos x = sin(x + π/2) = (−1)^j sin r` with `j = round(x/π + 1/2)` and
+/// `r = x − (j − 1/2) π ∈ [−π/2, π/2]`. `(j − 1/2) π = k · π/2` with `k = 2j − 1` odd, so the
+/// reduction by the three-part π/2 (Cody–Waite) is exact in its first two parts and `r` keeps
+/// its relative accuracy near the zeros of the cosine. The parity of `j` is read from the bits
+/// of the rounded value (the `1.5·2^52` trick) and flips the sign bit.
 #[inline(always)]
 pub(crate) fn cos<L: Lanes>(x: L) -> L {
-    let j = round(x.mul(L::splat(std::f64::consts::FRAC_2_PI)));
-    let r = j.neg_mul_add(L::splat(PIO2_1), x);
-    let r = j.neg_mul_add(L::splat(PIO2_2), r);
-    let r = j.neg_mul_add(L::splat(PIO2_3), r);
+    let magic = L::splat(ROUND_MAGIC);
+    let t = x
+        .mul_add(L::splat(std::f64::consts::FRAC_1_PI), L::splat(0.5))
+        .add(magic);
+    // k = 2j − 1, exact.
+    let k = L::splat(2.0).mul_sub(t.sub(magic), L::splat(1.0));
+    let r = k.neg_mul_add(L::splat(PIO2_1), x);
+    let r = k.neg_mul_add(L::splat(PIO2_2), r);
+    let r = k.neg_mul_add(L::splat(PIO2_3), r);
     let z = r.mul(r);
-    let sin_r = r.mul(z).mul_add(horner(&SIN, z), r);
-    let cos_r = z
-        .mul(z)
-        .mul_add(horner(&COS, z), L::splat(0.5).neg_mul_add(z, L::splat(1.0)));
-    // q in {-2, -1, 0, 1, 2} with q ≡ j (mod 4).
-    let q = L::splat(4.0).neg_mul_add(round(j.mul(L::splat(0.25))), j);
-    let aq = q.abs();
-    let odd = L::m_and(L::le(L::splat(0.5), aq), L::le(aq, L::splat(1.5)));
-    // cos x = cos r, −sin r, −cos r, sin r for j ≡ 0, 1, 2, 3.
-    let neg = L::m_or(L::lt(L::splat(0.5), q), L::lt(L::splat(1.5), aq));
-    let v = L::select(odd, sin_r, cos_r);
-    L::select(neg, L::splat(0.0).sub(v), v)
+    let s = r.mul(z).mul_add(horner(&SIN, z), r);
+    s.flip_sign_if_odd(t)
 }
 
 /// `log2 x` for positive normal `x`, relative error below 1e-9 (enough for step-size control).
@@ -140,7 +129,7 @@ mod tests {
     }
 
     #[test]
-    fn cos_matches_libm_within_one_ulp_on_dp5_phases_and_two_elsewhere() {
+    fn cos_matches_libm_within_two_ulp() {
         // Deterministic pseudo-random arguments over several ranges, plus the octant edges.
         let mut s = 0x2545_f491_4f6c_dd1du64;
         let mut next = || {
@@ -215,6 +204,46 @@ mod tests {
             (-7.6, -8.0),
         ] {
             assert_eq!(round(S::splat(x)).0[0], r);
+        }
+    }
+
+    /// `f` on every supported x86 lane type gives the bits of the scalar twin (`Arr<1, FMA>`).
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn every_lane_type_gives_the_scalar_bits() {
+        use crate::simd::lanes::{Avx2, Avx512, Sse2};
+        fn apply<L: Lanes>(xs: &[f64]) -> Vec<f64> {
+            let mut out = vec![0.0; xs.len()];
+            for (x, o) in xs.chunks(L::W).zip(out.chunks_mut(L::W)) {
+                let c = cos(L::load(x));
+                let l = log2(L::load(x).abs().max(L::splat(1e-300)));
+                let e = exp2(L::load(x).mul(L::splat(0.01)));
+                c.add(l.mul(L::splat(1e-3))).add(e.mul(L::splat(1e-6))).store(o);
+            }
+            out
+        }
+        #[target_feature(enable = "avx512f")]
+        fn on_avx512(xs: &[f64]) -> Vec<f64> {
+            apply::<Avx512>(xs)
+        }
+        #[target_feature(enable = "avx2,fma")]
+        fn on_avx2(xs: &[f64]) -> Vec<f64> {
+            apply::<Avx2>(xs)
+        }
+        let xs: Vec<f64> = (0..4096).map(|i| (i as f64 - 2048.0) * 0.731).collect();
+        let fma = apply::<Arr<1, true>>(&xs);
+        let plain = apply::<Arr<1, false>>(&xs);
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&apply::<Sse2>(&xs)), bits(&plain));
+        assert_eq!(bits(&apply::<Arr<4, true>>(&xs)), bits(&fma));
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: AVX-512F was detected just above.
+            assert_eq!(bits(&unsafe { on_avx512(&xs) }), bits(&fma));
+        }
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+        {
+            // SAFETY: AVX2 and FMA were detected just above.
+            assert_eq!(bits(&unsafe { on_avx2(&xs) }), bits(&fma));
         }
     }
 }

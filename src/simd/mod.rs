@@ -331,7 +331,7 @@ impl Kernel {
 
 /// Group sizes of the AVX-512 kernels.
 mod x86v {
-    pub(super) const AVX512_RK4: usize = 6;
+    pub(super) const AVX512_RK4: usize = 5;
     pub(super) const AVX512_DP5: usize = 4;
 }
 
@@ -489,7 +489,7 @@ fn prepare(
 
 /// The entry points per kernel. The group sizes here must match [`Kernel::vectors`].
 mod dispatch {
-    use super::lanes::Arr;
+    use super::lanes::{Arr, Multi};
     use super::{Kernel, dp5, rk4};
 
     pub(super) fn run_rk4(k: Kernel, job: rk4::Rk4Job<'_>) {
@@ -527,7 +527,7 @@ mod dispatch {
             }
             #[cfg(target_arch = "x86_64")]
             Kernel::Sse2 => x86::dp5_sse2(job),
-            Kernel::Portable => dp5::run::<Arr<4, true>, 2>(job),
+            Kernel::Portable => dp5::run::<Multi<Arr<4, true>, 2>, 1>(job),
             Kernel::Scalar => dp5::run::<Arr<1, false>, 1>(job),
             Kernel::ScalarFma => dp5::run::<Arr<1, true>, 1>(job),
             _ => unreachable!("kernel {k:?} was resolved and checked by prepare()"),
@@ -538,7 +538,7 @@ mod dispatch {
     /// enabled (`#[target_feature]`); the lane methods are `#[inline(always)]` into them.
     #[cfg(target_arch = "x86_64")]
     mod x86 {
-        use super::super::lanes::{Avx2, Avx512, Sse2};
+        use super::super::lanes::{Avx2, Avx512, Multi, Sse2};
         use super::super::x86v;
         use super::{dp5, rk4};
 
@@ -555,14 +555,14 @@ mod dispatch {
         }
         #[target_feature(enable = "avx512f")]
         pub(super) fn dp5_avx512(job: dp5::Dp5Job<'_>) {
-            dp5::run::<Avx512, { x86v::AVX512_DP5 }>(job)
+            dp5::run::<Multi<Avx512, { x86v::AVX512_DP5 }>, 1>(job)
         }
         #[target_feature(enable = "avx2,fma")]
         pub(super) fn dp5_avx2(job: dp5::Dp5Job<'_>) {
-            dp5::run::<Avx2, 4>(job)
+            dp5::run::<Multi<Avx2, 4>, 1>(job)
         }
         pub(super) fn dp5_sse2(job: dp5::Dp5Job<'_>) {
-            dp5::run::<Sse2, 4>(job)
+            dp5::run::<Multi<Sse2, 4>, 1>(job)
         }
     }
 }

@@ -278,20 +278,25 @@ impl SharedForcing {
 /// and the end of the step.
 #[inline(always)]
 fn rk4_step<L: Lanes>(y: L, v: L, p: &Prm<L>, g0: L, gh: L, g1: L) -> (L, L) {
+    // x + (k1 + 2 k2 + 2 k3 + k4) h/6, the sums accumulated as the stages go so that each
+    // stage value dies at its last use (no register copies in the 3-operand FMA forms).
+    let two = L::splat(2.0);
     let k1 = accel(y, v, g0, p);
     let y2 = v.mul_add(p.hh, y);
     let v2 = k1.mul_add(p.hh, v);
     let k2 = accel(y2, v2, gh, p);
     let y3 = v2.mul_add(p.hh, y);
+    let sy = v2.mul_add(two, v);
     let v3 = k2.mul_add(p.hh, v);
+    let sv = k2.mul_add(two, k1);
     let k3 = accel(y3, v3, gh, p);
+    let sy = v3.mul_add(two, sy);
     let y4 = v3.mul_add(p.h, y);
+    let sv = k3.mul_add(two, sv);
     let v4 = k3.mul_add(p.h, v);
     let k4 = accel(y4, v4, g1, p);
-    // x + (k1 + 2 (k2 + k3) + k4) h/6, in the order of the scalar `Rk4`.
-    let two = L::splat(2.0);
-    let sy = v2.add(v3).mul_add(two, v).add(v4);
-    let sv = k2.add(k3).mul_add(two, k1).add(k4);
+    let sy = sy.add(v4);
+    let sv = sv.add(k4);
     (sy.mul_add(p.h6, y), sv.mul_add(p.h6, v))
 }
 
