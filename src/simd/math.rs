@@ -218,7 +218,9 @@ mod tests {
                 let c = cos(L::load(x));
                 let l = log2(L::load(x).abs().max(L::splat(1e-300)));
                 let e = exp2(L::load(x).mul(L::splat(0.01)));
-                c.add(l.mul(L::splat(1e-3))).add(e.mul(L::splat(1e-6))).store(o);
+                c.add(l.mul(L::splat(1e-3)))
+                    .add(e.mul(L::splat(1e-6)))
+                    .store(o);
             }
             out
         }

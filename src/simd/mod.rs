@@ -321,7 +321,7 @@ impl Kernel {
     fn vectors(self, method: Method) -> usize {
         match (self.resolve(), method) {
             (Kernel::Avx512, Method::Rk4) => x86v::AVX512_RK4,
-            (Kernel::Avx512, Method::Dp5) => x86v::AVX512_DP5,
+            (Kernel::Avx512, Method::Dp5) => x86v::AVX512_DP5_MULTI * x86v::AVX512_DP5_GROUPS,
             (Kernel::Avx2 | Kernel::Sse2, _) => 4,
             (Kernel::Portable, _) => 2,
             _ => 1,
@@ -329,10 +329,15 @@ impl Kernel {
     }
 }
 
-/// Group sizes of the AVX-512 kernels.
+/// Group sizes of the AVX-512 kernels (measured on the BIF workload: RK4 with 4, 5, 6 vectors
+/// ran in 0.106, 0.101, 0.102 s; DP5 with 4 interleaved, 2 × 2 and 2 × 3 in 1.08, 0.95-1.03,
+/// 0.98 s).
 mod x86v {
+    /// Vectors per RK4 group.
     pub(super) const AVX512_RK4: usize = 5;
-    pub(super) const AVX512_DP5: usize = 4;
+    /// DP5: vectors interleaved per attempt (`Multi`), and attempts per group.
+    pub(super) const AVX512_DP5_MULTI: usize = 2;
+    pub(super) const AVX512_DP5_GROUPS: usize = 2;
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -555,14 +560,14 @@ mod dispatch {
         }
         #[target_feature(enable = "avx512f")]
         pub(super) fn dp5_avx512(job: dp5::Dp5Job<'_>) {
-            dp5::run::<Multi<Avx512, { x86v::AVX512_DP5 }>, 1>(job)
+            dp5::run::<Multi<Avx512, { x86v::AVX512_DP5_MULTI }>, { x86v::AVX512_DP5_GROUPS }>(job)
         }
         #[target_feature(enable = "avx2,fma")]
         pub(super) fn dp5_avx2(job: dp5::Dp5Job<'_>) {
-            dp5::run::<Multi<Avx2, 4>, 1>(job)
+            dp5::run::<Multi<Avx2, 2>, 2>(job)
         }
         pub(super) fn dp5_sse2(job: dp5::Dp5Job<'_>) {
-            dp5::run::<Multi<Sse2, 4>, 1>(job)
+            dp5::run::<Multi<Sse2, 2>, 2>(job)
         }
     }
 }
