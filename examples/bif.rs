@@ -12,6 +12,7 @@
 //! Prints one `RESULT key=value ...` line (CPU seconds of all threads during the sweep, from
 //! `/proc/self/task/*/schedstat`; wall seconds; steps; ns per step) and, with `--dump FILE`,
 //! writes the Poincaré points `y y'` of the grid point nearest Ω = 1.8 (`--omega` to change).
+//! `--no-range` skips the location of the extrema of `y` (the amplitude).
 
 use std::time::Instant;
 use yawdyn::models::{Duffing, DuffingParams};
@@ -23,7 +24,7 @@ fn usage() -> ! {
     eprintln!(
         "usage: bif [--variant A|B] [--n N] [--kernel auto|avx512|avx2|sse2|portable|scalar|scalar-fma]\n\
          \x20          [--transient P] [--record P] [--steps S] [--tol TOL] [--repeat R]\n\
-         \x20          [--omega W] [--dump FILE]"
+         \x20          [--omega W] [--dump FILE] [--no-range]"
     );
     std::process::exit(2)
 }
@@ -47,6 +48,7 @@ fn main() {
     let mut repeat = 1usize;
     let mut omega_dump = 1.8f64;
     let mut dump: Option<String> = None;
+    let mut track_range = true;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         let mut val = || args.next().unwrap_or_else(|| usage());
@@ -72,6 +74,7 @@ fn main() {
             "--repeat" => repeat = val().parse().unwrap_or_else(|_| usage()),
             "--omega" => omega_dump = val().parse().unwrap_or_else(|_| usage()),
             "--dump" => dump = Some(val()),
+            "--no-range" => track_range = false,
             _ => usage(),
         }
     }
@@ -102,6 +105,7 @@ fn main() {
                 steps_per_period: steps,
                 transient,
                 record,
+                track_range,
                 ..Rk4Options::default()
             };
             sweep_rk4_with(kernel, &points, [0.0, 0.0], &o, &mut out)
@@ -109,6 +113,7 @@ fn main() {
             let mut o = Dp5Options {
                 transient,
                 record,
+                track_range,
                 ..Dp5Options::default()
             };
             o.tol.rtol = tol;
