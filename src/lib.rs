@@ -17,6 +17,7 @@
 // NaN-rejecting range checks are written `!(x > 0.0)` on purpose.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod abkowitz;
 pub mod analysis;
 pub mod config;
 pub mod integrate;
