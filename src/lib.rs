@@ -19,6 +19,7 @@
 
 pub mod analysis;
 pub mod config;
+pub mod continuation;
 pub mod integrate;
 pub mod models;
 pub mod output;
