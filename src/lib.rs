@@ -20,6 +20,7 @@
 pub mod abkowitz;
 pub mod analysis;
 pub mod config;
+pub mod continuation;
 pub mod integrate;
 pub mod models;
 pub mod output;
