@@ -9,22 +9,32 @@
 //!   [`InstantRudder`] (`N = 6`) and [`ServoRudder`] (`N = 7`) as `OdeSystem`s.
 //! - [`steady`]: steady turns by Newton, their stability, the folds of an S-shaped curve.
 //! - [`fit`]: least squares of `δ = a r + b r² + c r³ + d`.
+//! - [`trials`]: turning circle and zig-zag runs and their measures from the track.
+//! - [`compare`]: the reduced yaw model (Eq 15) against the full model, same autopilot and wave.
 //!
 //! Inputs are in the prime system (lengths in L, speeds in U, time in L/U, angles in rad);
 //! [`Units`] turns results into metres, seconds and degrees.
 
+pub mod compare;
 pub mod fit;
 pub mod model;
+pub mod plot;
 pub mod presets;
 pub mod steady;
 pub mod steering;
+pub mod trials;
 
+pub use compare::{CompareError, CompareOptions, CompareRow, CompareSeries, Comparison, compare};
 pub use fit::{FitError, HFit, LinearLimit, fit_h};
 pub use model::{Abkowitz, AbkowitzError, SurgeMode, WaveMoment, linear_part};
 pub use steady::{Fold, NewtonOptions, Spiral, SteadyError, SteadyTurn, SteadyTurns};
 pub use steering::{
     FixedRudder, HeadingPd, InstantRudder, Motion, Rudder, RudderError, ServoRudder, ShipSystem,
     Steering, TrackPoint, YawRatePd,
+};
+pub use trials::{
+    TrialError, TurningCircle, TurningOptions, ZigZag, ZigZagOptions, ZigZagOutcome, fit_circle,
+    simulate, turning_circle, turning_measures, zigzag, zigzag_measures,
 };
 
 /// Prime-system to dimensional conversion for one ship.

@@ -10,7 +10,10 @@
 //! (sway-yaw, plus surge when it is dynamic): stable when every real part is negative. The heading
 //! and position are cyclic and do not enter.
 //!
-//! Two ways to trace a curve:
+//! Three ways to trace a curve:
+//! - [`SteadyTurns::continuation`]: pseudo-arclength continuation in δ with the crate's
+//!   continuation engine ([`crate::continuation`]), from the straight course (δ = 0) towards both
+//!   ends of the range; it follows an S-shaped curve through its folds and locates them.
 //! - [`SteadyTurns::sweep_delta`]: Newton at each δ of a grid, warm-started from the previous
 //!   point. On an S-shaped curve it jumps at the folds (the hysteresis a spiral test sees).
 //! - [`SteadyTurns::trace_by_yaw_rate`]: Newton at each r of a grid for the unknowns
@@ -19,7 +22,10 @@
 //!   search on `dδ/dr`.
 
 use super::model::{Abkowitz, SurgeMode};
-use nalgebra::{Matrix2, Matrix3, Vector3};
+use crate::continuation::{
+    self as cont, Branch, ContinuationOptions, EvalError, Problem, SpecialKind, Stability,
+};
+use nalgebra::{Complex, DMatrix, DVector, Matrix2, Matrix3, Vector3};
 use serde::Serialize;
 
 /// Newton's method settings.
@@ -81,6 +87,9 @@ pub enum SteadyError {
         /// What is wrong.
         what: String,
     },
+    /// The continuation engine could not start or stalled.
+    #[error("continuation of the steady-turn curve: {0}")]
+    Continuation(String),
     /// No point of a sweep converged.
     #[error(
         "no steady turn in the range delta = [{from_deg}, {to_deg}] deg ({reason}); with a \
@@ -137,6 +146,10 @@ pub struct Spiral {
     pub points: Vec<SteadyTurn>,
     /// Folds, in order along the curve.
     pub folds: Vec<Fold>,
+    /// Whether the curve was traced over the whole range requested.
+    pub complete: bool,
+    /// How the trace ended (for reports).
+    pub end: String,
 }
 
 impl Spiral {
@@ -358,6 +371,96 @@ impl SteadyTurns {
         Ok(out)
     }
 
+    /// The whole steady-turn curve for `δ ∈ [from, to]` (rad) by pseudo-arclength continuation,
+    /// started from the steady state at the rudder angle nearest to 0 and continued towards both
+    /// ends; folds are located by the engine. `opts.lambda_min`, `lambda_max` and `direction`
+    /// are set here.
+    pub fn continuation(
+        &self,
+        from: f64,
+        to: f64,
+        opts: &ContinuationOptions,
+    ) -> Result<Spiral, SteadyError> {
+        check_delta(from)?;
+        check_delta(to)?;
+        if !(from < to) {
+            return Err(SteadyError::BadGrid {
+                what: format!(
+                    "the rudder range [{}, {}] deg must be increasing",
+                    from.to_degrees(),
+                    to.to_degrees()
+                ),
+            });
+        }
+        let d0 = 0f64.clamp(from, to);
+        let start = self
+            .solve(d0, &self.linear_guess(d0), &NewtonOptions::default())
+            .map_err(|e| SteadyError::NoneInRange {
+                from_deg: from.to_degrees(),
+                to_deg: to.to_degrees(),
+                reason: e.to_string(),
+            })?;
+        let prob = SpiralProblem { turns: self };
+        let u0 = prob.pack(&Vector3::new(start.du, start.v, start.r));
+        let mut o = *opts;
+        o.lambda_min = from;
+        o.lambda_max = to;
+        let run = |direction: f64| -> Result<Option<Branch>, SteadyError> {
+            if (direction < 0.0 && d0 <= from) || (direction > 0.0 && d0 >= to) {
+                return Ok(None);
+            }
+            let mut oo = o;
+            oo.direction = direction;
+            cont::continuation(&prob, &u0, d0, &oo)
+                .map(Some)
+                .map_err(|e| SteadyError::Continuation(e.to_string()))
+        };
+        let lower = run(-1.0)?;
+        let upper = run(1.0)?;
+        // Branch A reversed, then branch B without its (shared) first point: one connected
+        // curve, whichever ends each branch reached (on an S-curve the branch started towards
+        // decreasing δ turns at a fold and ends at the upper end of the range).
+        let mut points = Vec::new();
+        let mut folds = Vec::new();
+        let mut complete = true;
+        let mut end = Vec::new();
+        if let Some(b) = &lower {
+            complete &= b.end.is_complete();
+            end.push(format!("started towards decreasing delta: {}", b.end));
+            for p in b.points.iter().rev() {
+                let x = prob.unpack(&p.u);
+                points.push(self.point(p.lambda, &x, p.newton_iters));
+            }
+            let f: Vec<_> = b.special_of(SpecialKind::Fold).collect();
+            for f in f.iter().rev() {
+                folds.push(prob.fold(f.lambda, &f.u));
+            }
+        }
+        if let Some(b) = &upper {
+            complete &= b.end.is_complete();
+            end.push(format!("started towards increasing delta: {}", b.end));
+            let skip = usize::from(lower.is_some());
+            for p in b.points.iter().skip(skip) {
+                let x = prob.unpack(&p.u);
+                points.push(self.point(p.lambda, &x, p.newton_iters));
+            }
+            for f in b.special_of(SpecialKind::Fold) {
+                folds.push(prob.fold(f.lambda, &f.u));
+            }
+        }
+        // Orient the curve by increasing r.
+        if points.len() > 1 && points[0].r > points[points.len() - 1].r {
+            points.reverse();
+            folds.reverse();
+        }
+        Ok(Spiral {
+            points,
+            folds,
+            complete,
+            end: end.join("; "),
+        })
+    }
+
     /// Newton for `(ū, v, δ)` at fixed yaw rate `r`.
     fn solve_at_r(
         &self,
@@ -459,7 +562,12 @@ impl SteadyTurns {
             .iter()
             .map(|(r, y, it, _)| self.point(y[2], &Vector3::new(y[0], y[1], *r), *it))
             .collect();
-        Ok(Spiral { points, folds })
+        Ok(Spiral {
+            points,
+            folds,
+            complete: true,
+            end: format!("yaw-rate grid r = [{r_from}, {r_to}] with {n} points"),
+        })
     }
 
     /// Secant-bisection (Illinois) on `g(r) = dδ/dr` between two bracketing points.
@@ -517,10 +625,101 @@ impl SteadyTurns {
     }
 }
 
+/// The steady-turn residual as a continuation [`Problem`] in `λ = δ`: unknowns `[v, r]` (surge
+/// frozen) or `[ū, v, r]`, residual rows divided by the mass `m` so that they are of the order of
+/// the unknowns (the engine's tolerances are absolute).
+struct SpiralProblem<'a> {
+    turns: &'a SteadyTurns,
+}
+
+impl SpiralProblem<'_> {
+    fn frozen(&self) -> bool {
+        self.turns.frozen()
+    }
+    fn pack(&self, x: &Vector3<f64>) -> DVector<f64> {
+        if self.frozen() {
+            DVector::from_column_slice(&[x[1], x[2]])
+        } else {
+            DVector::from_column_slice(x.as_slice())
+        }
+    }
+    fn unpack(&self, u: &DVector<f64>) -> Vector3<f64> {
+        if self.frozen() {
+            Vector3::new(0.0, u[0], u[1])
+        } else {
+            Vector3::new(u[0], u[1], u[2])
+        }
+    }
+    fn fold(&self, delta: f64, u: &DVector<f64>) -> Fold {
+        let x = self.unpack(u);
+        Fold {
+            delta,
+            r: x[2],
+            v: x[1],
+            du: x[0],
+        }
+    }
+}
+
+impl Problem for SpiralProblem<'_> {
+    fn dim(&self) -> usize {
+        if self.frozen() { 2 } else { 3 }
+    }
+
+    fn residual(
+        &self,
+        u: &DVector<f64>,
+        lambda: f64,
+        out: &mut DVector<f64>,
+    ) -> Result<(), EvalError> {
+        let x = self.unpack(u);
+        let f = self.turns.residual(&x, lambda) / self.turns.plant.mass_m();
+        let off = if self.frozen() { 1 } else { 0 };
+        for i in 0..self.dim() {
+            out[i] = f[i + off];
+        }
+        if out.iter().all(|v| v.is_finite()) {
+            Ok(())
+        } else {
+            Err(EvalError(format!(
+                "non-finite steady-turn residual at delta = {lambda}"
+            )))
+        }
+    }
+
+    fn jacobian(
+        &self,
+        u: &DVector<f64>,
+        lambda: f64,
+        out: &mut DMatrix<f64>,
+    ) -> Result<(), EvalError> {
+        let x = self.unpack(u);
+        let (j, jd) = self.turns.jacobian(&x, lambda);
+        let s = 1.0 / self.turns.plant.mass_m();
+        let off = if self.frozen() { 1 } else { 0 };
+        let n = self.dim();
+        for i in 0..n {
+            for k in 0..n {
+                out[(i, k)] = j[(i + off, k + off)] * s;
+            }
+            out[(i, n)] = jd[i + off] * s;
+        }
+        Ok(())
+    }
+
+    fn stability(&self, u: &DVector<f64>, lambda: f64) -> Option<Stability> {
+        let (eig, _) = self.turns.eigenvalues(&self.unpack(u), lambda);
+        Some(Stability::eigenvalues(
+            eig.iter().map(|e| Complex::new(e[0], e[1])).collect(),
+        ))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::abkowitz::presets::{container_paper, container_unstable};
+    use crate::continuation::ContinuationOptions;
 
     fn paper() -> SteadyTurns {
         SteadyTurns::new(Abkowitz::new(&container_paper(), SurgeMode::Frozen).unwrap())
@@ -564,6 +763,30 @@ mod tests {
         let mid = s.points.iter().find(|p| p.r.abs() < 1e-12).unwrap();
         assert!(!mid.stable && mid.n_unstable == 1);
         assert!(s.points[0].stable && s.points.last().unwrap().stable);
+    }
+
+    #[test]
+    fn continuation_traces_the_s_curve_through_both_folds() {
+        let p = SteadyTurns::new(Abkowitz::new(&container_unstable(), SurgeMode::Frozen).unwrap());
+        let d = 35f64.to_radians();
+        let s = p
+            .continuation(-d, d, &ContinuationOptions::default())
+            .unwrap();
+        assert!(s.complete, "{}", s.end);
+        assert_eq!(s.folds.len(), 2, "{:?}", s.folds);
+        let by_r = p
+            .trace_by_yaw_rate(-0.6, 0.6, 61, &NewtonOptions::default())
+            .unwrap();
+        for (a, b) in s.folds.iter().zip(&by_r.folds) {
+            assert!((a.delta - b.delta).abs() < 1e-9, "{a:?} vs {b:?}");
+            assert!((a.r - b.r).abs() < 1e-5, "{a:?} vs {b:?}");
+        }
+        // Ends of the curve at the ends of the range, r increasing along it.
+        let first = &s.points[0];
+        let last = s.points.last().unwrap();
+        assert!((first.delta + d).abs() < 1e-9 && (last.delta - d).abs() < 1e-9);
+        assert!(first.r < -0.5 && last.r > 0.5);
+        assert!(s.points.windows(2).all(|w| w[1].r > w[0].r));
     }
 
     #[test]
