@@ -1,0 +1,362 @@
+//! Issue 5, "Checks that must be tests": the Abkowitz 3-DOF model against the Nomoto constants,
+//! the symmetry and folds of its steady-turn curve, long time-domain runs against the steady
+//! turns, and the trials.
+
+use yawdyn::abkowitz::presets::{container_mss, container_paper, container_unstable};
+use yawdyn::abkowitz::*;
+use yawdyn::continuation::ContinuationOptions;
+use yawdyn::integrate::{Rk4, Stepper};
+use yawdyn::ship::{
+    Autopilot, Chain, ChainOptions, ManeuveringCurve, Nomoto, PdLaw, Ship, T3Convention,
+};
+
+fn plant(ship: &Ship) -> Abkowitz {
+    Abkowitz::new(ship, SurgeMode::Frozen).unwrap()
+}
+
+fn linearised(ship: &Ship) -> Ship {
+    let mut s = ship.clone();
+    s.coefficients = linear_part(&s.coefficients);
+    s
+}
+
+fn newton() -> NewtonOptions {
+    NewtonOptions::default()
+}
+
+/// Small-δ steady turns: r/δ = K of Eqs 27-33 to 0.5 % for the nonlinear ship at δ = 0.05°, with
+/// the deviation shrinking as δ² (so K is the limit), and to rounding for the linearised ship;
+/// both presets.
+#[test]
+fn small_rudder_steady_turn_rate_is_nomoto_k() {
+    for ship in [container_paper(), container_mss()] {
+        let k = Nomoto::from_ship(&ship, T3Convention::Corrected).unwrap().K;
+        let st = SteadyTurns::new(plant(&ship));
+        let rel = |deg: f64| {
+            let d = deg.to_radians();
+            let t = st.solve(d, &st.linear_guess(d), &newton()).unwrap();
+            t.r / d / k - 1.0
+        };
+        let (e1, e2) = (rel(0.05), rel(0.025));
+        assert!(e1.abs() < 0.005, "{}: r/delta / K - 1 = {e1}", ship.name);
+        assert!((e1 / e2 - 4.0).abs() < 0.05, "{}: {e1} / {e2}", ship.name);
+        let lin = SteadyTurns::new(plant(&linearised(&ship)));
+        let d = 10f64.to_radians();
+        let t = lin.solve(d, &lin.linear_guess(d), &newton()).unwrap();
+        assert!((t.r / d / k - 1.0).abs() < 1e-12, "{}", ship.name);
+    }
+}
+
+/// The step response of the linear 3-DOF model is Nomoto's
+/// `r(t) = K δ0 [1 − (T1 − T3)/(T1 − T2) e^(−t/T1) − (T2 − T3)/(T2 − T1) e^(−t/T2)]` with the
+/// corrected T3 (ERRATA 5); the printed sign of T3 does not reproduce it.
+#[test]
+fn linear_step_response_is_the_nomoto_transfer_function() {
+    for ship in [container_paper(), container_mss()] {
+        let lin = linearised(&ship);
+        let n = Nomoto::from_ship(&lin, T3Convention::Corrected).unwrap();
+        let d0 = 5f64.to_radians();
+        let sys = InstantRudder::new(plant(&lin), FixedRudder { delta: d0 });
+        let mut rk = Rk4::<6>::new(0.002).unwrap();
+        let (tr, _) = simulate(&sys, &mut rk, &TrackPoint::straight(1.0, 0.0), 15.0, 0.25).unwrap();
+        let nomoto = |t: f64, t3: f64| {
+            n.K * d0
+                * (1.0
+                    - (n.T1 - t3) / (n.T1 - n.T2) * (-t / n.T1).exp()
+                    - (n.T2 - t3) / (n.T2 - n.T1) * (-t / n.T2).exp())
+        };
+        let (mut err, mut err_paper, mut peak) = (0.0f64, 0.0f64, 0.0f64);
+        for p in &tr {
+            err = err.max((p.r - nomoto(p.t, n.T3)).abs());
+            err_paper = err_paper.max((p.r - nomoto(p.t, -n.T3)).abs());
+            peak = peak.max(p.r.abs());
+        }
+        assert!(
+            err < 1e-9 * peak,
+            "{}: max error {err} of {peak}",
+            ship.name
+        );
+        assert!(err_paper > 0.01 * peak, "{}: {err_paper}", ship.name);
+    }
+}
+
+/// The paper preset's steady-turn curve is odd-symmetric: r(−δ) = −r(δ), v(−δ) = −v(δ), so the
+/// H(r) fit has b = d = 0 (ERRATA 7), and the fit over |δ| ≤ 35° gives a ≈ 0.44, c ≈ 3.96.
+#[test]
+fn paper_curve_is_odd_symmetric_and_its_fit() {
+    let st = SteadyTurns::new(plant(&container_paper()));
+    let dm = 35f64.to_radians();
+    let sweep = st.sweep_delta(-dm, dm, 71, &newton()).unwrap();
+    let pts: Vec<&SteadyTurn> = sweep.iter().map(|p| p.as_ref().unwrap()).collect();
+    for i in 0..pts.len() {
+        let (a, b) = (pts[i], pts[pts.len() - 1 - i]);
+        assert!((a.delta + b.delta).abs() < 1e-15);
+        assert!((a.r + b.r).abs() < 1e-13, "{} vs {}", a.r, b.r);
+        assert!((a.v + b.v).abs() < 1e-13);
+        assert!(a.stable);
+    }
+    let fit = fit_h(&pts.iter().map(|p| (p.r, p.delta)).collect::<Vec<_>>()).unwrap();
+    assert!(fit.b.abs() < 1e-12 && fit.d.abs() < 1e-12, "{fit:?}");
+    assert!(
+        (fit.a - 0.44).abs() < 0.01 && (fit.c - 3.96).abs() < 0.02,
+        "{fit:?}"
+    );
+    // The linear-limit check: the wide fit's slope is far from 1/K; a fit over |δ| <= 0.5 deg
+    // approaches 1/K.
+    let k = Nomoto::from_ship(&container_paper(), T3Convention::Corrected)
+        .unwrap()
+        .K;
+    assert!(fit.linear_limit(k).relative_error > 0.3);
+    let d = 0.5f64.to_radians();
+    let small: Vec<(f64, f64)> = st
+        .sweep_delta(-d, d, 21, &newton())
+        .unwrap()
+        .iter()
+        .map(|p| {
+            let p = p.as_ref().unwrap();
+            (p.r, p.delta)
+        })
+        .collect();
+    let local = fit_h(&small).unwrap();
+    assert!(
+        local.linear_limit(k).relative_error.abs() < 1e-3,
+        "{local:?}"
+    );
+}
+
+/// The destabilised ship (N_r = −0.0016) has an S-shaped curve: a hysteresis loop whose two
+/// folds the continuation locates (agreeing with the r-parametrised trace), an unstable middle
+/// branch, and natural δ sweeps up and down that jump at the folds.
+#[test]
+fn destabilised_ship_has_a_hysteresis_loop_with_located_folds() {
+    let st = SteadyTurns::new(plant(&container_unstable()));
+    let dm = 35f64.to_radians();
+    let s = st
+        .continuation(-dm, dm, &ContinuationOptions::default())
+        .unwrap();
+    assert!(s.complete, "{}", s.end);
+    assert_eq!(s.folds.len(), 2);
+    let (lo, hi) = s.hysteresis().unwrap();
+    assert!(lo < 0.0 && hi > 0.0 && (lo + hi).abs() < 1e-10);
+    let by_r = st.trace_by_yaw_rate(-0.6, 0.6, 41, &newton()).unwrap();
+    assert_eq!(by_r.folds.len(), 2);
+    for f in &by_r.folds {
+        assert!(s.folds.iter().any(|g| (g.delta - f.delta).abs() < 1e-9));
+    }
+    // Between the folds there are three steady turns; the middle one is unstable.
+    let inside: Vec<&SteadyTurn> = s
+        .points
+        .iter()
+        .filter(|p| p.delta.abs() < 0.5 * hi && p.r.abs() < 0.2)
+        .collect();
+    assert!(inside.iter().any(|p| !p.stable));
+    // Natural sweeps jump: going up, at δ = 0 the ship is still on the lower branch; going down,
+    // on the upper one.
+    let up = st
+        .sweep_delta(-2f64.to_radians(), 2f64.to_radians(), 41, &newton())
+        .unwrap();
+    let down = st
+        .sweep_delta(2f64.to_radians(), -2f64.to_radians(), 41, &newton())
+        .unwrap();
+    let at_zero = |v: &Vec<Result<SteadyTurn, SteadyError>>| v[20].as_ref().unwrap().r;
+    assert!(at_zero(&up) < -0.05 && at_zero(&down) > 0.05);
+    assert!(up.last().unwrap().as_ref().unwrap().r > 0.05);
+}
+
+/// Long time-domain runs settle on the Newton steady turns (both branches inside the hysteresis
+/// loop of the destabilised ship; the paper ship at 10° and 25°).
+#[test]
+fn long_runs_settle_on_the_steady_turns() {
+    let check = |ship: &Ship, d: f64, r_start: f64| {
+        let p = plant(ship);
+        let st = SteadyTurns::new(p);
+        let mut rk = Rk4::<6>::new(0.02).unwrap();
+        let sys = InstantRudder::new(p, FixedRudder { delta: d });
+        let mut start = TrackPoint::straight(1.0, 0.0);
+        start.r = r_start;
+        let (tr, _) = simulate(&sys, &mut rk, &start, 150.0, 5.0).unwrap();
+        let end = tr.last().unwrap();
+        let t = st
+            .solve(d, &nalgebra::Vector3::new(0.0, end.v, end.r), &newton())
+            .unwrap();
+        assert!(t.stable);
+        assert!(
+            (end.r - t.r).abs() < 1e-8,
+            "{}: {} vs {}",
+            ship.name,
+            end.r,
+            t.r
+        );
+        assert!((end.v - t.v).abs() < 1e-8);
+        t.r
+    };
+    let unstable = container_unstable();
+    let d = 0.1f64.to_radians();
+    let up = check(&unstable, d, 0.3);
+    let down = check(&unstable, d, -0.3);
+    assert!(up > 0.05 && down < -0.05, "{up} {down}");
+    check(&container_paper(), 10f64.to_radians(), 0.0);
+    check(&container_paper(), 25f64.to_radians(), 0.0);
+}
+
+/// The turning circle of the paper ship: the steady diameter from the track's circle fit equals
+/// 2 U/r of the Newton steady turn, and the trial's steady yaw rate equals the Newton r.
+#[test]
+fn turning_circle_agrees_with_the_steady_turn() {
+    let p = plant(&container_paper());
+    let mut sys = InstantRudder::new(p, FixedRudder::default());
+    let mut rk = Rk4::<6>::new(0.01).unwrap();
+    let opts = TurningOptions::default();
+    let (track, m, _) = turning_circle(&mut sys, &mut rk, &opts).unwrap();
+    let st = SteadyTurns::new(p);
+    let t = st
+        .solve(opts.delta, &st.linear_guess(opts.delta), &newton())
+        .unwrap();
+    let speed = (1.0 + t.du).hypot(t.v);
+    assert!((m.steady_yaw_rate.unwrap() - t.r).abs() < 1e-9);
+    assert!((m.steady_speed.unwrap() - speed).abs() < 1e-9);
+    assert!((m.steady_diameter.unwrap() - 2.0 * speed / t.r).abs() < 1e-6);
+    // The measures are ordered as a turning circle's are.
+    let (adv, tr, td) = (
+        m.advance.unwrap(),
+        m.transfer.unwrap(),
+        m.tactical_diameter.unwrap(),
+    );
+    assert!(tr < td && adv > tr && td > 0.9 * m.steady_diameter.unwrap());
+    assert!((m.max_heading_change - opts.heading_change).abs() < 1e-6);
+    assert!(track.len() > 100);
+}
+
+/// Zig-zag 10/10 and 20/20 with a rate-limited steering machine: reversals alternate, the
+/// overshoot angles are positive, and the first reversal happens when the heading is at the
+/// checking angle. A zig-zag that cannot reach its checking heading in time is an outcome.
+#[test]
+fn zigzag_trials_and_the_unreached_check() {
+    let p = plant(&container_mss());
+    let u = Units::of(&p);
+    let rudder = Rudder::from_dimensional(Some(35.0), Some(2.3), 1.0, u.time_s()).unwrap();
+    let mut sys = ServoRudder::new(p, FixedRudder::default(), rudder);
+    let mut rk = Rk4::<7>::new(0.01).unwrap();
+    for a in [10.0f64, 20.0] {
+        let o = ZigZagOptions {
+            delta: a.to_radians(),
+            check: a.to_radians(),
+            ..ZigZagOptions::default()
+        };
+        let (track, out, _) = zigzag(&mut sys, &mut rk, &o).unwrap();
+        let ZigZagOutcome::Completed(z) = out else {
+            panic!("{a}/{a} did not complete: {out:?}");
+        };
+        assert_eq!(z.reversal_times.len(), 4, "{z:?}");
+        assert!(z.overshoots.len() >= 4 && z.overshoots.iter().all(|&o| o > 0.0));
+        assert!(z.period.unwrap() > 0.0);
+        // Rudder signs alternate between the reversals, and the heading at each is ±check.
+        for (k, &t) in z.reversal_times.iter().enumerate() {
+            let i = track.iter().position(|q| q.t >= t).unwrap();
+            let psi = track[i].psi;
+            let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
+            assert!(
+                (psi - sign * o.check).abs() < 1e-6,
+                "reversal {k}: psi {psi}"
+            );
+        }
+    }
+    let o = ZigZagOptions {
+        max_time: 1.0,
+        ..ZigZagOptions::default()
+    };
+    let (_, out, _) = zigzag(&mut sys, &mut rk, &o).unwrap();
+    assert!(
+        matches!(out, ZigZagOutcome::NeverReachedCheck { .. }),
+        "{out:?}"
+    );
+}
+
+/// Reduced model vs full model under the same autopilot and wave: with the fitted H(r) and the
+/// corrected T3 the yaw rates agree within a few percent at small and moderate amplitude; with
+/// the paper's printed T3 (ERRATA 5) the reduced model is nearly undamped and is far off.
+#[test]
+fn reduced_model_against_the_full_model() {
+    let ship = container_paper();
+    let p = plant(&ship);
+    let st = SteadyTurns::new(p);
+    let dm = 35f64.to_radians();
+    let pts: Vec<(f64, f64)> = st
+        .sweep_delta(-dm, dm, 36, &newton())
+        .unwrap()
+        .iter()
+        .map(|q| {
+            let q = q.as_ref().unwrap();
+            (q.r, q.delta)
+        })
+        .collect();
+    let h = fit_h(&pts).unwrap().curve();
+    let ap = Autopilot {
+        kp: 1.9,
+        kd: 0.1986,
+        law: PdLaw::Paper,
+    };
+    let ch = Chain::new(
+        &ship,
+        &ap,
+        &h,
+        &ChainOptions {
+            t3: T3Convention::Corrected,
+        },
+    )
+    .unwrap();
+    let mut o = CompareOptions {
+        autopilot: ap,
+        curve: h,
+        t3: T3Convention::Corrected,
+        omega: 0.85 * ch.duffing.omega,
+        amplitudes: vec![0.1, 2.0],
+        duration: 40.0,
+        transient: 20.0,
+        dt: 0.05,
+    };
+    let mut f6 = Rk4::<6>::new(0.01).unwrap();
+    let mut f2 = Rk4::<2>::new(0.01).unwrap();
+    let c = compare(&ship, &p, &o, &mut f6, &mut f2).unwrap();
+    for r in &c.rows {
+        assert!(r.rms_diff < 0.05 * r.rms_full, "{r:?}");
+    }
+    assert!(f6.stats().accepted > 0);
+    o.t3 = T3Convention::Paper;
+    let c = compare(&ship, &p, &o, &mut f6, &mut f2).unwrap();
+    for r in &c.rows {
+        assert!(r.rms_reduced > 3.0 * r.rms_full, "{r:?}");
+    }
+    // The paper's own H(r) has b, d != 0: a mean yaw rate the symmetric ship does not have.
+    o.t3 = T3Convention::Corrected;
+    o.curve = ManeuveringCurve::PAPER;
+    let c = compare(&ship, &p, &o, &mut f6, &mut f2).unwrap();
+    assert!(
+        c.rows[0].rms_diff > 0.1 * c.rows[0].rms_full,
+        "{:?}",
+        c.rows[0]
+    );
+}
+
+/// Bad input is an error, never a panic: missing mass, rudder beyond 90°, no steady turn.
+#[test]
+fn bad_input_is_an_error() {
+    let mut s = container_paper();
+    s.Iz = 0.0;
+    let e = Abkowitz::new(&s, SurgeMode::Frozen).unwrap_err();
+    assert!(e.to_string().contains("Iz"), "{e}");
+    assert!(matches!(
+        Rudder::from_dimensional(Some(120.0), None, 1.0, 10.0),
+        Err(RudderError::AngleLimit { .. })
+    ));
+    let st = SteadyTurns::new(plant(&container_paper()));
+    assert!(matches!(
+        st.continuation(-2.0, 0.5, &ContinuationOptions::default()),
+        Err(SteadyError::RudderRange { .. })
+    ));
+    let dynamic = SteadyTurns::new(Abkowitz::new(&container_paper(), SurgeMode::Dynamic).unwrap());
+    let e = dynamic
+        .continuation(0.1, 0.6, &ContinuationOptions::default())
+        .unwrap_err();
+    assert!(matches!(e, SteadyError::NoneInRange { .. }), "{e}");
+}
