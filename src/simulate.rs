@@ -1,1 +1,211 @@
-//! TODO
+//! One time integration of a run config: the recorded window as samples, the stroboscopic
+//! (Poincaré) points, and the work counters.
+//!
+//! The model and method are matched once here; the integration itself is generic
+//! ([`run_generic`]), so the inner loop is monomorphized for each (model, method) pair.
+
+use crate::config::raw::{Equation, Method};
+use crate::config::{ModelSpec, Spec};
+use crate::integrate::{
+    Dop853, Dopri5, DriveOptions, IntegrationError, OdeSystem, Rk4, Sampler, State, Stats,
+    Stepper, integrate,
+};
+use crate::models::{Duffing, Forced, NomotoPd, ReducedYaw};
+use std::f64::consts::TAU;
+
+/// What a simulation produced, in the coordinates of Eq 17 (`t` nondimensional, `y`, `y'`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Simulation {
+    /// Forcing frequency Ω (nondimensional).
+    pub omega: f64,
+    /// Forcing period T = 2π/Ω.
+    pub period: f64,
+    /// Start of the recorded window (`transient_periods · T`).
+    pub t_record: f64,
+    /// Uniform samples over the recorded window: `(t, [y, y'])`.
+    pub samples: Vec<(f64, [f64; 2])>,
+    /// Stroboscopic points at `t_n = 2πn/Ω` over the recorded window: `(t_n, [y, y'])`.
+    pub poincare: Vec<(f64, [f64; 2])>,
+    /// Work counters.
+    pub stats: Stats,
+    /// The method's name.
+    pub method: &'static str,
+    /// The equation integrated.
+    pub equation: Equation,
+}
+
+/// Why a simulation failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SimulateError {
+    /// The config lacks something this command needs.
+    #[error("{0}")]
+    Config(#[from] crate::config::ConfigError),
+    /// The integrator stopped (divergence, step-size underflow, step limit).
+    #[error("integration failed: {source} [equation {equation}, method {method}, Omega = {omega}]")]
+    Integration {
+        /// The cause, with t and h.
+        source: IntegrationError,
+        /// Equation name.
+        equation: &'static str,
+        /// Method name.
+        method: &'static str,
+        /// Ω.
+        omega: f64,
+    },
+}
+
+/// How to map between Eq 17's coordinates and the integrated model's.
+#[derive(Debug, Clone, Copy)]
+struct Coordinates {
+    /// Model time per unit of Eq 17's time (1/ω for Eq 15/10, 1 for Eq 17).
+    time_scale: f64,
+    /// y = (r + shift) · gain.
+    shift: f64,
+    gain: f64,
+}
+
+impl Coordinates {
+    const IDENTITY: Coordinates = Coordinates {
+        time_scale: 1.0,
+        shift: 0.0,
+        gain: 1.0,
+    };
+
+    fn to_model(self, x: [f64; 2]) -> State<2> {
+        // r = y/gain − shift; dr/dt_model = (dy/dt) / gain / time_scale.
+        State::<2>::new(x[0] / self.gain - self.shift, x[1] / (self.gain * self.time_scale))
+    }
+
+    fn from_model(self, x: &State<2>) -> [f64; 2] {
+        [(x[0] + self.shift) * self.gain, x[1] * self.gain * self.time_scale]
+    }
+}
+
+/// Runs `yawdyn simulate`'s integration for a validated config.
+pub fn run(spec: &Spec) -> Result<Simulation, SimulateError> {
+    let omega = spec.require_omega()?;
+    let p = spec.model.duffing();
+    match spec.equation {
+        Equation::Eq17 => {
+            let m = Duffing::new(p, omega);
+            dispatch(spec, &m, omega, Coordinates::IDENTITY)
+        }
+        Equation::Eq15 | Equation::Eq10 => {
+            // Validation guarantees a ship for eq15 / eq10.
+            let ModelSpec::Ship(s) = &spec.model else {
+                return Err(SimulateError::Config(spec.source.error(
+                    &["simulate", "equation"],
+                    "eq15 and eq10 need a ship-derived config",
+                )));
+            };
+            let r = &s.chain.reduced;
+            let w = s.chain.duffing.omega;
+            let coords = Coordinates {
+                time_scale: 1.0 / w,
+                shift: r.a14 / (3.0 * r.a15),
+                gain: r.b13_per_f,
+            };
+            if spec.equation == Equation::Eq15 {
+                let m = ReducedYaw::new(r, s.f, omega * w);
+                dispatch(spec, &m, omega, coords)
+            } else {
+                // Eq 10: the linear limit of Eq 15 about r = 0 (H(r) = r/K).
+                let n = &s.chain.nomoto;
+                let (sp, _) = s.autopilot.law.signs();
+                let m = NomotoPd {
+                    a11: r.a11,
+                    a12: r.a12,
+                    a13: n.K / (n.T1 * n.T2) * (1.0 / n.K - sp * s.autopilot.kp),
+                    f: s.f,
+                    omega_bar: omega * w,
+                };
+                // The linear model is centred at r = 0: no shift of the origin.
+                let lin = Coordinates { shift: 0.0, ..coords };
+                dispatch(spec, &m, omega, lin)
+            }
+        }
+    }
+}
+
+fn dispatch<M: OdeSystem<2> + Forced>(
+    spec: &Spec,
+    model: &M,
+    omega: f64,
+    coords: Coordinates,
+) -> Result<Simulation, SimulateError> {
+    let ig = &spec.integrator;
+    let period_model = model.forcing_period();
+    let fail = |e: IntegrationError, method: &'static str| SimulateError::Integration {
+        source: e,
+        equation: equation_name(spec.equation),
+        method,
+        omega,
+    };
+    let drive = ig.drive;
+    match ig.method {
+        Method::Rk4 => {
+            let mut st = Rk4::new(period_model / ig.steps_per_period as f64)
+                .map_err(|e| fail(e, "rk4"))?;
+            run_generic(spec, model, &mut st, omega, coords, &drive).map_err(|e| fail(e, "rk4"))
+        }
+        Method::Dopri5 => {
+            let mut st = Dopri5::new(ig.adaptive_for_period(period_model))
+                .map_err(|e| fail(e, "dopri5"))?;
+            run_generic(spec, model, &mut st, omega, coords, &drive)
+                .map_err(|e| fail(e, "dopri5"))
+        }
+        Method::Dop853 => {
+            let mut st = Dop853::new(ig.adaptive_for_period(period_model))
+                .map_err(|e| fail(e, "dop853"))?;
+            run_generic(spec, model, &mut st, omega, coords, &drive)
+                .map_err(|e| fail(e, "dop853"))
+        }
+    }
+}
+
+/// The generic integration: transient, then the recorded window with uniform samples and
+/// stroboscopic points (exact times).
+fn run_generic<M, St>(
+    spec: &Spec,
+    model: &M,
+    stepper: &mut St,
+    omega: f64,
+    coords: Coordinates,
+    drive: &DriveOptions,
+) -> Result<Simulation, IntegrationError>
+where
+    M: OdeSystem<2> + Forced,
+    St: Stepper<2>,
+{
+    let t = &spec.time;
+    let period = TAU / omega;
+    let tm = model.forcing_period();
+    let t_rec = t.transient_periods as f64 * tm;
+    let t_end = (t.transient_periods + t.record_periods) as f64 * tm;
+    let n_samples = (t.record_periods * t.samples_per_period + 1) as usize;
+    let samples = Sampler::interpolating(t_rec, tm / t.samples_per_period as f64, n_samples);
+    let strobe = Sampler::new(t_rec, tm, (t.record_periods + 1) as usize);
+    let mut obs = (samples, strobe);
+    let x0 = coords.to_model(spec.initial);
+    let (_, stats) = integrate(model, stepper, 0.0, &x0, t_end, &mut obs, drive)?;
+    let to17 = |(tt, x): &(f64, State<2>)| (tt / coords.time_scale, coords.from_model(x));
+    Ok(Simulation {
+        omega,
+        period,
+        t_record: t_rec / coords.time_scale,
+        samples: obs.0.samples.iter().map(to17).collect(),
+        poincare: obs.1.samples.iter().map(to17).collect(),
+        stats,
+        method: stepper.name(),
+        equation: spec.equation,
+    })
+}
+
+/// The config name of an equation.
+pub fn equation_name(e: Equation) -> &'static str {
+    match e {
+        Equation::Eq17 => "eq17",
+        Equation::Eq15 => "eq15",
+        Equation::Eq10 => "eq10",
+    }
+}

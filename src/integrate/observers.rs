@@ -13,6 +13,7 @@ use std::ops::ControlFlow;
 /// from its end takes the step's end state exactly.
 #[derive(Debug, Clone)]
 pub struct Sampler<const N: usize> {
+    exact: bool,
     t_first: f64,
     dt: f64,
     count: usize,
@@ -22,14 +23,26 @@ pub struct Sampler<const N: usize> {
 }
 
 impl<const N: usize> Sampler<N> {
-    /// `count` samples `dt` apart from `t_first`; the buffer is allocated here, once.
+    /// `count` samples `dt` apart from `t_first`; the buffer is allocated here, once. Methods
+    /// without dense output end a step at each sample time.
     pub fn new(t_first: f64, dt: f64, count: usize) -> Self {
         Self {
+            exact: true,
             t_first,
             dt,
             count,
             next: 0,
             samples: Vec::with_capacity(count),
+        }
+    }
+
+    /// Like [`Sampler::new`], but never asks the driver to end a step at a sample time: samples
+    /// come from the step's interpolant (cubic Hermite for RK4, so third-order accurate there).
+    /// For output grids that must not disturb a fixed step (RK4 aligned to the period).
+    pub fn interpolating(t_first: f64, dt: f64, count: usize) -> Self {
+        Self {
+            exact: false,
+            ..Self::new(t_first, dt, count)
         }
     }
 
@@ -65,7 +78,7 @@ impl<const N: usize> Sampler<N> {
 
 impl<const N: usize> Observer<N> for Sampler<N> {
     fn next_stop(&self) -> f64 {
-        if self.next < self.count {
+        if self.exact && self.next < self.count {
             self.time(self.next)
         } else {
             f64::INFINITY

@@ -1,1 +1,73 @@
-fn main() {}
+//! The `yawdyn` command line: a thin layer over the library.
+//!
+//! Exit codes: 0 success; 1 a run that failed (divergence, step-size underflow, I/O while
+//! writing results); 2 bad input (usage, config errors), reported before any work starts and
+//! before anything is written.
+
+mod args;
+mod cmd_params;
+mod cmd_simulate;
+
+use clap::Parser;
+use std::process::ExitCode;
+
+/// What went wrong, and which exit code it gets.
+#[derive(Debug)]
+pub enum Failure {
+    /// Bad input: exit code 2.
+    Input(anyhow::Error),
+    /// The run failed: exit code 1.
+    Run(anyhow::Error),
+}
+
+impl<E: Into<anyhow::Error>> From<E> for Failure {
+    fn from(e: E) -> Self {
+        Failure::Run(e.into())
+    }
+}
+
+/// Marks an error as bad input (exit code 2).
+pub fn input<E: Into<anyhow::Error>>(e: E) -> Failure {
+    Failure::Input(e.into())
+}
+
+fn main() -> ExitCode {
+    let cli = match args::Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return ExitCode::from(code);
+        }
+    };
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(Failure::Input(e)) => {
+            eprintln!("error: {}", chain(&e));
+            ExitCode::from(2)
+        }
+        Err(Failure::Run(e)) => {
+            eprintln!("error: {}", chain(&e));
+            ExitCode::from(1)
+        }
+    }
+}
+
+fn chain(e: &anyhow::Error) -> String {
+    let mut s = e.to_string();
+    for c in e.chain().skip(1) {
+        let c = c.to_string();
+        if !s.contains(&c) {
+            s.push_str(": ");
+            s.push_str(&c);
+        }
+    }
+    s
+}
+
+fn run(cli: args::Cli) -> Result<(), Failure> {
+    match cli.command {
+        args::Command::Params(a) => cmd_params::run(&a),
+        args::Command::Simulate(a) => cmd_simulate::run(&a),
+    }
+}

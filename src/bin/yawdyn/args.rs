@@ -1,0 +1,55 @@
+//! Command-line arguments (clap derive).
+
+use clap::{Args, Parser, Subcommand};
+use std::path::PathBuf;
+
+/// Nonlinear yaw dynamics of ships: Abkowitz -> Nomoto -> Duffing-like yaw model, harmonic
+/// balance, time integration and bifurcation sweeps (Kambali & Nataraj 2022, corrected).
+#[derive(Debug, Parser)]
+#[command(name = "yawdyn", version, about, long_about = None)]
+pub struct Cli {
+    /// The subcommand.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Print the parameter chain: Nomoto constants, reduced model, Eq 17 parameters.
+    Params(ParamsArgs),
+    /// Integrate one run: time history, phase plane with Poincare points, power spectrum.
+    Simulate(SimulateArgs),
+}
+
+/// `yawdyn params`.
+#[derive(Debug, Args)]
+pub struct ParamsArgs {
+    /// A run config (with [ship] or [duffing]) or a ship file (configs/ships/*.toml).
+    pub config: PathBuf,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    pub json: bool,
+    /// For a ship file: the autopilot's kp (default 1.9, the paper's).
+    #[arg(long)]
+    pub kp: Option<f64>,
+    /// For a ship file: the autopilot's kd (default 0.1986, the paper's).
+    #[arg(long)]
+    pub kd: Option<f64>,
+    /// Use the corrected sign of T3 (ERRATA 5) instead of Eq 28 as printed.
+    #[arg(long)]
+    pub corrected_t3: bool,
+}
+
+/// `yawdyn simulate`.
+#[derive(Debug, Args)]
+pub struct SimulateArgs {
+    /// The run config.
+    pub config: PathBuf,
+    /// Output directory (default: [output] dir, else out/<config name>).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Print nothing but errors.
+    #[arg(long, short)]
+    pub quiet: bool,
+}

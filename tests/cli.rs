@@ -1,0 +1,275 @@
+//! The `yawdyn` binary as a user meets it: shipped configs, outputs, bad input.
+
+use assert_cmd::Command;
+use std::path::{Path, PathBuf};
+
+fn yawdyn() -> Command {
+    Command::cargo_bin("yawdyn").unwrap()
+}
+
+fn repo(p: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
+}
+
+fn json(args: &[&str]) -> serde_json::Value {
+    let out = yawdyn().args(args).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+fn round4(v: &serde_json::Value) -> f64 {
+    (v.as_f64().unwrap() * 1e4).round() / 1e4
+}
+
+#[test]
+fn params_of_the_paper_ship_file_print_table2() {
+    let v = json(&["params", repo("configs/ships/container-paper.toml").to_str().unwrap(), "--json"]);
+    assert_eq!(round4(&v["nomoto"]["T1"]), 3.4043);
+    assert_eq!(round4(&v["nomoto"]["T2"]), 0.1544);
+    assert_eq!(round4(&v["nomoto"]["T3"]), -0.4064);
+    assert_eq!(round4(&v["nomoto"]["K"]), 3.5728);
+    assert_eq!(round4(&v["duffing"]["alpha1"]), 0.6457);
+    assert_eq!(round4(&v["duffing"]["alpha2"]), 0.0716);
+    assert_eq!(round4(&v["duffing"]["delta"]), 0.0107);
+    let g = v["duffing"]["gamma"].as_f64().unwrap();
+    assert!((g / 0.0228 - 1.0).abs() < 0.005, "gamma = {g}");
+    for k in ["a11", "a12", "a13", "a14", "a15", "a16", "b11", "b12", "b13"] {
+        assert!(v["reduced"].get(k).is_some(), "reduced.{k}");
+    }
+    for k in ["gamma", "alpha1", "alpha2", "delta", "F", "F_per_f", "omega"] {
+        assert!(v["duffing"].get(k).is_some(), "duffing.{k}");
+    }
+}
+
+#[test]
+fn params_of_the_run_config_include_the_sea_state_forcing() {
+    let v = json(&["params", repo("configs/paper/table2.toml").to_str().unwrap(), "--json"]);
+    assert_eq!(round4(&v["nomoto"]["K"]), 3.5728);
+    // Slight sea, H = 1.0 m, f = 0.5: F = 0.0358 (Fig 3, Fig 5).
+    let f = v["duffing"]["F"].as_f64().unwrap();
+    assert!((f - 0.0358).abs() < 5e-5, "F = {f}");
+    let b13 = v["reduced"]["b13"].as_f64().unwrap();
+    assert!((b13 - 0.5 * v["reduced"]["b13_per_f"].as_f64().unwrap()).abs() < 1e-15);
+}
+
+#[test]
+fn corrected_t3_flips_the_sign() {
+    let v = json(&[
+        "params",
+        repo("configs/ships/container-paper.toml").to_str().unwrap(),
+        "--json",
+        "--corrected-t3",
+    ]);
+    assert_eq!(round4(&v["nomoto"]["T3"]), 0.4064);
+}
+
+#[test]
+fn params_text_names_the_equations() {
+    let out = yawdyn()
+        .args(["params", repo("configs/paper/table2.toml").to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let s = String::from_utf8(out.stdout).unwrap();
+    for needle in ["T1 =    3.4043", "K  =    3.5728", "Eq 28", "alpha1 = 0.645", "omega  ="] {
+        assert!(s.contains(needle), "missing {needle:?} in\n{s}");
+    }
+}
+
+#[test]
+fn mss_preset_gives_its_own_chain() {
+    let v = json(&["params", repo("configs/ships/container-mss.toml").to_str().unwrap(), "--json"]);
+    // Added masses and N_r = -0.00222 change the time constants (no Table 2 for these data).
+    let t1 = v["nomoto"]["T1"].as_f64().unwrap();
+    assert!(t1 > 0.0 && (t1 - 3.4043).abs() > 0.1, "T1 = {t1}");
+}
+
+fn check_files(dir: &Path, names: &[&str]) {
+    for n in names {
+        let p = dir.join(n);
+        let len = std::fs::metadata(&p).map(|m| m.len()).unwrap_or(0);
+        assert!(len > 0, "{} missing or empty", p.display());
+    }
+}
+
+#[test]
+fn simulate_fig5_writes_csv_png_and_record() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("fig5");
+    yawdyn()
+        .args(["simulate", repo("configs/paper/fig5bcd.toml").to_str().unwrap(), "--quiet", "--out"])
+        .arg(&out)
+        .assert()
+        .success();
+    check_files(
+        &out,
+        &[
+            "timeseries.csv",
+            "poincare.csv",
+            "spectrum.csv",
+            "run.toml",
+            "time_history.png",
+            "phase_plane.png",
+            "spectrum.png",
+        ],
+    );
+    // Period 1: every stroboscopic point is the same.
+    let text = std::fs::read_to_string(out.join("poincare.csv")).unwrap();
+    let mut rdr = csv::Reader::from_reader(text.as_bytes());
+    let ys: Vec<f64> = rdr.records().map(|r| r.unwrap()[2].parse().unwrap()).collect();
+    assert_eq!(ys.len(), 41);
+    let spread = ys.iter().cloned().fold(f64::MIN, f64::max) - ys.iter().cloned().fold(f64::MAX, f64::min);
+    assert!(spread < 1e-6, "Poincare spread {spread}");
+    let rec = std::fs::read_to_string(out.join("run.toml")).unwrap();
+    assert!(rec.contains(env!("CARGO_PKG_VERSION")) && rec.contains("[config]"));
+    // Reproducible: a second run gives identical CSV bytes.
+    let out2 = tmp.path().join("fig5-again");
+    yawdyn()
+        .args(["simulate", repo("configs/paper/fig5bcd.toml").to_str().unwrap(), "--quiet", "--out"])
+        .arg(&out2)
+        .assert()
+        .success();
+    for f in ["timeseries.csv", "poincare.csv", "spectrum.csv", "run.toml"] {
+        assert_eq!(std::fs::read(out.join(f)).unwrap(), std::fs::read(out2.join(f)).unwrap(), "{f}");
+    }
+}
+
+#[test]
+fn simulate_ship_derived_eq15_agrees_with_eq17() {
+    // Eq 15 integrated in the ship's own time and mapped back must match Eq 17.
+    let tmp = tempfile::tempdir().unwrap();
+    let cfg = |eq: &str| {
+        format!(
+            "[ship]\nfile = \"{}\"\n[autopilot]\nkp = 1.9\nkd = 0.1986\n[maneuvering]\na = 1.6\nb = -0.052\nc = 2.7\nd = -0.00057\n\
+             [wave]\nsea_state = \"slight\"\n[forcing]\nomega = 0.85\n[integrator]\nmethod = \"dop853\"\nrtol = 1e-11\natol = 1e-11\n\
+             [time]\ntransient_periods = 20\nrecord_periods = 5\n[simulate]\nequation = \"{eq}\"\n[output]\npng = false\n",
+            repo("configs/ships/container-paper.toml").display()
+        )
+    };
+    let mut ys = Vec::new();
+    for eq in ["eq17", "eq15"] {
+        let p = tmp.path().join(format!("{eq}.toml"));
+        std::fs::write(&p, cfg(eq)).unwrap();
+        let out = tmp.path().join(eq);
+        yawdyn().arg("simulate").arg(&p).arg("--quiet").arg("--out").arg(&out).assert().success();
+        let text = std::fs::read_to_string(out.join("poincare.csv")).unwrap();
+        let mut rdr = csv::Reader::from_reader(text.as_bytes());
+        let rows: Vec<(f64, f64)> = rdr
+            .records()
+            .map(|r| {
+                let r = r.unwrap();
+                (r[2].parse().unwrap(), r[6].parse().unwrap())
+            })
+            .collect();
+        ys.push(rows);
+    }
+    assert_eq!(ys[0].len(), ys[1].len());
+    for (a, b) in ys[0].iter().zip(&ys[1]) {
+        assert!((a.0 - b.0).abs() < 1e-7, "y {} vs {}", a.0, b.0);
+        assert!((a.1 - b.1).abs() < 1e-7, "r_deg_s {} vs {}", a.1, b.1);
+    }
+}
+
+/// Bad configs: each gets exit code 2, one clear line naming the problem, and no output.
+#[test]
+fn bad_configs_are_rejected_with_exit_code_2() {
+    let good = "[duffing]\ngamma = 0.05\nalpha1 = 0.1\nalpha2 = 0.5\ndelta = 0.01\nF = 0.5\n\
+                [forcing]\nomega = 1.8\n[time]\ntransient_periods = 2\nrecord_periods = 2\n";
+    let cases: Vec<(&str, String, &str)> = vec![
+        ("malformed", "[duffing\ngamma = 1".into(), "bad.toml:1:"),
+        ("misspelled key", good.replace("gamma", "gama"), "unknown field `gama`"),
+        ("missing value", good.replace("alpha2 = 0.5\n", ""), "missing field `alpha2`"),
+        ("nan", good.replace("F = 0.5", "F = nan"), "key `duffing.F`"),
+        ("inf", good.replace("alpha1 = 0.1", "alpha1 = inf"), "key `duffing.alpha1`"),
+        ("negative damping", good.replace("gamma = 0.05", "gamma = -0.05"), "must be finite and >= 0"),
+        ("negative tolerance", format!("{good}[integrator]\nrtol = -1e-9\n"), "key `integrator.rtol`"),
+        ("zero periods", good.replace("record_periods = 2", "record_periods = 0"), "key `time.record_periods`"),
+        ("zero steps", format!("{good}[integrator]\nmethod = \"rk4\"\nsteps_per_period = 0\n"), "key `integrator.steps_per_period`"),
+        ("negative omega", good.replace("omega = 1.8", "omega = -1.8"), "key `forcing.omega`"),
+        ("unknown method", format!("{good}[integrator]\nmethod = \"euler\"\n"), "unknown variant `euler`"),
+        ("rk4 with rtol", format!("{good}[integrator]\nmethod = \"rk4\"\nrtol = 1e-6\n"), "not to rk4"),
+        ("no model", "[forcing]\nomega = 1.0\n".into(), "needs a model"),
+        ("no omega", good.replace("[forcing]\nomega = 1.8\n", ""), "missing `omega`"),
+        (
+            "unknown sea state",
+            "[ship]\nfile = \"SHIP\"\n[autopilot]\nkp = 1.9\nkd = 0.1986\n[maneuvering]\na = 1.6\nc = 2.7\n[wave]\nsea_state = \"stormy\"\n[forcing]\nomega = 1.0\n".into(),
+            "unknown sea state \"stormy\"",
+        ),
+        (
+            "height outside band",
+            "[ship]\nfile = \"SHIP\"\n[autopilot]\nkp = 1.9\nkd = 0.1986\n[maneuvering]\na = 1.6\nc = 2.7\n[wave]\nsea_state = \"slight\"\nwave_height_m = 3.0\n[forcing]\nomega = 1.0\n".into(),
+            "outside the band",
+        ),
+        (
+            "missing ship file",
+            "[ship]\nfile = \"nowhere.toml\"\n[autopilot]\nkp = 1.9\nkd = 0.1986\n[maneuvering]\na = 1.6\nc = 2.7\n[wave]\nF = 0.1\n[forcing]\nomega = 1.0\n".into(),
+            "cannot read ship file",
+        ),
+        (
+            "misspelled ship coefficient",
+            "[ship]\nm = 0.00792\nIz = 0.000456\nlength_m = 175.0\nspeed_mps = 15.0\n[ship.coefficients]\nY_vv = 1.0\n[autopilot]\nkp = 1.9\nkd = 0.1986\n[maneuvering]\na = 1.6\nc = 2.7\n[wave]\nF = 0.1\n[forcing]\nomega = 1.0\n".into(),
+            "unknown field `Y_vv`",
+        ),
+    ];
+    let ship = repo("configs/ships/container-paper.toml");
+    for (what, text, needle) in cases {
+        let tmp = tempfile::tempdir().unwrap();
+        let p = tmp.path().join("bad.toml");
+        std::fs::write(&p, text.replace("SHIP", ship.to_str().unwrap())).unwrap();
+        let out_dir = tmp.path().join("out");
+        let out = yawdyn().arg("simulate").arg(&p).arg("--out").arg(&out_dir).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{what}: {err}");
+        assert!(err.contains(needle), "{what}: expected {needle:?} in {err:?}");
+        assert!(err.contains("bad.toml") || what == "missing ship file", "{what}: no file name in {err:?}");
+        assert!(!err.contains("panicked"), "{what}: {err}");
+        assert!(!out_dir.exists(), "{what}: output directory was created");
+    }
+}
+
+#[test]
+fn misspelled_key_error_has_line_and_column() {
+    let tmp = tempfile::tempdir().unwrap();
+    let p = tmp.path().join("c.toml");
+    std::fs::write(&p, "[duffing]\ngamma = 0.05\nalpha1 = 0.1\nalpah2 = 0.5\nF = 0.5\n").unwrap();
+    let out = yawdyn().arg("simulate").arg(&p).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("c.toml:4:1"), "{err}");
+    assert_eq!(out.status.code(), Some(2));
+}
+
+#[test]
+fn range_error_points_at_the_value() {
+    let tmp = tempfile::tempdir().unwrap();
+    let p = tmp.path().join("c.toml");
+    std::fs::write(&p, "[duffing]\ngamma = 0.05\nalpha1 = 0.1\nalpha2 = 0.5\nF = 0.5\n[integrator]\nrtol = -1.0\n").unwrap();
+    let out = yawdyn().arg("simulate").arg(&p).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("c.toml:7:8: key `integrator.rtol`"), "{err}");
+}
+
+#[test]
+fn diverging_trajectory_is_an_error_not_nan_rows() {
+    let tmp = tempfile::tempdir().unwrap();
+    let p = tmp.path().join("div.toml");
+    // Negative cubic stiffness: the softening oscillator escapes to infinity.
+    std::fs::write(
+        &p,
+        "[duffing]\ngamma = 0.01\nalpha1 = 0.1\nalpha2 = -1.0\nF = 2.0\n[forcing]\nomega = 0.5\n[time]\ntransient_periods = 5\nrecord_periods = 5\n",
+    )
+    .unwrap();
+    let out_dir = tmp.path().join("out");
+    let out = yawdyn().arg("simulate").arg(&p).arg("--out").arg(&out_dir).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("diverged at t ="), "{err}");
+    assert!(!out_dir.join("timeseries.csv").exists());
+}
+
+#[test]
+fn unknown_subcommand_and_missing_file() {
+    yawdyn().arg("frobnicate").assert().code(2);
+    let out = yawdyn().args(["simulate", "no/such/file.toml"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no/such/file.toml"));
+}
