@@ -14,13 +14,14 @@
 //! Methods: [`Rk4`] (classic, fixed step), [`Dopri5`] (Dormand–Prince 5(4), PI step control,
 //! FSAL, 4th-order dense output) and [`Dop853`] (Dormand–Prince 8(5,3), high accuracy).
 
-// mod dop853;
-// mod dopri5;
+mod dop853;
+mod dopri5;
 mod observers;
+pub mod reference;
 mod rk4;
 
-// pub use dop853::Dop853;
-// pub use dopri5::Dopri5;
+pub use dop853::Dop853;
+pub use dopri5::Dopri5;
 pub use observers::Sampler;
 pub use rk4::Rk4;
 
@@ -372,7 +373,6 @@ impl AdaptiveOptions {
 
 /// Hairer's automatic initial step size (Hairer, Nørsett & Wanner, Sec. II.4) for a method of
 /// the given order.
-#[allow(dead_code)] // used by the adaptive methods
 pub(crate) fn initial_step<const N: usize, S: OdeSystem<N>>(
     sys: &S,
     t0: f64,
