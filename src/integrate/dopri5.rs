@@ -49,11 +49,11 @@ pub(super) const D7: f64 = 69997945.0 / 29380423.0;
 /// Hairer's step-size controller (DOPRI5/DOP853), with the stabilising PI term of HNW II,
 /// Sec. IV.2:
 ///
-/// `fac = err^(1/q − 0.75 β) / err_prev^β`, `h_new = h · clamp(safety / fac, fac_min, fac_max)`,
+/// `fac = err^expo / err_prev^β`, `h_new = h · clamp(safety / fac, fac_min, fac_max)`,
 ///
-/// where `q` is the order of the error estimate plus one and `err_prev` the (at least 1e-4)
-/// error of the previous accepted step. After a rejection the step only shrinks (by at most
-/// `fac_min`), and the step that follows a rejection may not grow.
+/// where `err_prev` is the (at least 1e-4) error of the previous accepted step and `expo` is
+/// `1/5 − 0.75 β` in DOPRI5, `1/8 − 0.2 β` in DOP853. After a rejection the step shrinks by
+/// `max(fac_min, safety / err^expo)`, and the step that follows a rejection may not grow.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Controller {
     expo: f64,
@@ -66,17 +66,16 @@ pub(super) struct Controller {
 }
 
 impl Controller {
-    /// `q`: exponent denominator (5 for DOPRI5, 8 for DOP853); `fac_min`, `fac_max`: the limits
-    /// of `h_new / h`.
+    /// `fac_min`, `fac_max`: the limits of `h_new / h`.
     pub(super) fn new(
-        q: f64,
+        expo: f64,
         beta: f64,
         fac_min: f64,
         fac_max: f64,
         opts: &AdaptiveOptions,
     ) -> Self {
         Self {
-            expo: 1.0 / q - 0.75 * beta,
+            expo,
             beta,
             fac_min,
             fac_max,
@@ -167,6 +166,14 @@ pub(super) fn clamp_step(t: f64, h: f64, t_stop: f64) -> (f64, f64, bool) {
 /// [`AdaptiveOptions::h_max`]. Error norm: RMS of `err_i / (atol + rtol · max(|x_i|,
 /// |x_new_i|))`; a step is accepted when it is `<= 1`.
 ///
+/// Stepping: [`Stepper::step`] retries rejected attempts internally (counted in
+/// [`Stats::rejected`]) and returns after one accepted step. A step that would pass `t_stop`,
+/// or stop short of it by less than 1 % of the proposal, ends exactly at `t_stop` (so it may be
+/// up to 1 % longer than `h_max`); the proposal for the next step is then at least the one that
+/// was clamped. [`IntegrationError::StepSizeUnderflow`] when the proposal falls below `h_min`
+/// (or below `10 |t| ε`). After an error, `t`, `x` and the dense output still describe the last
+/// accepted step.
+///
 /// Work: `rhs_evals = 1 (+1 for the automatic initial step) + 6 · (accepted + rejected)`.
 #[derive(Debug, Clone)]
 pub struct Dopri5<const N: usize> {
@@ -200,7 +207,7 @@ impl<const N: usize> Dopri5<N> {
         opts.validate()?;
         Ok(Self {
             opts,
-            ctrl: Controller::new(5.0, BETA, FAC_MIN, FAC_MAX, &opts),
+            ctrl: Controller::new(0.2 - 0.75 * BETA, BETA, FAC_MIN, FAC_MAX, &opts),
             h: 0.0,
             t: 0.0,
             t_prev: 0.0,
@@ -581,7 +588,7 @@ mod tests {
     #[test]
     fn controller_limits() {
         let opts = AdaptiveOptions::default();
-        let mut c = Controller::new(5.0, BETA, FAC_MIN, FAC_MAX, &opts);
+        let mut c = Controller::new(0.2 - 0.75 * BETA, BETA, FAC_MIN, FAC_MAX, &opts);
         // Zero error: the largest growth.
         assert_eq!(c.accept(1.0, 0.0, false), FAC_MAX);
         // After a rejection the step may not grow.

@@ -299,8 +299,12 @@ fn check_finite<const N: usize>(t: f64, x: &State<N>, bound: f64) -> Result<(), 
     let mut norm = 0.0f64;
     for v in x.iter() {
         let a = v.abs();
-        // `!(a <= norm)` also catches NaN.
-        if !(a <= norm) {
+        if a.is_nan() {
+            // A NaN must not be overwritten by a later finite component.
+            norm = a;
+            break;
+        }
+        if a > norm {
             norm = a;
         }
     }
