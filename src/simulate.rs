@@ -7,8 +7,8 @@
 use crate::config::raw::{Equation, Method};
 use crate::config::{ModelSpec, Spec};
 use crate::integrate::{
-    Dop853, Dopri5, DriveOptions, IntegrationError, OdeSystem, Rk4, Sampler, State, Stats,
-    Stepper, integrate,
+    Dop853, Dopri5, DriveOptions, IntegrationError, OdeSystem, Rk4, Sampler, State, Stats, Stepper,
+    integrate,
 };
 use crate::models::{Duffing, Forced, NomotoPd, ReducedYaw};
 use std::f64::consts::TAU;
@@ -73,11 +73,17 @@ impl Coordinates {
 
     fn to_model(self, x: [f64; 2]) -> State<2> {
         // r = y/gain − shift; dr/dt_model = (dy/dt) / gain / time_scale.
-        State::<2>::new(x[0] / self.gain - self.shift, x[1] / (self.gain * self.time_scale))
+        State::<2>::new(
+            x[0] / self.gain - self.shift,
+            x[1] / (self.gain * self.time_scale),
+        )
     }
 
-    fn from_model(self, x: &State<2>) -> [f64; 2] {
-        [(x[0] + self.shift) * self.gain, x[1] * self.gain * self.time_scale]
+    fn to_eq17(self, x: &State<2>) -> [f64; 2] {
+        [
+            (x[0] + self.shift) * self.gain,
+            x[1] * self.gain * self.time_scale,
+        ]
     }
 }
 
@@ -120,7 +126,10 @@ pub fn run(spec: &Spec) -> Result<Simulation, SimulateError> {
                     omega_bar: omega * w,
                 };
                 // The linear model is centred at r = 0: no shift of the origin.
-                let lin = Coordinates { shift: 0.0, ..coords };
+                let lin = Coordinates {
+                    shift: 0.0,
+                    ..coords
+                };
                 dispatch(spec, &m, omega, lin)
             }
         }
@@ -144,21 +153,19 @@ fn dispatch<M: OdeSystem<2> + Forced>(
     let drive = ig.drive;
     match ig.method {
         Method::Rk4 => {
-            let mut st = Rk4::new(period_model / ig.steps_per_period as f64)
-                .map_err(|e| fail(e, "rk4"))?;
+            let mut st =
+                Rk4::new(period_model / ig.steps_per_period as f64).map_err(|e| fail(e, "rk4"))?;
             run_generic(spec, model, &mut st, omega, coords, &drive).map_err(|e| fail(e, "rk4"))
         }
         Method::Dopri5 => {
-            let mut st = Dopri5::new(ig.adaptive_for_period(period_model))
-                .map_err(|e| fail(e, "dopri5"))?;
-            run_generic(spec, model, &mut st, omega, coords, &drive)
-                .map_err(|e| fail(e, "dopri5"))
+            let mut st =
+                Dopri5::new(ig.adaptive_for_period(period_model)).map_err(|e| fail(e, "dopri5"))?;
+            run_generic(spec, model, &mut st, omega, coords, &drive).map_err(|e| fail(e, "dopri5"))
         }
         Method::Dop853 => {
-            let mut st = Dop853::new(ig.adaptive_for_period(period_model))
-                .map_err(|e| fail(e, "dop853"))?;
-            run_generic(spec, model, &mut st, omega, coords, &drive)
-                .map_err(|e| fail(e, "dop853"))
+            let mut st =
+                Dop853::new(ig.adaptive_for_period(period_model)).map_err(|e| fail(e, "dop853"))?;
+            run_generic(spec, model, &mut st, omega, coords, &drive).map_err(|e| fail(e, "dop853"))
         }
     }
 }
@@ -188,7 +195,7 @@ where
     let mut obs = (samples, strobe);
     let x0 = coords.to_model(spec.initial);
     let (_, stats) = integrate(model, stepper, 0.0, &x0, t_end, &mut obs, drive)?;
-    let to17 = |(tt, x): &(f64, State<2>)| (tt / coords.time_scale, coords.from_model(x));
+    let to17 = |(tt, x): &(f64, State<2>)| (tt / coords.time_scale, coords.to_eq17(x));
     Ok(Simulation {
         omega,
         period,

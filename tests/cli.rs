@@ -13,7 +13,11 @@ fn repo(p: &str) -> PathBuf {
 
 fn json(args: &[&str]) -> serde_json::Value {
     let out = yawdyn().args(args).output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     serde_json::from_slice(&out.stdout).unwrap()
 }
 
@@ -23,7 +27,11 @@ fn round4(v: &serde_json::Value) -> f64 {
 
 #[test]
 fn params_of_the_paper_ship_file_print_table2() {
-    let v = json(&["params", repo("configs/ships/container-paper.toml").to_str().unwrap(), "--json"]);
+    let v = json(&[
+        "params",
+        repo("configs/ships/container-paper.toml").to_str().unwrap(),
+        "--json",
+    ]);
     assert_eq!(round4(&v["nomoto"]["T1"]), 3.4043);
     assert_eq!(round4(&v["nomoto"]["T2"]), 0.1544);
     assert_eq!(round4(&v["nomoto"]["T3"]), -0.4064);
@@ -33,17 +41,25 @@ fn params_of_the_paper_ship_file_print_table2() {
     assert_eq!(round4(&v["duffing"]["delta"]), 0.0107);
     let g = v["duffing"]["gamma"].as_f64().unwrap();
     assert!((g / 0.0228 - 1.0).abs() < 0.005, "gamma = {g}");
-    for k in ["a11", "a12", "a13", "a14", "a15", "a16", "b11", "b12", "b13"] {
+    for k in [
+        "a11", "a12", "a13", "a14", "a15", "a16", "b11", "b12", "b13",
+    ] {
         assert!(v["reduced"].get(k).is_some(), "reduced.{k}");
     }
-    for k in ["gamma", "alpha1", "alpha2", "delta", "F", "F_per_f", "omega"] {
+    for k in [
+        "gamma", "alpha1", "alpha2", "delta", "F", "F_per_f", "omega",
+    ] {
         assert!(v["duffing"].get(k).is_some(), "duffing.{k}");
     }
 }
 
 #[test]
 fn params_of_the_run_config_include_the_sea_state_forcing() {
-    let v = json(&["params", repo("configs/paper/table2.toml").to_str().unwrap(), "--json"]);
+    let v = json(&[
+        "params",
+        repo("configs/paper/table2.toml").to_str().unwrap(),
+        "--json",
+    ]);
     assert_eq!(round4(&v["nomoto"]["K"]), 3.5728);
     // Slight sea, H = 1.0 m, f = 0.5: F = 0.0358 (Fig 3, Fig 5).
     let f = v["duffing"]["F"].as_f64().unwrap();
@@ -66,19 +82,32 @@ fn corrected_t3_flips_the_sign() {
 #[test]
 fn params_text_names_the_equations() {
     let out = yawdyn()
-        .args(["params", repo("configs/paper/table2.toml").to_str().unwrap()])
+        .args([
+            "params",
+            repo("configs/paper/table2.toml").to_str().unwrap(),
+        ])
         .output()
         .unwrap();
     assert!(out.status.success());
     let s = String::from_utf8(out.stdout).unwrap();
-    for needle in ["T1 =    3.4043", "K  =    3.5728", "Eq 28", "alpha1 = 0.645", "omega  ="] {
+    for needle in [
+        "T1 =    3.4043",
+        "K  =    3.5728",
+        "Eq 28",
+        "alpha1 = 0.645",
+        "omega  =",
+    ] {
         assert!(s.contains(needle), "missing {needle:?} in\n{s}");
     }
 }
 
 #[test]
 fn mss_preset_gives_its_own_chain() {
-    let v = json(&["params", repo("configs/ships/container-mss.toml").to_str().unwrap(), "--json"]);
+    let v = json(&[
+        "params",
+        repo("configs/ships/container-mss.toml").to_str().unwrap(),
+        "--json",
+    ]);
     // Added masses and N_r = -0.00222 change the time constants (no Table 2 for these data).
     let t1 = v["nomoto"]["T1"].as_f64().unwrap();
     assert!(t1 > 0.0 && (t1 - 3.4043).abs() > 0.1, "T1 = {t1}");
@@ -97,7 +126,12 @@ fn simulate_fig5_writes_csv_png_and_record() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("fig5");
     yawdyn()
-        .args(["simulate", repo("configs/paper/fig5bcd.toml").to_str().unwrap(), "--quiet", "--out"])
+        .args([
+            "simulate",
+            repo("configs/paper/fig5bcd.toml").to_str().unwrap(),
+            "--quiet",
+            "--out",
+        ])
         .arg(&out)
         .assert()
         .success();
@@ -116,21 +150,34 @@ fn simulate_fig5_writes_csv_png_and_record() {
     // Period 1: every stroboscopic point is the same.
     let text = std::fs::read_to_string(out.join("poincare.csv")).unwrap();
     let mut rdr = csv::Reader::from_reader(text.as_bytes());
-    let ys: Vec<f64> = rdr.records().map(|r| r.unwrap()[2].parse().unwrap()).collect();
+    let ys: Vec<f64> = rdr
+        .records()
+        .map(|r| r.unwrap()[2].parse().unwrap())
+        .collect();
     assert_eq!(ys.len(), 41);
-    let spread = ys.iter().cloned().fold(f64::MIN, f64::max) - ys.iter().cloned().fold(f64::MAX, f64::min);
+    let spread =
+        ys.iter().cloned().fold(f64::MIN, f64::max) - ys.iter().cloned().fold(f64::MAX, f64::min);
     assert!(spread < 1e-6, "Poincare spread {spread}");
     let rec = std::fs::read_to_string(out.join("run.toml")).unwrap();
     assert!(rec.contains(env!("CARGO_PKG_VERSION")) && rec.contains("[config]"));
     // Reproducible: a second run gives identical CSV bytes.
     let out2 = tmp.path().join("fig5-again");
     yawdyn()
-        .args(["simulate", repo("configs/paper/fig5bcd.toml").to_str().unwrap(), "--quiet", "--out"])
+        .args([
+            "simulate",
+            repo("configs/paper/fig5bcd.toml").to_str().unwrap(),
+            "--quiet",
+            "--out",
+        ])
         .arg(&out2)
         .assert()
         .success();
     for f in ["timeseries.csv", "poincare.csv", "spectrum.csv", "run.toml"] {
-        assert_eq!(std::fs::read(out.join(f)).unwrap(), std::fs::read(out2.join(f)).unwrap(), "{f}");
+        assert_eq!(
+            std::fs::read(out.join(f)).unwrap(),
+            std::fs::read(out2.join(f)).unwrap(),
+            "{f}"
+        );
     }
 }
 
@@ -151,7 +198,14 @@ fn simulate_ship_derived_eq15_agrees_with_eq17() {
         let p = tmp.path().join(format!("{eq}.toml"));
         std::fs::write(&p, cfg(eq)).unwrap();
         let out = tmp.path().join(eq);
-        yawdyn().arg("simulate").arg(&p).arg("--quiet").arg("--out").arg(&out).assert().success();
+        yawdyn()
+            .arg("simulate")
+            .arg(&p)
+            .arg("--quiet")
+            .arg("--out")
+            .arg(&out)
+            .assert()
+            .success();
         let text = std::fs::read_to_string(out.join("poincare.csv")).unwrap();
         let mut rdr = csv::Reader::from_reader(text.as_bytes());
         let rows: Vec<(f64, f64)> = rdr
@@ -217,11 +271,23 @@ fn bad_configs_are_rejected_with_exit_code_2() {
         let p = tmp.path().join("bad.toml");
         std::fs::write(&p, text.replace("SHIP", ship.to_str().unwrap())).unwrap();
         let out_dir = tmp.path().join("out");
-        let out = yawdyn().arg("simulate").arg(&p).arg("--out").arg(&out_dir).output().unwrap();
+        let out = yawdyn()
+            .arg("simulate")
+            .arg(&p)
+            .arg("--out")
+            .arg(&out_dir)
+            .output()
+            .unwrap();
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{what}: {err}");
-        assert!(err.contains(needle), "{what}: expected {needle:?} in {err:?}");
-        assert!(err.contains("bad.toml") || what == "missing ship file", "{what}: no file name in {err:?}");
+        assert!(
+            err.contains(needle),
+            "{what}: expected {needle:?} in {err:?}"
+        );
+        assert!(
+            err.contains("bad.toml") || what == "missing ship file",
+            "{what}: no file name in {err:?}"
+        );
         assert!(!err.contains("panicked"), "{what}: {err}");
         assert!(!out_dir.exists(), "{what}: output directory was created");
     }
@@ -231,7 +297,11 @@ fn bad_configs_are_rejected_with_exit_code_2() {
 fn misspelled_key_error_has_line_and_column() {
     let tmp = tempfile::tempdir().unwrap();
     let p = tmp.path().join("c.toml");
-    std::fs::write(&p, "[duffing]\ngamma = 0.05\nalpha1 = 0.1\nalpah2 = 0.5\nF = 0.5\n").unwrap();
+    std::fs::write(
+        &p,
+        "[duffing]\ngamma = 0.05\nalpha1 = 0.1\nalpah2 = 0.5\nF = 0.5\n",
+    )
+    .unwrap();
     let out = yawdyn().arg("simulate").arg(&p).output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("c.toml:4:1"), "{err}");
@@ -242,7 +312,11 @@ fn misspelled_key_error_has_line_and_column() {
 fn range_error_points_at_the_value() {
     let tmp = tempfile::tempdir().unwrap();
     let p = tmp.path().join("c.toml");
-    std::fs::write(&p, "[duffing]\ngamma = 0.05\nalpha1 = 0.1\nalpha2 = 0.5\nF = 0.5\n[integrator]\nrtol = -1.0\n").unwrap();
+    std::fs::write(
+        &p,
+        "[duffing]\ngamma = 0.05\nalpha1 = 0.1\nalpha2 = 0.5\nF = 0.5\n[integrator]\nrtol = -1.0\n",
+    )
+    .unwrap();
     let out = yawdyn().arg("simulate").arg(&p).output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("c.toml:7:8: key `integrator.rtol`"), "{err}");
@@ -259,7 +333,13 @@ fn diverging_trajectory_is_an_error_not_nan_rows() {
     )
     .unwrap();
     let out_dir = tmp.path().join("out");
-    let out = yawdyn().arg("simulate").arg(&p).arg("--out").arg(&out_dir).output().unwrap();
+    let out = yawdyn()
+        .arg("simulate")
+        .arg(&p)
+        .arg("--out")
+        .arg(&out_dir)
+        .output()
+        .unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{err}");
     assert!(err.contains("diverged at t ="), "{err}");
@@ -269,7 +349,10 @@ fn diverging_trajectory_is_an_error_not_nan_rows() {
 #[test]
 fn unknown_subcommand_and_missing_file() {
     yawdyn().arg("frobnicate").assert().code(2);
-    let out = yawdyn().args(["simulate", "no/such/file.toml"]).output().unwrap();
+    let out = yawdyn()
+        .args(["simulate", "no/such/file.toml"])
+        .output()
+        .unwrap();
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("no/such/file.toml"));
 }

@@ -9,9 +9,7 @@ pub mod raw;
 pub mod sea_state;
 mod spec;
 
-pub use spec::{
-    IntegratorSpec, ModelSpec, ShipModel, Spec, TimeSpec, WaveSource, load, load_str,
-};
+pub use spec::{IntegratorSpec, ModelSpec, ShipModel, Spec, TimeSpec, WaveSource, load, load_str};
 
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -92,20 +90,20 @@ impl Source {
     /// Position of the value of a dotted key (`["integrator", "rtol"]`), or of the deepest
     /// table on the path that exists.
     pub fn locate(&self, key: &[&str]) -> Option<(usize, usize)> {
-        use toml::de::DeValue;
-        let root = DeValue::parse(&self.text).ok()?;
+        use toml::de::{DeTable, DeValue};
+        fn find<'a, 'i>(t: &'a DeTable<'i>, k: &str) -> Option<&'a toml::Spanned<DeValue<'i>>> {
+            t.iter()
+                .find(|(name, _)| name.get_ref().as_ref() == k)
+                .map(|(_, v)| v)
+        }
+        let root = DeTable::parse(&self.text).ok()?;
+        let mut table = root.get_ref();
         let mut span = None;
-        let mut cur = &root;
         for k in key {
-            match cur.get_ref().as_table().and_then(|t| {
-                t.iter()
-                    .find(|(name, _)| name.get_ref().as_ref() == *k)
-                    .map(|(_, v)| v)
-            }) {
-                Some(v) => {
-                    span = Some(v.span());
-                    cur = v;
-                }
+            let Some(v) = find(table, k) else { break };
+            span = Some(v.span());
+            match v.get_ref().as_table() {
+                Some(t) => table = t,
                 None => break,
             }
         }
@@ -155,11 +153,20 @@ pub(crate) mod check {
     }
 
     /// An integer count in `[min, max]`.
-    pub fn count(src: &Source, key: &[&str], v: u64, min: u64, max: u64) -> Result<u64, ConfigError> {
+    pub fn count(
+        src: &Source,
+        key: &[&str],
+        v: u64,
+        min: u64,
+        max: u64,
+    ) -> Result<u64, ConfigError> {
         if (min..=max).contains(&v) {
             Ok(v)
         } else {
-            Err(src.error(key, format!("{v} is out of range: must be in {min}..={max}")))
+            Err(src.error(
+                key,
+                format!("{v} is out of range: must be in {min}..={max}"),
+            ))
         }
     }
 }

@@ -196,7 +196,12 @@ fn validate(src: Source) -> Result<Spec, ConfigError> {
             ));
         }
         (Some(d), None) => {
-            for (k, t) in [("autopilot", raw.autopilot.is_some()), ("maneuvering", raw.maneuvering.is_some()), ("wave", raw.wave.is_some()), ("nomoto", raw.nomoto.is_some())] {
+            for (k, t) in [
+                ("autopilot", raw.autopilot.is_some()),
+                ("maneuvering", raw.maneuvering.is_some()),
+                ("wave", raw.wave.is_some()),
+                ("nomoto", raw.nomoto.is_some()),
+            ] {
                 if t {
                     return Err(src.error(&[k], format!("[{k}] only applies to ship-derived configs ([ship]); with [duffing] give Eq 17's parameters directly")));
                 }
@@ -237,9 +242,20 @@ fn validate(src: Source) -> Result<Spec, ConfigError> {
         adaptive.h_min = check::positive(&src, &ik("h_min"), v)?;
     }
     if adaptive.h_min >= adaptive.h_max {
-        return Err(src.error(&ik("h_min"), format!("h_min = {} must be below h_max = {}", adaptive.h_min, adaptive.h_max)));
+        return Err(src.error(
+            &ik("h_min"),
+            format!(
+                "h_min = {} must be below h_max = {}",
+                adaptive.h_min, adaptive.h_max
+            ),
+        ));
     }
-    for (key, v) in [("rtol", ri.rtol), ("atol", ri.atol), ("h_max", ri.h_max), ("h_min", ri.h_min)] {
+    for (key, v) in [
+        ("rtol", ri.rtol),
+        ("atol", ri.atol),
+        ("h_max", ri.h_max),
+        ("h_min", ri.h_min),
+    ] {
         if v.is_some() && ri.method == Method::Rk4 {
             return Err(src.error(&ik(key), format!("`{key}` applies to the adaptive methods (dopri5, dop853), not to rk4; rk4 takes `steps_per_period`")));
         }
@@ -247,7 +263,13 @@ fn validate(src: Source) -> Result<Spec, ConfigError> {
     if ri.steps_per_period.is_some() && ri.method != Method::Rk4 {
         return Err(src.error(&ik("steps_per_period"), "`steps_per_period` applies to method = \"rk4\" only; the adaptive methods take rtol/atol"));
     }
-    let steps_per_period = check::count(&src, &ik("steps_per_period"), ri.steps_per_period.unwrap_or(200), 4, 1_000_000)?;
+    let steps_per_period = check::count(
+        &src,
+        &ik("steps_per_period"),
+        ri.steps_per_period.unwrap_or(200),
+        4,
+        1_000_000,
+    )?;
     let mut drive = DriveOptions {
         divergence_bound: 1e6,
         ..DriveOptions::default()
@@ -267,12 +289,34 @@ fn validate(src: Source) -> Result<Spec, ConfigError> {
 
     let rt = raw.time.clone().unwrap_or_default();
     let time = TimeSpec {
-        transient_periods: check::count(&src, &["time", "transient_periods"], rt.transient_periods.unwrap_or(200), 0, 100_000_000)?,
-        record_periods: check::count(&src, &["time", "record_periods"], rt.record_periods.unwrap_or(100), 1, 100_000_000)?,
-        samples_per_period: check::count(&src, &["time", "samples_per_period"], rt.samples_per_period.unwrap_or(64), 4, 100_000)?,
+        transient_periods: check::count(
+            &src,
+            &["time", "transient_periods"],
+            rt.transient_periods.unwrap_or(200),
+            0,
+            100_000_000,
+        )?,
+        record_periods: check::count(
+            &src,
+            &["time", "record_periods"],
+            rt.record_periods.unwrap_or(100),
+            1,
+            100_000_000,
+        )?,
+        samples_per_period: check::count(
+            &src,
+            &["time", "samples_per_period"],
+            rt.samples_per_period.unwrap_or(64),
+            4,
+            100_000,
+        )?,
     };
 
-    let equation = raw.simulate.as_ref().map(|s| s.equation).unwrap_or_default();
+    let equation = raw
+        .simulate
+        .as_ref()
+        .map(|s| s.equation)
+        .unwrap_or_default();
     if equation != Equation::Eq17 && model.ship().is_none() {
         return Err(src.error(&["simulate", "equation"], "eq15 and eq10 are dimensional ship models: they need a ship-derived config ([ship]); use eq17 with [duffing]"));
     }
@@ -305,7 +349,10 @@ fn validate(src: Source) -> Result<Spec, ConfigError> {
 fn ship_model(src: &Source, raw: &RawConfig, rs: &RawShip) -> Result<ShipModel, ConfigError> {
     let (ship, ship_file) = resolve_ship(src, rs)?;
     let ra = raw.autopilot.as_ref().ok_or_else(|| {
-        src.error(&["ship"], "a ship-derived config needs an [autopilot] table with kp and kd")
+        src.error(
+            &["ship"],
+            "a ship-derived config needs an [autopilot] table with kp and kd",
+        )
     })?;
     let autopilot = Autopilot {
         kp: check::finite(src, &["autopilot", "kp"], ra.kp)?,
@@ -322,7 +369,10 @@ fn ship_model(src: &Source, raw: &RawConfig, rs: &RawShip) -> Result<ShipModel, 
     let curve = match rm.source {
         CurveSource::Given => {
             if rm.fit_max_rudder_deg.is_some() {
-                return Err(src.error(&mk("fit_max_rudder_deg"), "applies to source = \"fit\" only"));
+                return Err(src.error(
+                    &mk("fit_max_rudder_deg"),
+                    "applies to source = \"fit\" only",
+                ));
             }
             let need = |name: &'static str, v: Option<f64>| {
                 v.ok_or_else(|| src.error(&["maneuvering"], format!("missing `{name}`: source = \"given\" needs a and c (b and d default to 0)")))
@@ -354,16 +404,26 @@ fn ship_model(src: &Source, raw: &RawConfig, rs: &RawShip) -> Result<ShipModel, 
     })
 }
 
-fn wave_amplitude(src: &Source, raw: &RawConfig, chain: &Chain) -> Result<(f64, WaveSource), ConfigError> {
+fn wave_amplitude(
+    src: &Source,
+    raw: &RawConfig,
+    chain: &Chain,
+) -> Result<(f64, WaveSource), ConfigError> {
     let w = raw.wave.clone().ok_or_else(|| {
-        src.error(&["ship"], "a ship-derived config needs a [wave] table with one of F, f or sea_state")
+        src.error(
+            &["ship"],
+            "a ship-derived config needs a [wave] table with one of F, f or sea_state",
+        )
     })?;
     let given = [w.forcing.is_some(), w.f.is_some(), w.sea_state.is_some()];
     if given.iter().filter(|&&g| g).count() != 1 {
         return Err(src.error(&["wave"], "give exactly one of `F` (Eq 17 forcing), `f` (wave-moment amplitude of Eq 15) or `sea_state` (a name from configs/sea_states.toml)"));
     }
     if w.wave_height_m.is_some() && w.sea_state.is_none() {
-        return Err(src.error(&["wave", "wave_height_m"], "applies together with `sea_state` only"));
+        return Err(src.error(
+            &["wave", "wave_height_m"],
+            "applies together with `sea_state` only",
+        ));
     }
     let per_f = chain.duffing.F_per_f;
     if let Some(big_f) = w.forcing {
@@ -371,11 +431,20 @@ fn wave_amplitude(src: &Source, raw: &RawConfig, chain: &Chain) -> Result<(f64, 
         return Ok((big_f / per_f, WaveSource::Forcing));
     }
     if let Some(f) = w.f {
-        return Ok((check::non_negative(src, &["wave", "f"], f)?, WaveSource::Amplitude));
+        return Ok((
+            check::non_negative(src, &["wave", "f"], f)?,
+            WaveSource::Amplitude,
+        ));
     }
     let name = w.sea_state.unwrap_or_default();
     let state = sea_state::find(&name).ok_or_else(|| {
-        src.error(&["wave", "sea_state"], format!("unknown sea state \"{name}\"; known: {}", sea_state::names().join(", ")))
+        src.error(
+            &["wave", "sea_state"],
+            format!(
+                "unknown sea state \"{name}\"; known: {}",
+                sea_state::names().join(", ")
+            ),
+        )
     })?;
     let h = match w.wave_height_m {
         Some(h) => {
@@ -385,12 +454,24 @@ fn wave_amplitude(src: &Source, raw: &RawConfig, chain: &Chain) -> Result<(f64, 
                     Some(m) => format!("{} to {m} m", state.height_min_m),
                     None => format!("above {} m", state.height_min_m),
                 };
-                return Err(src.error(&["wave", "wave_height_m"], format!("{h} m is outside the band of sea state \"{}\" ({band})", state.name)));
+                return Err(src.error(
+                    &["wave", "wave_height_m"],
+                    format!(
+                        "{h} m is outside the band of sea state \"{}\" ({band})",
+                        state.name
+                    ),
+                ));
             }
             h
         }
         None => state.representative_height_m.ok_or_else(|| {
-            src.error(&["wave", "sea_state"], format!("sea state \"{}\" is open-ended (above {} m): give `wave_height_m`", state.name, state.height_min_m))
+            src.error(
+                &["wave", "sea_state"],
+                format!(
+                    "sea state \"{}\" is open-ended (above {} m): give `wave_height_m`",
+                    state.name, state.height_min_m
+                ),
+            )
         })?,
     };
     Ok((
@@ -403,18 +484,28 @@ fn wave_amplitude(src: &Source, raw: &RawConfig, chain: &Chain) -> Result<(f64, 
 }
 
 fn resolve_ship(src: &Source, rs: &RawShip) -> Result<(Ship, Option<PathBuf>), ConfigError> {
-    let inline = rs.m.is_some() || rs.Iz.is_some() || rs.coefficients.is_some() || rs.length_m.is_some();
+    let inline =
+        rs.m.is_some() || rs.Iz.is_some() || rs.coefficients.is_some() || rs.length_m.is_some();
     let (ship, file) = match &rs.file {
         Some(f) => {
             if inline {
-                return Err(src.error(&["ship", "file"], "give either `file` or the ship data inline, not both"));
+                return Err(src.error(
+                    &["ship", "file"],
+                    "give either `file` or the ship data inline, not both",
+                ));
             }
             let base = src.path.parent().unwrap_or(Path::new("."));
             let p = base.join(f);
             let text = std::fs::read_to_string(&p).map_err(|e| {
-                src.error(&["ship", "file"], format!("cannot read ship file {}: {e}", p.display()))
+                src.error(
+                    &["ship", "file"],
+                    format!("cannot read ship file {}: {e}", p.display()),
+                )
             })?;
-            let ship_src = Source { path: p.clone(), text };
+            let ship_src = Source {
+                path: p.clone(),
+                text,
+            };
             let ship: Ship = ship_src.parse()?;
             check_ship(&ship_src, &ship, &[])?;
             (ship, Some(p))

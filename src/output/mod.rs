@@ -5,6 +5,7 @@
 //! into place, so a failed run never leaves a half-written file.
 
 pub mod font;
+pub mod plot;
 pub mod record;
 
 use std::io;
@@ -60,10 +61,16 @@ pub fn create_dir(dir: &Path) -> Result<(), OutputError> {
 }
 
 /// Formats a float for CSV: the shortest representation that round-trips (deterministic and
-/// exact); non-finite values as `NaN`, `inf`, `-inf`.
+/// exact), in plain notation for magnitudes in [1e-4, 1e15) and zero, in scientific notation
+/// (`1.25e-7`) otherwise; non-finite values as `NaN`, `inf`, `-inf`.
 #[inline]
 pub fn num(x: f64) -> String {
-    format!("{x}")
+    let a = x.abs();
+    if a == 0.0 || !a.is_finite() || (1e-4..1e15).contains(&a) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
 }
 
 /// Builds a CSV file in memory from a header and rows of already formatted fields.

@@ -5,9 +5,7 @@ use crate::{Failure, input};
 use serde_json::json;
 use yawdyn::config::{self, ModelSpec, Source, WaveSource};
 use yawdyn::models::DuffingParams;
-use yawdyn::ship::{
-    Autopilot, Chain, ChainOptions, ManeuveringCurve, PdLaw, Ship, T3Convention,
-};
+use yawdyn::ship::{Autopilot, Chain, ChainOptions, ManeuveringCurve, PdLaw, Ship, T3Convention};
 
 /// The paper's autopilot gains (Sec 2.1).
 const PAPER_KP: f64 = 1.9;
@@ -120,7 +118,8 @@ fn to_json(title: &str, s: Option<&ShipRun>, d: &DuffingParams) -> String {
         v["autopilot"] = json!({
             "kp": s.autopilot.kp, "kd": s.autopilot.kd, "law": s.autopilot.law.formula(),
         });
-        v["maneuvering"] = json!({ "a": s.curve.a, "b": s.curve.b, "c": s.curve.c, "d": s.curve.d });
+        v["maneuvering"] =
+            json!({ "a": s.curve.a, "b": s.curve.b, "c": s.curve.c, "d": s.curve.d });
         v["reduced"] = json!({
             "a11": r.a11, "a12": r.a12, "a13": r.a13, "a14": r.a14, "a15": r.a15, "a16": r.a16,
             "b11": r.b11, "b12": r.b12,
@@ -132,7 +131,14 @@ fn to_json(title: &str, s: Option<&ShipRun>, d: &DuffingParams) -> String {
             "F": f.map(|_| d.forcing), "F_per_f": dc.F_per_f, "omega": dc.omega,
             "f": f,
         });
-        if let Some((_, WaveSource::SeaState { name, wave_height_m })) = &s.wave {
+        if let Some((
+            _,
+            WaveSource::SeaState {
+                name,
+                wave_height_m,
+            },
+        )) = &s.wave
+        {
             v["wave"] = json!({ "sea_state": name, "wave_height_m": wave_height_m, "f": wave_height_m / 2.0 });
         }
     } else {
@@ -150,51 +156,132 @@ fn to_text(title: &str, s: Option<&ShipRun>, d: &DuffingParams) -> String {
     let mut o = String::new();
     let _ = writeln!(o, "{title}");
     let Some(s) = s else {
-        let _ = writeln!(o, "\nEq 17 (given directly): y'' + gamma y' + alpha1 y + alpha2 y^3 + Delta = F cos(Omega t)");
-        let _ = writeln!(o, "  gamma  = {:.6}\n  alpha1 = {:.6}\n  alpha2 = {:.6}\n  Delta  = {:.6}\n  F      = {:.6}", d.gamma, d.alpha1, d.alpha2, d.delta, d.forcing);
+        let _ = writeln!(
+            o,
+            "\nEq 17 (given directly): y'' + gamma y' + alpha1 y + alpha2 y^3 + Delta = F cos(Omega t)"
+        );
+        let _ = writeln!(
+            o,
+            "  gamma  = {:.6}\n  alpha1 = {:.6}\n  alpha2 = {:.6}\n  Delta  = {:.6}\n  F      = {:.6}",
+            d.gamma, d.alpha1, d.alpha2, d.delta, d.forcing
+        );
         return o;
     };
     let n = &s.chain.nomoto;
     let r = &s.chain.reduced;
     let dc = &s.chain.duffing;
     let tu = s.ship.time_unit_s();
-    let _ = writeln!(o, "  L = {} m, U = {} m/s, time unit L/U = {:.4} s (prime system)", s.ship.length_m, s.ship.speed_mps, tu);
+    let _ = writeln!(
+        o,
+        "  L = {} m, U = {} m/s, time unit L/U = {:.4} s (prime system)",
+        s.ship.length_m, s.ship.speed_mps, tu
+    );
     let _ = writeln!(o, "\nLinear sway-yaw model (Eq 8)");
-    let _ = writeln!(o, "  M = [{:.6e} {:.6e}; {:.6e} {:.6e}]", n.M[(0, 0)], n.M[(0, 1)], n.M[(1, 0)], n.M[(1, 1)]);
-    let _ = writeln!(o, "  N = [{:.6e} {:.6e}; {:.6e} {:.6e}]", n.N[(0, 0)], n.N[(0, 1)], n.N[(1, 0)], n.N[(1, 1)]);
+    let _ = writeln!(
+        o,
+        "  M = [{:.6e} {:.6e}; {:.6e} {:.6e}]",
+        n.M[(0, 0)],
+        n.M[(0, 1)],
+        n.M[(1, 0)],
+        n.M[(1, 1)]
+    );
+    let _ = writeln!(
+        o,
+        "  N = [{:.6e} {:.6e}; {:.6e} {:.6e}]",
+        n.N[(0, 0)],
+        n.N[(0, 1)],
+        n.N[(1, 0)],
+        n.N[(1, 1)]
+    );
     let _ = writeln!(o, "  b = [{:.6e}; {:.6e}]", n.b[0], n.b[1]);
-    let _ = writeln!(o, "  A = {:.6}, B = {:.6}, C = {:.6}   (Eqs 29-31)", n.A, n.B, n.C);
-    let _ = writeln!(o, "\nNomoto 2nd-order constants (Eqs 27-33, Table 2), units of L/U");
+    let _ = writeln!(
+        o,
+        "  A = {:.6}, B = {:.6}, C = {:.6}   (Eqs 29-31)",
+        n.A, n.B, n.C
+    );
+    let _ = writeln!(
+        o,
+        "\nNomoto 2nd-order constants (Eqs 27-33, Table 2), units of L/U"
+    );
     let _ = writeln!(o, "  T1 = {:>9.4}   ({:.2} s)", n.T1, n.T1 * tu);
     let _ = writeln!(o, "  T2 = {:>9.4}   ({:.2} s)", n.T2, n.T2 * tu);
     let t3_note = match s.t3 {
-        T3Convention::Paper => "Eq 28 as printed; the true zero of r/delta has the opposite sign (ERRATA 5, --corrected-t3)",
+        T3Convention::Paper => {
+            "Eq 28 as printed; the true zero of r/delta has the opposite sign (ERRATA 5, --corrected-t3)"
+        }
         T3Convention::Corrected => "corrected sign: the zero of r/delta (ERRATA 5)",
     };
     let _ = writeln!(o, "  T3 = {:>9.4}   ({:.2} s; {t3_note})", n.T3, n.T3 * tu);
     let _ = writeln!(o, "  K  = {:>9.4}   ({:.5} 1/s)", n.K, n.K / tu);
-    let _ = writeln!(o, "\nAutopilot: {}, kp = {}, kd = {}", s.autopilot.law.formula(), s.autopilot.kp, s.autopilot.kd);
-    let _ = writeln!(o, "Maneuvering curve H(r) = a r + b r^2 + c r^3 + d: a = {}, b = {}, c = {}, d = {}", s.curve.a, s.curve.b, s.curve.c, s.curve.d);
+    let _ = writeln!(
+        o,
+        "\nAutopilot: {}, kp = {}, kd = {}",
+        s.autopilot.law.formula(),
+        s.autopilot.kp,
+        s.autopilot.kd
+    );
+    let _ = writeln!(
+        o,
+        "Maneuvering curve H(r) = a r + b r^2 + c r^3 + d: a = {}, b = {}, c = {}, d = {}",
+        s.curve.a, s.curve.b, s.curve.c, s.curve.d
+    );
     let _ = writeln!(o, "\nReduced yaw-rate model (Eq 15, coefficients Eq 34)");
-    let _ = writeln!(o, "  a11 = {:.6}\n  a12 = {:.6}\n  a13 = {:.6}\n  a14 = {:.6}\n  a15 = {:.6}\n  a16 = {:.6}", r.a11, r.a12, r.a13, r.a14, r.a15, r.a16);
-    let _ = writeln!(o, "Rescaled model (Eq 16), r = y / a15^(1/3) - a14 / (3 a15)");
-    let _ = writeln!(o, "  b11 = {:.6}\n  b12 = {:.6}\n  b13 = f a15^(1/3), a15^(1/3) = {:.6}", r.b11, r.b12, r.b13_per_f);
-    let _ = writeln!(o, "\nEq 17: y'' + gamma y' + alpha1 y + alpha2 y^3 + Delta = F cos(Omega t), t = omega t_prime");
-    let _ = writeln!(o, "  gamma  = {:.6}\n  alpha1 = {:.6}\n  alpha2 = {:.6}\n  Delta  = {:.6}", d.gamma, d.alpha1, d.alpha2, d.delta);
-    let _ = writeln!(o, "  F / f  = {:.6}   (= alpha2; the paper's \"F = 2.66 f\" is wrong, ERRATA 9)", dc.F_per_f);
+    let _ = writeln!(
+        o,
+        "  a11 = {:.6}\n  a12 = {:.6}\n  a13 = {:.6}\n  a14 = {:.6}\n  a15 = {:.6}\n  a16 = {:.6}",
+        r.a11, r.a12, r.a13, r.a14, r.a15, r.a16
+    );
+    let _ = writeln!(
+        o,
+        "Rescaled model (Eq 16), r = y / a15^(1/3) - a14 / (3 a15)"
+    );
+    let _ = writeln!(
+        o,
+        "  b11 = {:.6}\n  b12 = {:.6}\n  b13 = f a15^(1/3), a15^(1/3) = {:.6}",
+        r.b11, r.b12, r.b13_per_f
+    );
+    let _ = writeln!(
+        o,
+        "\nEq 17: y'' + gamma y' + alpha1 y + alpha2 y^3 + Delta = F cos(Omega t), t = omega t_prime"
+    );
+    let _ = writeln!(
+        o,
+        "  gamma  = {:.6}\n  alpha1 = {:.6}\n  alpha2 = {:.6}\n  Delta  = {:.6}",
+        d.gamma, d.alpha1, d.alpha2, d.delta
+    );
+    let _ = writeln!(
+        o,
+        "  F / f  = {:.6}   (= alpha2; the paper's \"F = 2.66 f\" is wrong, ERRATA 9)",
+        dc.F_per_f
+    );
     match &s.wave {
         Some((f, w)) => {
             let how = match w {
                 WaveSource::Forcing => "F given".to_string(),
                 WaveSource::Amplitude => "f given".to_string(),
-                WaveSource::SeaState { name, wave_height_m } => format!("sea state {name}, H = {wave_height_m} m, f = H/2"),
+                WaveSource::SeaState {
+                    name,
+                    wave_height_m,
+                } => format!("sea state {name}, H = {wave_height_m} m, f = H/2"),
             };
-            let _ = writeln!(o, "  f      = {f:.6}   ({how})\n  F      = {:.6}", d.forcing);
+            let _ = writeln!(
+                o,
+                "  f      = {f:.6}   ({how})\n  F      = {:.6}",
+                d.forcing
+            );
         }
         None => {
-            let _ = writeln!(o, "  F      = (F/f) f for wave amplitude f in metres (a run config's [wave] sets it)");
+            let _ = writeln!(
+                o,
+                "  F      = (F/f) f for wave amplitude f in metres (a run config's [wave] sets it)"
+            );
         }
     }
-    let _ = writeln!(o, "  omega  = sqrt(b11) = {:.6}   (1 unit of t = {:.4} s)", dc.omega, tu / dc.omega);
+    let _ = writeln!(
+        o,
+        "  omega  = sqrt(b11) = {:.6}   (1 unit of t = {:.4} s)",
+        dc.omega,
+        tu / dc.omega
+    );
     o
 }

@@ -9,7 +9,7 @@ use yawdyn::analysis::spectrum::{Spectrum, SpectrumOptions, power_spectrum_unifo
 use yawdyn::config::{self, Spec, raw::Method};
 use yawdyn::output::record::Producer;
 use yawdyn::output::{self, csv_bytes, num, write_atomic};
-use yawdyn::simulate::{self, Simulation, SimulateError, equation_name};
+use yawdyn::simulate::{self, SimulateError, Simulation, equation_name};
 
 pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
     let spec = config::load(&a.config).map_err(input)?;
@@ -107,7 +107,10 @@ fn write_all(
         &csv_bytes(&["omega", "omega_over_Omega", "power"], rows),
     )?;
 
-    write_atomic(&dir.join("run.toml"), run_record(spec, sim, config_path)?.as_bytes())?;
+    write_atomic(
+        &dir.join("run.toml"),
+        run_record(spec, sim, config_path)?.as_bytes(),
+    )?;
     if spec.png {
         crate::figures::simulate(spec, sim, spectrum, dir)?;
     }
@@ -163,7 +166,9 @@ fn run_record(spec: &Spec, sim: &Simulation, config_path: &Path) -> Result<Strin
     let adaptive = ig.method != Method::Rk4;
     let ship_file = spec.model.ship().and_then(|s| s.ship_file.clone());
     let ship_text = match &ship_file {
-        Some(f) => Some(std::fs::read_to_string(f).with_context(|| format!("re-reading {}", f.display()))?),
+        Some(f) => Some(
+            std::fs::read_to_string(f).with_context(|| format!("re-reading {}", f.display()))?,
+        ),
         None => None,
     };
     let rec = Record {
@@ -171,7 +176,11 @@ fn run_record(spec: &Spec, sim: &Simulation, config_path: &Path) -> Result<Strin
         resolved: Resolved {
             title: &spec.title,
             equation: equation_name(sim.equation),
-            model: if spec.model.ship().is_some() { "ship" } else { "duffing" },
+            model: if spec.model.ship().is_some() {
+                "ship"
+            } else {
+                "duffing"
+            },
             gamma: p.gamma,
             alpha1: p.alpha1,
             alpha2: p.alpha2,

@@ -7,6 +7,7 @@
 mod args;
 mod cmd_params;
 mod cmd_simulate;
+mod figures;
 
 use clap::Parser;
 use std::process::ExitCode;
