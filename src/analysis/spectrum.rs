@@ -308,7 +308,7 @@ pub fn power_spectrum_uniform(
         .iter()
         .enumerate()
         .map(|(k, x)| {
-            let one_sided = if k == 0 || (n % 2 == 0 && k == n / 2) {
+            let one_sided = if k == 0 || (n.is_multiple_of(2) && k == n / 2) {
                 1.0
             } else {
                 2.0

@@ -4,3 +4,4 @@
 //! CSV writers read.
 
 pub mod font;
+pub mod plot;

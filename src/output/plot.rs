@@ -1,0 +1,2009 @@
+//! PNG figures: a small figure API on plotters' bitmap backend, and the three figures of a
+//! time integration in the style of the paper's Figs 8-10 (time history, phase plane with
+//! Poincaré points, power spectrum).
+//!
+//! A figure is plain data: a [`Figure`] (title, axis labels, optional ranges, log y, size,
+//! legend corner) and a slice of [`Series`] (x, y, [`Style`], optional label). [`draw`] renders
+//! one figure, [`draw_panels`] a grid of them into one PNG. The `*_figure` functions build the
+//! standard figures so that callers can adjust them (title, ranges) or combine them into panels;
+//! the `draw_*` functions render them directly.
+//!
+//! Rendering rules:
+//! - Text uses the embedded DejaVu Sans ([`crate::output::font::ensure_font`]), so the output
+//!   does not depend on system fonts and is byte-identical across runs and machines.
+//! - Points with a non-finite x or y are skipped; a line is broken there. A series without any
+//!   finite point, mismatched x/y lengths, an invalid range or size are [`PlotError`]s.
+//! - On a log y axis, values below the floor (the lower end of `y_range`, else
+//!   [`LOG_FLOOR_REL`] times the largest positive value), including zeros and negative
+//!   values, are drawn at the floor.
+//! - Lines are clipped to the axes rectangle (not pinned to its border) when ranges are given.
+//! - Each PNG is written to a temporary file in the same directory and renamed into place, so
+//!   an error never leaves a half-written PNG under the final name.
+
+use crate::analysis::spectrum::Spectrum;
+use plotters::coord::Shift;
+use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint};
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+use std::borrow::Cow;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// On a log y axis without an explicit range, the floor is this times the largest value.
+pub const LOG_FLOOR_REL: f64 = 1e-12;
+
+/// The smallest and largest side of a figure (or panel) in pixels.
+pub const SIZE_LIMITS: (u32, u32) = (64, 16384);
+
+/// A colour (8-bit sRGB).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Rgb(pub u8, pub u8, pub u8);
+
+impl Rgb {
+    /// Dark blue: the main curve (luminance ≈ 0.28, prints dark grey).
+    pub const BLUE: Rgb = Rgb(0, 70, 190);
+    /// Light blue: a thin background curve under markers (luminance ≈ 0.55).
+    pub const LIGHT_BLUE: Rgb = Rgb(80, 140, 230);
+    /// Red: markers on top of a blue curve (luminance ≈ 0.24; tell apart from blue by shape).
+    pub const RED: Rgb = Rgb(205, 20, 20);
+    /// Black.
+    pub const BLACK: Rgb = Rgb(0, 0, 0);
+    /// Mid grey.
+    pub const GREY: Rgb = Rgb(120, 120, 120);
+
+    fn to_plotters(self) -> RGBColor {
+        RGBColor(self.0, self.1, self.2)
+    }
+}
+
+/// The shape of an open marker.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MarkerShape {
+    /// An open circle ○.
+    Circle,
+    /// A diagonal cross ×.
+    Cross,
+    /// A six-spoke asterisk ✱ (the paper's "red asterisk").
+    Star,
+}
+
+/// How a series is drawn. Sizes are in pixels.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Style {
+    /// A solid polyline through the points.
+    Line {
+        /// Colour.
+        color: Rgb,
+        /// Width in pixels (1 is a thin anti-aliased line).
+        width: u32,
+    },
+    /// A dashed polyline; the dash pattern runs on along the curve.
+    Dashed {
+        /// Colour.
+        color: Rgb,
+        /// Width in pixels.
+        width: u32,
+        /// Dash length in pixels.
+        dash: u32,
+        /// Gap length in pixels.
+        gap: u32,
+    },
+    /// Filled dots.
+    Points {
+        /// Colour.
+        color: Rgb,
+        /// Radius in pixels.
+        radius: u32,
+    },
+    /// Open markers.
+    Markers {
+        /// Colour.
+        color: Rgb,
+        /// Shape.
+        shape: MarkerShape,
+        /// Overall size (diameter) in pixels.
+        size: u32,
+        /// Stroke width in pixels.
+        width: u32,
+    },
+}
+
+impl Style {
+    fn is_line(&self) -> bool {
+        matches!(self, Style::Line { .. } | Style::Dashed { .. })
+    }
+}
+
+/// One data series: `x[i], y[i]` pairs (borrowed or owned), a style and an optional legend label.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Series<'a> {
+    /// Abscissae.
+    pub x: Cow<'a, [f64]>,
+    /// Ordinates (same length as `x`).
+    pub y: Cow<'a, [f64]>,
+    /// How to draw it.
+    pub style: Style,
+    /// Legend entry; `None` keeps the series out of the legend.
+    pub label: Option<String>,
+}
+
+impl<'a> Series<'a> {
+    /// A series from borrowed slices or owned vectors.
+    pub fn new(x: impl Into<Cow<'a, [f64]>>, y: impl Into<Cow<'a, [f64]>>, style: Style) -> Self {
+        Self {
+            x: x.into(),
+            y: y.into(),
+            style,
+            label: None,
+        }
+    }
+
+    /// Sets the legend label.
+    pub fn with_label(mut self, label: impl Into<String>) -> Self {
+        self.label = Some(label.into());
+        self
+    }
+
+    fn name(&self) -> String {
+        self.label.clone().unwrap_or_else(|| "unlabelled".into())
+    }
+}
+
+/// Where the legend goes (inside the axes).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum LegendPosition {
+    /// Top right corner (the default).
+    #[default]
+    UpperRight,
+    /// Top left corner.
+    UpperLeft,
+    /// Bottom right corner.
+    LowerRight,
+    /// Bottom left corner.
+    LowerLeft,
+    /// No legend.
+    Hidden,
+}
+
+/// A figure's frame: everything but the data.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Figure {
+    /// Title above the axes (empty: none).
+    pub title: String,
+    /// Label under the x axis.
+    pub x_label: String,
+    /// Label left of the y axis.
+    pub y_label: String,
+    /// `(lo, hi)` of the x axis; `None`: the data range plus 3% on each side.
+    pub x_range: Option<(f64, f64)>,
+    /// `(lo, hi)` of the y axis (data units, also on a log axis); `None`: from the data.
+    pub y_range: Option<(f64, f64)>,
+    /// Logarithmic y axis (decades labelled `10ⁿ`).
+    pub log_y: bool,
+    /// Width and height in pixels (default 1200 × 800). Font sizes scale with
+    /// `min(width/1200, height/800)`.
+    pub size: (u32, u32),
+    /// Legend corner (shown only if some series has a label).
+    pub legend: LegendPosition,
+}
+
+impl Default for Figure {
+    fn default() -> Self {
+        Self {
+            title: String::new(),
+            x_label: String::new(),
+            y_label: String::new(),
+            x_range: None,
+            y_range: None,
+            log_y: false,
+            size: (1200, 800),
+            legend: LegendPosition::UpperRight,
+        }
+    }
+}
+
+impl Figure {
+    /// A default-sized figure with a title and axis labels.
+    pub fn new(
+        title: impl Into<String>,
+        x_label: impl Into<String>,
+        y_label: impl Into<String>,
+    ) -> Self {
+        Self {
+            title: title.into(),
+            x_label: x_label.into(),
+            y_label: y_label.into(),
+            ..Self::default()
+        }
+    }
+}
+
+/// Why a figure could not be written. Every variant names the file.
+#[derive(Debug, thiserror::Error)]
+pub enum PlotError {
+    /// Width or height outside [`SIZE_LIMITS`].
+    #[error(
+        "{}: figure size {width} x {height} px is outside {} ..= {} px per side",
+        path.display(), SIZE_LIMITS.0, SIZE_LIMITS.1
+    )]
+    InvalidSize {
+        /// The file.
+        path: PathBuf,
+        /// Width asked for.
+        width: u32,
+        /// Height asked for.
+        height: u32,
+    },
+    /// A figure without any series.
+    #[error("{}: {}nothing to plot (no series)", path.display(), panel_prefix(*panel))]
+    NoSeries {
+        /// The file.
+        path: PathBuf,
+        /// The panel (row-major index) in a multi-panel figure.
+        panel: Option<usize>,
+    },
+    /// x and y of a series differ in length.
+    #[error(
+        "{}: {}series {index} ({label}) has {x_len} x values but {y_len} y values",
+        path.display(), panel_prefix(*panel)
+    )]
+    LengthMismatch {
+        /// The file.
+        path: PathBuf,
+        /// The panel (row-major index) in a multi-panel figure.
+        panel: Option<usize>,
+        /// Index of the series.
+        index: usize,
+        /// Its label.
+        label: String,
+        /// Length of x.
+        x_len: usize,
+        /// Length of y.
+        y_len: usize,
+    },
+    /// A series is empty or all its points have a NaN or infinite coordinate.
+    #[error(
+        "{}: {}series {index} ({label}) has no finite point ({len} points); did the run diverge?",
+        path.display(), panel_prefix(*panel)
+    )]
+    NoFinitePoint {
+        /// The file.
+        path: PathBuf,
+        /// The panel (row-major index) in a multi-panel figure.
+        panel: Option<usize>,
+        /// Index of the series.
+        index: usize,
+        /// Its label.
+        label: String,
+        /// Its number of points.
+        len: usize,
+    },
+    /// A log y axis without a range and without any positive value to scale it.
+    #[error(
+        "{}: {}log-scale y axis but no positive finite value; give y_range or use a linear axis",
+        path.display(), panel_prefix(*panel)
+    )]
+    NoPositiveValue {
+        /// The file.
+        path: PathBuf,
+        /// The panel (row-major index) in a multi-panel figure.
+        panel: Option<usize>,
+    },
+    /// An axis range that is not finite, not increasing, or not positive on a log axis.
+    #[error(
+        "{}: {}{axis} range ({lo}, {hi}) must be finite with lo < hi (and lo > 0 on a log axis)",
+        path.display(), panel_prefix(*panel)
+    )]
+    InvalidRange {
+        /// The file.
+        path: PathBuf,
+        /// The panel (row-major index) in a multi-panel figure.
+        panel: Option<usize>,
+        /// `'x'` or `'y'`.
+        axis: char,
+        /// Lower end.
+        lo: f64,
+        /// Upper end.
+        hi: f64,
+    },
+    /// A panel grid that is empty or too small for the panels.
+    #[error("{}: a {rows} x {cols} grid cannot hold {panels} panels", path.display())]
+    InvalidLayout {
+        /// The file.
+        path: PathBuf,
+        /// Rows.
+        rows: usize,
+        /// Columns.
+        cols: usize,
+        /// Panels given.
+        panels: usize,
+    },
+    /// The file could not be created or renamed into place.
+    #[error("{}: cannot write the PNG", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        #[source]
+        source: std::io::Error,
+    },
+    /// plotters failed while drawing or encoding.
+    #[error("{}: drawing failed: {message}", path.display())]
+    Render {
+        /// The file.
+        path: PathBuf,
+        /// plotters' message.
+        message: String,
+    },
+}
+
+fn panel_prefix(panel: Option<usize>) -> String {
+    match panel {
+        Some(p) => format!("panel {p}: "),
+        None => String::new(),
+    }
+}
+
+/// Renders one figure into the PNG file `path` (written atomically, see the module docs).
+pub fn draw(
+    path: impl AsRef<Path>,
+    figure: &Figure,
+    series: &[Series<'_>],
+) -> Result<(), PlotError> {
+    let path = path.as_ref();
+    check_size(path, figure.size)?;
+    let prepared = prepare(path, None, figure, series, figure.size)?;
+    write_png(path, figure.size, |root| {
+        render(path, root, figure, &prepared)
+    })
+}
+
+/// Renders a `rows × cols` grid of figures (row-major; fewer panels than cells leave the last
+/// cells blank) into the PNG file `path`. Every cell is as large as the largest
+/// [`Figure::size`] among the panels, so the image is `cols · w × rows · h` pixels.
+pub fn draw_panels(
+    path: impl AsRef<Path>,
+    rows: usize,
+    cols: usize,
+    panels: &[(Figure, Vec<Series<'_>>)],
+) -> Result<(), PlotError> {
+    let path = path.as_ref();
+    if rows == 0 || cols == 0 || panels.is_empty() || panels.len() > rows.saturating_mul(cols) {
+        return Err(PlotError::InvalidLayout {
+            path: path.to_path_buf(),
+            rows,
+            cols,
+            panels: panels.len(),
+        });
+    }
+    for (f, _) in panels {
+        check_size(path, f.size)?;
+    }
+    let cell = panels.iter().fold((0u32, 0u32), |(w, h), (f, _)| {
+        (w.max(f.size.0), h.max(f.size.1))
+    });
+    let total = (cell.0 as u64 * cols as u64, cell.1 as u64 * rows as u64);
+    if total.0 > SIZE_LIMITS.1 as u64 || total.1 > SIZE_LIMITS.1 as u64 {
+        return Err(PlotError::InvalidSize {
+            path: path.to_path_buf(),
+            width: total.0.min(u32::MAX as u64) as u32,
+            height: total.1.min(u32::MAX as u64) as u32,
+        });
+    }
+    let total = (total.0 as u32, total.1 as u32);
+    let prepared = panels
+        .iter()
+        .enumerate()
+        .map(|(i, (f, s))| prepare(path, Some(i), f, s, cell))
+        .collect::<Result<Vec<_>, _>>()?;
+    write_png(path, total, |root| {
+        let areas = root.split_evenly((rows, cols));
+        for ((area, (figure, _)), prep) in areas.iter().zip(panels).zip(&prepared) {
+            render(path, area, figure, prep)?;
+        }
+        Ok(())
+    })
+}
+
+// ---------------------------------------------------------------------------------------------
+// The standard figures of a time integration.
+
+/// Fig 8 style: the time history `y(t)` as a blue line over the sampled time span.
+pub fn time_history_figure<'a>(
+    t: &'a [f64],
+    y: &'a [f64],
+    title: impl Into<String>,
+) -> (Figure, Vec<Series<'a>>) {
+    let x_range = finite_range(t.iter().copied());
+    let figure = Figure {
+        title: title.into(),
+        x_label: "t".into(),
+        y_label: "y".into(),
+        x_range,
+        legend: LegendPosition::Hidden,
+        ..Figure::default()
+    };
+    let series = Series::new(
+        t,
+        y,
+        Style::Line {
+            color: Rgb::BLUE,
+            width: 2,
+        },
+    );
+    (figure, vec![series])
+}
+
+/// Fig 9 style: the phase plane `y'` against `y`, the trajectory as a thin light-blue line and
+/// the Poincaré points `(py, pv)` as bold red dots on top. The y range leaves room at the top
+/// for the legend.
+pub fn phase_plane_figure<'a>(
+    y: &'a [f64],
+    v: &'a [f64],
+    poincare_y: &'a [f64],
+    poincare_v: &'a [f64],
+    title: impl Into<String>,
+) -> (Figure, Vec<Series<'a>>) {
+    let y_range = finite_range(v.iter().chain(poincare_v).copied())
+        .map(|(lo, hi)| (lo - 0.05 * (hi - lo), hi + 0.32 * (hi - lo)));
+    let figure = Figure {
+        title: title.into(),
+        x_label: "y".into(),
+        y_label: "dy/dt".into(),
+        y_range,
+        legend: LegendPosition::UpperRight,
+        ..Figure::default()
+    };
+    // Few distinct points (periodic motion) get big dots; a cloud (chaos) smaller ones.
+    let rx = finite_range(y.iter().chain(poincare_y).copied()).unwrap_or((0.0, 1.0));
+    let ry = finite_range(v.iter().chain(poincare_v).copied()).unwrap_or((0.0, 1.0));
+    let radius = if distinct_points(poincare_y, poincare_v, rx, ry, 16) <= 16 {
+        6
+    } else {
+        3
+    };
+    let mut series = vec![
+        Series::new(
+            y,
+            v,
+            Style::Line {
+                color: Rgb::LIGHT_BLUE,
+                width: 1,
+            },
+        )
+        .with_label("trajectory"),
+    ];
+    if !poincare_y.is_empty() || !poincare_v.is_empty() {
+        series.push(
+            Series::new(
+                poincare_y,
+                poincare_v,
+                Style::Points {
+                    color: Rgb::RED,
+                    radius,
+                },
+            )
+            .with_label("Poincaré points"),
+        );
+    }
+    (figure, series)
+}
+
+/// Fig 10 style: the power spectrum on a log scale against `ω/Ω`, from 0 to `max_ratio`
+/// (or the Nyquist frequency if lower).
+pub fn spectrum_figure<'a>(
+    spectrum: &'a Spectrum,
+    max_ratio: f64,
+    title: impl Into<String>,
+) -> (Figure, Vec<Series<'a>>) {
+    let nyquist = spectrum.ratio.last().copied().unwrap_or(0.0);
+    let hi = if max_ratio > 0.0 && max_ratio < nyquist {
+        max_ratio
+    } else {
+        nyquist
+    };
+    let figure = Figure {
+        title: title.into(),
+        x_label: "ω/Ω".into(),
+        y_label: "power".into(),
+        x_range: (hi > 0.0).then_some((0.0, hi)),
+        log_y: true,
+        legend: LegendPosition::Hidden,
+        ..Figure::default()
+    };
+    let series = Series::new(
+        &spectrum.ratio[..],
+        &spectrum.power[..],
+        Style::Line {
+            color: Rgb::BLUE,
+            width: 2,
+        },
+    );
+    (figure, vec![series])
+}
+
+/// Writes [`time_history_figure`] to `path`.
+pub fn draw_time_history(
+    path: impl AsRef<Path>,
+    t: &[f64],
+    y: &[f64],
+    title: &str,
+) -> Result<(), PlotError> {
+    let (f, s) = time_history_figure(t, y, title);
+    draw(path, &f, &s)
+}
+
+/// Writes [`phase_plane_figure`] to `path`.
+pub fn draw_phase_plane(
+    path: impl AsRef<Path>,
+    y: &[f64],
+    v: &[f64],
+    poincare_y: &[f64],
+    poincare_v: &[f64],
+    title: &str,
+) -> Result<(), PlotError> {
+    let (f, s) = phase_plane_figure(y, v, poincare_y, poincare_v, title);
+    draw(path, &f, &s)
+}
+
+/// Writes [`spectrum_figure`] to `path`.
+pub fn draw_spectrum(
+    path: impl AsRef<Path>,
+    spectrum: &Spectrum,
+    max_ratio: f64,
+    title: &str,
+) -> Result<(), PlotError> {
+    let (f, s) = spectrum_figure(spectrum, max_ratio, title);
+    draw(path, &f, &s)
+}
+
+/// The number of distinct finite points, two points being the same when they agree to 1/500
+/// of the extents `rx`, `ry` (those of the whole phase portrait); counting stops above `limit`.
+fn distinct_points(x: &[f64], y: &[f64], rx: (f64, f64), ry: (f64, f64), limit: usize) -> usize {
+    let cell = |v: f64, (lo, hi): (f64, f64)| ((v - lo) / (hi - lo) * 500.0).round() as i64;
+    let mut seen: Vec<(i64, i64)> = Vec::new();
+    for (&a, &b) in x.iter().zip(y) {
+        if !(a.is_finite() && b.is_finite()) {
+            continue;
+        }
+        let c = (cell(a, rx), cell(b, ry));
+        if !seen.contains(&c) {
+            seen.push(c);
+            if seen.len() > limit {
+                break;
+            }
+        }
+    }
+    seen.len()
+}
+
+fn finite_range(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
+    let (lo, hi) = values
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
+    (lo < hi).then_some((lo, hi))
+}
+
+// ---------------------------------------------------------------------------------------------
+// Preparation: validation, ranges, ticks, clipped geometry (all before any file is touched).
+
+/// Axis ticks: positions in plot coordinates and their labels.
+#[derive(Debug, Clone, PartialEq)]
+struct Ticks {
+    values: Vec<f64>,
+    labels: Vec<String>,
+}
+
+impl Ticks {
+    fn label(&self, v: f64) -> String {
+        self.values
+            .iter()
+            .position(|t| *t == v)
+            .map(|i| self.labels[i].clone())
+            .unwrap_or_default()
+    }
+}
+
+#[derive(Debug, Clone, PartialEq)]
+enum Geometry {
+    /// Polylines in plot coordinates, already clipped to the axes.
+    Lines(Vec<Vec<(f64, f64)>>),
+    /// Points inside the axes.
+    Points(Vec<(f64, f64)>),
+}
+
+#[derive(Debug, Clone, PartialEq)]
+struct Prepared {
+    x: (f64, f64),
+    /// In plot coordinates (log10 of the data on a log axis).
+    y: (f64, f64),
+    x_ticks: Ticks,
+    y_ticks: Ticks,
+    geometry: Vec<(Geometry, Style, Option<String>)>,
+    scale: f64,
+}
+
+fn check_size(path: &Path, (w, h): (u32, u32)) -> Result<(), PlotError> {
+    let ok = |v: u32| (SIZE_LIMITS.0..=SIZE_LIMITS.1).contains(&v);
+    if ok(w) && ok(h) {
+        Ok(())
+    } else {
+        Err(PlotError::InvalidSize {
+            path: path.to_path_buf(),
+            width: w,
+            height: h,
+        })
+    }
+}
+
+fn prepare(
+    path: &Path,
+    panel: Option<usize>,
+    figure: &Figure,
+    series: &[Series<'_>],
+    size: (u32, u32),
+) -> Result<Prepared, PlotError> {
+    let path_buf = || path.to_path_buf();
+    if series.is_empty() {
+        return Err(PlotError::NoSeries {
+            path: path_buf(),
+            panel,
+        });
+    }
+    let finite = |x: f64, y: f64| x.is_finite() && y.is_finite();
+    for (index, s) in series.iter().enumerate() {
+        if s.x.len() != s.y.len() {
+            return Err(PlotError::LengthMismatch {
+                path: path_buf(),
+                panel,
+                index,
+                label: s.name(),
+                x_len: s.x.len(),
+                y_len: s.y.len(),
+            });
+        }
+        if !s.x.iter().zip(s.y.iter()).any(|(&x, &y)| finite(x, y)) {
+            return Err(PlotError::NoFinitePoint {
+                path: path_buf(),
+                panel,
+                index,
+                label: s.name(),
+                len: s.x.len(),
+            });
+        }
+    }
+    let check_range = |axis: char, (lo, hi): (f64, f64), log: bool| {
+        if lo.is_finite() && hi.is_finite() && lo < hi && (!log || lo > 0.0) {
+            Ok((lo, hi))
+        } else {
+            Err(PlotError::InvalidRange {
+                path: path_buf(),
+                panel,
+                axis,
+                lo,
+                hi,
+            })
+        }
+    };
+    let points = || {
+        series
+            .iter()
+            .flat_map(|s| s.x.iter().copied().zip(s.y.iter().copied()))
+            .filter(|&(x, y)| finite(x, y))
+    };
+
+    // The y transform: identity, or log10 above a floor.
+    let user_y = figure
+        .y_range
+        .map(|r| check_range('y', r, figure.log_y))
+        .transpose()?;
+    let floor = if figure.log_y {
+        match user_y {
+            Some((lo, _)) => lo,
+            None => {
+                let max = points()
+                    .map(|(_, y)| y)
+                    .filter(|y| *y > 0.0)
+                    .fold(f64::NEG_INFINITY, f64::max);
+                if !(max > 0.0) {
+                    return Err(PlotError::NoPositiveValue {
+                        path: path_buf(),
+                        panel,
+                    });
+                }
+                // Keep the floor a normal number even for denormal maxima.
+                (max * LOG_FLOOR_REL).max(f64::MIN_POSITIVE)
+            }
+        }
+    } else {
+        f64::NEG_INFINITY
+    };
+    let ty = |y: f64| {
+        if figure.log_y {
+            y.max(floor).log10()
+        } else {
+            y
+        }
+    };
+
+    let x = match figure.x_range {
+        Some(r) => check_range('x', r, false)?,
+        None => auto_range(points().map(|(x, _)| x), 0.03),
+    };
+    let y = match user_y {
+        Some((lo, hi)) => (ty(lo), ty(hi)),
+        None => {
+            let r = auto_range(points().map(|(_, y)| ty(y)), 0.03);
+            if figure.log_y {
+                // The floor is the bottom of the axis; some headroom above the highest peak.
+                let top = r.1 + 0.05 * (r.1 - r.0);
+                (floor.log10(), top.max(floor.log10() + 1.0))
+            } else {
+                r
+            }
+        }
+    };
+
+    let scale = font_scale(size);
+    let x_max_ticks = ((size.0 as f64 / (150.0 * scale)) as usize).clamp(3, 10);
+    let y_max_ticks = ((size.1 as f64 / (95.0 * scale)) as usize).clamp(3, 10);
+    let x_ticks = linear_ticks(x.0, x.1, x_max_ticks);
+    let y_ticks = if figure.log_y {
+        log_ticks(y.0, y.1, y_max_ticks)
+    } else {
+        linear_ticks(y.0, y.1, y_max_ticks)
+    };
+
+    let rect = Rect {
+        x0: x.0,
+        x1: x.1,
+        y0: y.0,
+        y1: y.1,
+    };
+    let geometry =
+        series
+            .iter()
+            .map(|s| {
+                let pts = s.x.iter().zip(s.y.iter()).map(|(&x, &y)| {
+                    if finite(x, y) { Some((x, ty(y))) } else { None }
+                });
+                let g = if s.style.is_line() {
+                    Geometry::Lines(clip_polyline(pts, &rect))
+                } else {
+                    Geometry::Points(pts.flatten().filter(|p| rect.contains(*p)).collect())
+                };
+                (g, s.style, s.label.clone())
+            })
+            .collect();
+    Ok(Prepared {
+        x,
+        y,
+        x_ticks,
+        y_ticks,
+        geometry,
+        scale,
+    })
+}
+
+/// Font scale of a figure of `size` pixels relative to 1200 × 800.
+fn font_scale((w, h): (u32, u32)) -> f64 {
+    (w as f64 / 1200.0).min(h as f64 / 800.0).max(0.25)
+}
+
+/// The range of `values` widened by `pad` of its span on each side; a single value gets a
+/// symmetric range around it.
+fn auto_range(values: impl Iterator<Item = f64>, pad: f64) -> (f64, f64) {
+    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+        (lo.min(v), hi.max(v))
+    });
+    let span = hi - lo;
+    if span > 1e-12 * lo.abs().max(hi.abs()) && span.is_finite() {
+        (lo - pad * span, hi + pad * span)
+    } else {
+        let half = if lo.abs() > 0.0 { 0.1 * lo.abs() } else { 1.0 };
+        (lo - half, hi + half)
+    }
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Rect {
+    x0: f64,
+    x1: f64,
+    y0: f64,
+    y1: f64,
+}
+
+impl Rect {
+    fn contains(&self, (x, y): (f64, f64)) -> bool {
+        x >= self.x0 && x <= self.x1 && y >= self.y0 && y <= self.y1
+    }
+
+    /// Liang–Barsky: the parameter interval of segment `a → b` inside the rectangle.
+    fn clip(&self, a: (f64, f64), b: (f64, f64)) -> Option<(f64, f64)> {
+        let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+        let (mut t0, mut t1) = (0.0f64, 1.0f64);
+        for (p, q) in [
+            (-dx, a.0 - self.x0),
+            (dx, self.x1 - a.0),
+            (-dy, a.1 - self.y0),
+            (dy, self.y1 - a.1),
+        ] {
+            if p == 0.0 {
+                if q < 0.0 {
+                    return None;
+                }
+            } else {
+                let t = q / p;
+                if p < 0.0 {
+                    if t > t1 {
+                        return None;
+                    }
+                    t0 = t0.max(t);
+                } else {
+                    if t < t0 {
+                        return None;
+                    }
+                    t1 = t1.min(t);
+                }
+            }
+        }
+        Some((t0, t1))
+    }
+}
+
+/// Splits a sequence of points (`None` = not finite) into polylines clipped to `rect`.
+fn clip_polyline(
+    points: impl Iterator<Item = Option<(f64, f64)>>,
+    rect: &Rect,
+) -> Vec<Vec<(f64, f64)>> {
+    let mut out: Vec<Vec<(f64, f64)>> = Vec::new();
+    let mut prev: Option<(f64, f64)> = None;
+    // Whether the last polyline in `out` ends at `prev` (so the next segment continues it).
+    let mut open = false;
+    for p in points {
+        match (prev, p) {
+            (Some(a), Some(b)) => {
+                if let Some((t0, t1)) = rect.clip(a, b) {
+                    let at = |t: f64| (a.0 + t * (b.0 - a.0), a.1 + t * (b.1 - a.1));
+                    let start = if t0 == 0.0 { a } else { at(t0) };
+                    let end = if t1 == 1.0 { b } else { at(t1) };
+                    match out.last_mut() {
+                        Some(line) if open && t0 == 0.0 => line.push(end),
+                        _ => out.push(vec![start, end]),
+                    }
+                    open = t1 == 1.0;
+                } else {
+                    open = false;
+                }
+            }
+            _ => open = false,
+        }
+        prev = p;
+    }
+    out
+}
+
+/// At most `max_n` ticks at multiples of a 1-2-2.5-5 step inside `[lo, hi]`, labelled with as
+/// many decimals as the step needs (scientific notation for very large or small values).
+fn linear_ticks(lo: f64, hi: f64, max_n: usize) -> Ticks {
+    let span = hi - lo;
+    let mag_exp = (span / max_n as f64).log10().floor() as i32;
+    let count = |step: f64| {
+        let k0 = (lo / step - 1e-9).ceil();
+        let k1 = (hi / step + 1e-9).floor();
+        (k1 - k0 + 1.0).max(0.0) as usize
+    };
+    let (mut mant, mut exp) = (1.0, mag_exp + 1);
+    for m in [1.0, 2.0, 2.5, 5.0, 10.0] {
+        if count(m * 10f64.powi(mag_exp)) <= max_n {
+            (mant, exp) = if m == 10.0 {
+                (1.0, mag_exp + 1)
+            } else {
+                (m, mag_exp)
+            };
+            break;
+        }
+    }
+    let step = mant * 10f64.powi(exp);
+    let k0 = (lo / step - 1e-9).ceil() as i64;
+    let k1 = (hi / step + 1e-9).floor() as i64;
+    let values: Vec<f64> = (k0..=k1).map(|k| k as f64 * step).collect();
+    let extra = usize::from(mant == 2.5 && exp <= 0);
+    let max_abs = lo.abs().max(hi.abs());
+    let mut labels: Vec<String> = if !(1e-3..1e5).contains(&max_abs) {
+        values
+            .iter()
+            .map(|&v| {
+                if v == 0.0 {
+                    "0".to_string()
+                } else {
+                    // Each value with its own exponent and the digits the step needs.
+                    let e = v.abs().log10().floor() as i32;
+                    let decimals = (e - exp).max(0) as usize + usize::from(mant == 2.5);
+                    format!("{v:.decimals$e}")
+                }
+            })
+            .collect()
+    } else {
+        let decimals = (-exp).max(0) as usize + extra;
+        values.iter().map(|&v| format!("{v:.decimals$}")).collect()
+    };
+    // A typographic minus sign.
+    for l in &mut labels {
+        if l.starts_with('-') {
+            l.replace_range(..1, "\u{2212}");
+        }
+    }
+    Ticks { values, labels }
+}
+
+/// Ticks for a log10 axis `[a, b]` (plot coordinates are exponents): every `s`-th decade,
+/// labelled `10ⁿ`; for less than two decades in range, linear ticks on the exponent labelled
+/// with the value.
+fn log_ticks(a: f64, b: f64, max_n: usize) -> Ticks {
+    let k0 = (a - 1e-9).ceil() as i64;
+    let k1 = (b + 1e-9).floor() as i64;
+    if k1 - k0 < 1 {
+        let t = linear_ticks(a, b, max_n);
+        let labels = t
+            .values
+            .iter()
+            .map(|v| format!("{:.2e}", 10f64.powf(*v)))
+            .collect();
+        return Ticks {
+            values: t.values,
+            labels,
+        };
+    }
+    let step = [1i64, 2, 3, 4, 5, 6, 8, 10, 20, 50, 100]
+        .into_iter()
+        .find(|s| (k0..=k1).filter(|k| k % s == 0).count() <= max_n)
+        .unwrap_or(1000);
+    let exps: Vec<i64> = (k0..=k1).filter(|k| k % step == 0).collect();
+    Ticks {
+        values: exps.iter().map(|&k| k as f64).collect(),
+        labels: exps.iter().map(|&k| power_of_ten(k)).collect(),
+    }
+}
+
+/// `10ⁿ` with a superscript exponent.
+fn power_of_ten(k: i64) -> String {
+    const SUP: [char; 10] = ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'];
+    let mut s = String::from("10");
+    if k < 0 {
+        s.push('⁻');
+    }
+    for c in k.unsigned_abs().to_string().chars() {
+        s.push(SUP[c.to_digit(10).unwrap_or(0) as usize]);
+    }
+    s
+}
+
+// ---------------------------------------------------------------------------------------------
+// Rendering.
+
+type Area<'b> = DrawingArea<BitMapBackend<'b>, Shift>;
+
+/// A linear axis on `lo ..= hi` (plot coordinates) with our own tick positions.
+struct TickedAxis {
+    lo: f64,
+    hi: f64,
+    ticks: Vec<f64>,
+}
+
+impl Ranged for TickedAxis {
+    type FormatOption = DefaultFormatting;
+    type ValueType = f64;
+
+    fn map(&self, v: &f64, limit: (i32, i32)) -> i32 {
+        // `prepare` guarantees lo < hi, both finite.
+        let frac = (v - self.lo) / (self.hi - self.lo);
+        let len = (limit.1 - limit.0) as f64;
+        limit.0 + (len * frac).round() as i32
+    }
+
+    fn key_points<H: KeyPointHint>(&self, hint: H) -> Vec<f64> {
+        if hint.weight().allow_light_points() {
+            Vec::new()
+        } else {
+            self.ticks.clone()
+        }
+    }
+
+    fn range(&self) -> std::ops::Range<f64> {
+        self.lo..self.hi
+    }
+}
+
+static TMP_COUNTER: AtomicU64 = AtomicU64::new(0);
+
+/// Renders with `f` into a temporary PNG next to `path`, then renames it to `path`.
+fn write_png<F>(path: &Path, size: (u32, u32), f: F) -> Result<(), PlotError>
+where
+    F: FnOnce(&Area<'_>) -> Result<(), PlotError>,
+{
+    crate::output::font::ensure_font();
+    let io_err = |source| PlotError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let name = path.file_name().ok_or_else(|| {
+        io_err(std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            "the path has no file name",
+        ))
+    })?;
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    if !dir.is_dir() {
+        return Err(io_err(std::io::Error::new(
+            std::io::ErrorKind::NotFound,
+            format!("directory {} does not exist", dir.display()),
+        )));
+    }
+    // The ".png" ending tells the encoder the format, whatever `path` ends in.
+    let tmp = dir.join(format!(
+        ".{}.{}-{}.tmp.png",
+        name.to_string_lossy(),
+        std::process::id(),
+        TMP_COUNTER.fetch_add(1, Ordering::Relaxed)
+    ));
+    let render_err = |e: &dyn std::fmt::Display| PlotError::Render {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    };
+    let result = {
+        let root = BitMapBackend::new(&tmp, size).into_drawing_area();
+        root.fill(&WHITE)
+            .map_err(|e| render_err(&e))
+            .and_then(|()| f(&root))
+            .and_then(|()| root.present().map_err(|e| render_err(&e)))
+        // `root` is dropped here; on error its drop may still save the partial image to `tmp`.
+    };
+    match result.and_then(|()| std::fs::rename(&tmp, path).map_err(io_err)) {
+        Ok(()) => Ok(()),
+        Err(e) => {
+            let _ = std::fs::remove_file(&tmp);
+            Err(e)
+        }
+    }
+}
+
+/// Font sizes and line measures of a panel, in pixels.
+struct Metrics {
+    title: f64,
+    desc: f64,
+    tick: f64,
+    legend: f64,
+    tick_len: i32,
+    frame: u32,
+}
+
+impl Metrics {
+    fn new(scale: f64) -> Self {
+        Self {
+            title: (31.0 * scale).round().max(8.0),
+            desc: (29.0 * scale).round().max(8.0),
+            tick: (25.0 * scale).round().max(7.0),
+            legend: (24.0 * scale).round().max(7.0),
+            tick_len: (7.0 * scale).round().max(3.0) as i32,
+            frame: if scale >= 0.7 { 2 } else { 1 },
+        }
+    }
+}
+
+fn font(px: f64) -> TextStyle<'static> {
+    ("sans-serif", px).into_font().color(&BLACK)
+}
+
+fn render(path: &Path, area: &Area<'_>, figure: &Figure, p: &Prepared) -> Result<(), PlotError> {
+    let err = |e: &dyn std::fmt::Display| PlotError::Render {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    };
+    let m = Metrics::new(p.scale);
+    let (w, _h) = area.dim_in_pixel();
+    let tick_font = font(m.tick);
+    let text_size = |s: &str, f: &TextStyle<'_>| -> Result<(u32, u32), PlotError> {
+        area.estimate_text_size(s, f).map_err(|e| err(&e))
+    };
+
+    // Label areas: plotters puts tick labels 2·tick_len from the axis and the axis description
+    // at the far edge of the area.
+    let mut y_label_w = 0;
+    for l in &p.y_ticks.labels {
+        y_label_w = y_label_w.max(text_size(l, &tick_font)?.0);
+    }
+    let digit_h = text_size("0123456789", &tick_font)?.1 as f64;
+    let has_x_desc = !figure.x_label.is_empty();
+    let has_y_desc = !figure.y_label.is_empty();
+    let desc_h = text_size("Ag", &font(m.desc))?.1 as f64;
+    let y_area = 2.0 * m.tick_len as f64
+        + y_label_w as f64
+        + if has_y_desc {
+            0.6 * m.desc + desc_h
+        } else {
+            0.0
+        }
+        + 4.0;
+    let x_area = 2.0 * m.tick_len as f64
+        + digit_h
+        + if has_x_desc {
+            0.55 * m.desc + desc_h
+        } else {
+            0.0
+        }
+        + 4.0;
+    let last_x_label_w = p
+        .x_ticks
+        .labels
+        .last()
+        .map(|l| text_size(l, &tick_font))
+        .transpose()?
+        .map_or(0, |s| s.0);
+    let margin_right = (last_x_label_w as f64 / 2.0 + 6.0).max(0.025 * w as f64);
+    let margin_top = if figure.title.is_empty() {
+        m.tick
+    } else {
+        0.5 * m.title
+    };
+
+    let mut builder = ChartBuilder::on(area);
+    builder
+        .margin_top(margin_top.round() as i32)
+        .margin_right(margin_right.round() as i32)
+        .margin_left((0.5 * m.desc).round() as i32)
+        .margin_bottom((0.35 * m.desc).round() as i32)
+        .x_label_area_size(x_area.round() as i32)
+        .y_label_area_size(y_area.round() as i32);
+    if !figure.title.is_empty() {
+        builder.caption(&figure.title, font(m.title));
+    }
+    let mut chart = builder
+        .build_cartesian_2d(
+            TickedAxis {
+                lo: p.x.0,
+                hi: p.x.1,
+                ticks: p.x_ticks.values.clone(),
+            },
+            TickedAxis {
+                lo: p.y.0,
+                hi: p.y.1,
+                ticks: p.y_ticks.values.clone(),
+            },
+        )
+        .map_err(|e| err(&e))?;
+
+    let x_fmt = |v: &f64| p.x_ticks.label(*v);
+    let y_fmt = |v: &f64| p.y_ticks.label(*v);
+    let mut mesh = chart.configure_mesh();
+    mesh.label_style(tick_font.clone())
+        .axis_desc_style(font(m.desc))
+        .x_label_formatter(&x_fmt)
+        .y_label_formatter(&y_fmt)
+        .bold_line_style(RGBColor(222, 222, 222).stroke_width(1))
+        .light_line_style(TRANSPARENT)
+        .axis_style(BLACK.stroke_width(1))
+        .set_all_tick_mark_size(m.tick_len);
+    if has_x_desc {
+        mesh.x_desc(figure.x_label.as_str());
+    }
+    if has_y_desc {
+        mesh.y_desc(figure.y_label.as_str());
+    }
+    mesh.draw().map_err(|e| err(&e))?;
+
+    // Everything else is drawn in absolute pixels on the panel.
+    let screen = area.use_screen_coord();
+    let to_px = |q: (f64, f64)| chart.backend_coord(&q);
+    for (geometry, style, _) in &p.geometry {
+        match geometry {
+            Geometry::Lines(lines) => {
+                for line in lines {
+                    let px = dedup_pixels(line.iter().map(|&q| to_px(q)));
+                    if px.len() < 2 {
+                        continue;
+                    }
+                    match *style {
+                        Style::Line { color, width } => {
+                            stroke(&screen, &px, color, width).map_err(|e| err(&e))?;
+                        }
+                        Style::Dashed {
+                            color,
+                            width,
+                            dash,
+                            gap,
+                        } => {
+                            for piece in dashes(&px, dash.max(1) as f64, gap as f64) {
+                                stroke(&screen, &piece, color, width).map_err(|e| err(&e))?;
+                            }
+                        }
+                        _ => {}
+                    }
+                }
+            }
+            Geometry::Points(points) => {
+                for &q in points {
+                    marker(&screen, to_px(q), style).map_err(|e| err(&e))?;
+                }
+            }
+        }
+    }
+
+    // A full frame around the axes, on top of plotters' 1-pixel axis lines (left of and below
+    // the plotting area), and tick marks as wide as the frame over plotters' 1-pixel ones.
+    let (xr, yr) = chart.plotting_area().get_pixel_range();
+    for i in 0..m.frame as i32 {
+        screen
+            .draw(&Rectangle::new(
+                [
+                    (xr.start - i, yr.start - i),
+                    (xr.end - 1 + i, yr.end - 1 + i),
+                ],
+                BLACK.stroke_width(1),
+            ))
+            .map_err(|e| err(&e))?;
+    }
+    if m.frame > 1 {
+        for &v in &p.x_ticks.values {
+            let x = to_px((v, p.y.0)).0;
+            if xr.contains(&x) {
+                let tick = [(x, yr.end), (x, yr.end + m.tick_len)];
+                stroke(&screen, &tick, Rgb::BLACK, m.frame).map_err(|e| err(&e))?;
+            }
+        }
+        for &v in &p.y_ticks.values {
+            let y = to_px((p.x.0, v)).1;
+            if yr.contains(&y) {
+                let tick = [(xr.start - 1 - m.tick_len, y), (xr.start - 1, y)];
+                stroke(&screen, &tick, Rgb::BLACK, m.frame).map_err(|e| err(&e))?;
+            }
+        }
+    }
+
+    draw_legend(&screen, figure.legend, p, &m, (xr, yr)).map_err(|e| err(&e))?;
+    Ok(())
+}
+
+fn dedup_pixels(points: impl Iterator<Item = (i32, i32)>) -> Vec<(i32, i32)> {
+    let mut out: Vec<(i32, i32)> = Vec::new();
+    for q in points {
+        if out.last() != Some(&q) {
+            out.push(q);
+        }
+    }
+    out
+}
+
+/// Pixel offsets of a `width`-pixel brush built from 1-pixel anti-aliased lines.
+fn brush(width: u32) -> Vec<(i32, i32)> {
+    let w = width.max(1) as i32;
+    let c = (w - 1) as f64 / 2.0;
+    let r2 = (w as f64 / 2.0).powi(2) + 0.01;
+    let mut out = Vec::new();
+    for dx in 0..w {
+        for dy in 0..w {
+            if (dx as f64 - c).powi(2) + (dy as f64 - c).powi(2) <= r2 {
+                out.push((dx - (w - 1) / 2, dy - (w - 1) / 2));
+            }
+        }
+    }
+    out
+}
+
+/// Strokes a pixel polyline `width` pixels wide. (plotters' own wide lines fill the outline
+/// polygon, which leaves holes where a curve crosses itself, as phase-plane curves do.)
+fn stroke<E: std::error::Error + Send + Sync>(
+    area: &DrawingArea<impl DrawingBackend<ErrorType = E>, Shift>,
+    px: &[(i32, i32)],
+    color: Rgb,
+    width: u32,
+) -> Result<(), DrawingAreaErrorKind<E>> {
+    let style = color.to_plotters().stroke_width(1);
+    for (dx, dy) in brush(width) {
+        let shifted: Vec<(i32, i32)> = px.iter().map(|&(x, y)| (x + dx, y + dy)).collect();
+        area.draw(&PathElement::new(shifted, style))?;
+    }
+    Ok(())
+}
+
+/// Cuts a pixel polyline into dashes of `dash` pixels separated by `gap` pixels.
+fn dashes(px: &[(i32, i32)], dash: f64, gap: f64) -> Vec<Vec<(i32, i32)>> {
+    if gap <= 0.0 {
+        return vec![px.to_vec()];
+    }
+    let mut out = Vec::new();
+    let mut current: Vec<(i32, i32)> = vec![px[0]];
+    let mut on = true;
+    let mut left = dash; // length left in the current dash or gap
+    let round = |p: (f64, f64)| (p.0.round() as i32, p.1.round() as i32);
+    for seg in px.windows(2) {
+        let a = (seg[0].0 as f64, seg[0].1 as f64);
+        let b = (seg[1].0 as f64, seg[1].1 as f64);
+        let len = (b.0 - a.0).hypot(b.1 - a.1);
+        let mut pos = 0.0;
+        while len - pos > left {
+            pos += left;
+            let q = round((a.0 + (b.0 - a.0) * pos / len, a.1 + (b.1 - a.1) * pos / len));
+            if on {
+                current.push(q);
+                out.push(std::mem::take(&mut current));
+            } else {
+                current = vec![q];
+            }
+            on = !on;
+            left = if on { dash } else { gap };
+        }
+        left -= len - pos;
+        if on {
+            current.push(seg[1]);
+        }
+    }
+    if on && current.len() > 1 {
+        out.push(current);
+    }
+    out
+}
+
+/// Draws one marker (or dot) of `style` centred on pixel `c`.
+fn marker<E: std::error::Error + Send + Sync>(
+    area: &DrawingArea<impl DrawingBackend<ErrorType = E>, Shift>,
+    c: (i32, i32),
+    style: &Style,
+) -> Result<(), DrawingAreaErrorKind<E>> {
+    match *style {
+        Style::Points { color, radius } => {
+            area.draw(&Circle::new(c, radius.max(1), color.to_plotters().filled()))?;
+        }
+        Style::Markers {
+            color,
+            shape,
+            size,
+            width,
+        } => {
+            let r = (size.max(2) as f64) / 2.0;
+            let spokes: &[f64] = match shape {
+                MarkerShape::Circle => {
+                    area.draw(&Circle::new(
+                        c,
+                        r.round() as u32,
+                        color.to_plotters().stroke_width(width.max(1)),
+                    ))?;
+                    &[]
+                }
+                MarkerShape::Cross => &[45.0, 135.0],
+                MarkerShape::Star => &[90.0, 30.0, 150.0],
+            };
+            for deg in spokes {
+                let (s, co) = deg.to_radians().sin_cos();
+                let (dx, dy) = ((r * co).round() as i32, (r * s).round() as i32);
+                stroke(
+                    area,
+                    &[(c.0 - dx, c.1 - dy), (c.0 + dx, c.1 + dy)],
+                    color,
+                    width,
+                )?;
+            }
+        }
+        Style::Line { .. } | Style::Dashed { .. } => {}
+    }
+    Ok(())
+}
+
+fn draw_legend<E: std::error::Error + Send + Sync>(
+    area: &DrawingArea<impl DrawingBackend<ErrorType = E>, Shift>,
+    position: LegendPosition,
+    p: &Prepared,
+    m: &Metrics,
+    (xr, yr): (std::ops::Range<i32>, std::ops::Range<i32>),
+) -> Result<(), DrawingAreaErrorKind<E>> {
+    let entries: Vec<(&Style, &String)> = p
+        .geometry
+        .iter()
+        .filter_map(|(_, s, l)| l.as_ref().map(|l| (s, l)))
+        .collect();
+    if entries.is_empty() || position == LegendPosition::Hidden {
+        return Ok(());
+    }
+    let f = font(m.legend);
+    let mut text_w = 0;
+    for (_, l) in &entries {
+        text_w = text_w.max(area.estimate_text_size(l, &f)?.0 as i32);
+    }
+    let pad = (0.6 * m.legend).round() as i32;
+    let row = (1.45 * m.legend).round() as i32;
+    let sample = (2.4 * m.legend).round() as i32;
+    let box_w = pad + sample + pad + text_w + pad;
+    let box_h = row * entries.len() as i32 + pad;
+    let inset = (0.5 * m.legend).round() as i32;
+    let left = match position {
+        LegendPosition::UpperLeft | LegendPosition::LowerLeft => xr.start + inset,
+        _ => xr.end - inset - box_w,
+    };
+    let top = match position {
+        LegendPosition::LowerLeft | LegendPosition::LowerRight => yr.end - inset - box_h,
+        _ => yr.start + inset,
+    };
+    area.draw(&Rectangle::new(
+        [(left, top), (left + box_w, top + box_h)],
+        WHITE.mix(0.92).filled(),
+    ))?;
+    area.draw(&Rectangle::new(
+        [(left, top), (left + box_w, top + box_h)],
+        RGBColor(110, 110, 110).stroke_width(1),
+    ))?;
+    for (i, (style, label)) in entries.iter().enumerate() {
+        let cy = top + pad / 2 + row * i as i32 + row / 2;
+        let (x0, x1) = (left + pad, left + pad + sample);
+        match **style {
+            Style::Line { color, width } => {
+                stroke(area, &[(x0, cy), (x1, cy)], color, width.max(2))?
+            }
+            Style::Dashed {
+                color,
+                width,
+                dash,
+                gap,
+            } => {
+                for piece in dashes(&[(x0, cy), (x1, cy)], dash.max(1) as f64, gap as f64) {
+                    stroke(area, &piece, color, width)?;
+                }
+            }
+            Style::Points { .. } | Style::Markers { .. } => {
+                marker(area, ((x0 + x1) / 2, cy), style)?
+            }
+        }
+        area.draw(&Text::new(
+            (*label).clone(),
+            (x1 + pad, cy),
+            f.pos(Pos::new(HPos::Left, VPos::Center)),
+        ))?;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::analysis::spectrum::{SpectrumOptions, power_spectrum};
+    use crate::integrate::{DriveOptions, Rk4, Sampler, State, integrate};
+    use crate::models::{Duffing, DuffingParams};
+    use std::f64::consts::TAU;
+
+    /// Eq 17 with the Fig 10(d) parameters at Ω = 1.8 (a period-1 orbit): 20 transient
+    /// periods, then `periods` periods sampled 64 times each, and the stroboscopic points.
+    struct Run {
+        t: Vec<f64>,
+        y: Vec<f64>,
+        v: Vec<f64>,
+        py: Vec<f64>,
+        pv: Vec<f64>,
+    }
+
+    fn duffing_run(periods: usize) -> Run {
+        let p = DuffingParams {
+            gamma: 0.05,
+            alpha1: 0.1,
+            alpha2: 0.5,
+            delta: 0.01,
+            forcing: 0.5,
+        };
+        let omega = 1.8;
+        let period = TAU / omega;
+        let t0 = 20.0 * period;
+        let mut rk = Rk4::new(period / 128.0).unwrap();
+        let mut obs = (
+            Sampler::new(t0, period / 64.0, periods * 64 + 1),
+            Sampler::new(t0, period, periods + 1),
+        );
+        let t_end = t0 + periods as f64 * period;
+        let x0 = State::<2>::new(0.0, 0.0);
+        integrate(
+            &Duffing::new(p, omega),
+            &mut rk,
+            0.0,
+            &x0,
+            t_end,
+            &mut obs,
+            &DriveOptions::default(),
+        )
+        .unwrap();
+        let (a, b) = obs;
+        Run {
+            t: a.samples.iter().map(|s| s.0).collect(),
+            y: a.samples.iter().map(|s| s.1[0]).collect(),
+            v: a.samples.iter().map(|s| s.1[1]).collect(),
+            py: b.samples.iter().map(|s| s.1[0]).collect(),
+            pv: b.samples.iter().map(|s| s.1[1]).collect(),
+        }
+    }
+
+    /// Checks the PNG signature and the IHDR size; returns the file's bytes.
+    fn read_png(path: &Path, size: (u32, u32)) -> Vec<u8> {
+        let bytes = std::fs::read(path).unwrap();
+        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{}", path.display());
+        assert_eq!(&bytes[12..16], b"IHDR");
+        let w = u32::from_be_bytes(bytes[16..20].try_into().unwrap());
+        let h = u32::from_be_bytes(bytes[20..24].try_into().unwrap());
+        assert_eq!((w, h), size);
+        assert_eq!(&bytes[bytes.len() - 8..bytes.len() - 4], b"IEND");
+        // A blank 1200 x 800 white PNG is ~12 kB; axes, text and a curve add much more.
+        assert!(
+            bytes.len() > 20_000,
+            "{}: {} bytes",
+            path.display(),
+            bytes.len()
+        );
+        bytes
+    }
+
+    /// The directory holds exactly `names` (no temporary files left behind).
+    fn assert_dir_holds(dir: &Path, names: &[&str]) {
+        let mut found: Vec<String> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        found.sort();
+        let mut want: Vec<String> = names.iter().map(|s| s.to_string()).collect();
+        want.sort();
+        assert_eq!(found, want);
+    }
+
+    /// Renders into an RGB buffer through the same path as [`draw`].
+    fn render_rgb(figure: &Figure, series: &[Series<'_>]) -> Result<Vec<u8>, PlotError> {
+        crate::output::font::ensure_font();
+        let path = Path::new("buffer.png");
+        check_size(path, figure.size)?;
+        let prepared = prepare(path, None, figure, series, figure.size)?;
+        let (w, h) = figure.size;
+        let mut buf = vec![0u8; (w * h * 3) as usize];
+        {
+            let root = BitMapBackend::with_buffer(&mut buf, figure.size).into_drawing_area();
+            root.fill(&WHITE).unwrap();
+            render(path, &root, figure, &prepared)?;
+            root.present().unwrap();
+        }
+        Ok(buf)
+    }
+
+    fn dark_pixels(buf: &[u8], w: u32, rows: std::ops::Range<u32>) -> usize {
+        rows.flat_map(|r| (0..w).map(move |c| ((r * w + c) * 3) as usize))
+            .filter(|&i| buf[i] < 128 && buf[i + 1] < 128 && buf[i + 2] < 128)
+            .count()
+    }
+
+    #[test]
+    fn figure_functions_write_valid_deterministic_pngs() {
+        let dir = tempfile::tempdir().unwrap();
+        let r = duffing_run(24);
+        let spec = power_spectrum(&r.t, &r.y, 1.8, &SpectrumOptions::default()).unwrap();
+        let size = (1200, 800);
+        for round in 0..2 {
+            let d = dir.path();
+            draw_time_history(d.join(format!("th{round}.png")), &r.t, &r.y, "(d) Ω = 1.8").unwrap();
+            draw_phase_plane(
+                d.join(format!("pp{round}.png")),
+                &r.y,
+                &r.v,
+                &r.py,
+                &r.pv,
+                "(d) Ω = 1.8",
+            )
+            .unwrap();
+            draw_spectrum(d.join(format!("ps{round}.png")), &spec, 4.0, "(d) Ω = 1.8").unwrap();
+        }
+        for name in ["th", "pp", "ps"] {
+            let a = read_png(&dir.path().join(format!("{name}0.png")), size);
+            let b = read_png(&dir.path().join(format!("{name}1.png")), size);
+            assert!(a == b, "{name}: two renderings differ");
+        }
+        assert_dir_holds(
+            dir.path(),
+            &[
+                "th0.png", "th1.png", "pp0.png", "pp1.png", "ps0.png", "ps1.png",
+            ],
+        );
+    }
+
+    #[test]
+    fn panels_make_one_image_of_cells() {
+        let dir = tempfile::tempdir().unwrap();
+        let r = duffing_run(8);
+        let spec = power_spectrum(&r.t, &r.y, 1.8, &SpectrumOptions::default()).unwrap();
+        let mut panels = vec![
+            time_history_figure(&r.t, &r.y, "(a)"),
+            phase_plane_figure(&r.y, &r.v, &r.py, &r.pv, "(b)"),
+            spectrum_figure(&spec, 4.0, "(c)"),
+        ];
+        for (f, _) in &mut panels {
+            f.size = (600, 450);
+        }
+        let path = dir.path().join("panels.png");
+        draw_panels(&path, 2, 2, &panels).unwrap();
+        read_png(&path, (1200, 900));
+        for (rows, cols) in [(1, 2), (0, 3), (3, 0)] {
+            assert!(matches!(
+                draw_panels(&path, rows, cols, &panels),
+                Err(PlotError::InvalidLayout { panels: 3, .. })
+            ));
+        }
+        // An invalid series in panel 2 is reported with its panel.
+        let mut bad = panels.clone();
+        bad[2].1[0].y = Cow::Owned(vec![f64::NAN; spec.len()]);
+        let e = draw_panels(&path, 2, 2, &bad).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                PlotError::NoFinitePoint {
+                    panel: Some(2),
+                    index: 0,
+                    ..
+                }
+            ),
+            "{e}"
+        );
+        assert!(e.to_string().contains("panel 2"), "{e}");
+    }
+
+    #[test]
+    fn text_renders_with_the_embedded_font() {
+        let x = [0.0, 1.0, 2.0];
+        let y = [0.0, 1.0, 0.5];
+        let series = [Series::new(
+            &x[..],
+            &y[..],
+            Style::Line {
+                color: Rgb::BLUE,
+                width: 2,
+            },
+        )];
+        let mut fig = Figure::new("A title with ω, Ω, é and 10⁻³", "", "");
+        fig.size = (800, 600);
+        let with_title = render_rgb(&fig, &series).unwrap();
+        fig.title.clear();
+        let without = render_rgb(&fig, &series).unwrap();
+        // The title adds its ink (the layout shift moves but does not lengthen the frame).
+        let all = 0..600;
+        let (a, b) = (
+            dark_pixels(&with_title, 800, all.clone()),
+            dark_pixels(&without, 800, all),
+        );
+        assert!(a > b + 500, "{a} vs {b}");
+        // Text alone, with the registered family, straight onto a blank buffer.
+        let mut buf = vec![255u8; 400 * 100 * 3];
+        {
+            let root = BitMapBackend::with_buffer(&mut buf, (400, 100)).into_drawing_area();
+            root.draw(&Text::new("Poincaré ω/Ω 10⁻¹²", (10, 30), font(30.0)))
+                .unwrap();
+            root.present().unwrap();
+        }
+        assert!(dark_pixels(&buf, 400, 0..100) > 500);
+        // Tick labels are drawn too: dark pixels left of the axes, in the label column.
+        assert!(dark_pixels(&without, 800, 100..500) > 500);
+    }
+
+    #[test]
+    fn bad_series_are_errors_not_panics() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("bad.png");
+        let fig = Figure::new("t", "x", "y");
+        let line = Style::Line {
+            color: Rgb::BLUE,
+            width: 1,
+        };
+        let nan = [f64::NAN; 5];
+        let ok = [1.0, 2.0, 3.0, 4.0, 5.0];
+        let empty: [f64; 0] = [];
+
+        let e = draw(&path, &fig, &[]).unwrap_err();
+        assert!(matches!(e, PlotError::NoSeries { panel: None, .. }), "{e}");
+        let e = draw(&path, &fig, &[Series::new(&empty[..], &empty[..], line)]).unwrap_err();
+        assert!(matches!(e, PlotError::NoFinitePoint { len: 0, .. }), "{e}");
+        let e = draw(
+            &path,
+            &fig,
+            &[Series::new(&ok[..], &nan[..], line).with_label("yaw")],
+        )
+        .unwrap_err();
+        assert!(matches!(e, PlotError::NoFinitePoint { len: 5, .. }), "{e}");
+        assert!(
+            e.to_string().contains("yaw") && e.to_string().contains("bad.png"),
+            "{e}"
+        );
+        let e = draw(&path, &fig, &[Series::new(&ok[..], &ok[..3], line)]).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                PlotError::LengthMismatch {
+                    x_len: 5,
+                    y_len: 3,
+                    ..
+                }
+            ),
+            "{e}"
+        );
+        let s = [Series::new(&ok[..], &ok[..], line)];
+        for r in [
+            (1.0, 1.0),
+            (2.0, 1.0),
+            (f64::NAN, 1.0),
+            (0.0, f64::INFINITY),
+        ] {
+            let f = Figure {
+                x_range: Some(r),
+                ..fig.clone()
+            };
+            assert!(matches!(
+                draw(&path, &f, &s),
+                Err(PlotError::InvalidRange { axis: 'x', .. })
+            ));
+        }
+        let f = Figure {
+            log_y: true,
+            y_range: Some((0.0, 1.0)),
+            ..fig.clone()
+        };
+        assert!(matches!(
+            draw(&path, &f, &s),
+            Err(PlotError::InvalidRange { axis: 'y', .. })
+        ));
+        let zeros = [0.0, -1.0, 0.0, 0.0, -3.0];
+        let f = Figure {
+            log_y: true,
+            ..fig.clone()
+        };
+        let e = draw(&path, &f, &[Series::new(&ok[..], &zeros[..], line)]).unwrap_err();
+        assert!(matches!(e, PlotError::NoPositiveValue { .. }), "{e}");
+        for size in [(0, 800), (1200, 10), (20_000, 800)] {
+            let f = Figure {
+                size,
+                ..fig.clone()
+            };
+            assert!(matches!(
+                draw(&path, &f, &s),
+                Err(PlotError::InvalidSize { .. })
+            ));
+        }
+        let e = draw(dir.path().join("missing/dir.png"), &fig, &s).unwrap_err();
+        assert!(matches!(e, PlotError::Io { .. }), "{e}");
+        // Nothing was written by any of these.
+        assert_dir_holds(dir.path(), &[]);
+    }
+
+    #[test]
+    fn a_failed_draw_leaves_the_previous_file_alone() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("fig.png");
+        let x = [0.0, 1.0, 2.0, 3.0];
+        let good = [Series::new(
+            &x[..],
+            &x[..],
+            Style::Line {
+                color: Rgb::RED,
+                width: 2,
+            },
+        )];
+        let fig = Figure::new("good", "x", "y");
+        draw(&path, &fig, &good).unwrap();
+        let before = std::fs::read(&path).unwrap();
+        let nan = [f64::NAN; 4];
+        let bad = [Series::new(
+            &x[..],
+            &nan[..],
+            Style::Line {
+                color: Rgb::RED,
+                width: 2,
+            },
+        )];
+        assert!(draw(&path, &fig, &bad).is_err());
+        assert_eq!(std::fs::read(&path).unwrap(), before);
+        // A render error after the temporary file exists: the file name is a directory, so the
+        // final rename fails; the temporary file is removed.
+        let dir_path = dir.path().join("taken.png");
+        std::fs::create_dir(&dir_path).unwrap();
+        std::fs::write(dir_path.join("x"), b"x").unwrap();
+        let e = draw(&dir_path, &fig, &good).unwrap_err();
+        assert!(matches!(e, PlotError::Io { .. }), "{e}");
+        assert_dir_holds(dir.path(), &["fig.png", "taken.png"]);
+    }
+
+    #[test]
+    fn partial_nans_and_log_axis_zeros_are_handled() {
+        let x: Vec<f64> = (0..100).map(|i| i as f64).collect();
+        let mut y: Vec<f64> = x.iter().map(|v| (v / 10.0).sin()).collect();
+        y[50] = f64::NAN;
+        y[51] = f64::INFINITY;
+        let fig = Figure {
+            size: (400, 300),
+            ..Figure::new("", "x", "y")
+        };
+        let s = [Series::new(
+            &x[..],
+            &y[..],
+            Style::Line {
+                color: Rgb::BLUE,
+                width: 1,
+            },
+        )];
+        let p = prepare(Path::new("p.png"), None, &fig, &s, fig.size).unwrap();
+        match &p.geometry[0].0 {
+            Geometry::Lines(l) => {
+                assert_eq!(l.len(), 2);
+                assert_eq!(l[0].len(), 50);
+                assert_eq!(l[1].len(), 48);
+            }
+            g => panic!("{g:?}"),
+        }
+        render_rgb(&fig, &s).unwrap();
+        // Zeros and negative values on a log axis sit at the floor max·1e-12.
+        let power = [0.0, -1.0, 1e-3, 1.0, 0.0];
+        let f = Figure {
+            log_y: true,
+            size: (400, 300),
+            ..Figure::new("", "", "")
+        };
+        let s = [Series::new(
+            &x[..5],
+            &power[..],
+            Style::Line {
+                color: Rgb::BLUE,
+                width: 1,
+            },
+        )];
+        let p = prepare(Path::new("p.png"), None, &f, &s, f.size).unwrap();
+        assert_eq!(p.y.0, -12.0);
+        match &p.geometry[0].0 {
+            Geometry::Lines(l) => {
+                let ys: Vec<f64> = l[0].iter().map(|q| q.1).collect();
+                assert_eq!(ys, vec![-12.0, -12.0, -3.0, 0.0, -12.0]);
+            }
+            g => panic!("{g:?}"),
+        }
+        render_rgb(&f, &s).unwrap();
+    }
+
+    #[test]
+    fn lines_are_clipped_at_the_axes_not_pinned_to_them() {
+        let r = Rect {
+            x0: 0.0,
+            x1: 1.0,
+            y0: 0.0,
+            y1: 1.0,
+        };
+        let pts = [
+            Some((-1.0, 0.5)),
+            Some((0.5, 0.5)),
+            Some((0.5, 2.0)),
+            Some((0.6, 3.0)),
+            Some((0.7, 0.5)),
+            None,
+            Some((0.8, 0.5)),
+            Some((0.9, 0.6)),
+        ];
+        let lines = clip_polyline(pts.into_iter(), &r);
+        // (0.6, 3) -> (0.7, 0.5) enters at t = 0.8, x = 0.68.
+        let expected = [
+            vec![(0.0, 0.5), (0.5, 0.5), (0.5, 1.0)],
+            vec![(0.68, 1.0), (0.7, 0.5)],
+            vec![(0.8, 0.5), (0.9, 0.6)],
+        ];
+        assert_eq!(lines.len(), expected.len());
+        for (got, want) in lines.iter().zip(&expected) {
+            assert_eq!(got.len(), want.len());
+            for (g, w) in got.iter().zip(want) {
+                assert!(
+                    (g.0 - w.0).abs() < 1e-12 && (g.1 - w.1).abs() < 1e-12,
+                    "{lines:?}"
+                );
+            }
+        }
+        assert!(r.clip((2.0, 2.0), (3.0, 3.0)).is_none());
+        // Points outside a user range are dropped, not drawn on the border.
+        let fig = Figure {
+            x_range: Some((0.0, 1.0)),
+            size: (400, 300),
+            ..Figure::default()
+        };
+        let xs = [-5.0, 0.5, 5.0];
+        let s = [Series::new(
+            &xs[..],
+            &xs[..],
+            Style::Points {
+                color: Rgb::RED,
+                radius: 3,
+            },
+        )];
+        let p = prepare(Path::new("p.png"), None, &fig, &s, fig.size).unwrap();
+        assert_eq!(p.geometry[0].0, Geometry::Points(vec![(0.5, 0.5)]));
+    }
+
+    #[test]
+    fn tick_labels_are_round_numbers() {
+        let t = linear_ticks(0.0, 4.0, 8);
+        assert_eq!(t.values, vec![0.0, 1.0, 2.0, 3.0, 4.0]);
+        assert_eq!(t.labels, vec!["0", "1", "2", "3", "4"]);
+        let t = linear_ticks(-1.62, 1.62, 7);
+        assert_eq!(
+            t.labels,
+            vec![
+                "\u{2212}1.5",
+                "\u{2212}1.0",
+                "\u{2212}0.5",
+                "0.0",
+                "0.5",
+                "1.0",
+                "1.5"
+            ]
+        );
+        let t = linear_ticks(0.0, 1.0, 5);
+        assert_eq!(t.labels, vec!["0.00", "0.25", "0.50", "0.75", "1.00"]);
+        let t = linear_ticks(11_890.0, 12_670.0, 8);
+        assert_eq!(t.values.first(), Some(&11_900.0));
+        assert!(t.labels.iter().all(|l| !l.contains('.')));
+        let t = linear_ticks(0.0, 3e-5, 4);
+        assert_eq!(t.labels, vec!["0", "1e-5", "2e-5", "3e-5"]);
+        let t = linear_ticks(0.0, 2e6, 5);
+        assert_eq!(t.labels[1], "5e5");
+        for (lo, hi, n) in [(0.3, 0.31, 6), (-7.0, 1234.5, 9), (1e-9, 2e-9, 3)] {
+            let t = linear_ticks(lo, hi, n);
+            assert!(
+                t.values.len() >= 2 && t.values.len() <= n,
+                "{lo} {hi}: {:?}",
+                t.values
+            );
+            assert!(
+                t.values
+                    .iter()
+                    .all(|v| *v >= lo - 1e-9 * (hi - lo) && *v <= hi + 1e-9 * (hi - lo))
+            );
+        }
+        assert_eq!(power_of_ten(-12), "10⁻¹²");
+        assert_eq!(power_of_ten(0), "10⁰");
+        let t = log_ticks(-12.0, 0.4, 8);
+        assert_eq!(t.values, vec![-12.0, -10.0, -8.0, -6.0, -4.0, -2.0, 0.0]);
+        assert_eq!(t.labels[0], "10⁻¹²");
+        let t = log_ticks(-0.9, -0.1, 5);
+        assert!(t.labels.iter().all(|l| l.contains('e')), "{:?}", t.labels);
+    }
+
+    #[test]
+    fn dashes_alternate_with_the_given_lengths() {
+        let line = [(0, 0), (100, 0)];
+        let d = dashes(&line, 10.0, 5.0);
+        // 0-10, 15-25, ..., 90-100: 7 dashes.
+        assert_eq!(d.len(), 7);
+        assert_eq!(d[0], vec![(0, 0), (10, 0)]);
+        assert_eq!(d[1], vec![(15, 0), (25, 0)]);
+        assert_eq!(d[6], vec![(90, 0), (100, 0)]);
+        // The pattern runs on across vertices.
+        let bent = [(0, 0), (6, 0), (6, 20)];
+        let d = dashes(&bent, 10.0, 5.0);
+        assert_eq!(d[0], vec![(0, 0), (6, 0), (6, 4)]);
+        assert_eq!(d[1][0], (6, 9));
+        assert_eq!(brush(1), vec![(0, 0)]);
+        assert_eq!(brush(2).len(), 4);
+        assert_eq!(brush(3).len(), 9);
+    }
+
+    #[test]
+    fn poincare_dots_are_big_for_periodic_and_small_for_clouds() {
+        let y: Vec<f64> = (0..200).map(|i| (i as f64 * 0.1).cos()).collect();
+        let v: Vec<f64> = (0..200).map(|i| (i as f64 * 0.1).sin()).collect();
+        let p3y: Vec<f64> = (0..300)
+            .map(|i| [0.1, 0.5, -0.7][i % 3] + 1e-9 * i as f64)
+            .collect();
+        let p3v: Vec<f64> = (0..300).map(|i| [0.2, -0.4, 0.6][i % 3]).collect();
+        let radius = |s: &[Series<'_>]| match s[1].style {
+            Style::Points { radius, .. } => radius,
+            _ => panic!(),
+        };
+        assert_eq!(radius(&phase_plane_figure(&y, &v, &p3y, &p3v, "").1), 6);
+        assert_eq!(radius(&phase_plane_figure(&y, &v, &y, &v, "").1), 3);
+        // No Poincaré points: no second series.
+        assert_eq!(phase_plane_figure(&y, &v, &[], &[], "").1.len(), 1);
+    }
+}
