@@ -360,3 +360,274 @@ fn bad_input_is_an_error() {
         .unwrap_err();
     assert!(matches!(e, SteadyError::NoneInRange { .. }), "{e}");
 }
+
+// ---- The command line: `yawdyn turn`, `yawdyn trial`, `yawdyn compare`. ----
+
+mod cli {
+    use assert_cmd::Command;
+    use std::path::{Path, PathBuf};
+
+    fn yawdyn() -> Command {
+        Command::cargo_bin("yawdyn").unwrap()
+    }
+
+    fn repo(p: &str) -> PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
+    }
+
+    fn csv_rows(p: &Path) -> (Vec<String>, Vec<Vec<String>>) {
+        let text = std::fs::read_to_string(p).unwrap();
+        let mut rdr = csv::Reader::from_reader(text.as_bytes());
+        let header = rdr.headers().unwrap().iter().map(String::from).collect();
+        let rows = rdr
+            .records()
+            .map(|r| r.unwrap().iter().map(String::from).collect())
+            .collect();
+        (header, rows)
+    }
+
+    fn toml_of(p: &Path) -> toml::Table {
+        std::fs::read_to_string(p).unwrap().parse().unwrap()
+    }
+
+    #[test]
+    fn turn_writes_the_spiral_curve_and_the_fit() {
+        let tmp = tempfile::tempdir().unwrap();
+        let out = tmp.path().join("t");
+        yawdyn()
+            .args([
+                "turn",
+                repo("configs/abkowitz/turn-paper.toml").to_str().unwrap(),
+                "-q",
+                "--out",
+            ])
+            .arg(&out)
+            .assert()
+            .success();
+        let (h, rows) = csv_rows(&out.join("spiral.csv"));
+        assert_eq!(&h[..5], ["delta_deg", "r", "v", "u", "stable"]);
+        assert!(rows.len() > 50);
+        let f = |row: &Vec<String>, i: usize| row[i].parse::<f64>().unwrap();
+        // Odd symmetry end to end, and every point stable.
+        let (a, b) = (&rows[0], &rows[rows.len() - 1]);
+        assert!((f(a, 0) + f(b, 0)).abs() < 1e-9 && (f(a, 1) + f(b, 1)).abs() < 1e-9);
+        assert!(rows.iter().all(|r| r[4] == "true"));
+        assert!(std::fs::metadata(out.join("spiral.png")).unwrap().len() > 1000);
+        let rec = toml_of(&out.join("run.toml"));
+        let fit = rec["fit"].as_table().unwrap();
+        let a = fit["a"].as_float().unwrap();
+        let c = fit["c"].as_float().unwrap();
+        assert!(
+            (a - 0.4435).abs() < 1e-3 && (c - 3.964).abs() < 1e-2,
+            "{fit:?}"
+        );
+        assert!((fit["inverse_k"].as_float().unwrap() - 1.0 / 3.5728).abs() < 1e-4);
+    }
+
+    #[test]
+    fn turn_of_the_unstable_ship_lists_its_folds() {
+        let tmp = tempfile::tempdir().unwrap();
+        let out = tmp.path().join("u");
+        yawdyn()
+            .args([
+                "turn",
+                repo("configs/abkowitz/turn-unstable.toml")
+                    .to_str()
+                    .unwrap(),
+                "-q",
+                "--out",
+            ])
+            .arg(&out)
+            .assert()
+            .success();
+        let (_, folds) = csv_rows(&out.join("folds.csv"));
+        assert_eq!(folds.len(), 2);
+        let d: Vec<f64> = folds.iter().map(|r| r[0].parse().unwrap()).collect();
+        assert!((d[0] + d[1]).abs() < 1e-9 && d[0].abs() > 0.1, "{d:?}");
+        let (_, rows) = csv_rows(&out.join("spiral.csv"));
+        assert!(rows.iter().any(|r| r[4] == "false"));
+    }
+
+    #[test]
+    fn trial_runs_both_presets() {
+        for (cfg, name) in [
+            ("configs/abkowitz/trial-mss.toml", "mss"),
+            ("configs/ships/container-paper.toml", "paper"),
+        ] {
+            let tmp = tempfile::tempdir().unwrap();
+            let out = tmp.path().join(name);
+            yawdyn()
+                .args(["trial", repo(cfg).to_str().unwrap(), "-q", "--out"])
+                .arg(&out)
+                .assert()
+                .success();
+            for f in [
+                "turning.csv",
+                "track.png",
+                "turning_history.png",
+                "zigzag_10_10.csv",
+                "zigzag_10_10.png",
+                "zigzag_20_20_track.png",
+                "trials.toml",
+            ] {
+                assert!(out.join(f).exists(), "{name}: {f}");
+            }
+            let rec = toml_of(&out.join("trials.toml"));
+            let tc = rec["turning_circle"].as_table().unwrap();
+            let td = tc["tactical_diameter_m"].as_float().unwrap();
+            let sd = tc["steady_diameter_m"].as_float().unwrap();
+            assert!(td > 0.0 && (td / sd - 1.0).abs() < 0.1, "{name}: {tc:?}");
+            let zz = rec["zigzag"].as_array().unwrap();
+            assert_eq!(zz.len(), 2);
+            for z in zz {
+                assert_eq!(z["outcome"].as_str(), Some("completed"), "{name}: {z:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn trial_that_cannot_reach_its_check_reports_it() {
+        let tmp = tempfile::tempdir().unwrap();
+        let cfg = tmp.path().join("short.toml");
+        std::fs::write(
+            &cfg,
+            format!(
+                "[ship]\nfile = \"{}\"\n[trial]\nmax_time_s = 5.0\ndt_s = 0.5\nzigzag = [[10.0, 10.0]]\n",
+                repo("configs/ships/container-paper.toml").display()
+            ),
+        )
+        .unwrap();
+        let out = tmp.path().join("o");
+        yawdyn()
+            .arg("trial")
+            .arg(&cfg)
+            .arg("-q")
+            .arg("--out")
+            .arg(&out)
+            .assert()
+            .success();
+        let rec = toml_of(&out.join("trials.toml"));
+        let z = &rec["zigzag"].as_array().unwrap()[0];
+        assert_eq!(
+            z["outcome"].as_str(),
+            Some("never-reached-checking-heading")
+        );
+        assert!(rec["turning_circle"].get("advance_m").is_none());
+        let (_, rows) = csv_rows(&out.join("zigzag_10_10.csv"));
+        assert!(rows.iter().flatten().all(|v| !v.contains("NaN")));
+    }
+
+    #[test]
+    fn compare_runs_both_t3_conventions() {
+        let tmp = tempfile::tempdir().unwrap();
+        let cfg = tmp.path().join("cmp.toml");
+        let text = std::fs::read_to_string(repo("configs/abkowitz/compare-paper.toml"))
+            .unwrap()
+            .replace(
+                "../ships/",
+                &format!("{}/", repo("configs/ships").display()),
+            )
+            .replace("periods = 60", "periods = 16\namplitudes = [0.1, 2.0]")
+            .replace("transient_periods = 30", "transient_periods = 8");
+        std::fs::write(&cfg, text).unwrap();
+        let out = tmp.path().join("o");
+        yawdyn()
+            .arg("compare")
+            .arg(&cfg)
+            .arg("-q")
+            .arg("--out")
+            .arg(&out)
+            .assert()
+            .success();
+        let (h, rows) = csv_rows(&out.join("compare.csv"));
+        assert_eq!(h[0], "t3");
+        // 0.1, 0.5 (the config's slight sea) and 2.0, for both conventions.
+        assert_eq!(rows.len(), 6, "{rows:?}");
+        let rel = h.iter().position(|c| c == "relative_rms_diff").unwrap();
+        for r in &rows {
+            let v: f64 = r[rel].parse().unwrap();
+            if r[0] == "corrected" {
+                assert!(v < 0.05, "{r:?}");
+            } else {
+                assert!(v > 1.0, "{r:?}");
+            }
+        }
+        assert!(
+            out.join("compare_corrected.png").exists() && out.join("compare_paper.png").exists()
+        );
+    }
+
+    #[test]
+    fn maneuvering_source_fit_feeds_the_chain() {
+        let tmp = tempfile::tempdir().unwrap();
+        let cfg = tmp.path().join("fit.toml");
+        std::fs::write(
+            &cfg,
+            format!(
+                "[ship]\nfile = \"{}\"\n[autopilot]\nkp = 1.9\nkd = 0.1986\n[maneuvering]\nsource = \"fit\"\n\
+                 [wave]\nf = 0.5\n[forcing]\nomega = 0.85\n",
+                repo("configs/ships/container-paper.toml").display()
+            ),
+        )
+        .unwrap();
+        let out = yawdyn()
+            .arg("params")
+            .arg(&cfg)
+            .arg("--json")
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let a = v["maneuvering"]["a"].as_f64().unwrap();
+        let b = v["maneuvering"]["b"].as_f64().unwrap();
+        assert!(
+            (a - 0.4435).abs() < 1e-3 && b.abs() < 1e-12,
+            "{}",
+            v["maneuvering"]
+        );
+        // The fitted curve is symmetric, so Eq 17's offset Delta vanishes.
+        assert!(v["duffing"]["delta"].as_f64().unwrap().abs() < 1e-12);
+    }
+
+    /// Bad input: exit code 2, one clear message, nothing written.
+    #[test]
+    fn bad_input_exits_with_code_2() {
+        let ship = repo("configs/ships/container-paper.toml");
+        let with_ship = |extra: &str| format!("[ship]\nfile = \"{}\"\n{extra}", ship.display());
+        let cases: Vec<(&str, &str, String, &str)> = vec![
+            ("turn", "missing mass", "[ship]\nIz = 0.000456\nlength_m = 175.0\nspeed_mps = 15.0\n".into(), "missing `m`"),
+            ("trial", "zero inertia", "[ship]\nm = 0.00792\nIz = 0.0\nlength_m = 175.0\nspeed_mps = 15.0\n".into(), "ship.Iz"),
+            ("turn", "rudder beyond 90", with_ship("[turn]\nrudder_max_deg = 120.0\n"), "within [-90, 90] deg"),
+            ("trial", "rudder limit beyond 90", with_ship("[trial]\nmax_rudder_deg = 95.0\n"), "trial.max_rudder_deg"),
+            ("turn", "no steady turn", with_ship("[turn]\nsurge = \"dynamic\"\n"), "no steady turn"),
+            ("turn", "misspelled key", with_ship("[turn]\nrudder_max = 30.0\n"), "unknown field `rudder_max`"),
+            ("compare", "duffing config", "[duffing]\ngamma = 0.1\nalpha1 = 1.0\nalpha2 = 0.5\nF = 0.1\n[forcing]\nomega = 1.0\n".into(), "ship-derived"),
+            ("compare", "fit with coefficients", with_ship("[autopilot]\nkp = 1.9\nkd = 0.1986\n[maneuvering]\nsource = \"fit\"\na = 1.0\n[wave]\nf = 0.5\n[forcing]\nomega = 0.85\n"), "maneuvering.a"),
+        ];
+        for (cmd, what, text, needle) in cases {
+            let tmp = tempfile::tempdir().unwrap();
+            let p = tmp.path().join("bad.toml");
+            std::fs::write(&p, text).unwrap();
+            let out_dir = tmp.path().join("out");
+            let out = yawdyn()
+                .arg(cmd)
+                .arg(&p)
+                .arg("--out")
+                .arg(&out_dir)
+                .output()
+                .unwrap();
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert_eq!(out.status.code(), Some(2), "{what}: {err}");
+            assert!(
+                err.contains(needle),
+                "{what}: expected {needle:?} in {err:?}"
+            );
+            assert!(!err.contains("panicked"), "{what}: {err}");
+            assert!(!out_dir.exists(), "{what}: output directory was created");
+        }
+    }
+}

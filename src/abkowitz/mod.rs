@@ -79,3 +79,97 @@ impl Units {
         deg_s.to_radians() * self.time_s()
     }
 }
+
+/// How the steady turns for the H(r) fit are sampled.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FitSampling {
+    /// A uniform grid of rudder angles, as in a spiral test (each warm-started from the previous;
+    /// on an S-shaped curve this follows the branch a forward spiral test follows). Default; it
+    /// gives ERRATA 7's a ≈ 0.44, c ≈ 3.97 for the paper preset.
+    #[default]
+    Rudder,
+    /// A uniform grid of yaw rates along the traced curve (δ = H(r) is single-valued in r even
+    /// for an S-shaped curve, so every branch enters the fit).
+    YawRate,
+}
+
+/// Options of [`maneuvering_fit`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FitOptions {
+    /// The fit covers the steady turns with |δ| ≤ this (rad). Default 35°.
+    pub max_rudder: f64,
+    /// Number of steady turns fitted. Default 71.
+    pub points: usize,
+    /// How they are sampled. Default [`FitSampling::Rudder`].
+    pub sampling: FitSampling,
+}
+
+impl Default for FitOptions {
+    fn default() -> Self {
+        Self {
+            max_rudder: 35f64.to_radians(),
+            points: 71,
+            sampling: FitSampling::Rudder,
+        }
+    }
+}
+
+/// Why H(r) could not be fitted for a ship.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ManeuveringFitError {
+    /// The ship data do not make a model.
+    #[error(transparent)]
+    Model(#[from] AbkowitzError),
+    /// No steady-turn curve over the range.
+    #[error(transparent)]
+    Steady(#[from] SteadyError),
+    /// The least-squares problem failed.
+    #[error(transparent)]
+    Fit(#[from] FitError),
+}
+
+/// The H(r) fit of a ship's steady turns, and the fitted points `(r, δ)`.
+///
+/// The curve is first traced by continuation over `[−max_rudder, max_rudder]` (which gives the
+/// end points robustly, also for an S-shaped curve), then sampled as `opts.sampling` says.
+pub fn maneuvering_fit(
+    plant: &Abkowitz,
+    opts: &FitOptions,
+) -> Result<(HFit, Vec<(f64, f64)>), ManeuveringFitError> {
+    let st = SteadyTurns::new(*plant);
+    let m = opts.max_rudder;
+    let curve = st.continuation(-m, m, &crate::continuation::ContinuationOptions::default())?;
+    let (Some(first), Some(last)) = (curve.points.first(), curve.points.last()) else {
+        return Err(SteadyError::NoneInRange {
+            from_deg: -m.to_degrees(),
+            to_deg: m.to_degrees(),
+            reason: "the continuation returned no points".into(),
+        }
+        .into());
+    };
+    let pts: Vec<(f64, f64)> = match opts.sampling {
+        FitSampling::Rudder => {
+            // Start at the end of the curve nearest to δ = −max.
+            let start = if (first.delta + m).abs() <= (last.delta + m).abs() {
+                first
+            } else {
+                last
+            };
+            let g = nalgebra::Vector3::new(start.du, start.v, start.r);
+            st.sweep_delta_from(-m, m, opts.points, &g, &NewtonOptions::default())?
+                .into_iter()
+                .filter_map(Result::ok)
+                .map(|p| (p.r, p.delta))
+                .collect()
+        }
+        FitSampling::YawRate => st
+            .trace_by_yaw_rate(first.r, last.r, opts.points, &NewtonOptions::default())?
+            .points
+            .iter()
+            .map(|p| (p.r, p.delta))
+            .collect(),
+    };
+    let fit = fit_h(&pts)?;
+    Ok((fit, pts))
+}

@@ -203,7 +203,7 @@ fn spiral_panel(
             .draw_series(LineSeries::new(line, GREEN_.stroke_width(2)))
             .map_err(s)?
             .label(format!(
-                "fit δ = {:.4} r + {:.2e} r² + {:.4} r³ + {:.2e} (rad)",
+                "fit δ = a r + b r² + c r³ + d (rad): a = {:.4}, b = {:.1e}, c = {:.4}, d = {:.1e}",
                 f.a, f.b, f.c, f.d
             ))
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], GREEN_.stroke_width(2)));

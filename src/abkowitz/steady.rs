@@ -340,6 +340,18 @@ impl SteadyTurns {
         n: usize,
         opts: &NewtonOptions,
     ) -> Result<Vec<Result<SteadyTurn, SteadyError>>, SteadyError> {
+        self.sweep_delta_from(from, to, n, &self.linear_guess(from), opts)
+    }
+
+    /// [`SteadyTurns::sweep_delta`] with the first point's Newton guess `[ū, v, r]` given.
+    pub fn sweep_delta_from(
+        &self,
+        from: f64,
+        to: f64,
+        n: usize,
+        first_guess: &Vector3<f64>,
+        opts: &NewtonOptions,
+    ) -> Result<Vec<Result<SteadyTurn, SteadyError>>, SteadyError> {
         check_delta(from)?;
         check_delta(to)?;
         if n < 2 {
@@ -348,7 +360,7 @@ impl SteadyTurns {
             });
         }
         let mut out = Vec::with_capacity(n);
-        let mut guess = self.linear_guess(from);
+        let mut guess = *first_guess;
         for k in 0..n {
             let d = from + (to - from) * k as f64 / (n - 1) as f64;
             let res = self.solve(d, &guess, opts);

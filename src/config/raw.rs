@@ -36,6 +36,12 @@ pub struct RawConfig {
     pub simulate: Option<RawSimulate>,
     /// Output options.
     pub output: Option<RawOutput>,
+    /// Options of `yawdyn turn` ([`super::abkowitz::RawTurn`]).
+    pub turn: Option<super::abkowitz::RawTurn>,
+    /// Options of `yawdyn trial` ([`super::abkowitz::RawTrial`]).
+    pub trial: Option<super::abkowitz::RawTrial>,
+    /// Options of `yawdyn compare` ([`super::abkowitz::RawCompare`]).
+    pub compare: Option<super::abkowitz::RawCompare>,
 }
 
 /// `[duffing]`: y'' + γ y' + α1 y + α2 y³ + Δ = F cos(Ω t) (Eq 17).

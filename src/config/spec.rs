@@ -384,9 +384,7 @@ fn ship_model(src: &Source, raw: &RawConfig, rs: &RawShip) -> Result<ShipModel, 
                 d: check::finite(src, &mk("d"), rm.d.unwrap_or(0.0))?,
             }
         }
-        CurveSource::Fit => {
-            return Err(src.error(&mk("source"), "source = \"fit\" (H(r) from the Abkowitz model's steady turns) is not available in this build; give a, b, c, d with source = \"given\""));
-        }
+        CurveSource::Fit => super::abkowitz::fitted_curve(src, raw, &ship, &rm)?,
     };
     let chain = Chain::new(&ship, &autopilot, &curve, &options)
         .map_err(|e| src.error(&["ship"], format!("the parameter chain fails: {e}")))?;
@@ -483,7 +481,10 @@ fn wave_amplitude(
     ))
 }
 
-fn resolve_ship(src: &Source, rs: &RawShip) -> Result<(Ship, Option<PathBuf>), ConfigError> {
+pub(crate) fn resolve_ship(
+    src: &Source,
+    rs: &RawShip,
+) -> Result<(Ship, Option<PathBuf>), ConfigError> {
     let inline =
         rs.m.is_some() || rs.Iz.is_some() || rs.coefficients.is_some() || rs.length_m.is_some();
     let (ship, file) = match &rs.file {
@@ -531,7 +532,7 @@ fn resolve_ship(src: &Source, rs: &RawShip) -> Result<(Ship, Option<PathBuf>), C
     Ok((ship, file))
 }
 
-fn check_ship(src: &Source, ship: &Ship, prefix: &[&str]) -> Result<(), ConfigError> {
+pub(crate) fn check_ship(src: &Source, ship: &Ship, prefix: &[&str]) -> Result<(), ConfigError> {
     let key = |k: &'static str| {
         let mut v: Vec<&str> = prefix.to_vec();
         v.push(k);

@@ -20,6 +20,12 @@ pub enum Command {
     Params(ParamsArgs),
     /// Integrate one run: time history, phase plane with Poincare points, power spectrum.
     Simulate(SimulateArgs),
+    /// Steady turns of the Abkowitz 3-DOF model (the spiral curve, Fig 2) and the H(r) fit.
+    Turn(crate::cmd_turn::TurnArgs),
+    /// IMO maneuvering trials of the Abkowitz model: turning circle and zig-zags.
+    Trial(crate::cmd_trial::TrialArgs),
+    /// The reduced yaw model (Eq 15) against the Abkowitz model: same autopilot, same wave.
+    Compare(crate::cmd_compare::CompareArgs),
 }
 
 /// `yawdyn params`.

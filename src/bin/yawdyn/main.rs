@@ -5,8 +5,11 @@
 //! before anything is written.
 
 mod args;
+mod cmd_compare;
 mod cmd_params;
 mod cmd_simulate;
+mod cmd_trial;
+mod cmd_turn;
 mod figures;
 
 use clap::Parser;
@@ -70,5 +73,8 @@ fn run(cli: args::Cli) -> Result<(), Failure> {
     match cli.command {
         args::Command::Params(a) => cmd_params::run(&a),
         args::Command::Simulate(a) => cmd_simulate::run(&a),
+        args::Command::Turn(a) => cmd_turn::run(&a),
+        args::Command::Trial(a) => cmd_trial::run(&a),
+        args::Command::Compare(a) => cmd_compare::run(&a),
     }
 }
