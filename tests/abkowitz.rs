@@ -227,6 +227,46 @@ fn turning_circle_agrees_with_the_steady_turn() {
     assert!(track.len() > 100);
 }
 
+/// The trials are generic over the integrator: Dormand–Prince 5(4) with dense output gives the
+/// same turning-circle and zig-zag measures as fixed-step RK4.
+#[test]
+fn trials_agree_between_rk4_and_dopri5() {
+    use yawdyn::integrate::{AdaptiveOptions, Dopri5};
+    let p = plant(&container_paper());
+    let mut sys = InstantRudder::new(p, FixedRudder::default());
+    let mut rk = Rk4::<6>::new(0.005).unwrap();
+    let opts = AdaptiveOptions {
+        rtol: 1e-10,
+        atol: 1e-10,
+        ..AdaptiveOptions::default()
+    };
+    let mut dp = Dopri5::<6>::new(opts).unwrap();
+    let t_opts = TurningOptions::default();
+    let (_, a, _) = turning_circle(&mut sys, &mut rk, &t_opts).unwrap();
+    let (_, b, sb) = turning_circle(&mut sys, &mut dp, &t_opts).unwrap();
+    for (x, y) in [
+        (a.advance, b.advance),
+        (a.transfer, b.transfer),
+        (a.tactical_diameter, b.tactical_diameter),
+        (a.steady_diameter, b.steady_diameter),
+    ] {
+        assert!((x.unwrap() - y.unwrap()).abs() < 1e-6, "{x:?} vs {y:?}");
+    }
+    assert!(sb.accepted < 2000, "{sb}");
+    let z = ZigZagOptions::default();
+    let (_, za, _) = zigzag(&mut sys, &mut rk, &z).unwrap();
+    let (_, zb, _) = zigzag(&mut sys, &mut dp, &z).unwrap();
+    let (ZigZagOutcome::Completed(za), ZigZagOutcome::Completed(zb)) = (za, zb) else {
+        panic!("zig-zag did not complete");
+    };
+    for (x, y) in za.overshoots.iter().zip(&zb.overshoots) {
+        assert!((x - y).abs() < 1e-7, "{x} vs {y}");
+    }
+    for (x, y) in za.reversal_times.iter().zip(&zb.reversal_times) {
+        assert!((x - y).abs() < 1e-7, "{x} vs {y}");
+    }
+}
+
 /// Zig-zag 10/10 and 20/20 with a rate-limited steering machine: reversals alternate, the
 /// overshoot angles are positive, and the first reversal happens when the heading is at the
 /// checking angle. A zig-zag that cannot reach its checking heading in time is an outcome.
