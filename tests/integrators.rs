@@ -606,6 +606,22 @@ fn clamping_to_t_stop_keeps_the_proposed_step() {
     check_clamp(Dop853::new(tol(1e-8)).unwrap());
 }
 
+fn check_t_stop_not_ahead<St: Stepper<2>>(mut st: St) {
+    let osc = oscillator();
+    st.init(&osc, 1.0, &x0());
+    for t_stop in [1.0, 0.5, f64::NAN] {
+        let e = st.step(&osc, t_stop).unwrap_err();
+        assert!(matches!(e, IntegrationError::InvalidOption(_)), "{e:?}");
+    }
+    assert_eq!((st.t(), st.stats().accepted), (1.0, 0));
+}
+
+#[test]
+fn a_stop_time_not_ahead_is_rejected() {
+    check_t_stop_not_ahead(Dopri5::new(tol(1e-8)).unwrap());
+    check_t_stop_not_ahead(Dop853::new(tol(1e-8)).unwrap());
+}
+
 fn check_h_max<St: Stepper<2>>(mut st: St, h_max: f64) {
     let osc = oscillator();
     st.init(&osc, 0.0, &x0());

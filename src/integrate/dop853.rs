@@ -403,6 +403,11 @@ impl<const N: usize> Stepper<N> for Dop853<N> {
 
     fn step<S: OdeSystem<N>>(&mut self, sys: &S, t_stop: f64) -> Result<(), IntegrationError> {
         let t = self.t;
+        if !(t_stop > t) {
+            return Err(IntegrationError::InvalidOption(format!(
+                "step: t_stop = {t_stop} must be after the current time {t}"
+            )));
+        }
         let x = self.x;
         self.k[0] = self.f;
         let mut rejected = false;

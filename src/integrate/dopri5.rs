@@ -166,7 +166,7 @@ pub(super) fn clamp_step(t: f64, h: f64, t_stop: f64) -> (f64, f64, bool) {
 /// [`AdaptiveOptions::h_max`]. Error norm: RMS of `err_i / (atol + rtol · max(|x_i|,
 /// |x_new_i|))`; a step is accepted when it is `<= 1`.
 ///
-/// Stepping: [`Stepper::step`] retries rejected attempts internally (counted in
+/// Stepping: [`Stepper::step`] (an [`IntegrationError::InvalidOption`] unless `t_stop > t`) retries rejected attempts internally (counted in
 /// [`Stats::rejected`]) and returns after one accepted step. A step that would pass `t_stop`,
 /// or stop short of it by less than 1 % of the proposal, ends exactly at `t_stop` (so it may be
 /// up to 1 % longer than `h_max`); the proposal for the next step is then at least the one that
@@ -264,6 +264,11 @@ impl<const N: usize> Stepper<N> for Dopri5<N> {
 
     fn step<S: OdeSystem<N>>(&mut self, sys: &S, t_stop: f64) -> Result<(), IntegrationError> {
         let t = self.t;
+        if !(t_stop > t) {
+            return Err(IntegrationError::InvalidOption(format!(
+                "step: t_stop = {t_stop} must be after the current time {t}"
+            )));
+        }
         let x = self.x;
         let k1 = self.f;
         let mut rejected = false;
