@@ -394,7 +394,8 @@ impl<const N: usize> Stepper<N> for Dop853<N> {
                 t0,
                 x0,
                 &self.f,
-                8.0,
+                // The error estimate is O(h^8), as in Hairer's DOP853 (IORD = 8).
+                7.0,
                 &self.opts,
                 &mut self.stats.rhs_evals,
             )

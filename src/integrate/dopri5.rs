@@ -166,8 +166,9 @@ pub(super) fn clamp_step(t: f64, h: f64, t_stop: f64) -> (f64, f64, bool) {
 /// [`AdaptiveOptions::h_max`]. Error norm: RMS of `err_i / (atol + rtol · max(|x_i|,
 /// |x_new_i|))`; a step is accepted when it is `<= 1`.
 ///
-/// Stepping: [`Stepper::step`] (an [`IntegrationError::InvalidOption`] unless `t_stop > t`) retries rejected attempts internally (counted in
-/// [`Stats::rejected`]) and returns after one accepted step. A step that would pass `t_stop`,
+/// Stepping: [`Stepper::step`] (an [`IntegrationError::InvalidOption`] unless `t_stop > t`)
+/// retries rejected attempts internally (counted in [`Stats::rejected`]) and returns after one
+/// accepted step. A step that would pass `t_stop`,
 /// or stop short of it by less than 1 % of the proposal, ends exactly at `t_stop` (so it may be
 /// up to 1 % longer than `h_max`); the proposal for the next step is then at least the one that
 /// was clamped. [`IntegrationError::StepSizeUnderflow`] when the proposal falls below `h_min`
@@ -255,7 +256,8 @@ impl<const N: usize> Stepper<N> for Dopri5<N> {
                 t0,
                 x0,
                 &self.f,
-                5.0,
+                // The error estimate is O(h^5), as in Hairer's DOPRI5 (IORD = 5).
+                4.0,
                 &self.opts,
                 &mut self.stats.rhs_evals,
             )

@@ -375,8 +375,9 @@ impl AdaptiveOptions {
     }
 }
 
-/// Hairer's automatic initial step size (Hairer, Nørsett & Wanner, Sec. II.4) for a method of
-/// the given order.
+/// Hairer's automatic initial step size (Hairer, Nørsett & Wanner, Sec. II.4) for a method whose
+/// error estimate is `O(h^(order + 1))` (`order` = 4 for DOPRI5, 7 for DOP853, as in Hairer's
+/// codes).
 pub(crate) fn initial_step<const N: usize, S: OdeSystem<N>>(
     sys: &S,
     t0: f64,
