@@ -394,7 +394,8 @@ impl<const N: usize> Stepper<N> for Dop853<N> {
                 t0,
                 x0,
                 &self.f,
-                8.0,
+                // The error estimate is O(h^8), as in Hairer's DOP853 (IORD = 8).
+                7.0,
                 &self.opts,
                 &mut self.stats.rhs_evals,
             )
@@ -403,6 +404,11 @@ impl<const N: usize> Stepper<N> for Dop853<N> {
 
     fn step<S: OdeSystem<N>>(&mut self, sys: &S, t_stop: f64) -> Result<(), IntegrationError> {
         let t = self.t;
+        if !(t_stop > t) {
+            return Err(IntegrationError::InvalidOption(format!(
+                "step: t_stop = {t_stop} must be after the current time {t}"
+            )));
+        }
         let x = self.x;
         self.k[0] = self.f;
         let mut rejected = false;
