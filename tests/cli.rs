@@ -260,6 +260,11 @@ fn bad_configs_are_rejected_with_exit_code_2() {
             "cannot read ship file",
         ),
         (
+            "complex Nomoto poles",
+            "[ship]\nm = 0.00792\nIz = 0.000456\nlength_m = 175.0\nspeed_mps = 15.0\n[ship.coefficients]\nY_v = -0.0116\nY_r = 0.00242\nY_d = -0.002578\nN_v = 0.01\nN_r = -0.00242\nN_d = 0.00126\n[autopilot]\nkp = 1.9\nkd = 0.1986\n[maneuvering]\na = 1.6\nc = 2.7\n[wave]\nF = 0.1\n[forcing]\nomega = 1.0\n".into(),
+            "the Nomoto poles are complex",
+        ),
+        (
             "misspelled ship coefficient",
             "[ship]\nm = 0.00792\nIz = 0.000456\nlength_m = 175.0\nspeed_mps = 15.0\n[ship.coefficients]\nY_vv = 1.0\n[autopilot]\nkp = 1.9\nkd = 0.1986\n[maneuvering]\na = 1.6\nc = 2.7\n[wave]\nF = 0.1\n[forcing]\nomega = 1.0\n".into(),
             "unknown field `Y_vv`",
