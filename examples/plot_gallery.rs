@@ -102,6 +102,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .zip(&omegas)
         .map(|((s, l), w)| plot::spectrum_figure(s, 4.0, format!("{l} Ω = {w}")))
         .collect();
+    // Fig 5(b)-(d) style: one run's three figures side by side, smaller cells.
+    let r = &runs[1];
+    let keep = (40 * 128 + 1).min(r.t.len());
+    let from = r.t.len() - keep;
+    let mut row = vec![
+        plot::time_history_figure(&r.t[from..], &r.y[from..], "(b) time history"),
+        plot::phase_plane_figure(&r.y, &r.v, &r.py, &r.pv, "(c) phase plane"),
+        plot::spectrum_figure(&spectra[1], 4.0, "(d) power spectrum"),
+    ];
+    for (f, _) in &mut row {
+        f.size = (800, 600);
+    }
+    plot::draw_panels(dir.join("overview_0_633.png"), 1, 3, &row)?;
     plot::draw_panels(dir.join("fig08_time_histories.png"), 2, 2, &hist)?;
     plot::draw_panels(dir.join("fig09_phase_planes.png"), 2, 2, &phase)?;
     plot::draw_panels(dir.join("fig10_spectra.png"), 2, 2, &spec_panels)?;

@@ -21,12 +21,12 @@
 //!   an error never leaves a half-written PNG under the final name.
 
 use crate::analysis::spectrum::Spectrum;
+use ab_glyph::{Font, FontRef, GlyphId, PxScale, ScaleFont, point};
 use plotters::coord::Shift;
-use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint};
 use plotters::prelude::*;
-use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::borrow::Cow;
 use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 /// On a log y axis without an explicit range, the floor is this times the largest value.
@@ -291,7 +291,8 @@ pub enum PlotError {
     },
     /// An axis range that is not finite, not increasing, or not positive on a log axis.
     #[error(
-        "{}: {}{axis} range ({lo}, {hi}) must be finite with lo < hi (and lo > 0 on a log axis)",
+        "{}: {}{axis} range ({lo}, {hi}) must be finite with lo < hi, a span above 1e-12 of \
+         its magnitude, and lo > 0 on a log axis",
         path.display(), panel_prefix(*panel)
     )]
     InvalidRange {
@@ -596,16 +597,6 @@ struct Ticks {
     labels: Vec<String>,
 }
 
-impl Ticks {
-    fn label(&self, v: f64) -> String {
-        self.values
-            .iter()
-            .position(|t| *t == v)
-            .map(|i| self.labels[i].clone())
-            .unwrap_or_default()
-    }
-}
-
 #[derive(Debug, Clone, PartialEq)]
 enum Geometry {
     /// Polylines in plot coordinates, already clipped to the axes.
@@ -745,6 +736,27 @@ fn prepare(
             }
         }
     };
+
+    // Both axes need a span that is finite and resolvable in f64 (also after log10).
+    let resolvable = |(lo, hi): (f64, f64)| {
+        let span = hi - lo;
+        span.is_finite() && span > 1e-12 * lo.abs().max(hi.abs()) && span > 1e-250
+    };
+    for (axis, r) in [('x', x), ('y', y)] {
+        if !resolvable(r) {
+            let (lo, hi) = match (axis, figure.log_y) {
+                ('y', true) => (10f64.powf(r.0), 10f64.powf(r.1)),
+                _ => r,
+            };
+            return Err(PlotError::InvalidRange {
+                path: path_buf(),
+                panel,
+                axis,
+                lo,
+                hi,
+            });
+        }
+    }
 
     let scale = font_scale(size);
     let x_max_ticks = ((size.0 as f64 / (150.0 * scale)) as usize).clamp(3, 10);
@@ -907,9 +919,15 @@ fn linear_ticks(lo: f64, hi: f64, max_n: usize) -> Ticks {
         }
     }
     let step = mant * 10f64.powi(exp);
-    let k0 = (lo / step - 1e-9).ceil() as i64;
-    let k1 = (hi / step + 1e-9).floor() as i64;
-    let values: Vec<f64> = (k0..=k1).map(|k| k as f64 * step).collect();
+    let (k0, k1) = ((lo / step - 1e-9).ceil(), (hi / step + 1e-9).floor());
+    if !(step > 0.0 && k1 - k0 <= 4.0 * max_n as f64 && k0.abs() < 1e15 && k1.abs() < 1e15) {
+        // Unreachable for the ranges `prepare` accepts; no ticks rather than a runaway loop.
+        return Ticks {
+            values: Vec::new(),
+            labels: Vec::new(),
+        };
+    }
+    let values: Vec<f64> = (k0 as i64..=k1 as i64).map(|k| k as f64 * step).collect();
     let extra = usize::from(mant == 2.5 && exp <= 0);
     let max_abs = lo.abs().max(hi.abs());
     let mut labels: Vec<String> = if !(1e-3..1e5).contains(&max_abs) {
@@ -940,7 +958,7 @@ fn linear_ticks(lo: f64, hi: f64, max_n: usize) -> Ticks {
 }
 
 /// Ticks for a log10 axis `[a, b]` (plot coordinates are exponents): every `s`-th decade,
-/// labelled `10ⁿ`; for less than two decades in range, linear ticks on the exponent labelled
+/// labelled `10^n`; for less than two decades in range, linear ticks on the exponent labelled
 /// with the value.
 fn log_ticks(a: f64, b: f64, max_n: usize) -> Ticks {
     let k0 = (a - 1e-9).ceil() as i64;
@@ -968,54 +986,19 @@ fn log_ticks(a: f64, b: f64, max_n: usize) -> Ticks {
     }
 }
 
-/// `10ⁿ` with a superscript exponent.
+/// `10ⁿ`, written `10^n` (with a typographic minus); the renderer sets `n` as a superscript.
 fn power_of_ten(k: i64) -> String {
-    const SUP: [char; 10] = ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'];
-    let mut s = String::from("10");
     if k < 0 {
-        s.push('⁻');
+        format!("10^\u{2212}{}", k.unsigned_abs())
+    } else {
+        format!("10^{k}")
     }
-    for c in k.unsigned_abs().to_string().chars() {
-        s.push(SUP[c.to_digit(10).unwrap_or(0) as usize]);
-    }
-    s
 }
 
 // ---------------------------------------------------------------------------------------------
 // Rendering.
 
 type Area<'b> = DrawingArea<BitMapBackend<'b>, Shift>;
-
-/// A linear axis on `lo ..= hi` (plot coordinates) with our own tick positions.
-struct TickedAxis {
-    lo: f64,
-    hi: f64,
-    ticks: Vec<f64>,
-}
-
-impl Ranged for TickedAxis {
-    type FormatOption = DefaultFormatting;
-    type ValueType = f64;
-
-    fn map(&self, v: &f64, limit: (i32, i32)) -> i32 {
-        // `prepare` guarantees lo < hi, both finite.
-        let frac = (v - self.lo) / (self.hi - self.lo);
-        let len = (limit.1 - limit.0) as f64;
-        limit.0 + (len * frac).round() as i32
-    }
-
-    fn key_points<H: KeyPointHint>(&self, hint: H) -> Vec<f64> {
-        if hint.weight().allow_light_points() {
-            Vec::new()
-        } else {
-            self.ticks.clone()
-        }
-    }
-
-    fn range(&self) -> std::ops::Range<f64> {
-        self.lo..self.hi
-    }
-}
 
 static TMP_COUNTER: AtomicU64 = AtomicU64::new(0);
 
@@ -1075,29 +1058,263 @@ where
 
 /// Font sizes and line measures of a panel, in pixels.
 struct Metrics {
-    title: f64,
-    desc: f64,
-    tick: f64,
-    legend: f64,
+    title: f32,
+    desc: f32,
+    tick: f32,
+    legend: f32,
     tick_len: i32,
-    frame: u32,
+    frame: i32,
+    margin: f64,
 }
 
 impl Metrics {
     fn new(scale: f64) -> Self {
+        let px = |v: f64, min: f64| (v * scale).round().max(min) as f32;
         Self {
-            title: (31.0 * scale).round().max(8.0),
-            desc: (29.0 * scale).round().max(8.0),
-            tick: (25.0 * scale).round().max(7.0),
-            legend: (24.0 * scale).round().max(7.0),
-            tick_len: (7.0 * scale).round().max(3.0) as i32,
+            title: px(33.0, 8.0),
+            desc: px(32.0, 8.0),
+            tick: px(28.0, 7.0),
+            legend: px(26.0, 7.0),
+            tick_len: (8.0 * scale).round().max(3.0) as i32,
             frame: if scale >= 0.7 { 2 } else { 1 },
+            margin: (14.0 * scale).round().max(4.0),
         }
     }
 }
 
-fn font(px: f64) -> TextStyle<'static> {
-    ("sans-serif", px).into_font().color(&BLACK)
+/// The embedded DejaVu Sans, parsed once.
+fn typeface() -> Option<&'static FontRef<'static>> {
+    static FACE: OnceLock<Option<FontRef<'static>>> = OnceLock::new();
+    FACE.get_or_init(|| FontRef::try_from_slice(dejavu::sans::regular()).ok())
+        .as_ref()
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum HAlign {
+    Left,
+    Center,
+    Right,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum VAlign {
+    /// The top of capitals and digits at the anchor.
+    CapTop,
+    /// The middle of the digits at the anchor (tick labels: `10⁻⁶` centres on its `10`).
+    DigitMiddle,
+}
+
+/// One font size of the embedded typeface. Glyphs are placed at their advance plus kerning
+/// with their own bearings, and anti-aliased by ab_glyph. (plotters 0.3.7's ab_glyph text drops
+/// each glyph's left bearing, which spaces letters unevenly: "tra jectory".)
+struct Typesetter {
+    face: &'static FontRef<'static>,
+    px: f32,
+}
+
+impl Typesetter {
+    fn new(face: &'static FontRef<'static>, px: f32) -> Self {
+        Self { face, px }
+    }
+
+    /// `(glyph, x)` of each character, and the advance width of the whole string.
+    fn layout(&self, text: &str) -> (Vec<(GlyphId, f32)>, f32) {
+        let font = self.face.as_scaled(PxScale::from(self.px));
+        let mut caret = 0.0f32;
+        let mut prev: Option<GlyphId> = None;
+        let mut out = Vec::with_capacity(text.len());
+        for c in text.chars() {
+            let id = font.glyph_id(c);
+            if let Some(p) = prev {
+                caret += font.kern(p, id);
+            }
+            out.push((id, caret));
+            caret += font.h_advance(id);
+            prev = Some(id);
+        }
+        (out, caret)
+    }
+
+    fn width(&self, text: &str) -> f64 {
+        self.layout(text).1 as f64
+    }
+
+    /// Height of the digits (their ink above the baseline).
+    fn digit_height(&self) -> f64 {
+        let glyph = self
+            .face
+            .glyph_id('0')
+            .with_scale_and_position(PxScale::from(self.px), point(0.0, 0.0));
+        self.face
+            .outline_glyph(glyph)
+            .map_or(0.7 * self.px as f64, |g| -g.px_bounds().min.y as f64)
+    }
+
+    /// Height of a line (ascent − descent).
+    fn line_height(&self) -> f64 {
+        let f = self.face.as_scaled(PxScale::from(self.px));
+        (f.ascent() - f.descent()) as f64
+    }
+
+    /// Draws `text` in black anchored at `at`; `upright` text reads bottom to top (turned 90°
+    /// counter-clockwise), with the anchor rules applied in the text's own frame.
+    fn draw<E: std::error::Error + Send + Sync>(
+        &self,
+        area: &DrawingArea<impl DrawingBackend<ErrorType = E>, Shift>,
+        text: &str,
+        at: (f64, f64),
+        h: HAlign,
+        v: VAlign,
+        upright: bool,
+    ) -> Result<(), DrawingAreaErrorKind<E>> {
+        let (glyphs, width) = self.layout(text);
+        let dx = match h {
+            HAlign::Left => 0.0,
+            HAlign::Center => -width as f64 / 2.0,
+            HAlign::Right => -width as f64,
+        };
+        let digit = self.digit_height();
+        let dy = match v {
+            VAlign::CapTop => digit,
+            VAlign::DigitMiddle => digit / 2.0,
+        };
+        // Origin of the baseline in the text's frame, rounded so glyphs sit on whole pixels.
+        let (ox, oy) = (dx.round() as i32, dy.round() as i32);
+        let (ax, ay) = (at.0.round() as i32, at.1.round() as i32);
+        let c = RGBColor(0, 0, 0);
+        let mut result = Ok(());
+        for (id, x) in glyphs {
+            let glyph = id.with_scale_and_position(PxScale::from(self.px), point(x, 0.0));
+            let Some(outline) = self.face.outline_glyph(glyph) else {
+                continue;
+            };
+            let b = outline.px_bounds();
+            let (bx, by) = (b.min.x as i32 + ox, b.min.y as i32 + oy);
+            outline.draw(|gx, gy, cov| {
+                if result.is_err() || cov <= 0.0 {
+                    return;
+                }
+                let (lx, ly) = (bx + gx as i32, by + gy as i32);
+                let p = if upright {
+                    (ax + ly, ay - lx)
+                } else {
+                    (ax + lx, ay + ly)
+                };
+                result = area.draw_pixel(p, &c.mix(cov.min(1.0) as f64));
+            });
+            if result.is_err() {
+                break;
+            }
+        }
+        result
+    }
+}
+
+/// A tick label: plain text, or `10^n` set as `10` with a raised, smaller exponent.
+struct TickLabel<'t> {
+    base: &'t Typesetter,
+    sup: &'t Typesetter,
+}
+
+impl TickLabel<'_> {
+    fn parts(label: &str) -> (&str, Option<&str>) {
+        match label.strip_prefix("10^") {
+            Some(e) => ("10", Some(e)),
+            None => (label, None),
+        }
+    }
+
+    fn gap(&self) -> f64 {
+        0.02 * self.base.px as f64
+    }
+
+    fn width(&self, label: &str) -> f64 {
+        match Self::parts(label) {
+            (b, Some(e)) => self.base.width(b) + self.gap() + self.sup.width(e),
+            (b, None) => self.base.width(b),
+        }
+    }
+
+    fn draw<E: std::error::Error + Send + Sync>(
+        &self,
+        area: &DrawingArea<impl DrawingBackend<ErrorType = E>, Shift>,
+        label: &str,
+        at: (f64, f64),
+        h: HAlign,
+        v: VAlign,
+    ) -> Result<(), DrawingAreaErrorKind<E>> {
+        let (base, exp) = Self::parts(label);
+        let Some(exp) = exp else {
+            return self.base.draw(area, base, at, h, v, false);
+        };
+        let w = self.width(label);
+        let x0 = match h {
+            HAlign::Left => at.0,
+            HAlign::Center => at.0 - w / 2.0,
+            HAlign::Right => at.0 - w,
+        };
+        let dh = self.base.digit_height();
+        let mid = match v {
+            VAlign::CapTop => at.1 + dh / 2.0,
+            VAlign::DigitMiddle => at.1,
+        };
+        self.base.draw(
+            area,
+            base,
+            (x0, mid),
+            HAlign::Left,
+            VAlign::DigitMiddle,
+            false,
+        )?;
+        // The exponent's baseline half a digit above the base's.
+        let sup_mid = mid - self.sup.digit_height() / 2.0;
+        self.sup.draw(
+            area,
+            exp,
+            (x0 + self.base.width(base) + self.gap(), sup_mid),
+            HAlign::Left,
+            VAlign::DigitMiddle,
+            false,
+        )
+    }
+}
+
+/// A 1-pixel straight line from `a` to `b` (inclusive), for frames, ticks and grids.
+fn line1<E: std::error::Error + Send + Sync>(
+    area: &DrawingArea<impl DrawingBackend<ErrorType = E>, Shift>,
+    a: (i32, i32),
+    b: (i32, i32),
+    color: RGBColor,
+) -> Result<(), DrawingAreaErrorKind<E>> {
+    let (a, b) = if a.1 == b.1 && a.0 > b.0 {
+        (b, a)
+    } else {
+        (a, b)
+    };
+    area.draw(&PathElement::new(vec![a, b], color.stroke_width(1)))
+}
+
+/// Splits a pixel polyline so that no horizontal segment runs right to left: plotters-bitmap
+/// 0.3.7 fills such a segment without its two end pixels.
+fn rightward_runs(px: &[(i32, i32)]) -> Vec<Vec<(i32, i32)>> {
+    let mut out = Vec::new();
+    let mut run = vec![px[0]];
+    for w in px.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        if a.1 == b.1 && a.0 > b.0 {
+            if run.len() > 1 {
+                out.push(std::mem::take(&mut run));
+            }
+            out.push(vec![b, a]);
+            run = vec![b];
+        } else {
+            run.push(b);
+        }
+    }
+    if run.len() > 1 {
+        out.push(run);
+    }
+    out
 }
 
 fn render(path: &Path, area: &Area<'_>, figure: &Figure, p: &Prepared) -> Result<(), PlotError> {
@@ -1105,101 +1322,94 @@ fn render(path: &Path, area: &Area<'_>, figure: &Figure, p: &Prepared) -> Result
         path: path.to_path_buf(),
         message: e.to_string(),
     };
+    let face = typeface().ok_or_else(|| err(&"the embedded DejaVu Sans does not parse"))?;
     let m = Metrics::new(p.scale);
-    let (w, _h) = area.dim_in_pixel();
-    let tick_font = font(m.tick);
-    let text_size = |s: &str, f: &TextStyle<'_>| -> Result<(u32, u32), PlotError> {
-        area.estimate_text_size(s, f).map_err(|e| err(&e))
+    let (w, h) = area.dim_in_pixel();
+    let (w, h) = (w as f64, h as f64);
+    let tick_base = Typesetter::new(face, m.tick);
+    let tick_sup = Typesetter::new(face, (0.72 * m.tick).round());
+    let tick_label = TickLabel {
+        base: &tick_base,
+        sup: &tick_sup,
     };
+    let tick = &tick_base;
+    let desc = Typesetter::new(face, m.desc);
+    let title = Typesetter::new(face, m.title);
+    let gap = 0.45 * m.tick as f64;
+    let tick_len = m.tick_len as f64;
 
-    // Label areas: plotters puts tick labels 2·tick_len from the axis and the axis description
-    // at the far edge of the area.
-    let mut y_label_w = 0;
-    for l in &p.y_ticks.labels {
-        y_label_w = y_label_w.max(text_size(l, &tick_font)?.0);
-    }
-    let digit_h = text_size("0123456789", &tick_font)?.1 as f64;
+    // Layout, outside in: margin, axis label, tick labels, tick marks, then the axes.
+    let y_label_w = p
+        .y_ticks
+        .labels
+        .iter()
+        .map(|l| tick_label.width(l))
+        .fold(0.0, f64::max);
     let has_x_desc = !figure.x_label.is_empty();
     let has_y_desc = !figure.y_label.is_empty();
-    let desc_h = text_size("Ag", &font(m.desc))?.1 as f64;
-    let y_area = 2.0 * m.tick_len as f64
-        + y_label_w as f64
+    let left = m.margin
         + if has_y_desc {
-            0.6 * m.desc + desc_h
+            desc.line_height() + 0.4 * m.desc as f64
         } else {
             0.0
         }
-        + 4.0;
-    let x_area = 2.0 * m.tick_len as f64
-        + digit_h
-        + if has_x_desc {
-            0.55 * m.desc + desc_h
+        + y_label_w
+        + gap
+        + tick_len;
+    let top = m.margin
+        + if figure.title.is_empty() {
+            0.5 * m.tick as f64
+        } else {
+            title.line_height() + 0.35 * m.title as f64
+        };
+    let x_desc_top_from_bottom = tick_len + gap + tick.digit_height() + 0.75 * m.desc as f64;
+    let bottom = h
+        - m.margin
+        - if has_x_desc {
+            desc.line_height() + 0.55 * m.desc as f64
         } else {
             0.0
         }
-        + 4.0;
-    let last_x_label_w = p
-        .x_ticks
-        .labels
-        .last()
-        .map(|l| text_size(l, &tick_font))
-        .transpose()?
-        .map_or(0, |s| s.0);
-    let margin_right = (last_x_label_w as f64 / 2.0 + 6.0).max(0.025 * w as f64);
-    let margin_top = if figure.title.is_empty() {
-        m.tick
-    } else {
-        0.5 * m.title
-    };
-
-    let mut builder = ChartBuilder::on(area);
-    builder
-        .margin_top(margin_top.round() as i32)
-        .margin_right(margin_right.round() as i32)
-        .margin_left((0.5 * m.desc).round() as i32)
-        .margin_bottom((0.35 * m.desc).round() as i32)
-        .x_label_area_size(x_area.round() as i32)
-        .y_label_area_size(y_area.round() as i32);
-    if !figure.title.is_empty() {
-        builder.caption(&figure.title, font(m.title));
+        - tick.digit_height()
+        - gap
+        - tick_len;
+    let last_x_w = p.x_ticks.labels.last().map_or(0.0, |l| tick_label.width(l));
+    let right = w - (1.5 * m.margin).max(0.5 * last_x_w + 0.5 * m.margin);
+    let (l, r, t, b) = (
+        left.round() as i32,
+        right.round() as i32,
+        top.round() as i32,
+        bottom.round() as i32,
+    );
+    if r - l < 16 || b - t < 16 {
+        return Err(err(&format_args!(
+            "a panel of {w} x {h} px is too small for its labels and title"
+        )));
     }
-    let mut chart = builder
-        .build_cartesian_2d(
-            TickedAxis {
-                lo: p.x.0,
-                hi: p.x.1,
-                ticks: p.x_ticks.values.clone(),
-            },
-            TickedAxis {
-                lo: p.y.0,
-                hi: p.y.1,
-                ticks: p.y_ticks.values.clone(),
-            },
-        )
-        .map_err(|e| err(&e))?;
+    let sx = (r - l) as f64 / (p.x.1 - p.x.0);
+    let sy = (b - t) as f64 / (p.y.1 - p.y.0);
+    let px_x = |x: f64| l as f64 + (x - p.x.0) * sx;
+    let px_y = |y: f64| b as f64 - (y - p.y.0) * sy;
+    let to_px = |q: (f64, f64)| (px_x(q.0).round() as i32, px_y(q.1).round() as i32);
+    let inside_x = |x: i32| x > l + m.frame && x < r - m.frame;
+    let inside_y = |y: i32| y > t + m.frame && y < b - m.frame;
 
-    let x_fmt = |v: &f64| p.x_ticks.label(*v);
-    let y_fmt = |v: &f64| p.y_ticks.label(*v);
-    let mut mesh = chart.configure_mesh();
-    mesh.label_style(tick_font.clone())
-        .axis_desc_style(font(m.desc))
-        .x_label_formatter(&x_fmt)
-        .y_label_formatter(&y_fmt)
-        .bold_line_style(RGBColor(222, 222, 222).stroke_width(1))
-        .light_line_style(TRANSPARENT)
-        .axis_style(BLACK.stroke_width(1))
-        .set_all_tick_mark_size(m.tick_len);
-    if has_x_desc {
-        mesh.x_desc(figure.x_label.as_str());
+    // Grid.
+    let grid = RGBColor(224, 224, 224);
+    for &v in &p.x_ticks.values {
+        let x = px_x(v).round() as i32;
+        if inside_x(x) {
+            line1(area, (x, t), (x, b), grid).map_err(|e| err(&e))?;
+        }
     }
-    if has_y_desc {
-        mesh.y_desc(figure.y_label.as_str());
+    for &v in &p.y_ticks.values {
+        let y = px_y(v).round() as i32;
+        if inside_y(y) {
+            line1(area, (l, y), (r, y), grid).map_err(|e| err(&e))?;
+        }
     }
-    mesh.draw().map_err(|e| err(&e))?;
 
-    // Everything else is drawn in absolute pixels on the panel.
-    let screen = area.use_screen_coord();
-    let to_px = |q: (f64, f64)| chart.backend_coord(&q);
+    // Data.
     for (geometry, style, _) in &p.geometry {
         match geometry {
             Geometry::Lines(lines) => {
@@ -1210,7 +1420,7 @@ fn render(path: &Path, area: &Area<'_>, figure: &Figure, p: &Prepared) -> Result
                     }
                     match *style {
                         Style::Line { color, width } => {
-                            stroke(&screen, &px, color, width).map_err(|e| err(&e))?;
+                            stroke(area, &px, color, width).map_err(|e| err(&e))?;
                         }
                         Style::Dashed {
                             color,
@@ -1219,7 +1429,7 @@ fn render(path: &Path, area: &Area<'_>, figure: &Figure, p: &Prepared) -> Result
                             gap,
                         } => {
                             for piece in dashes(&px, dash.max(1) as f64, gap as f64) {
-                                stroke(&screen, &piece, color, width).map_err(|e| err(&e))?;
+                                stroke(area, &piece, color, width).map_err(|e| err(&e))?;
                             }
                         }
                         _ => {}
@@ -1228,44 +1438,117 @@ fn render(path: &Path, area: &Area<'_>, figure: &Figure, p: &Prepared) -> Result
             }
             Geometry::Points(points) => {
                 for &q in points {
-                    marker(&screen, to_px(q), style).map_err(|e| err(&e))?;
+                    marker(area, to_px(q), style).map_err(|e| err(&e))?;
                 }
             }
         }
     }
 
-    // A full frame around the axes, on top of plotters' 1-pixel axis lines (left of and below
-    // the plotting area), and tick marks as wide as the frame over plotters' 1-pixel ones.
-    let (xr, yr) = chart.plotting_area().get_pixel_range();
-    for i in 0..m.frame as i32 {
-        screen
-            .draw(&Rectangle::new(
-                [
-                    (xr.start - i, yr.start - i),
-                    (xr.end - 1 + i, yr.end - 1 + i),
-                ],
-                BLACK.stroke_width(1),
-            ))
-            .map_err(|e| err(&e))?;
+    // Frame (growing outwards from the axes rectangle) and outward tick marks.
+    let black = RGBColor(0, 0, 0);
+    for i in 0..m.frame {
+        let (l, r, t, b) = (l - i, r + i, t - i, b + i);
+        for (a, c) in [
+            ((l, t), (r, t)),
+            ((r, t), (r, b)),
+            ((r, b), (l, b)),
+            ((l, b), (l, t)),
+        ] {
+            line1(area, a, c, black).map_err(|e| err(&e))?;
+        }
     }
-    if m.frame > 1 {
-        for &v in &p.x_ticks.values {
-            let x = to_px((v, p.y.0)).0;
-            if xr.contains(&x) {
-                let tick = [(x, yr.end), (x, yr.end + m.tick_len)];
-                stroke(&screen, &tick, Rgb::BLACK, m.frame).map_err(|e| err(&e))?;
+    let fw = m.frame;
+    for &v in &p.x_ticks.values {
+        let x = px_x(v).round() as i32;
+        if x >= l && x <= r {
+            for k in 0..fw {
+                let xx = x - (fw - 1) / 2 + k;
+                line1(area, (xx, b + fw), (xx, b + fw - 1 + m.tick_len), black)
+                    .map_err(|e| err(&e))?;
             }
         }
-        for &v in &p.y_ticks.values {
-            let y = to_px((p.x.0, v)).1;
-            if yr.contains(&y) {
-                let tick = [(xr.start - 1 - m.tick_len, y), (xr.start - 1, y)];
-                stroke(&screen, &tick, Rgb::BLACK, m.frame).map_err(|e| err(&e))?;
+    }
+    for &v in &p.y_ticks.values {
+        let y = px_y(v).round() as i32;
+        if y >= t && y <= b {
+            for k in 0..fw {
+                let yy = y - (fw - 1) / 2 + k;
+                line1(area, (l - fw, yy), (l - fw + 1 - m.tick_len, yy), black)
+                    .map_err(|e| err(&e))?;
             }
         }
     }
 
-    draw_legend(&screen, figure.legend, p, &m, (xr, yr)).map_err(|e| err(&e))?;
+    // Tick labels.
+    let x_label_top = b as f64 + fw as f64 + tick_len + gap;
+    for (v, label) in p.x_ticks.values.iter().zip(&p.x_ticks.labels) {
+        let x = px_x(*v);
+        if x >= l as f64 - 0.5 && x <= r as f64 + 0.5 {
+            tick_label
+                .draw(
+                    area,
+                    label,
+                    (x, x_label_top),
+                    HAlign::Center,
+                    VAlign::CapTop,
+                )
+                .map_err(|e| err(&e))?;
+        }
+    }
+    let y_label_right = l as f64 - fw as f64 - tick_len - gap;
+    for (v, label) in p.y_ticks.values.iter().zip(&p.y_ticks.labels) {
+        let y = px_y(*v);
+        if y >= t as f64 - 0.5 && y <= b as f64 + 0.5 {
+            tick_label
+                .draw(
+                    area,
+                    label,
+                    (y_label_right, y),
+                    HAlign::Right,
+                    VAlign::DigitMiddle,
+                )
+                .map_err(|e| err(&e))?;
+        }
+    }
+
+    // Axis labels and title.
+    if has_x_desc {
+        desc.draw(
+            area,
+            &figure.x_label,
+            ((l + r) as f64 / 2.0, b as f64 + x_desc_top_from_bottom),
+            HAlign::Center,
+            VAlign::CapTop,
+            false,
+        )
+        .map_err(|e| err(&e))?;
+    }
+    if has_y_desc {
+        // Turned text: its top (the ascender side) faces the left margin.
+        desc.draw(
+            area,
+            &figure.y_label,
+            (m.margin + 0.1 * m.desc as f64, (t + b) as f64 / 2.0),
+            HAlign::Center,
+            VAlign::CapTop,
+            true,
+        )
+        .map_err(|e| err(&e))?;
+    }
+    if !figure.title.is_empty() {
+        title
+            .draw(
+                area,
+                &figure.title,
+                ((l + r) as f64 / 2.0, m.margin + 0.25 * m.title as f64),
+                HAlign::Center,
+                VAlign::CapTop,
+                false,
+            )
+            .map_err(|e| err(&e))?;
+    }
+
+    draw_legend(area, figure.legend, p, &m, face, (l, r, t, b)).map_err(|e| err(&e))?;
     Ok(())
 }
 
@@ -1303,10 +1586,16 @@ fn stroke<E: std::error::Error + Send + Sync>(
     color: Rgb,
     width: u32,
 ) -> Result<(), DrawingAreaErrorKind<E>> {
+    if px.len() < 2 {
+        return Ok(());
+    }
     let style = color.to_plotters().stroke_width(1);
+    let runs = rightward_runs(px);
     for (dx, dy) in brush(width) {
-        let shifted: Vec<(i32, i32)> = px.iter().map(|&(x, y)| (x + dx, y + dy)).collect();
-        area.draw(&PathElement::new(shifted, style))?;
+        for run in &runs {
+            let shifted: Vec<(i32, i32)> = run.iter().map(|&(x, y)| (x + dx, y + dy)).collect();
+            area.draw(&PathElement::new(shifted, style))?;
+        }
     }
     Ok(())
 }
@@ -1399,7 +1688,8 @@ fn draw_legend<E: std::error::Error + Send + Sync>(
     position: LegendPosition,
     p: &Prepared,
     m: &Metrics,
-    (xr, yr): (std::ops::Range<i32>, std::ops::Range<i32>),
+    face: &'static FontRef<'static>,
+    (l, r, t, b): (i32, i32, i32, i32),
 ) -> Result<(), DrawingAreaErrorKind<E>> {
     let entries: Vec<(&Style, &String)> = p
         .geometry
@@ -1409,33 +1699,41 @@ fn draw_legend<E: std::error::Error + Send + Sync>(
     if entries.is_empty() || position == LegendPosition::Hidden {
         return Ok(());
     }
-    let f = font(m.legend);
-    let mut text_w = 0;
-    for (_, l) in &entries {
-        text_w = text_w.max(area.estimate_text_size(l, &f)?.0 as i32);
-    }
-    let pad = (0.6 * m.legend).round() as i32;
-    let row = (1.45 * m.legend).round() as i32;
-    let sample = (2.4 * m.legend).round() as i32;
+    let text = Typesetter::new(face, m.legend);
+    let text_w = entries
+        .iter()
+        .map(|(_, l)| text.width(l))
+        .fold(0.0, f64::max)
+        .ceil() as i32;
+    let em = m.legend as f64;
+    let pad = (0.6 * em).round() as i32;
+    let row = (1.45 * em).round() as i32;
+    let sample = (2.4 * em).round() as i32;
     let box_w = pad + sample + pad + text_w + pad;
     let box_h = row * entries.len() as i32 + pad;
-    let inset = (0.5 * m.legend).round() as i32;
+    let inset = (0.5 * em).round() as i32 + m.frame;
     let left = match position {
-        LegendPosition::UpperLeft | LegendPosition::LowerLeft => xr.start + inset,
-        _ => xr.end - inset - box_w,
+        LegendPosition::UpperLeft | LegendPosition::LowerLeft => l + inset,
+        _ => r - inset - box_w,
     };
     let top = match position {
-        LegendPosition::LowerLeft | LegendPosition::LowerRight => yr.end - inset - box_h,
-        _ => yr.start + inset,
+        LegendPosition::LowerLeft | LegendPosition::LowerRight => b - inset - box_h,
+        _ => t + inset,
     };
     area.draw(&Rectangle::new(
         [(left, top), (left + box_w, top + box_h)],
         WHITE.mix(0.92).filled(),
     ))?;
-    area.draw(&Rectangle::new(
-        [(left, top), (left + box_w, top + box_h)],
-        RGBColor(110, 110, 110).stroke_width(1),
-    ))?;
+    let border = RGBColor(110, 110, 110);
+    let (x1, y1) = (left + box_w, top + box_h);
+    for (a, c) in [
+        ((left, top), (x1, top)),
+        ((x1, top), (x1, y1)),
+        ((x1, y1), (left, y1)),
+        ((left, y1), (left, top)),
+    ] {
+        line1(area, a, c, border)?;
+    }
     for (i, (style, label)) in entries.iter().enumerate() {
         let cy = top + pad / 2 + row * i as i32 + row / 2;
         let (x0, x1) = (left + pad, left + pad + sample);
@@ -1457,11 +1755,14 @@ fn draw_legend<E: std::error::Error + Send + Sync>(
                 marker(area, ((x0 + x1) / 2, cy), style)?
             }
         }
-        area.draw(&Text::new(
-            (*label).clone(),
-            (x1 + pad, cy),
-            f.pos(Pos::new(HPos::Left, VPos::Center)),
-        ))?;
+        text.draw(
+            area,
+            label,
+            ((x1 + pad) as f64, cy as f64),
+            HAlign::Left,
+            VAlign::DigitMiddle,
+            false,
+        )?;
     }
     Ok(())
 }
@@ -1673,11 +1974,20 @@ mod tests {
             dark_pixels(&without, 800, all),
         );
         assert!(a > b + 500, "{a} vs {b}");
-        // Text alone, with the registered family, straight onto a blank buffer.
+        // Text alone, straight onto a blank buffer, from the embedded typeface.
         let mut buf = vec![255u8; 400 * 100 * 3];
         {
             let root = BitMapBackend::with_buffer(&mut buf, (400, 100)).into_drawing_area();
-            root.draw(&Text::new("Poincaré ω/Ω 10⁻¹²", (10, 30), font(30.0)))
+            let face = typeface().expect("the embedded font parses");
+            Typesetter::new(face, 30.0)
+                .draw(
+                    &root,
+                    "Poincaré ω/Ω",
+                    (10.0, 50.0),
+                    HAlign::Left,
+                    VAlign::DigitMiddle,
+                    false,
+                )
                 .unwrap();
             root.present().unwrap();
         }
@@ -1772,6 +2082,83 @@ mod tests {
         assert!(matches!(e, PlotError::Io { .. }), "{e}");
         // Nothing was written by any of these.
         assert_dir_holds(dir.path(), &[]);
+    }
+
+    #[test]
+    fn extreme_sizes_and_ranges_never_panic() {
+        let x = [0.0, 1.0, 2.0];
+        let y = [1e-3, 2.0, -1.0];
+        let s = [Series::new(
+            &x[..],
+            &y[..],
+            Style::Line {
+                color: Rgb::BLUE,
+                width: 3,
+            },
+        )
+        .with_label("a long legend label that does not fit")];
+        for size in [
+            (64, 64),
+            (64, 400),
+            (400, 64),
+            (100, 80),
+            (3000, 200),
+            (200, 3000),
+        ] {
+            for log_y in [false, true] {
+                let f = Figure {
+                    size,
+                    log_y,
+                    ..Figure::new("A title", "x label", "y label")
+                };
+                match render_rgb(&f, &s) {
+                    Ok(_) | Err(PlotError::Render { .. }) => {}
+                    Err(e) => panic!("{size:?}: {e}"),
+                }
+            }
+        }
+        let huge = [-1e308, 1e308];
+        let s2 = [Series::new(
+            &huge[..],
+            &huge[..],
+            Style::Line {
+                color: Rgb::BLUE,
+                width: 1,
+            },
+        )];
+        let e = render_rgb(&Figure::default(), &s2).unwrap_err();
+        assert!(
+            matches!(e, PlotError::InvalidRange { axis: 'x', .. }),
+            "{e}"
+        );
+        let f = Figure {
+            y_range: Some((1.0, 1.0 + 1e-15)),
+            ..Figure::default()
+        };
+        let e = render_rgb(&f, &s).unwrap_err();
+        assert!(
+            matches!(e, PlotError::InvalidRange { axis: 'y', .. }),
+            "{e}"
+        );
+        // A constant series gets a range around its value.
+        let c = [2.0, 2.0, 2.0];
+        let s3 = [Series::new(
+            &c[..],
+            &c[..],
+            Style::Points {
+                color: Rgb::RED,
+                radius: 4,
+            },
+        )];
+        render_rgb(
+            &Figure {
+                size: (400, 300),
+                ..Figure::default()
+            },
+            &s3,
+        )
+        .unwrap();
+        assert!(linear_ticks(0.0, 1e-320, 5).values.len() <= 20);
     }
 
     #[test]
@@ -1961,11 +2348,16 @@ mod tests {
                     .all(|v| *v >= lo - 1e-9 * (hi - lo) && *v <= hi + 1e-9 * (hi - lo))
             );
         }
-        assert_eq!(power_of_ten(-12), "10⁻¹²");
-        assert_eq!(power_of_ten(0), "10⁰");
+        assert_eq!(power_of_ten(-12), "10^\u{2212}12");
+        assert_eq!(power_of_ten(3), "10^3");
+        assert_eq!(
+            TickLabel::parts("10^\u{2212}12"),
+            ("10", Some("\u{2212}12"))
+        );
+        assert_eq!(TickLabel::parts("\u{2212}1.5"), ("\u{2212}1.5", None));
         let t = log_ticks(-12.0, 0.4, 8);
         assert_eq!(t.values, vec![-12.0, -10.0, -8.0, -6.0, -4.0, -2.0, 0.0]);
-        assert_eq!(t.labels[0], "10⁻¹²");
+        assert_eq!(t.labels[0], "10^\u{2212}12");
         let t = log_ticks(-0.9, -0.1, 5);
         assert!(t.labels.iter().all(|l| l.contains('e')), "{:?}", t.labels);
     }
@@ -1984,6 +2376,14 @@ mod tests {
         let d = dashes(&bent, 10.0, 5.0);
         assert_eq!(d[0], vec![(0, 0), (6, 0), (6, 4)]);
         assert_eq!(d[1][0], (6, 9));
+        assert_eq!(
+            rightward_runs(&[(0, 0), (5, 0), (2, 0), (2, 4), (3, 5)]),
+            vec![
+                vec![(0, 0), (5, 0)],
+                vec![(2, 0), (5, 0)],
+                vec![(2, 0), (2, 4), (3, 5)]
+            ]
+        );
         assert_eq!(brush(1), vec![(0, 0)]);
         assert_eq!(brush(2).len(), 4);
         assert_eq!(brush(3).len(), 9);
