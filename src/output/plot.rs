@@ -1334,7 +1334,20 @@ fn render(path: &Path, area: &Area<'_>, figure: &Figure, p: &Prepared) -> Result
     };
     let tick = &tick_base;
     let desc = Typesetter::new(face, m.desc);
-    let title = Typesetter::new(face, m.title);
+    // A title wider than the panel is set smaller (down to the tick-label size), then clipped.
+    let title = {
+        let full = Typesetter::new(face, m.title);
+        let room = w - 2.0 * m.margin;
+        let wide = full.width(&figure.title);
+        if wide > room {
+            Typesetter::new(
+                face,
+                (m.title as f64 * room / wide).max(m.tick as f64) as f32,
+            )
+        } else {
+            full
+        }
+    };
     let gap = 0.45 * m.tick as f64;
     let tick_len = m.tick_len as f64;
 
@@ -1536,11 +1549,16 @@ fn render(path: &Path, area: &Area<'_>, figure: &Figure, p: &Prepared) -> Result
         .map_err(|e| err(&e))?;
     }
     if !figure.title.is_empty() {
+        // Centred over the axes, shifted only as far as needed to stay inside the panel.
+        let half = title.width(&figure.title) / 2.0;
+        let title_x = ((l + r) as f64 / 2.0)
+            .min(w - m.margin - half)
+            .max(m.margin + half);
         title
             .draw(
                 area,
                 &figure.title,
-                ((l + r) as f64 / 2.0, m.margin + 0.25 * m.title as f64),
+                (title_x, m.margin + 0.25 * m.title as f64),
                 HAlign::Center,
                 VAlign::CapTop,
                 false,
