@@ -9,8 +9,11 @@
 //! the `draw_*` functions render them directly.
 //!
 //! Rendering rules:
-//! - Text uses the embedded DejaVu Sans ([`crate::output::font::ensure_font`]), so the output
-//!   does not depend on system fonts and is byte-identical across runs and machines.
+//! - Text is set with ab_glyph straight from the embedded DejaVu Sans (the bytes
+//!   [`crate::output::font::ensure_font`] registers with plotters, which is also called), so the
+//!   output does not depend on system fonts and is byte-identical across runs and machines.
+//!   plotters draws only pixels, lines and circles here; the axes, ticks and labels are laid out
+//!   by this module (plotters 0.3.7's own text drops each glyph's left bearing).
 //! - Points with a non-finite x or y are skipped; a line is broken there. A series without any
 //!   finite point, mismatched x/y lengths, an invalid range or size are [`PlotError`]s.
 //! - On a log y axis, values below the floor (the lower end of `y_range`, else
