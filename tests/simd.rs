@@ -651,3 +651,47 @@ fn auto_picks_the_widest_supported_kernel() {
         assert_eq!(e, KernelError::Unsupported(k));
     }
 }
+
+#[test]
+fn dp5_matches_the_crate_dopri5_with_a_stroboscope() {
+    use yawdyn::integrate::{AdaptiveOptions, Dopri5};
+    let pts = grid(BIF, 0.25, 1.95, 6);
+    let o = dp5_opts(1e-9, 40, 20);
+    let out = run_dp5(Kernel::Auto, &pts, &o);
+    for (p, r) in pts.iter().zip(&out) {
+        let period = std::f64::consts::TAU / p.omega;
+        let tol = AdaptiveOptions {
+            rtol: 1e-9,
+            atol: 1e-9,
+            h_max: period,
+            ..AdaptiveOptions::default()
+        };
+        let mut st = Dopri5::<2>::new(tol).unwrap();
+        let mut s = Sampler::new(41.0 * period, period, 20);
+        let (_, stats) = integrate(
+            p,
+            &mut st,
+            0.0,
+            &State::<2>::zeros(),
+            60.0 * period,
+            &mut s,
+            &DriveOptions::default(),
+        )
+        .unwrap();
+        let sp: Vec<[f64; 2]> = s.samples.iter().map(|(_, x)| [x[0], x[1]]).collect();
+        let d = max_diff(&r.poincare, &sp);
+        eprintln!(
+            "Ω = {:.3}: max |ΔP| {d:.1e}, steps {} vs Dopri5 {}",
+            p.omega, r.stats.accepted, stats.accepted
+        );
+        assert!(d < 1e-9, "Ω = {}: {d:e}", p.omega);
+        let ds = r.stats.accepted.abs_diff(stats.accepted);
+        assert!(
+            ds <= stats.accepted / 100,
+            "Ω = {}: {} vs {} steps",
+            p.omega,
+            r.stats.accepted,
+            stats.accepted
+        );
+    }
+}

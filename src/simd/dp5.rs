@@ -192,7 +192,8 @@ impl Slots {
         let h0 = if opts.tol.h0 > 0.0 {
             opts.tol.h0
         } else {
-            initial_step(p, 0.0, &xs, &f0, 5.0, &tol, &mut evals)
+            // Order argument 4 as in `integrate::Dopri5` (Hairer: error estimate O(h^5)).
+            initial_step(p, 0.0, &xs, &f0, 4.0, &tol, &mut evals)
         };
         self.y[lane] = x0[0];
         self.v[lane] = x0[1];
