@@ -55,10 +55,12 @@ fn rk4(c: &mut Criterion) {
 }
 
 fn dp5(c: &mut Criterion) {
-    let pts = points(32);
+    // Enough points per lane that the refill keeps the lanes busy (with one point per lane
+    // the slowest, low-Ω lanes would dominate).
+    let pts = points(256);
     let mut opts = Dp5Options {
-        transient: 10,
-        record: 5,
+        transient: 4,
+        record: 2,
         ..Dp5Options::default()
     };
     opts.tol.rtol = 1e-9;
@@ -68,7 +70,7 @@ fn dp5(c: &mut Criterion) {
     let mut out = vec![PointResult::default(); pts.len()];
     sweep_dp5_with(Kernel::Scalar, &pts, [0.0, 0.0], &opts, &mut out).unwrap();
     let steps: u64 = out.iter().map(|r| r.stats.accepted).sum();
-    let mut g = c.benchmark_group("simd_dp5_bif_32x15periods");
+    let mut g = c.benchmark_group("simd_dp5_bif_256x6periods");
     g.sample_size(10)
         .warm_up_time(Duration::from_millis(300))
         .measurement_time(Duration::from_secs(2));
@@ -84,5 +86,10 @@ fn dp5(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, rk4, dp5);
+criterion_group! {
+    name = benches;
+    // No HTML plots: they need a registered font (plotters without system fonts) and CI time.
+    config = Criterion::default().without_plots();
+    targets = rk4, dp5
+}
 criterion_main!(benches);

@@ -8,13 +8,17 @@
 //! - [`sweep_rk4`]: classic RK4 with `h_i = T_i / steps_per_period` (step-aligned stroboscope).
 //!   The forcing `cos(Ω t)` comes from one table shared by all lanes: the stage phases
 //!   `2π (j + c) / n` repeat every period and do not depend on Ω (see `rk4.rs`). Lanes agree
-//!   with [`crate::integrate::Rk4`] driven by a [`crate::integrate::Sampler`] to rounding (the
-//!   tests bound the difference by 1e-12 on non-chaotic points).
+//!   with [`crate::integrate::Rk4`] driven by a [`crate::integrate::Sampler`] to rounding: the
+//!   tests bound the difference by 1e-12 over 70 periods, and over the 700 periods of workload
+//!   BIF by the scalar path's own time rounding (`ulp(t) · |y'|`, 1.6e-12 at Ω = 1).
 //! - [`sweep_dp5`]: Dormand–Prince 5(4) with a step size, an accept/reject decision and an
 //!   error-control history per lane (masks), Hairer's PI controller, FSAL, and Poincaré points
 //!   from the 4th-order dense output at the exact times `t_n = 2πn/Ω`. The forcing uses a
-//!   vectorized cosine (Cody–Waite reduction + minimax polynomials, ~1 ulp) of the phase
-//!   within the current period, so the argument stays below ~2π + Ω h.
+//!   vectorized cosine (19 operations: Cody–Waite reduction by π/2 in three parts, an odd
+//!   polynomial for sin on [−π/2, π/2]; within 2 ulp of `f64::cos`, 1 ulp on the phases used)
+//!   of the phase within the current period, so the argument stays below ~2π + Ω h. It takes
+//!   the same steps as [`crate::integrate::Dopri5`] (a test found equal step counts and
+//!   Poincaré points within 9e-10 at rtol = atol = 1e-9 over 60 periods).
 //!
 //! # Conventions (both methods)
 //! - Every point starts at `t = 0` from `x0 = [y, y']`.
@@ -30,7 +34,12 @@
 //!   [`IntegrationError::Diverged`] at the end time of the first such step; DP5 also fails
 //!   with `StepSizeUnderflow` and `MaxStepsExceeded`; a point with Ω ≤ 0 or a non-finite
 //!   coefficient fails with `InvalidOption` before any work. The other lanes go on, and the idle
-//!   lane takes the next point (refill).
+//!   lane takes the next point (refill). RK4 checks the bound at each period end and then
+//!   locates the first failing step by re-running that period (an excursion beyond the bound
+//!   that comes back inside within one period is not reported); DP5 checks every step.
+//! - Work counters: RK4 counts 4 RHS evaluations per step (the scalar `Rk4` adds one for the
+//!   initial derivative); DP5 counts 6 per attempt plus 1 (f(0, x0)) and 1 for the automatic
+//!   initial step, like `Dopri5`.
 //!
 //! # Determinism
 //! A point's result is a pure function of (point, `x0`, options, kernel): lanes never mix,
@@ -42,7 +51,16 @@
 //! # Dispatch
 //! [`Kernel::Auto`] picks at run time the widest unit present: AVX-512F, else AVX2 + FMA,
 //! else SSE2 (every x86-64), and the portable kernel on other architectures. The default
-//! release build needs no `-C target-cpu`. [`KernelInfo`] names the kernel that ran.
+//! release build needs no `-C target-cpu`: each x86 kernel is the generic code compiled inside
+//! a `#[target_feature]` entry point, called only after `is_x86_feature_detected!`.
+//! [`KernelInfo`] names the kernel that ran. Lanes in flight per thread: RK4 40 (AVX-512,
+//! 5 zmm vectors per group), 16 (AVX2), 8 (SSE2); DP5 32 / 16 / 8.
+//!
+//! # Speed
+//! Workload BIF (N = 1000, 700 periods) on one core of the AVX-512 machine of
+//! `BENCHMARKS.md`: RK4 with 200 steps per period about 0.10 CPU-s (0.73 ns per step, 45x
+//! Boost.Odeint `runge_kutta4`), DP5 at rtol = atol = 1e-9 about 0.9-1.0 CPU-s (11 ns per
+//! step, about 8x Boost.Odeint `runge_kutta_dopri5`). `benches/peers/run.sh` measures it.
 //!
 //! # Example
 //! ```
