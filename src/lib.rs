@@ -20,6 +20,7 @@
 pub mod analysis;
 pub mod config;
 pub mod continuation;
+pub mod hbm;
 pub mod integrate;
 pub mod models;
 pub mod output;

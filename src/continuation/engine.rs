@@ -29,8 +29,9 @@ pub struct NewtonFailure {
     pub reason: String,
 }
 
-/// Newton's method for `F(u, λ) = 0` at fixed λ from the guess `u0`, converged when
-/// `|F|_∞ ≤ tol` and the last update `|δ|_∞ ≤ step_tol` (or `|F|_∞ ≤ tol` at the guess).
+/// Newton's method for `F(u, λ) = 0` at fixed λ from the guess `u0`, with backtracking (the
+/// update is halved, down to 1/1024, until `|F|_∞` decreases), converged when `|F|_∞ ≤ tol` and
+/// the last update `|δ|_∞ ≤ step_tol` (or `|F|_∞ ≤ tol` at the guess).
 pub fn newton<P: Problem + ?Sized>(
     p: &P,
     u0: &DVector<f64>,
@@ -85,9 +86,20 @@ fn newton_fixed<P: Problem + ?Sized>(
             .lu()
             .solve(&(-&f))
             .ok_or_else(|| fail(it, norm, "singular Jacobian".into()))?;
-        let step = delta.amax();
-        u += delta;
-        stats.residual_evals += 1;
+        // Backtracking: halve the update (at most 12 times) until |F| decreases.
+        let mut t = 1.0;
+        let mut trial = &u + &delta;
+        loop {
+            stats.residual_evals += 1;
+            let ok = p.residual(&trial, lambda, &mut f).is_ok() && f.amax() < norm;
+            if ok || t < 1e-3 {
+                break;
+            }
+            t *= 0.5;
+            trial = &u + &delta * t;
+        }
+        let step = delta.amax() * t;
+        u = trial;
         p.residual(&u, lambda, &mut f)
             .map_err(|e| fail(it, norm, format!("residual: {e}")))?;
         norm = f.amax();
@@ -426,6 +438,38 @@ impl<'a, P: Problem> Engine<'a, P> {
     }
 }
 
+/// The solution at arclength `ds` from the branch point `from` along its tangent (pseudo-arclength
+/// corrector, the same as a continuation step), as `(u, λ)`; `None` if the corrector fails.
+///
+/// Used to refine points between two branch points, e.g. the maximum of a functional along the
+/// branch.
+pub fn point_along<P: Problem>(
+    p: &P,
+    from: &BranchPoint,
+    ds: f64,
+    o: &ContinuationOptions,
+) -> Option<(DVector<f64>, f64)> {
+    let n = p.dim();
+    if from.u.len() != n || from.tangent.len() != n + 1 {
+        return None;
+    }
+    let mut e = Engine {
+        p,
+        n,
+        o,
+        stats: ContinuationStats::default(),
+        f: DVector::zeros(n),
+        jac: DMatrix::zeros(n, n + 1),
+        bordered: DMatrix::zeros(n + 1, n + 1),
+    };
+    let mut base = DVector::zeros(n + 1);
+    base.rows_mut(0, n).copy_from(&from.u);
+    base[n] = from.lambda;
+    let pred = &base + &from.tangent * ds;
+    let (x, _, _) = e.correct(pred, &base, &from.tangent, ds).ok()?;
+    Some((x.rows(0, n).into_owned(), x[n]))
+}
+
 /// Traces the branch of `F(u, λ) = 0` through `(u0, λ0)`.
 ///
 /// `u0` is first corrected by Newton at fixed `λ0`; failing that is an error
@@ -535,7 +579,10 @@ pub fn continuation<P: Problem>(
             let mut found = Vec::new();
             for kind in KINDS {
                 if Test::changed(test_value(kind, &prev), test_value(kind, &next)) {
-                    let (sv, s, ok) = e.locate(kind, &prev, &next, ds);
+                    let (mut sv, s, ok) = e.locate(kind, &prev, &next, ds);
+                    if sv.stability.is_none() {
+                        sv.stability = e.stability(&sv.x);
+                    }
                     if in_range(sv.x[n]) {
                         found.push(SpecialPoint {
                             kind,

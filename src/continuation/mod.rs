@@ -46,7 +46,7 @@ mod engine;
 #[cfg(test)]
 mod tests;
 
-pub use engine::{NewtonFailure, NewtonSolution, continuation, newton};
+pub use engine::{NewtonFailure, NewtonSolution, continuation, newton, point_along};
 
 use nalgebra::{Complex, DMatrix, DVector};
 use std::fmt;
