@@ -1,0 +1,548 @@
+//! Frequency responses of Eq 17 (issue 4): the single-harmonic balance against Eq 25 and the
+//! corrected closed form, the multi-harmonic balance against time integration and shooting, and
+//! the outputs.
+
+use nalgebra::DVector;
+use std::f64::consts::TAU;
+use yawdyn::continuation::{ContinuationOptions, EndReason, Problem, SpecialKind, newton};
+use yawdyn::hbm::fourier::interpolate;
+use yawdyn::hbm::{
+    HbmError, HbmOptions, Method, MultiHarmonic, Response, Shooting, SingleHarmonic,
+    frequency_response, output, plot,
+};
+use yawdyn::integrate::{DriveOptions, Rk4, Sampler, integrate};
+use yawdyn::models::{Duffing, DuffingParams};
+
+fn fig3(forcing: f64, delta: f64) -> DuffingParams {
+    DuffingParams {
+        gamma: 0.0228,
+        alpha1: 0.6457,
+        alpha2: 0.0716,
+        delta,
+        forcing,
+    }
+}
+
+fn fig4a(forcing: f64, delta: f64) -> DuffingParams {
+    DuffingParams {
+        gamma: 0.05,
+        alpha1: 0.1,
+        alpha2: 0.5,
+        delta,
+        forcing,
+    }
+}
+
+fn fig4b(forcing: f64, delta: f64) -> DuffingParams {
+    DuffingParams {
+        gamma: 0.05,
+        alpha1: 0.5,
+        alpha2: 0.8,
+        delta,
+        forcing,
+    }
+}
+
+fn opts(method: Method, w0: f64, w1: f64) -> HbmOptions {
+    HbmOptions {
+        method,
+        omega_min: w0,
+        omega_max: w1,
+        ..HbmOptions::default()
+    }
+}
+
+fn folds(r: &Response) -> Vec<f64> {
+    r.folds().map(|f| f.omega).collect()
+}
+
+/// The folds of Eq 25 from the closed form alone: the local extrema of `Ω_+(a)` (Eq 26 with the
+/// + root), by a grid and golden-section refinement.
+fn closed_form_folds(h: &SingleHarmonic, a_peak: f64) -> Vec<f64> {
+    let w = |a: f64| h.omega_squared(a).map(|(_, hi)| hi.sqrt());
+    let m = 4000;
+    let grid: Vec<(f64, f64)> = (1..m)
+        .filter_map(|i| {
+            let a = a_peak * i as f64 / m as f64;
+            w(a).map(|v| (a, v))
+        })
+        .collect();
+    let mut out = Vec::new();
+    for k in 1..grid.len() - 1 {
+        let (l, c, r) = (grid[k - 1].1, grid[k].1, grid[k + 1].1);
+        let is_max = c > l && c > r;
+        let is_min = c < l && c < r;
+        if !(is_max || is_min) {
+            continue;
+        }
+        let sign = if is_max { 1.0 } else { -1.0 };
+        let (mut lo, mut hi) = (grid[k - 1].0, grid[k + 1].0);
+        let g = 0.5 * (5f64.sqrt() - 1.0);
+        while hi - lo > 1e-13 {
+            let (x1, x2) = (hi - g * (hi - lo), lo + g * (hi - lo));
+            if sign * w(x1).unwrap() > sign * w(x2).unwrap() {
+                hi = x2;
+            } else {
+                lo = x1;
+            }
+        }
+        out.push(w(0.5 * (lo + hi)).unwrap());
+    }
+    out
+}
+
+#[test]
+fn single_harmonic_branch_satisfies_eq25_and_the_closed_form() {
+    for forcing in [0.0143, 0.0358] {
+        let p = fig3(forcing, 0.0);
+        let h = SingleHarmonic::new(p);
+        let r = frequency_response(&p, &opts(Method::Single, 0.4, 1.4)).unwrap();
+        assert_eq!(r.end, EndReason::LeftRange { lambda: 1.4 });
+        assert!(r.points.len() > 50);
+        for pt in &r.points {
+            let a = pt.amplitude;
+            assert!(
+                h.eq25(a, pt.omega).abs() <= 1e-10,
+                "Eq 25 at Ω = {}",
+                pt.omega
+            );
+            // Corrected Eq 26: Ω² is one of its two roots.
+            let (lo, hi) = h
+                .omega_squared(a)
+                .expect("a response of this amplitude exists");
+            let w2 = pt.omega * pt.omega;
+            let d = (w2 - lo).abs().min((w2 - hi).abs());
+            assert!(d < 1e-9, "Ω² = {w2} vs Eq 26 roots {lo}, {hi}");
+        }
+        // Peak against the closed form (where the two roots of Eq 26 merge).
+        let (wp, ap) = h.closed_form_peak().unwrap();
+        let pk = r.peak.unwrap();
+        assert!(pk.refined);
+        assert!((pk.omega - wp).abs() < 1e-7, "{} vs {wp}", pk.omega);
+        assert!((pk.amplitude - ap).abs() < 1e-9, "{} vs {ap}", pk.amplitude);
+        // Folds: the extrema of Ω_+(a), to 1e-8 (the issue asks 1e-6).
+        let want = closed_form_folds(&h, ap);
+        let got = folds(&r);
+        assert_eq!(got.len(), 2, "{got:?}");
+        assert_eq!(want.len(), 2, "{want:?}");
+        for w in &want {
+            let d = got
+                .iter()
+                .map(|g| (g - w).abs())
+                .fold(f64::INFINITY, f64::min);
+            assert!(d < 1e-8, "fold {w}: continuation {got:?}");
+        }
+        // The unstable middle branch lies between the folds, in arclength order.
+        let fold_s: Vec<usize> = r
+            .folds()
+            .map(|f| {
+                r.points
+                    .iter()
+                    .position(|p| (p.omega - f.omega).abs() < 0.02 && p.stable == Some(false))
+                    .unwrap()
+            })
+            .collect();
+        assert!(!fold_s.is_empty());
+        let n_unstable = r.points.iter().filter(|p| p.stable == Some(false)).count();
+        assert!(n_unstable >= 5, "{n_unstable} unstable points");
+        // Slow-flow eigenvalues: trace −γ everywhere; one positive real eigenvalue when unstable.
+        for pt in &r.points {
+            let st = pt.stability.as_ref().unwrap();
+            let tr = st.values[0].re + st.values[1].re;
+            assert!((tr + p.gamma).abs() < 1e-12);
+            if pt.stable == Some(false) {
+                assert_eq!(pt.n_unstable, 1);
+                assert!(st.values.iter().all(|v| v.im == 0.0));
+            }
+        }
+    }
+}
+
+/// Shoots from `x0` at fixed Ω and returns the periodic orbit's initial state, amplitude and
+/// whether its multipliers are inside the unit circle.
+fn shoot_at(
+    p: &DuffingParams,
+    omega: f64,
+    x0: [f64; 2],
+    steps: usize,
+) -> (DVector<f64>, f64, bool) {
+    let sh = Shooting::rk4(*p, steps).unwrap();
+    let u = newton(
+        &sh,
+        &DVector::from_vec(x0.to_vec()),
+        omega,
+        1e-11,
+        1e-10,
+        40,
+    )
+    .unwrap()
+    .u;
+    let st = sh.stability(&u, omega).unwrap();
+    let a = sh.orbit(&u, omega, 64).unwrap().amplitude();
+    (u, a, st.is_stable())
+}
+
+#[test]
+fn single_harmonic_stability_agrees_with_shooting_floquet_multipliers() {
+    let p = fig3(0.0358, 0.0);
+    let r = frequency_response(&p, &opts(Method::Single, 0.6, 1.1)).unwrap();
+    let fold_w = folds(&r);
+    let (mut compared, mut unstable) = (0, 0);
+    for pt in r.points.iter().step_by(3) {
+        if fold_w.iter().any(|f| (f - pt.omega).abs() < 5e-3) {
+            continue;
+        }
+        // y(0) = A_c, y'(0) = Ω A_s.
+        let x0 = [pt.series.cos[0], pt.omega * pt.series.sin[0]];
+        let (_, a, stable) = shoot_at(&p, pt.omega, x0, 256);
+        assert!(
+            (a - pt.amplitude).abs() < 0.03 * pt.amplitude,
+            "Ω = {}: shooting found amplitude {a}, HB {}",
+            pt.omega,
+            pt.amplitude
+        );
+        assert_eq!(Some(stable), pt.stable, "Ω = {}, a = {}", pt.omega, a);
+        compared += 1;
+        unstable += usize::from(!stable);
+    }
+    assert!(
+        compared > 20 && unstable >= 3,
+        "{compared} compared, {unstable} unstable"
+    );
+}
+
+/// The multi-harmonic solution at Ω on the branch of the largest (or smallest) one-harmonic
+/// response.
+fn hb_point(
+    p: &DuffingParams,
+    h: usize,
+    omega: f64,
+    largest: bool,
+) -> (MultiHarmonic, DVector<f64>) {
+    let mh = MultiHarmonic::new(*p, h).unwrap();
+    let mut u = mh.initial_guess(omega);
+    let sols = SingleHarmonic::new(*p).solutions(omega);
+    let (ac, as_) = if largest {
+        *sols.last().unwrap()
+    } else {
+        sols[0]
+    };
+    u[1] = ac;
+    u[2] = as_;
+    let u = newton(&mh, &u, omega, 1e-12, 1e-12, 60).unwrap().u;
+    (mh, u)
+}
+
+/// The steady-state amplitude and mean of Eq 17 by RK4 over `periods` forcing periods from
+/// `x0`, from 128 samples of the last period.
+fn long_run(p: &DuffingParams, omega: f64, x0: [f64; 2], periods: usize) -> (f64, f64) {
+    let t = TAU / omega;
+    let mut rk = Rk4::<2>::new(t / 512.0).unwrap();
+    let m = 128;
+    let t_first = (periods - 1) as f64 * t;
+    let mut obs = Sampler::<2>::new(t_first, t / m as f64, m);
+    integrate(
+        &Duffing::new(*p, omega),
+        &mut rk,
+        0.0,
+        &x0.into(),
+        periods as f64 * t,
+        &mut obs,
+        &DriveOptions::default(),
+    )
+    .unwrap();
+    let y: Vec<f64> = obs.samples.iter().map(|(_, x)| x[0]).collect();
+    let s = interpolate(&y, m / 2 - 1);
+    (s.amplitude(), s.a0)
+}
+
+#[test]
+fn multi_harmonic_amplitude_converges_with_h_and_matches_time_integration() {
+    // Fig 4b, F = 0.2, Δ = 0.01: a strongly nonlinear upper-branch orbit (a ≈ 1.7) and a
+    // lower-branch one.
+    let p = fig4b(0.2, 0.01);
+    for (omega, largest) in [(1.5, true), (0.6, false)] {
+        let (_, u_ref) = hb_point(&p, 21, omega, largest);
+        let a_ref = yawdyn::hbm::Harmonics::from_unknowns(u_ref.as_slice()).amplitude();
+        let errs: Vec<f64> = [1, 3, 5, 7, 9, 11]
+            .iter()
+            .map(|&h| {
+                let (mh, u) = hb_point(&p, h, omega, largest);
+                (mh.series(&u).amplitude() - a_ref).abs() / a_ref
+            })
+            .collect();
+        for w in errs.windows(2) {
+            assert!(
+                w[1] < w[0] || w[1] < 1e-13,
+                "Ω = {omega}: not converging {errs:?}"
+            );
+        }
+        assert!(
+            errs[0] > 1e-4,
+            "the one-harmonic error should be visible: {errs:?}"
+        );
+        assert!(errs[5] < 1e-8, "{errs:?}");
+        // Against a long time integration from a perturbed state (transient e^{-γt/2}).
+        let (mh, u) = hb_point(&p, 15, omega, largest);
+        let x0 = mh.initial_state(&u, omega);
+        let s = mh.series(&u);
+        assert!(mh.time_residual(&u, omega) < 1e-8);
+        let (a_ti, mean_ti) = long_run(&p, omega, [x0[0] + 0.01, x0[1]], 200);
+        let rel = (a_ti - s.amplitude()).abs() / s.amplitude();
+        assert!(
+            rel < 1e-6,
+            "Ω = {omega}: HB {} vs time integration {a_ti} ({rel:.2e})",
+            s.amplitude()
+        );
+        assert!(
+            (mean_ti - s.a0).abs() < 1e-6,
+            "mean {mean_ti} vs A0 {}",
+            s.a0
+        );
+        assert!(s.a0.abs() > 1e-3, "Δ must produce a mean");
+    }
+}
+
+#[test]
+fn hb_folds_match_shooting_and_one_harmonic_error_for_fig3() {
+    let shoot = |method: Method, p: &DuffingParams, w0: f64, w1: f64| {
+        let o = HbmOptions {
+            harmonics: 9,
+            steps_per_period: 512,
+            orbit_samples: 64,
+            continuation: ContinuationOptions {
+                ds_max: 0.05,
+                ..ContinuationOptions::default()
+            },
+            ..opts(method, w0, w1)
+        };
+        frequency_response(p, &o).unwrap()
+    };
+    for forcing in [0.0143, 0.0358] {
+        for delta in [0.0, 0.0106] {
+            let p = fig3(forcing, delta);
+            let (w0, w1) = if forcing < 0.02 {
+                (0.8, 0.85)
+            } else {
+                (0.82, 0.95)
+            };
+            let hb1 = folds(&shoot(Method::Single, &p, w0, w1));
+            let hb = folds(&shoot(Method::Multi, &p, w0, w1));
+            let sh = shoot(Method::Shooting, &p, w0, w1);
+            assert!(sh.end.is_complete());
+            let ex = folds(&sh);
+            assert_eq!(ex.len(), 2);
+            assert_eq!(hb.len(), 2);
+            for (a, b) in hb.iter().zip(&ex) {
+                assert!(
+                    (a - b).abs() < 1e-5,
+                    "F = {forcing}, Δ = {delta}: HB {a} vs shooting {b}"
+                );
+            }
+            // The closing note of issue 4: how far the paper's one-harmonic folds are.
+            println!(
+                "Fig 3 F = {forcing} Δ = {delta}: one-harmonic folds {:.6?}, exact (shooting) \
+                 {:.6?}, differences {:.2e} {:.2e}",
+                hb1,
+                ex,
+                hb1[0] - ex[0],
+                hb1[1] - ex[1]
+            );
+            assert!((hb1[0] - ex[0]).abs() < 1e-3 && (hb1[1] - ex[1]).abs() < 1e-4);
+        }
+    }
+}
+
+#[test]
+fn period_doublings_from_hb_floquet_match_shooting() {
+    // Fig 4a, F = 0.2, Δ = 0.01: the lower branch doubles its period near Ω ≈ 0.847 and 0.886.
+    let p = fig4a(0.2, 0.01);
+    let run = |method| {
+        let o = HbmOptions {
+            harmonics: 15,
+            steps_per_period: 512,
+            orbit_samples: 64,
+            ..opts(method, 0.8, 0.95)
+        };
+        frequency_response(&p, &o).unwrap()
+    };
+    let pd = |r: &Response| -> Vec<f64> {
+        r.special
+            .iter()
+            .filter(|s| s.kind == SpecialKind::PeriodDoubling)
+            .map(|s| s.omega)
+            .collect()
+    };
+    let hb = run(Method::Multi);
+    let sh = run(Method::Shooting);
+    let (a, b) = (pd(&hb), pd(&sh));
+    assert_eq!(a.len(), 2, "{a:?}");
+    assert_eq!(b.len(), 2, "{b:?}");
+    for (x, y) in a.iter().zip(&b) {
+        assert!((x - y).abs() < 1e-5, "PD: HB {x} vs shooting {y}");
+    }
+    // Between them the orbit is unstable with a multiplier below −1.
+    let mid = sh
+        .points
+        .iter()
+        .find(|p| p.omega > b[0] + 1e-3 && p.omega < b[1] - 1e-3)
+        .unwrap();
+    assert_eq!(mid.stable, Some(false));
+    assert!(
+        mid.stability
+            .as_ref()
+            .unwrap()
+            .values
+            .iter()
+            .any(|m| m.re < -1.0)
+    );
+    assert!(hb.max_relative_highest_harmonic() < 1e-6);
+}
+
+#[test]
+fn bad_input_is_an_error_or_a_marked_end() {
+    let p = fig3(0.0358, 0.0);
+    let neg = DuffingParams { gamma: -0.01, ..p };
+    let e = frequency_response(&neg, &opts(Method::Single, 0.4, 1.4)).unwrap_err();
+    assert!(matches!(e, HbmError::InvalidParameter(_)));
+    assert!(e.to_string().contains("damping gamma = -0.01"), "{e}");
+    let zero_h = HbmOptions {
+        harmonics: 0,
+        ..opts(Method::Multi, 0.4, 1.4)
+    };
+    let e = frequency_response(&p, &zero_h).unwrap_err();
+    assert!(e.to_string().contains("H = 0"), "{e}");
+    let e = frequency_response(&p, &opts(Method::Single, 1.4, 0.4)).unwrap_err();
+    assert!(e.to_string().contains("omega_max"), "{e}");
+    let e = frequency_response(&p, &opts(Method::Single, -1.0, 0.4)).unwrap_err();
+    assert!(e.to_string().contains("omega_min"), "{e}");
+    // A stall: one Newton iteration per step and a large minimum step.
+    let stall = HbmOptions {
+        continuation: ContinuationOptions {
+            max_newton_iters: 1,
+            ds_min: 1e-3,
+            ds0: 1e-2,
+            ..ContinuationOptions::default()
+        },
+        ..opts(Method::Single, 0.4, 1.4)
+    };
+    let r = frequency_response(&p, &stall).unwrap();
+    assert!(
+        matches!(r.end, EndReason::StepTooSmall { .. }),
+        "{:?}",
+        r.end
+    );
+    assert!(!r.end.is_complete());
+    assert!(r.end.to_string().contains("STALLED"));
+    // No starting solution: an unreachable tolerance.
+    let hopeless = HbmOptions {
+        continuation: ContinuationOptions {
+            newton_tol: 1e-300,
+            ..ContinuationOptions::default()
+        },
+        ..opts(Method::Multi, 0.4, 1.4)
+    };
+    match frequency_response(&p, &hopeless) {
+        Err(e) => assert!(
+            e.to_string().contains("no solution found at the start"),
+            "{e}"
+        ),
+        Ok(r) => panic!(
+            "expected no starting solution, got a branch ending {:?}",
+            r.end
+        ),
+    }
+}
+
+#[test]
+fn outputs_tables_and_figures() {
+    let dir = tempfile::tempdir().unwrap();
+    let rs: Vec<Response> = [0.0143, 0.0358]
+        .iter()
+        .map(|&f| frequency_response(&fig3(f, 0.0), &opts(Method::Single, 0.4, 1.4)).unwrap())
+        .collect();
+    output::write_tables(dir.path(), &rs).unwrap();
+    let branch = std::fs::read_to_string(dir.path().join("branch.csv")).unwrap();
+    let mut lines = branch.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "forcing,point,omega,amplitude,mean,a1,b1,stable,n_unstable,eig1_re,eig1_im,eig2_re,\
+         eig2_im,highest_harmonic,time_residual,newton_iters"
+    );
+    let n: usize = rs.iter().map(|r| r.points.len()).sum();
+    assert_eq!(lines.clone().count(), n);
+    assert!(lines.any(|l| l.contains(",false,1,")));
+    let sp = std::fs::read_to_string(dir.path().join("special_points.csv")).unwrap();
+    assert_eq!(sp.lines().filter(|l| l.contains(",fold,")).count(), 4);
+    // A sweep summary to overlay (as written by `yawdyn sweep`).
+    let summary = dir.path().join("summary.csv");
+    let mut csv = String::from("param,direction,period,amplitude,mean,rhs_evals,status\n");
+    for pt in rs[1].points.iter().step_by(10) {
+        csv.push_str(&format!(
+            "{},forward,1,{},0,1000,ok\n",
+            pt.omega, pt.amplitude
+        ));
+    }
+    csv.push_str("0.9,backward,,NaN,NaN,10,diverged\n");
+    std::fs::write(&summary, csv).unwrap();
+    let sweep = output::read_sweep_summary(&summary).unwrap();
+    assert_eq!(sweep.last().unwrap().status, "diverged");
+    assert!(sweep.last().unwrap().period.is_nan());
+    let fr = dir.path().join("frequency_response.png");
+    plot::frequency_response_png(&fr, &rs, Some(&sweep), "Fig 3(a)").unwrap();
+    let st = dir.path().join("stability.png");
+    plot::stability_png(&st, &rs, "Fig 3(b)").unwrap();
+    for f in [&fr, &st] {
+        let b = std::fs::read(f).unwrap();
+        assert_eq!(&b[..8], b"\x89PNG\r\n\x1a\n");
+        assert!(b.len() > 10_000);
+    }
+    let left: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().contains(".tmp"))
+        .collect();
+    assert!(left.is_empty(), "temporary files left: {left:?}");
+    // A summary without the amplitude column is a clear error.
+    std::fs::write(&summary, "param,direction\n1,forward\n").unwrap();
+    let e = output::read_sweep_summary(&summary).unwrap_err();
+    assert!(e.to_string().contains("missing column `period`"), "{e}");
+}
+
+mod jacobians {
+    use super::*;
+    use nalgebra::DMatrix;
+    use proptest::prelude::*;
+    use yawdyn::continuation::finite_difference_jacobian;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(24))]
+        #[test]
+        fn shooting_jacobian_matches_finite_differences(
+            y0 in -1.0f64..1.0, v0 in -1.0f64..1.0, w in 0.3f64..2.0, delta in -0.05f64..0.05,
+        ) {
+            let sh = Shooting::rk4(fig4a(0.2, delta), 256).unwrap();
+            let u = DVector::from_vec(vec![y0, v0]);
+            let mut a = DMatrix::zeros(2, 3);
+            let mut b = DMatrix::zeros(2, 3);
+            sh.jacobian(&u, w, &mut a).unwrap();
+            finite_difference_jacobian(&sh, &u, w, &mut b).unwrap();
+            prop_assert!((&a - &b).amax() < 1e-6 * a.amax().max(1.0), "{}", (a - b).amax());
+        }
+
+        #[test]
+        fn multi_harmonic_jacobian_matches_finite_differences(
+            h in 1usize..10, coeffs in proptest::collection::vec(-0.6f64..0.6, 19),
+            w in 0.1f64..2.5, delta in -0.05f64..0.05,
+        ) {
+            let mh = MultiHarmonic::new(fig4b(0.2, delta), h).unwrap();
+            let n = 2 * h + 1;
+            let u = DVector::from_iterator(n, coeffs.iter().take(n).copied());
+            let mut a = DMatrix::zeros(n, n + 1);
+            let mut b = DMatrix::zeros(n, n + 1);
+            mh.jacobian(&u, w, &mut a).unwrap();
+            finite_difference_jacobian(&mh, &u, w, &mut b).unwrap();
+            prop_assert!((&a - &b).amax() < 1e-8 * a.amax().max(1.0), "{}", (a - b).amax());
+        }
+    }
+}
