@@ -546,3 +546,171 @@ mod jacobians {
         }
     }
 }
+
+mod cli {
+    use assert_cmd::Command;
+    use std::path::{Path, PathBuf};
+
+    fn yawdyn() -> Command {
+        Command::cargo_bin("yawdyn").unwrap()
+    }
+
+    fn repo(p: &str) -> PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
+    }
+
+    fn run(args: &[&std::ffi::OsStr]) -> (i32, String) {
+        let out = yawdyn().args(args).output().unwrap();
+        (
+            out.status.code().unwrap_or(-1),
+            String::from_utf8_lossy(&out.stderr).into_owned(),
+        )
+    }
+
+    #[test]
+    fn shipped_paper_configs_run_and_write_everything() {
+        for (name, folds) in [("fig3", 4), ("fig4a", 4), ("fig4b", 4)] {
+            let dir = tempfile::tempdir().unwrap();
+            let cfg = repo(&format!("configs/paper/{name}.toml"));
+            let (code, err) = run(&[
+                "hbm".as_ref(),
+                cfg.as_os_str(),
+                "--out".as_ref(),
+                dir.path().as_os_str(),
+            ]);
+            assert_eq!(code, 0, "{name}: {err}");
+            for f in [
+                "branch.csv",
+                "special_points.csv",
+                "frequency_response.png",
+                "stability.png",
+                "run.toml",
+            ] {
+                assert!(dir.path().join(f).is_file(), "{name}: missing {f}");
+            }
+            let sp = std::fs::read_to_string(dir.path().join("special_points.csv")).unwrap();
+            assert_eq!(
+                sp.lines().filter(|l| l.contains(",fold,")).count(),
+                folds,
+                "{name}"
+            );
+            let rec: toml::Table =
+                toml::from_str(&std::fs::read_to_string(dir.path().join("run.toml")).unwrap())
+                    .unwrap();
+            let branches = rec["branch"].as_array().unwrap();
+            assert_eq!(branches.len(), 2);
+            assert!(
+                branches
+                    .iter()
+                    .all(|b| b["complete"].as_bool() == Some(true))
+            );
+            assert_eq!(rec["resolved"]["method"].as_str(), Some("single"));
+            assert!(err.contains("folds at Omega"), "{err}");
+        }
+    }
+
+    fn write_cfg(dir: &Path, body: &str) -> PathBuf {
+        let p = dir.join("run.toml.in");
+        std::fs::write(&p, body).unwrap();
+        p
+    }
+
+    const BASE: &str = "[duffing]\ngamma = 0.0228\nalpha1 = 0.6457\nalpha2 = 0.0716\n\
+                        delta = 0.0106\nF = 0.0358\n";
+
+    #[test]
+    fn multi_with_dop853_and_an_overlay() {
+        let dir = tempfile::tempdir().unwrap();
+        let summary = dir.path().join("summary.csv");
+        std::fs::write(
+            &summary,
+            "param,direction,period,amplitude,mean,rhs_evals,status\n\
+             0.85,forward,1,1.2,0.01,1000,ok\n0.9,forward,1,0.3,0.01,1000,ok\n",
+        )
+        .unwrap();
+        let cfg = write_cfg(
+            dir.path(),
+            &format!(
+                "{BASE}[integrator]\nmethod = \"dop853\"\n[hbm]\nmethod = \"multi\"\n\
+                 harmonics = 5\nomega_min = 0.82\nomega_max = 0.95\noverlay = \"summary.csv\"\n"
+            ),
+        );
+        let out = dir.path().join("out");
+        let (code, err) = run(&[
+            "hbm".as_ref(),
+            cfg.as_os_str(),
+            "--out".as_ref(),
+            out.as_os_str(),
+        ]);
+        assert_eq!(code, 0, "{err}");
+        assert!(err.contains("balance: highest harmonic"), "{err}");
+        let branch = std::fs::read_to_string(out.join("branch.csv")).unwrap();
+        let head = branch.lines().next().unwrap();
+        assert!(head.contains("a5,b5,stable,n_unstable,mu1_re"), "{head}");
+        let rec = std::fs::read_to_string(out.join("run.toml")).unwrap();
+        assert!(rec.contains("integrator = \"dop853\""), "{rec}");
+        assert!(rec.contains("summary.csv"));
+    }
+
+    #[test]
+    fn bad_hbm_input_exits_2_and_a_stall_exits_1_with_data() {
+        let dir = tempfile::tempdir().unwrap();
+        for (body, want) in [
+            ("[hbm]\nharmonics = 0\n", "key `hbm.harmonics`"),
+            ("[hbm]\nharmonic = 3\n", "unknown field `harmonic`"),
+            (
+                "[hbm]\nomega_min = 1.0\nomega_max = 0.5\n",
+                "key `hbm.omega_max`",
+            ),
+            ("[hbm]\nmethod = \"double\"\n", "unknown variant `double`"),
+            (
+                "[hbm]\nforcing_levels = [0.01, -0.02]\n",
+                "key `hbm.forcing_levels`",
+            ),
+        ] {
+            let cfg = write_cfg(dir.path(), &format!("{BASE}{body}"));
+            let out = dir.path().join("bad");
+            let (code, err) = run(&[
+                "hbm".as_ref(),
+                cfg.as_os_str(),
+                "--out".as_ref(),
+                out.as_os_str(),
+            ]);
+            assert_eq!(code, 2, "{body}: {err}");
+            assert!(err.contains(want), "{body}: {err}");
+            assert!(!out.join("branch.csv").exists());
+        }
+        let zero_damping = BASE.replace("gamma = 0.0228", "gamma = 0.0");
+        let cfg = write_cfg(dir.path(), &zero_damping);
+        let (code, err) = run(&[
+            "hbm".as_ref(),
+            cfg.as_os_str(),
+            "--out".as_ref(),
+            dir.path().join("z").as_os_str(),
+        ]);
+        assert_eq!(code, 2, "{err}");
+        assert!(
+            err.contains("key `duffing.gamma`") && err.contains("must be > 0"),
+            "{err}"
+        );
+        // A stalled branch: reported, marked in run.toml, data written, exit code 1.
+        let cfg = write_cfg(
+            dir.path(),
+            &format!(
+                "{BASE}[hbm]\nomega_min = 0.4\nomega_max = 1.4\nds_min = 1e-3\nds0 = 0.01\nmax_newton_iters = 1\n"
+            ),
+        );
+        let out = dir.path().join("stall");
+        let (code, err) = run(&[
+            "hbm".as_ref(),
+            cfg.as_os_str(),
+            "--out".as_ref(),
+            out.as_os_str(),
+        ]);
+        assert_eq!(code, 1, "{err}");
+        assert!(err.contains("STALLED"), "{err}");
+        assert!(out.join("branch.csv").is_file());
+        let rec = std::fs::read_to_string(out.join("run.toml")).unwrap();
+        assert!(rec.contains("complete = false"), "{rec}");
+    }
+}

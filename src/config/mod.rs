@@ -5,6 +5,7 @@
 //! Subcommands with their own tables (`[sweep]`, `[hbm]`, ...) add a field to
 //! [`raw::RawConfig`] and validate it with the same [`Source::error`] helper.
 
+pub mod hbm;
 pub mod raw;
 pub mod sea_state;
 mod spec;

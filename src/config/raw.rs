@@ -34,6 +34,8 @@ pub struct RawConfig {
     pub time: Option<RawTime>,
     /// Options of `yawdyn simulate`.
     pub simulate: Option<RawSimulate>,
+    /// Options of `yawdyn hbm`.
+    pub hbm: Option<super::hbm::RawHbm>,
     /// Output options.
     pub output: Option<RawOutput>,
 }

@@ -27,8 +27,8 @@ mod single;
 pub use fourier::Harmonics;
 pub use multi::MultiHarmonic;
 pub use response::{
-    HbmOptions, Method, Peak, Response, ResponsePoint, ResponseSpecial, frequency_response,
-    series_time_residual, validate,
+    HbmOptions, Method, Peak, PeriodIntegrator, Response, ResponsePoint, ResponseSpecial,
+    frequency_response, series_time_residual, validate,
 };
 pub use shooting::Shooting;
 pub use single::{SingleHarmonic, eigenvalues_2x2};

@@ -73,7 +73,8 @@ impl<St: Stepper<6> + Clone> MultiHarmonic<St> {
         Self::build(p, harmonics, Some(stepper))
     }
 
-    fn build(p: DuffingParams, h: usize, floquet: Option<St>) -> Result<Self, HbmError> {
+    /// The balance, with Floquet stability when `floquet` is given.
+    pub fn build(p: DuffingParams, h: usize, floquet: Option<St>) -> Result<Self, HbmError> {
         if h == 0 {
             return Err(HbmError::InvalidOption(
                 "harmonics H = 0: the balance needs at least one harmonic (H >= 1)".into(),

@@ -10,11 +10,11 @@
 //! `stable` = `true` / `false` / empty (not computed), `mean` = A0 and `amplitude` =
 //! `(max y − min y)/2`. `special_points.csv`: `forcing, kind, omega, amplitude, mean, converged,
 //! <s>1_re, <s>1_im, <s>2_re, <s>2_im`. All quantities are nondimensional (Eq 17). Floats are
-//! written as `{:.12e}`; NaN as `NaN`. Files are written to a temporary name and renamed.
+//! written by [`crate::output::num`] (shortest round-trip form; NaN as `NaN`); files are written
+//! to a temporary name and renamed.
 
 use super::Response;
 use crate::continuation::{Stability, StabilityKind};
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// An I/O or format error, with the file it concerns.
@@ -46,13 +46,7 @@ pub enum OutputError {
     },
 }
 
-fn num(x: f64) -> String {
-    if x.is_nan() {
-        "NaN".into()
-    } else {
-        format!("{x:.12e}")
-    }
-}
+use crate::output::num;
 
 fn prefix(responses: &[Response]) -> &'static str {
     match responses.iter().find_map(|r| r.stability_kind()) {
@@ -82,16 +76,10 @@ fn stability_cells(s: Option<&Stability>, out: &mut Vec<String>) {
 
 /// Writes `contents` to `path` through a temporary file in the same directory.
 pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), OutputError> {
-    let io = |source| OutputError::Io {
-        path: path.to_path_buf(),
-        source,
-    };
-    let tmp = temp_name(path);
-    let mut f = std::fs::File::create(&tmp).map_err(io)?;
-    f.write_all(contents).map_err(io)?;
-    f.sync_all().map_err(io)?;
-    drop(f);
-    std::fs::rename(&tmp, path).map_err(io)
+    crate::output::write_atomic(path, contents).map_err(|e| OutputError::Io {
+        path: e.path,
+        source: e.source,
+    })
 }
 
 /// `dir/.name.tmp.ext`: a temporary sibling that keeps the extension (plotters picks the image

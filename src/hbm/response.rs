@@ -10,7 +10,7 @@ use crate::continuation::{
     Branch, ContinuationOptions, ContinuationStats, EndReason, Problem, SpecialKind, Stability,
     StabilityKind, continuation, point_along,
 };
-use crate::integrate::Rk4;
+use crate::integrate::{AdaptiveOptions, Dop853, Dopri5, Rk4, Stepper};
 use crate::models::DuffingParams;
 use nalgebra::DVector;
 use std::f64::consts::TAU;
@@ -38,6 +38,20 @@ impl Method {
     }
 }
 
+/// The integrator of the variational equations (Floquet multipliers, shooting), run over one
+/// period in the phase θ ∈ [0, 2π].
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PeriodIntegrator {
+    /// Classic RK4 with `steps_per_period` steps (smooth in the unknowns: best for Newton).
+    #[default]
+    Rk4,
+    /// Dormand–Prince 5(4) with `adaptive` tolerances.
+    Dopri5,
+    /// DOP853 with `adaptive` tolerances.
+    Dop853,
+}
+
 /// Options of [`frequency_response`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HbmOptions {
@@ -50,9 +64,15 @@ pub struct HbmOptions {
     pub omega_min: f64,
     /// Upper end of the Ω range. Default 2.0.
     pub omega_max: f64,
-    /// RK4 steps per forcing period for Floquet multipliers and shooting (a multiple of
-    /// `orbit_samples` keeps the steps uniform). Default 1024.
+    /// Integrator for Floquet multipliers and shooting. Default [`PeriodIntegrator::Rk4`].
+    pub integrator: PeriodIntegrator,
+    /// RK4 steps per forcing period (a multiple of `orbit_samples` keeps the steps uniform).
+    /// Default 1024.
     pub steps_per_period: usize,
+    /// Tolerances of the adaptive integrators (θ units: the period is 2π). Default rtol = atol =
+    /// 1e-12. A shooting residual is only as smooth as the integration: keep `newton_tol`
+    /// above about 100 rtol.
+    pub adaptive: AdaptiveOptions,
     /// Samples per period of a shooting orbit (for its amplitude and harmonics). Default 256.
     pub orbit_samples: usize,
     /// Whether to compute stability (eigenvalues or multipliers). Default true.
@@ -70,7 +90,13 @@ impl Default for HbmOptions {
             harmonics: 7,
             omega_min: 0.2,
             omega_max: 2.0,
+            integrator: PeriodIntegrator::Rk4,
             steps_per_period: 1024,
+            adaptive: AdaptiveOptions {
+                rtol: 1e-12,
+                atol: 1e-12,
+                ..AdaptiveOptions::default()
+            },
             orbit_samples: 256,
             stability: true,
             continuation: ContinuationOptions {
@@ -268,6 +294,43 @@ pub fn series_time_residual(p: &DuffingParams, s: &Harmonics, omega: f64, m: usi
 /// [`EndReason::StepTooSmall`] as its end.
 pub fn frequency_response(p: &DuffingParams, o: &HbmOptions) -> Result<Response, HbmError> {
     validate(p, o)?;
+    let bad =
+        |e: crate::integrate::IntegrationError| HbmError::InvalidOption(format!("integrator: {e}"));
+    match o.integrator {
+        PeriodIntegrator::Rk4 => {
+            let h = TAU / o.steps_per_period as f64;
+            trace(
+                p,
+                o,
+                Rk4::<6>::new(h).map_err(bad)?,
+                Rk4::<8>::new(h).map_err(bad)?,
+            )
+        }
+        PeriodIntegrator::Dopri5 => trace(
+            p,
+            o,
+            Dopri5::<6>::new(o.adaptive).map_err(bad)?,
+            Dopri5::<8>::new(o.adaptive).map_err(bad)?,
+        ),
+        PeriodIntegrator::Dop853 => trace(
+            p,
+            o,
+            Dop853::<6>::new(o.adaptive).map_err(bad)?,
+            Dop853::<8>::new(o.adaptive).map_err(bad)?,
+        ),
+    }
+}
+
+fn trace<S6, S8>(
+    p: &DuffingParams,
+    o: &HbmOptions,
+    floquet: S6,
+    shooting: S8,
+) -> Result<Response, HbmError>
+where
+    S6: Stepper<6> + Clone,
+    S8: Stepper<8> + Clone,
+{
     let co = ContinuationOptions {
         lambda_min: o.omega_min,
         lambda_max: o.omega_max,
@@ -275,8 +338,6 @@ pub fn frequency_response(p: &DuffingParams, o: &HbmOptions) -> Result<Response,
         ..o.continuation
     };
     let w0 = o.omega_min;
-    let rk_err = |e: crate::integrate::IntegrationError| HbmError::InvalidOption(e.to_string());
-    let h_rk = TAU / o.steps_per_period as f64;
     match o.method {
         Method::Single => {
             let pr = SingleHarmonic::new(*p);
@@ -296,11 +357,7 @@ pub fn frequency_response(p: &DuffingParams, o: &HbmOptions) -> Result<Response,
             })
         }
         Method::Multi => {
-            let pr = if o.stability {
-                MultiHarmonic::with_floquet(*p, o.harmonics, Rk4::<6>::new(h_rk).map_err(rk_err)?)?
-            } else {
-                MultiHarmonic::new(*p, o.harmonics)?
-            };
+            let pr = MultiHarmonic::build(*p, o.harmonics, o.stability.then_some(floquet))?;
             let u0 = pr.initial_guess(w0);
             run(
                 Method::Multi,
@@ -321,7 +378,7 @@ pub fn frequency_response(p: &DuffingParams, o: &HbmOptions) -> Result<Response,
             )
         }
         Method::Shooting => {
-            let mut pr = Shooting::new(*p, Rk4::<8>::new(h_rk).map_err(rk_err)?);
+            let mut pr = Shooting::new(*p, shooting);
             pr.set_stability(o.stability);
             // Start from the one-harmonic balance with mean (a good guess far from resonance).
             let hb = MultiHarmonic::new(*p, 1)?;

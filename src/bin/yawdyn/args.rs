@@ -20,6 +20,9 @@ pub enum Command {
     Params(ParamsArgs),
     /// Integrate one run: time history, phase plane with Poincare points, power spectrum.
     Simulate(SimulateArgs),
+    /// Frequency-response curves by harmonic balance or shooting: folds, stability, Floquet
+    /// multipliers (paper Figs 3-4).
+    Hbm(crate::cmd_hbm::HbmArgs),
 }
 
 /// `yawdyn params`.

@@ -5,6 +5,7 @@
 //! before anything is written.
 
 mod args;
+mod cmd_hbm;
 mod cmd_params;
 mod cmd_simulate;
 mod figures;
@@ -70,5 +71,6 @@ fn run(cli: args::Cli) -> Result<(), Failure> {
     match cli.command {
         args::Command::Params(a) => cmd_params::run(&a),
         args::Command::Simulate(a) => cmd_simulate::run(&a),
+        args::Command::Hbm(a) => cmd_hbm::run(&a),
     }
 }
