@@ -21,6 +21,7 @@ pub mod abkowitz;
 pub mod analysis;
 pub mod config;
 pub mod continuation;
+pub mod hbm;
 pub mod integrate;
 pub mod models;
 pub mod output;

@@ -6,6 +6,7 @@
 //! [`raw::RawConfig`] and validate it with the same [`Source::error`] helper.
 
 pub mod abkowitz;
+pub mod hbm;
 pub mod raw;
 pub mod sea_state;
 mod spec;

@@ -6,6 +6,7 @@
 
 mod args;
 mod cmd_compare;
+mod cmd_hbm;
 mod cmd_params;
 mod cmd_simulate;
 mod cmd_trial;
@@ -76,5 +77,6 @@ fn run(cli: args::Cli) -> Result<(), Failure> {
         args::Command::Turn(a) => cmd_turn::run(&a),
         args::Command::Trial(a) => cmd_trial::run(&a),
         args::Command::Compare(a) => cmd_compare::run(&a),
+        args::Command::Hbm(a) => cmd_hbm::run(&a),
     }
 }
