@@ -24,3 +24,4 @@ pub mod models;
 pub mod output;
 pub mod ship;
 pub mod simulate;
+pub mod sweep;

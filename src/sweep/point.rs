@@ -1,0 +1,998 @@
+//! One point of a sweep: integrate a forced 2-D model through its transient, then record the
+//! Poincaré points, the response amplitude, the mean and the period.
+//!
+//! A point is a pure function of `(model, initial state, options)`: nothing else is read, so
+//! points can be computed in any order, on any thread, or many at once, with identical results.
+//!
+//! The state is `x = [y, y']` (all models of [`crate::models`] are written this way), so the
+//! right-hand side gives `y'` and `y''` at every step end. The recorded window is
+//! `t ∈ [N_tr T, (N_tr + N_rec) T]`, `T = 2π/Ω`, and on it:
+//! - the Poincaré points are `(y(t_n), y'(t_n))` at `t_n = n T`, `n = N_tr + 1 ..= N_tr + N_rec`;
+//! - the amplitude is `(max y − min y)/2` over the window, from the window's end values and the
+//!   extrema located inside the steps (see [`locate_extremum`]), not from samples;
+//! - the mean is `(1/(N_rec T)) ∫ y dt`, integrated step by step with the quintic Hermite
+//!   interpolant (see [`hermite5_integral`]);
+//! - the period comes from [`crate::analysis::period::detect_period`] on the Poincaré points.
+
+use crate::analysis::period::{PeriodOptions, Periodicity, detect_period};
+use crate::integrate::{
+    DriveOptions, IntegrationError, NoObserver, Observer, OdeSystem, Rk4, Sampler, State, Stats,
+    Stepper, integrate,
+};
+use crate::models::Forced;
+use std::marker::PhantomData;
+use std::ops::ControlFlow;
+
+/// What to integrate and record at each point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PointOptions {
+    /// Forcing periods integrated and discarded before recording (`N_tr ≥ 1`). Default 500.
+    pub transient_periods: u32,
+    /// Forcing periods recorded (`N_rec ≥ 2`, and `≥ 2 p_max`). Default 200.
+    pub record_periods: u32,
+    /// Period detection (largest period, relative tolerance). Default p_max 16, rtol 1e-6.
+    pub period: PeriodOptions,
+    /// Step limit and divergence bound. Default 10^8 steps, |x| ≤ 1e8.
+    pub drive: DriveOptions,
+}
+
+impl Default for PointOptions {
+    fn default() -> Self {
+        Self {
+            transient_periods: 500,
+            record_periods: 200,
+            period: PeriodOptions::default(),
+            drive: DriveOptions::default(),
+        }
+    }
+}
+
+/// Why [`PointOptions`] are unusable.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PointOptionsError {
+    /// `transient_periods = 0`.
+    #[error(
+        "transient_periods = 0: at least 1 forcing period must be discarded before recording \
+         (the paper-style default is 500)"
+    )]
+    NoTransient,
+    /// `record_periods < 2`.
+    #[error("record_periods = {0}: at least 2 periods must be recorded (default 200)")]
+    TooFewRecorded(u32),
+    /// `record_periods < 2 p_max`.
+    #[error(
+        "record_periods = {record} cannot show a period up to p_max = {p_max} twice; raise \
+         record_periods to at least {need} or lower p_max"
+    )]
+    RecordShorterThanPmax {
+        /// Recorded periods.
+        record: u32,
+        /// Largest period.
+        p_max: usize,
+        /// What is needed.
+        need: usize,
+    },
+    /// Invalid period options.
+    #[error(transparent)]
+    Period(#[from] crate::analysis::period::PeriodError),
+    /// Invalid drive options.
+    #[error(
+        "max_steps must be >= 1 and divergence_bound finite and > 0 (got {max_steps}, {bound})"
+    )]
+    Drive {
+        /// max_steps.
+        max_steps: u64,
+        /// divergence_bound.
+        bound: f64,
+    },
+}
+
+impl PointOptions {
+    /// Checks the options (before any work).
+    pub fn validate(&self) -> Result<(), PointOptionsError> {
+        if self.transient_periods == 0 {
+            return Err(PointOptionsError::NoTransient);
+        }
+        if self.record_periods < 2 {
+            return Err(PointOptionsError::TooFewRecorded(self.record_periods));
+        }
+        self.period.validate()?;
+        let need = 2 * self.period.p_max;
+        if (self.record_periods as usize) < need {
+            return Err(PointOptionsError::RecordShorterThanPmax {
+                record: self.record_periods,
+                p_max: self.period.p_max,
+                need,
+            });
+        }
+        let b = self.drive.divergence_bound;
+        if self.drive.max_steps == 0 || !(b.is_finite() && b > 0.0) {
+            return Err(PointOptionsError::Drive {
+                max_steps: self.drive.max_steps,
+                bound: b,
+            });
+        }
+        Ok(())
+    }
+}
+
+/// The recorded response at one point.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Response {
+    /// `(y(t_n), y'(t_n))` for the `N_rec` recorded periods, in time order.
+    pub poincare: Vec<[f64; 2]>,
+    /// `(max y − min y)/2` over the recorded window.
+    pub amplitude: f64,
+    /// Time average of `y` over the recorded window.
+    pub mean: f64,
+    /// Detected period of the Poincaré points.
+    pub periodicity: Periodicity,
+    /// The state at the end of the window (phase 0 of the forcing); the next point of a
+    /// forward/backward sweep starts here.
+    pub final_state: State<2>,
+}
+
+/// Why a point has no response.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PointError {
+    /// The model (or the stepper) could not be built for this parameter value.
+    #[error("invalid model at this point: {0}")]
+    Model(String),
+    /// The integration failed or diverged.
+    #[error(transparent)]
+    Integration(#[from] IntegrationError),
+}
+
+impl PointError {
+    /// A one-word status for tables: `"diverged"` for [`IntegrationError::Diverged`], else
+    /// `"failed"`.
+    pub fn status(&self) -> &'static str {
+        match self {
+            PointError::Integration(IntegrationError::Diverged { .. }) => "diverged",
+            _ => "failed",
+        }
+    }
+}
+
+/// The outcome of one point, with the work done (also for a failed point: the work up to the
+/// failure).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PointResult {
+    /// Work counters (transient and record together).
+    pub stats: Stats,
+    /// The response, or why there is none.
+    pub outcome: Result<Response, PointError>,
+}
+
+impl PointResult {
+    /// A failure before any work.
+    pub fn failed(err: PointError) -> Self {
+        Self {
+            stats: Stats::default(),
+            outcome: Err(err),
+        }
+    }
+
+    /// `"ok"`, `"diverged"` or `"failed"`.
+    pub fn status(&self) -> &'static str {
+        match &self.outcome {
+            Ok(_) => "ok",
+            Err(e) => e.status(),
+        }
+    }
+}
+
+/// Integrates one sweep point. Implementations are configuration only (a step count, a stepper
+/// factory) and must be deterministic.
+pub trait PointSolver<M>: Sync {
+    /// The point for `model`, from `x0` at `t = 0` (forcing phase 0).
+    fn solve(&self, model: &M, x0: &State<2>, opts: &PointOptions) -> PointResult;
+    /// The integration method's name (`"rk4"`, `"dopri5"`, ...).
+    fn method(&self) -> &'static str;
+
+    /// How many points [`PointSolver::solve_batch`] prefers per call (1: no batching).
+    fn batch(&self) -> usize {
+        1
+    }
+
+    /// The points for several models from the same `x0`, in order. Must give exactly what
+    /// [`PointSolver::solve`] gives for each model; the default calls it in turn.
+    fn solve_batch(&self, models: &[M], x0: &State<2>, opts: &PointOptions) -> Vec<PointResult> {
+        models.iter().map(|m| self.solve(m, x0, opts)).collect()
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Interpolation on one step from its end data.
+
+/// The quintic Hermite interpolant of `y` on a step of length `h` from `y`, `y'`, `y''` at both
+/// ends, at `s ∈ [0, 1]` (`t = t0 + s h`). Exact for polynomials of degree 5.
+#[inline]
+#[allow(clippy::too_many_arguments)]
+pub fn hermite5(h: f64, y0: f64, v0: f64, a0: f64, y1: f64, v1: f64, a1: f64, s: f64) -> f64 {
+    let (d0, d1) = (h * v0, h * v1);
+    let (e0, e1) = (h * h * a0, h * h * a1);
+    let s2 = s * s;
+    let s3 = s2 * s;
+    let s4 = s3 * s;
+    let s5 = s4 * s;
+    let h0 = 1.0 - 10.0 * s3 + 15.0 * s4 - 6.0 * s5;
+    let h1 = s - 6.0 * s3 + 8.0 * s4 - 3.0 * s5;
+    let h2 = 0.5 * (s2 - 3.0 * s3 + 3.0 * s4 - s5);
+    let h3 = 0.5 * (s3 - 2.0 * s4 + s5);
+    let h4 = -4.0 * s3 + 7.0 * s4 - 3.0 * s5;
+    let h5 = 10.0 * s3 - 15.0 * s4 + 6.0 * s5;
+    y0 * h0 + d0 * h1 + e0 * h2 + e1 * h3 + d1 * h4 + y1 * h5
+}
+
+/// `∫ y dt` over a step of length `h` by the quintic Hermite interpolant of [`hermite5`]:
+/// `h [ (y0 + y1)/2 + h (v0 − v1)/10 + h² (a0 + a1)/120 ]`.
+#[inline(always)]
+pub fn hermite5_integral(h: f64, y0: f64, v0: f64, a0: f64, y1: f64, v1: f64, a1: f64) -> f64 {
+    h * (0.5 * (y0 + y1) + h * (0.1 * (v0 - v1) + h * ((a0 + a1) * (1.0 / 120.0))))
+}
+
+/// The extremum of `y` inside a step where `y'` changes sign (`v0 · v1 < 0`): the root `s*` of
+/// the cubic Hermite interpolant of `y'` (from `y'`, `y''` at both ends; this is RK4's dense
+/// output of `y'`), found by safeguarded Newton iteration, and `y(s*)` from the quintic Hermite
+/// interpolant of `y`. Returns `(s*, y(s*))`.
+///
+/// The value's error is that of the quintic, `O(h⁶)`; an error `δs` in the root only enters as
+/// `O(δs²)` because `y'` vanishes there.
+#[inline(never)]
+pub fn locate_extremum(h: f64, y0: f64, v0: f64, a0: f64, y1: f64, v1: f64, a1: f64) -> (f64, f64) {
+    // v(s) = v0 H00 + h a0 H10 + v1 H01 + h a1 H11.
+    let (m0, m1) = (h * a0, h * a1);
+    let v = |s: f64| {
+        let s2 = s * s;
+        let s3 = s2 * s;
+        v0 * (2.0 * s3 - 3.0 * s2 + 1.0)
+            + m0 * (s3 - 2.0 * s2 + s)
+            + v1 * (3.0 * s2 - 2.0 * s3)
+            + m1 * (s3 - s2)
+    };
+    let dv = |s: f64| {
+        let s2 = s * s;
+        v0 * (6.0 * s2 - 6.0 * s)
+            + m0 * (3.0 * s2 - 4.0 * s + 1.0)
+            + v1 * (6.0 * s - 6.0 * s2)
+            + m1 * (3.0 * s2 - 2.0 * s)
+    };
+    // Bracket [lo, hi] with v(lo) of the sign of v0.
+    let (mut lo, mut hi) = (0.0f64, 1.0f64);
+    let mut s = v0 / (v0 - v1);
+    for _ in 0..40 {
+        let fs = v(s);
+        if fs == 0.0 {
+            break;
+        }
+        if (fs > 0.0) == (v0 > 0.0) {
+            lo = s;
+        } else {
+            hi = s;
+        }
+        let d = dv(s);
+        let mut next = s - fs / d;
+        if !(next > lo && next < hi) {
+            next = 0.5 * (lo + hi);
+        }
+        let done = (next - s).abs() <= 1e-14;
+        s = next;
+        if done || hi - lo <= 1e-15 {
+            break;
+        }
+    }
+    (s, hermite5(h, y0, v0, a0, y1, v1, a1, s))
+}
+
+/// Running statistics of `y` over the recorded window.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Window {
+    y_min: f64,
+    y_max: f64,
+    integral: f64,
+    duration: f64,
+}
+
+impl Window {
+    pub(crate) fn new(y_start: f64) -> Self {
+        Self {
+            y_min: y_start,
+            y_max: y_start,
+            integral: 0.0,
+            duration: 0.0,
+        }
+    }
+
+    /// One step of length `h` with end data `(y, y', y'')` at both ends.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn step(&mut self, h: f64, y0: f64, v0: f64, a0: f64, y1: f64, v1: f64, a1: f64) {
+        self.integral += hermite5_integral(h, y0, v0, a0, y1, v1, a1);
+        if v0 * v1 < 0.0 {
+            let (_, y) = locate_extremum(h, y0, v0, a0, y1, v1, a1);
+            self.y_min = self.y_min.min(y);
+            self.y_max = self.y_max.max(y);
+        } else if v1 == 0.0 {
+            self.y_min = self.y_min.min(y1);
+            self.y_max = self.y_max.max(y1);
+        }
+    }
+
+    /// `(amplitude, mean)` with the window's end value `y_end` and total length `duration`.
+    pub(crate) fn finish(mut self, y_end: f64, duration: f64) -> (f64, f64) {
+        self.y_min = self.y_min.min(y_end);
+        self.y_max = self.y_max.max(y_end);
+        self.duration = duration;
+        (
+            0.5 * (self.y_max - self.y_min),
+            self.integral / self.duration,
+        )
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The generic path: any Stepper, through the integrate driver and observers.
+
+/// A [`PointSolver`] for any [`Stepper`] made by a factory from the model (so that, e.g., an
+/// RK4 step can be aligned to the model's forcing period).
+///
+/// The transient and the record are two runs of [`integrate`]; the second starts exactly at
+/// `t = N_tr T`, so no step straddles the window's start. Poincaré points come from a
+/// [`Sampler`] (exact sample times: step ends for fixed-step methods, dense output otherwise),
+/// extrema and the mean from each step's end data.
+pub struct StepperSolver<F, St> {
+    make: F,
+    name: &'static str,
+    _st: PhantomData<fn() -> St>,
+}
+
+impl<F, St> StepperSolver<F, St> {
+    /// A solver whose stepper for each point is `make(&model)`; `name` names the method.
+    pub fn new(name: &'static str, make: F) -> Self {
+        Self {
+            make,
+            name,
+            _st: PhantomData,
+        }
+    }
+}
+
+/// RK4 with `steps` steps per forcing period of the model (`h = T/steps`), through the generic
+/// driver. [`ForcedRk4`] computes the same thing faster.
+pub fn rk4_aligned<M: Forced>(
+    steps: usize,
+) -> StepperSolver<impl Fn(&M) -> Result<Rk4<2>, IntegrationError> + Sync, Rk4<2>> {
+    StepperSolver::new("rk4", move |m: &M| {
+        Rk4::new(m.forcing_period() / steps as f64)
+    })
+}
+
+/// Feeds every step of the record run to a [`Window`] and the Poincaré sampler.
+struct RecordObserver {
+    sampler: Sampler<2>,
+    window: Window,
+}
+
+impl Observer<2> for RecordObserver {
+    fn next_stop(&self) -> f64 {
+        self.sampler.next_stop()
+    }
+    fn start(&mut self, t0: f64, x0: &State<2>) {
+        self.sampler.start(t0, x0);
+    }
+    fn on_step<St: Stepper<2>>(&mut self, st: &St) -> ControlFlow<()> {
+        let (x0, f0, x1, f1) = (st.x_prev(), st.dx_prev(), st.x(), st.dx());
+        let h = st.t() - st.t_prev();
+        self.window
+            .step(h, x0[0], x0[1], f0[1], x1[0], x1[1], f1[1]);
+        self.sampler.on_step(st)
+    }
+}
+
+impl<M, St, F> PointSolver<M> for StepperSolver<F, St>
+where
+    M: OdeSystem<2> + Forced,
+    St: Stepper<2>,
+    F: Fn(&M) -> Result<St, IntegrationError> + Sync,
+{
+    fn method(&self) -> &'static str {
+        self.name
+    }
+
+    fn solve(&self, model: &M, x0: &State<2>, opts: &PointOptions) -> PointResult {
+        let mut st = match (self.make)(model) {
+            Ok(s) => s,
+            Err(e) => return PointResult::failed(PointError::Model(e.to_string())),
+        };
+        let period = model.forcing_period();
+        let (n_tr, n_rec) = (opts.transient_periods, opts.record_periods);
+        let t_rec = n_tr as f64 * period;
+        let mut stats = Stats::default();
+        let tr = integrate(model, &mut st, 0.0, x0, t_rec, &mut NoObserver, &opts.drive);
+        stats.add(&st.stats());
+        if let Err(e) = tr {
+            return PointResult {
+                stats,
+                outcome: Err(e.into()),
+            };
+        }
+        let x_rec = *st.x();
+        let mut obs = RecordObserver {
+            sampler: Sampler::new(t_rec + period, period, n_rec as usize),
+            window: Window::new(x_rec[0]),
+        };
+        // The window ends at the last sample time exactly (not at a separately rounded
+        // (N_tr + N_rec) T, which could leave a step of size 1e-13 after the last sample).
+        let t_end = obs.sampler.time(n_rec as usize - 1);
+        let mut drive = opts.drive;
+        drive.max_steps = drive
+            .max_steps
+            .saturating_sub(stats.accepted + stats.rejected);
+        let rec = integrate(model, &mut st, t_rec, &x_rec, t_end, &mut obs, &drive);
+        stats.add(&st.stats());
+        if let Err(e) = rec {
+            return PointResult {
+                stats,
+                outcome: Err(e.into()),
+            };
+        }
+        let final_state = *st.x();
+        let poincare: Vec<[f64; 2]> = obs
+            .sampler
+            .samples
+            .iter()
+            .map(|(_, x)| [x[0], x[1]])
+            .collect();
+        let (amplitude, mean) = obs.window.finish(final_state[0], t_end - t_rec);
+        let periodicity = detect_period(&poincare, &opts.period);
+        PointResult {
+            stats,
+            outcome: Ok(Response {
+                poincare,
+                amplitude,
+                mean,
+                periodicity,
+                final_state,
+            }),
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The fast path: RK4 aligned to the forcing period with the forcing tabulated.
+
+/// Classic RK4 with `steps` steps per forcing period for models that take the forcing value
+/// from the caller ([`Forced::rhs_with_cos`]).
+///
+/// With `h = T/steps` the stage times of step `k` within a period are `k h`, `k h + h/2` and
+/// `(k+1) h`, so `cos(Ω t)` only takes the `2·steps` values `cos(π j / steps)`, the same for
+/// every Ω. They are tabulated once, at construction; the loop calls no transcendental
+/// function, and the forcing phase never drifts (time is counted in whole periods and step
+/// indices, not accumulated). The result equals [`rk4_aligned`]'s to rounding.
+///
+/// [`PointSolver::solve_batch`] integrates [`ForcedRk4::LANES`] points in lockstep, each lane
+/// with its own model and step, in plain scalar code: one RK4 step is a chain of four dependent
+/// right-hand sides, so a single point leaves most of the core idle, and independent lanes fill
+/// it. Every lane does exactly the operations of a single-point run, so a point's result does
+/// not depend on the batch it was computed in.
+///
+/// Divergence is checked once per forcing period (a NaN or infinity persists until then).
+#[derive(Debug, Clone)]
+pub struct ForcedRk4 {
+    steps: usize,
+    /// `cos(π j / steps)` for `j = 0 ..= 2 steps` (the last entry is exactly 1).
+    table: Vec<f64>,
+}
+
+/// Per-lane state of [`ForcedRk4`]'s kernel.
+struct Lanes<'a, M, const L: usize> {
+    m: [&'a M; L],
+    h: [f64; L],
+    x: [State<2>; L],
+    f: [State<2>; L],
+    window: [Window; L],
+}
+
+impl ForcedRk4 {
+    /// Points integrated together by [`PointSolver::solve_batch`].
+    pub const LANES: usize = 4;
+
+    /// `steps` RK4 steps per forcing period (at least 4).
+    pub fn new(steps: usize) -> Result<Self, IntegrationError> {
+        if steps < 4 {
+            return Err(IntegrationError::InvalidOption(format!(
+                "steps per forcing period = {steps} must be at least 4 (200 is typical)"
+            )));
+        }
+        let mut table: Vec<f64> = (0..=2 * steps)
+            .map(|j| (std::f64::consts::PI * j as f64 / steps as f64).cos())
+            .collect();
+        // Exact values at the quarter points, so that symmetric cases stay symmetric.
+        table[0] = 1.0;
+        table[2 * steps] = 1.0;
+        table[steps] = -1.0;
+        if steps.is_multiple_of(2) {
+            table[steps / 2] = 0.0;
+            table[3 * steps / 2] = 0.0;
+        }
+        Ok(Self { steps, table })
+    }
+
+    /// Steps per forcing period.
+    pub fn steps(&self) -> usize {
+        self.steps
+    }
+
+    /// One forcing period of every lane from phase 0 to phase 0; with `RECORD` each step is fed
+    /// to the lane's window.
+    #[inline(always)]
+    fn period<M: Forced, const L: usize, const RECORD: bool>(&self, s: &mut Lanes<'_, M, L>) {
+        let tab = &self.table[..2 * self.steps + 1];
+        let h = s.h;
+        let hh = h.map(|h| 0.5 * h);
+        let h6 = h.map(|h| h / 6.0);
+        let mut x = s.x;
+        let mut k1 = s.f;
+        let mut k2 = [State::<2>::zeros(); L];
+        let mut k3 = [State::<2>::zeros(); L];
+        let mut k4 = [State::<2>::zeros(); L];
+        let mut xn = [State::<2>::zeros(); L];
+        for k in 0..self.steps {
+            let cm = tab[2 * k + 1];
+            let ce = tab[2 * k + 2];
+            for l in 0..L {
+                k2[l] = s.m[l].rhs_with_cos(&(x[l] + k1[l] * hh[l]), cm);
+            }
+            for l in 0..L {
+                k3[l] = s.m[l].rhs_with_cos(&(x[l] + k2[l] * hh[l]), cm);
+            }
+            for l in 0..L {
+                k4[l] = s.m[l].rhs_with_cos(&(x[l] + k3[l] * h[l]), ce);
+            }
+            for l in 0..L {
+                xn[l] = x[l] + (k1[l] + (k2[l] + k3[l]) * 2.0 + k4[l]) * h6[l];
+            }
+            for l in 0..L {
+                let fnew = s.m[l].rhs_with_cos(&xn[l], ce);
+                if RECORD {
+                    s.window[l].step(
+                        h[l], x[l][0], x[l][1], k1[l][1], xn[l][0], xn[l][1], fnew[1],
+                    );
+                }
+                k1[l] = fnew;
+            }
+            x = xn;
+        }
+        s.x = x;
+        s.f = k1;
+    }
+
+    /// `L` points in lockstep (some lanes may repeat a model; their results are identical).
+    fn solve_lanes<M: Forced, const L: usize>(
+        &self,
+        m: [&M; L],
+        x0: &State<2>,
+        opts: &PointOptions,
+    ) -> [PointResult; L] {
+        let mut done: [Option<PointResult>; L] = std::array::from_fn(|_| None);
+        let steps = self.steps as u64;
+        let (n_tr, n_rec) = (opts.transient_periods as u64, opts.record_periods as u64);
+        let bound = opts.drive.divergence_bound;
+        let stats_after = |periods: u64| Stats {
+            rhs_evals: 1 + 4 * steps * periods,
+            accepted: steps * periods,
+            rejected: 0,
+        };
+        let period: [f64; L] = std::array::from_fn(|l| m[l].forcing_period());
+        let mut h = [1.0; L];
+        let norm0 = max_norm(x0);
+        for l in 0..L {
+            let p = period[l];
+            if !(p.is_finite() && p > 0.0) {
+                done[l] = Some(PointResult::failed(PointError::Model(format!(
+                    "forcing period {p} must be finite and > 0"
+                ))));
+                continue;
+            }
+            h[l] = p / self.steps as f64;
+            if !(norm0 <= bound) {
+                done[l] = Some(PointResult::failed(
+                    IntegrationError::Diverged {
+                        t: 0.0,
+                        norm: norm0,
+                        bound,
+                    }
+                    .into(),
+                ));
+            } else if (n_tr + n_rec) * steps > opts.drive.max_steps {
+                let max_steps = opts.drive.max_steps;
+                done[l] = Some(PointResult {
+                    stats: Stats {
+                        rhs_evals: 1 + 4 * max_steps,
+                        accepted: max_steps,
+                        rejected: 0,
+                    },
+                    outcome: Err(IntegrationError::MaxStepsExceeded {
+                        t: max_steps as f64 * h[l],
+                        h: h[l],
+                        max_steps,
+                    }
+                    .into()),
+                });
+            }
+        }
+        let mut s = Lanes {
+            m,
+            h,
+            x: [*x0; L],
+            f: std::array::from_fn(|l| m[l].rhs_with_cos(x0, 1.0)),
+            window: [Window::new(0.0); L],
+        };
+        // A failed lane is parked at the rest state (its arithmetic stays finite and cheap);
+        // its result is already in `done`.
+        let check = |n: u64, s: &mut Lanes<'_, M, L>, done: &mut [Option<PointResult>; L]| {
+            for l in 0..L {
+                if done[l].is_some() {
+                    s.x[l] = State::zeros();
+                    s.f[l] = State::zeros();
+                    continue;
+                }
+                let norm = max_norm(&s.x[l]);
+                if !(norm <= bound) {
+                    done[l] = Some(PointResult {
+                        stats: stats_after(n),
+                        outcome: Err(IntegrationError::Diverged {
+                            t: n as f64 * period[l],
+                            norm,
+                            bound,
+                        }
+                        .into()),
+                    });
+                    s.x[l] = State::zeros();
+                    s.f[l] = State::zeros();
+                }
+            }
+        };
+        check(0, &mut s, &mut done);
+        for n in 1..=n_tr {
+            self.period::<M, L, false>(&mut s);
+            check(n, &mut s, &mut done);
+        }
+        for l in 0..L {
+            s.window[l] = Window::new(s.x[l][0]);
+        }
+        let mut poincare: [Vec<[f64; 2]>; L] = std::array::from_fn(|l| {
+            Vec::with_capacity(if done[l].is_some() { 0 } else { n_rec as usize })
+        });
+        for n in n_tr + 1..=n_tr + n_rec {
+            self.period::<M, L, true>(&mut s);
+            check(n, &mut s, &mut done);
+            for l in 0..L {
+                if done[l].is_none() {
+                    poincare[l].push([s.x[l][0], s.x[l][1]]);
+                }
+            }
+        }
+        std::array::from_fn(|l| {
+            if let Some(r) = done[l].take() {
+                return r;
+            }
+            let poincare = std::mem::take(&mut poincare[l]);
+            let (amplitude, mean) = s.window[l].finish(s.x[l][0], n_rec as f64 * period[l]);
+            let periodicity = detect_period(&poincare, &opts.period);
+            PointResult {
+                stats: stats_after(n_tr + n_rec),
+                outcome: Ok(Response {
+                    poincare,
+                    amplitude,
+                    mean,
+                    periodicity,
+                    final_state: s.x[l],
+                }),
+            }
+        })
+    }
+}
+
+#[inline]
+fn max_norm(x: &State<2>) -> f64 {
+    let (a, b) = (x[0].abs(), x[1].abs());
+    if a.is_nan() || b.is_nan() {
+        f64::NAN
+    } else {
+        a.max(b)
+    }
+}
+
+impl<M: Forced + Sync> PointSolver<M> for ForcedRk4 {
+    fn method(&self) -> &'static str {
+        "rk4"
+    }
+
+    fn solve(&self, model: &M, x0: &State<2>, opts: &PointOptions) -> PointResult {
+        let [r] = self.solve_lanes::<M, 1>([model], x0, opts);
+        r
+    }
+
+    fn batch(&self) -> usize {
+        Self::LANES
+    }
+
+    fn solve_batch(&self, models: &[M], x0: &State<2>, opts: &PointOptions) -> Vec<PointResult> {
+        const L: usize = ForcedRk4::LANES;
+        let mut out = Vec::with_capacity(models.len());
+        for chunk in models.chunks(L) {
+            if chunk.len() == 1 {
+                out.push(self.solve(&chunk[0], x0, opts));
+                continue;
+            }
+            // Pad a short chunk with its first model and drop the copies.
+            let lanes: [&M; L] = std::array::from_fn(|l| chunk.get(l).unwrap_or(&chunk[0]));
+            let r = self.solve_lanes::<M, L>(lanes, x0, opts);
+            out.extend(r.into_iter().take(chunk.len()));
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::models::{Duffing, DuffingParams};
+
+    #[test]
+    fn hermite5_is_exact_for_quintics() {
+        // y = 1 - 2t + 0.5t^2 + 3t^3 - t^4 + 0.7t^5 on [0.3, 1.1].
+        let c = [1.0, -2.0, 0.5, 3.0, -1.0, 0.7];
+        let y = |t: f64| c.iter().rev().fold(0.0, |acc, &k| acc * t + k);
+        let v = |t: f64| {
+            c.iter()
+                .enumerate()
+                .skip(1)
+                .map(|(i, &k)| i as f64 * k * t.powi(i as i32 - 1))
+                .sum::<f64>()
+        };
+        let a = |t: f64| {
+            c.iter()
+                .enumerate()
+                .skip(2)
+                .map(|(i, &k)| (i * (i - 1)) as f64 * k * t.powi(i as i32 - 2))
+                .sum::<f64>()
+        };
+        let big_y = |t: f64| {
+            c.iter()
+                .enumerate()
+                .map(|(i, &k)| k * t.powi(i as i32 + 1) / (i + 1) as f64)
+                .sum::<f64>()
+        };
+        let (t0, t1) = (0.3, 1.1);
+        let h = t1 - t0;
+        for s in [0.0, 0.1, 0.37, 0.5, 0.9, 1.0] {
+            let got = hermite5(h, y(t0), v(t0), a(t0), y(t1), v(t1), a(t1), s);
+            assert!((got - y(t0 + s * h)).abs() < 1e-13, "s = {s}");
+        }
+        let got = hermite5_integral(h, y(t0), v(t0), a(t0), y(t1), v(t1), a(t1));
+        assert!((got - (big_y(t1) - big_y(t0))).abs() < 1e-13);
+    }
+
+    #[test]
+    fn extremum_of_a_sine_is_located_between_samples() {
+        // y = sin t has its maximum 1 at t = π/2, inside the step [1.5, 1.7].
+        let (t0, t1) = (1.5f64, 1.7f64);
+        let (s, y) = locate_extremum(
+            t1 - t0,
+            t0.sin(),
+            t0.cos(),
+            -t0.sin(),
+            t1.sin(),
+            t1.cos(),
+            -t1.sin(),
+        );
+        assert!((t0 + s * (t1 - t0) - std::f64::consts::FRAC_PI_2).abs() < 1e-6);
+        // The quintic's error bound here is h⁶/(720 · 64) ≈ 1.4e-9 (the cubic's: h⁴/384 ≈ 4e-6).
+        assert!((y - 1.0).abs() < 1.5e-9, "{}", y - 1.0);
+        // A step end value would be 1 - cos(0.07) ≈ 2.4e-3 off.
+        assert!(t1.sin() < 0.998);
+    }
+
+    const LINEAR: DuffingParams = DuffingParams {
+        gamma: 0.2,
+        alpha1: 1.0,
+        alpha2: 0.0,
+        delta: 0.05,
+        forcing: 0.3,
+    };
+
+    fn short_opts() -> PointOptions {
+        PointOptions {
+            transient_periods: 100,
+            record_periods: 40,
+            period: PeriodOptions {
+                p_max: 8,
+                rtol: 1e-6,
+            },
+            ..PointOptions::default()
+        }
+    }
+
+    /// The exact steady state of the linear oscillator `y'' + γy' + α1 y + Δ = F cos Ωt`:
+    /// `y = −Δ/α1 + A cos(Ωt − φ)`.
+    fn linear_exact(p: &DuffingParams, w: f64) -> (f64, [f64; 2]) {
+        let re = p.alpha1 - w * w;
+        let im = p.gamma * w;
+        let d2 = re * re + im * im;
+        let amp = p.forcing / d2.sqrt();
+        let y_n = -p.delta / p.alpha1 + p.forcing * re / d2;
+        let v_n = p.forcing * im * w / d2;
+        (amp, [y_n, v_n])
+    }
+
+    #[test]
+    fn linear_oscillator_matches_the_exact_steady_state() {
+        for w in [0.7, 1.0, 1.9] {
+            let m = Duffing::new(LINEAR, w);
+            let (amp, pt) = linear_exact(&LINEAR, w);
+            let mut errs = Vec::new();
+            for steps in [100, 200] {
+                for (name, r) in [
+                    (
+                        "fast",
+                        ForcedRk4::new(steps)
+                            .unwrap()
+                            .solve(&m, &State::zeros(), &short_opts()),
+                    ),
+                    (
+                        "generic",
+                        rk4_aligned(steps).solve(&m, &State::zeros(), &short_opts()),
+                    ),
+                ] {
+                    let resp = r.outcome.unwrap();
+                    let err_amp = (resp.amplitude - amp).abs() / amp;
+                    assert!(
+                        err_amp < 2e-6,
+                        "{name} Ω = {w}: {} vs {amp}",
+                        resp.amplitude
+                    );
+                    assert!(
+                        (resp.mean + LINEAR.delta / LINEAR.alpha1).abs() < 1e-9,
+                        "{name} mean {}",
+                        resp.mean
+                    );
+                    assert_eq!(resp.periodicity, Periodicity::Periodic(1), "{name}");
+                    assert_eq!(resp.poincare.len(), 40);
+                    let mut err_pt = 0.0f64;
+                    for q in &resp.poincare {
+                        err_pt = err_pt.max((q[0] - pt[0]).abs()).max((q[1] - pt[1]).abs());
+                    }
+                    assert!(err_pt < 2e-6, "{name} {err_pt}");
+                    assert_eq!(r.stats.accepted, 140 * steps as u64);
+                    // One evaluation per (re)start: the generic path restarts at the window.
+                    let starts = if name == "fast" { 1 } else { 2 };
+                    assert_eq!(r.stats.rhs_evals, starts + 4 * 140 * steps as u64, "{name}");
+                    errs.push((err_amp, err_pt));
+                }
+            }
+            // RK4 is fourth order: halving h divides the errors by about 16 (the extremum
+            // location and the quintic add much less).
+            for k in 0..2 {
+                let (a, b) = (errs[k], errs[k + 2]);
+                let ra = a.0 / b.0;
+                let rp = a.1 / b.1;
+                assert!(
+                    ra > 12.0 && ra < 20.0,
+                    "Ω = {w}: amplitude error ratio {ra} ({a:?} -> {b:?})"
+                );
+                assert!(rp > 12.0 && rp < 20.0, "Ω = {w}: Poincaré error ratio {rp}");
+            }
+        }
+    }
+
+    #[test]
+    fn fast_and_generic_rk4_agree_on_a_nonlinear_point() {
+        let p = DuffingParams {
+            gamma: 0.05,
+            alpha1: 0.1,
+            alpha2: 0.5,
+            delta: 0.01,
+            forcing: 0.5,
+        };
+        let m = Duffing::new(p, 1.8);
+        let x0 = State::<2>::new(0.1, -0.2);
+        let a = ForcedRk4::new(100).unwrap().solve(&m, &x0, &short_opts());
+        let b = rk4_aligned(100).solve(&m, &x0, &short_opts());
+        assert_eq!(a.stats.accepted, b.stats.accepted);
+        assert_eq!(a.stats.rhs_evals + 1, b.stats.rhs_evals);
+        let (a, b) = (a.outcome.unwrap(), b.outcome.unwrap());
+        assert_eq!(a.periodicity, b.periodicity);
+        assert!((a.amplitude - b.amplitude).abs() < 1e-9);
+        assert!((a.mean - b.mean).abs() < 1e-9);
+        for (p, q) in a.poincare.iter().zip(&b.poincare) {
+            assert!((p[0] - q[0]).abs() < 1e-9 && (p[1] - q[1]).abs() < 1e-9);
+        }
+        assert!((a.final_state - b.final_state).amax() < 1e-9);
+    }
+
+    #[test]
+    fn a_diverging_point_is_an_error_with_its_work() {
+        // Negative cubic stiffness with strong forcing: the trajectory escapes the well.
+        let p = DuffingParams {
+            gamma: 0.05,
+            alpha1: 0.1,
+            alpha2: -0.5,
+            delta: 0.01,
+            forcing: 5.0,
+        };
+        let m = Duffing::new(p, 1.0);
+        for r in [
+            ForcedRk4::new(100)
+                .unwrap()
+                .solve(&m, &State::zeros(), &short_opts()),
+            rk4_aligned(100).solve(&m, &State::zeros(), &short_opts()),
+        ] {
+            assert_eq!(r.status(), "diverged", "{:?}", r.outcome);
+            match r.outcome {
+                Err(PointError::Integration(IntegrationError::Diverged { t, .. })) => {
+                    assert!(t > 0.0 && t < 140.0 * m.forcing_period())
+                }
+                other => panic!("{other:?}"),
+            }
+            assert!(r.stats.accepted > 0);
+        }
+    }
+
+    #[test]
+    fn batches_give_exactly_the_single_point_results() {
+        let p = DuffingParams {
+            gamma: 0.05,
+            alpha1: 0.1,
+            alpha2: 0.5,
+            delta: 0.01,
+            forcing: 0.5,
+        };
+        // Six points (a full batch of 4 and a padded one of 2), one of them diverging.
+        let mut models: Vec<Duffing> = [0.4, 0.9, 1.3, 1.8, 0.633, 1.1]
+            .iter()
+            .map(|&w| Duffing::new(p, w))
+            .collect();
+        models[2].p.alpha2 = -0.5;
+        models[2].p.forcing = 5.0;
+        let solver = ForcedRk4::new(50).unwrap();
+        let x0 = State::<2>::new(0.05, 0.0);
+        let batch = solver.solve_batch(&models, &x0, &short_opts());
+        assert_eq!(batch.len(), 6);
+        for (m, b) in models.iter().zip(&batch) {
+            // Debug strings, so that a NaN norm compares equal to itself.
+            let single = solver.solve(m, &x0, &short_opts());
+            assert_eq!(format!("{single:?}"), format!("{b:?}"), "Ω = {}", m.omega);
+        }
+        assert_eq!(batch[2].status(), "diverged");
+        assert!(
+            batch
+                .iter()
+                .enumerate()
+                .all(|(i, r)| i == 2 || r.status() == "ok")
+        );
+    }
+
+    #[test]
+    fn options_are_validated() {
+        assert!(PointOptions::default().validate().is_ok());
+        let o = |tr, rec, p_max| PointOptions {
+            transient_periods: tr,
+            record_periods: rec,
+            period: PeriodOptions { p_max, rtol: 1e-6 },
+            ..PointOptions::default()
+        };
+        assert_eq!(o(0, 200, 8).validate(), Err(PointOptionsError::NoTransient));
+        assert_eq!(
+            o(10, 1, 1).validate(),
+            Err(PointOptionsError::TooFewRecorded(1))
+        );
+        assert!(matches!(
+            o(10, 10, 8).validate(),
+            Err(PointOptionsError::RecordShorterThanPmax { need: 16, .. })
+        ));
+        assert!(ForcedRk4::new(3).is_err());
+    }
+}
