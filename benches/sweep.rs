@@ -1,0 +1,78 @@
+//! The standard workload BIF (issue 3): Eq 17 with γ 0.05, α1 0.1, α2 0.5, Δ 0.01, F 0.5,
+//! Ω in [0.2, 2.0], from rest, 500 transient + 200 recorded periods.
+//!
+//! - `bif_b/N=8`: variant B (RK4, 200 steps per forcing period, the lane-batched fast path)
+//!   with a small N that CI can afford; the throughput is in RK4 steps, so criterion's
+//!   "elem/s" is steps per second (ns per step = 1e9 / that).
+//! - `point/*`: one point (Ω = 1.1): the fast path on a single lane, a batch of
+//!   `ForcedRk4::LANES` points, and the same RK4 through the generic `integrate` driver.
+//!
+//! The full N = 1000 variant B: `cargo run --release --example sweep_bif -- 1000` (run it
+//! under `time` for CPU seconds).
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use std::hint::black_box;
+use yawdyn::integrate::State;
+use yawdyn::models::{Duffing, DuffingParams};
+use yawdyn::sweep::{
+    ForcedRk4, Grid, Mode, PointOptions, PointSolver, SweepOptions, SweepParameter, rk4_aligned,
+    run,
+};
+
+const BIF: DuffingParams = DuffingParams {
+    gamma: 0.05,
+    alpha1: 0.1,
+    alpha2: 0.5,
+    delta: 0.01,
+    forcing: 0.5,
+};
+const STEPS: usize = 200;
+const PERIODS: u64 = 700;
+
+fn bif_b(c: &mut Criterion) {
+    let mut g = c.benchmark_group("bif_b");
+    g.sample_size(10);
+    let n = 8;
+    g.throughput(Throughput::Elements(n as u64 * PERIODS * STEPS as u64));
+    let grid = Grid::range(0.2, 2.0, n).unwrap();
+    let make = SweepParameter::Omega.duffing_factory(BIF, 1.0).unwrap();
+    let solver = ForcedRk4::new(STEPS).unwrap();
+    let opts = SweepOptions {
+        mode: Mode::Independent,
+        ..SweepOptions::default()
+    };
+    g.bench_function("N=8", |b| {
+        b.iter(|| black_box(run(black_box(&grid), &make, &solver, &opts, &|_| {})))
+    });
+    g.finish();
+}
+
+fn point(c: &mut Criterion) {
+    let mut g = c.benchmark_group("point");
+    g.sample_size(10);
+    let opts = PointOptions::default();
+    let x0 = State::<2>::zeros();
+    let m = Duffing::new(BIF, 1.1);
+    let fast = ForcedRk4::new(STEPS).unwrap();
+    let steps = PERIODS * STEPS as u64;
+    g.throughput(Throughput::Elements(steps));
+    g.bench_function("forced_rk4_1_lane", |b| {
+        b.iter(|| black_box(fast.solve(black_box(&m), &x0, &opts)))
+    });
+    let models: Vec<Duffing> = (0..ForcedRk4::LANES)
+        .map(|i| Duffing::new(BIF, 1.1 + 0.01 * i as f64))
+        .collect();
+    g.throughput(Throughput::Elements(steps * models.len() as u64));
+    g.bench_function("forced_rk4_batch", |b| {
+        b.iter(|| black_box(fast.solve_batch(black_box(&models), &x0, &opts)))
+    });
+    let generic = rk4_aligned::<Duffing>(STEPS);
+    g.throughput(Throughput::Elements(steps));
+    g.bench_function("rk4_generic_driver", |b| {
+        b.iter(|| black_box(generic.solve(black_box(&m), &x0, &opts)))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bif_b, point);
+criterion_main!(benches);

@@ -1,0 +1,325 @@
+//! Sweeps end to end: hysteresis of the paper's Fig 5(a), the periodicities the paper names for
+//! Fig 6(b), determinism across thread counts, failure rows, output files.
+
+use yawdyn::analysis::period::Periodicity;
+use yawdyn::models::DuffingParams;
+use yawdyn::sweep::output::{
+    POINCARE_FILE, POINCARE_HEADER, PartialWriter, SUMMARY_FILE, SUMMARY_HEADER, poincare_csv,
+    summary_csv, summary_row,
+};
+use yawdyn::sweep::plot::{PlotOptions, amplitude_png, bifurcation_png};
+use yawdyn::sweep::{
+    Direction, ForcedRk4, Grid, Mode, PointSolver, SweepOptions, SweepParameter, SweepResult,
+    rk4_aligned, run,
+};
+
+/// Fig 5(a): the container ship in a slight sea state.
+const FIG5A: DuffingParams = DuffingParams {
+    gamma: 0.0228,
+    alpha1: 0.6457,
+    alpha2: 0.0716,
+    delta: 0.0106,
+    forcing: 0.0358,
+};
+
+/// Fig 6(b) with α2 = 0.5 (ERRATA 15).
+const FIG6B: DuffingParams = DuffingParams {
+    gamma: 0.05,
+    alpha1: 0.1,
+    alpha2: 0.5,
+    delta: 0.01,
+    forcing: 0.5,
+};
+
+fn options(mode: Mode, transient: u32, record: u32) -> SweepOptions {
+    let mut o = SweepOptions {
+        mode,
+        ..SweepOptions::default()
+    };
+    o.point.transient_periods = transient;
+    o.point.record_periods = record;
+    o.point.period.p_max = 8;
+    o
+}
+
+fn sweep_omega<P: PointSolver<yawdyn::models::Duffing>>(
+    p: DuffingParams,
+    grid: &Grid,
+    solver: &P,
+    opts: &SweepOptions,
+) -> SweepResult {
+    let make = SweepParameter::Omega.duffing_factory(p, 1.0).unwrap();
+    run(grid, &make, solver, opts, &|_| {})
+}
+
+fn amplitudes(r: &SweepResult, d: Direction) -> Vec<(f64, f64)> {
+    r.pass(d)
+        .map(|p| (p.param, p.result.outcome.as_ref().unwrap().amplitude))
+        .collect()
+}
+
+#[test]
+fn fig5a_forward_and_backward_sweeps_jump_at_different_omega() {
+    let grid = Grid::range(0.5, 1.1, 31).unwrap();
+    let r = sweep_omega(
+        FIG5A,
+        &grid,
+        &ForcedRk4::new(100).unwrap(),
+        &options(Mode::Both, 300, 40),
+    );
+    assert_eq!(r.failures(), 0);
+    let fw = amplitudes(&r, Direction::Forward);
+    let bw = amplitudes(&r, Direction::Backward);
+    assert_eq!((fw.len(), bw.len()), (31, 31));
+    // The forward sweep climbs the resonance and drops at its largest downward jump; the
+    // backward sweep (read from high Ω down) rises at its largest upward jump.
+    let drop = (1..31)
+        .max_by(|&i, &j| (fw[i - 1].1 - fw[i].1).total_cmp(&(fw[j - 1].1 - fw[j].1)))
+        .unwrap();
+    let rise = (1..31)
+        .max_by(|&i, &j| (bw[i - 1].1 - bw[i].1).total_cmp(&(bw[j - 1].1 - bw[j].1)))
+        .unwrap();
+    // Forward: last point on the upper branch fw[drop - 1]; backward: last point on the lower
+    // branch bw[rise], coming from above.
+    let (omega_down, omega_up) = (fw[drop].0, bw[rise - 1].0);
+    assert!(
+        fw[drop - 1].1 > 3.0 * fw[drop].1,
+        "forward jump down at Ω = {omega_down}: {:?} -> {:?}",
+        fw[drop - 1],
+        fw[drop]
+    );
+    assert!(
+        bw[rise - 1].1 > 3.0 * bw[rise].1,
+        "backward jump up at Ω = {omega_up}: {:?} -> {:?}",
+        bw[rise],
+        bw[rise - 1]
+    );
+    // Hysteresis: the backward sweep jumps up at a lower Ω than the forward one jumps down, and
+    // in between (the bistable band) the two sit on different branches.
+    assert!(
+        omega_up < omega_down - 0.03,
+        "jump up at {omega_up}, jump down at {omega_down}"
+    );
+    assert!((0.8..0.95).contains(&omega_up) && (0.8..0.95).contains(&omega_down));
+    for i in 0..31 {
+        let (w, a, b) = (fw[i].0, fw[i].1, bw[i].1);
+        // The band: from the backward pass's last lower-branch point to the forward pass's
+        // last upper-branch point.
+        if w < bw[rise].0 - 1e-9 || w > fw[drop - 1].0 + 1e-9 {
+            // Outside the band: the same (unique) periodic orbit.
+            assert!((a - b).abs() <= 1e-6 * a, "Ω = {w}: {a} vs {b}");
+        } else {
+            assert!(a > 2.0 * b, "Ω = {w} in the bistable band: {a} vs {b}");
+        }
+    }
+    // Every point is a period-1 response (the paper: "periodic throughout").
+    assert!(
+        r.points.iter().all(|p| {
+            p.result.outcome.as_ref().unwrap().periodicity == Periodicity::Periodic(1)
+        })
+    );
+}
+
+#[test]
+fn fig6b_periodicities_named_in_the_paper() {
+    // Sec 4: chaotic at Ω = 0.3255, period 3 at 0.633, period 2 at 1.1, period 1 at 1.8
+    // (from rest, α2 = 0.5). At Ω = 1.1 exactly, the trajectory from rest falls onto a
+    // coexisting period-1 orbit close to its period doubling (after a slowly decaying
+    // alternation: "not periodic" after 500 periods, P1 after 3000), while Ω = 1.095 and 1.105
+    // settle on the period-2 attractor of amplitude ≈ 0.7; the test takes 1.105.
+    let grid = Grid::list(vec![0.3255, 0.633, 1.105, 1.8]).unwrap();
+    let r = sweep_omega(
+        FIG6B,
+        &grid,
+        &ForcedRk4::new(200).unwrap(),
+        &options(Mode::Independent, 500, 200),
+    );
+    let got: Vec<Periodicity> = r
+        .points
+        .iter()
+        .map(|p| p.result.outcome.as_ref().unwrap().periodicity)
+        .collect();
+    assert_eq!(
+        got,
+        vec![
+            Periodicity::NotPeriodic,
+            Periodicity::Periodic(3),
+            Periodicity::Periodic(2),
+            Periodicity::Periodic(1),
+        ]
+    );
+}
+
+fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+        .install(f)
+}
+
+#[test]
+fn results_are_byte_identical_for_1_and_4_threads() {
+    let grid = Grid::range(0.2, 2.0, 23).unwrap();
+    let fast = ForcedRk4::new(40).unwrap();
+    let generic = rk4_aligned(40);
+    for mode in [Mode::Independent, Mode::Both, Mode::Backward] {
+        let o = options(mode, 60, 20);
+        let one = in_pool(1, || sweep_omega(FIG6B, &grid, &fast, &o));
+        let four = in_pool(4, || sweep_omega(FIG6B, &grid, &fast, &o));
+        assert_eq!(summary_csv(&one), summary_csv(&four), "{mode}");
+        assert_eq!(poincare_csv(&one), poincare_csv(&four), "{mode}");
+        let expect = if mode == Mode::Both { 46 } else { 23 };
+        assert_eq!(one.points.len(), expect);
+        // Ordered by pass, then by grid index.
+        for w in one.points.windows(2) {
+            assert!((w[0].direction, w[0].index) < (w[1].direction, w[1].index));
+        }
+    }
+    let o = options(Mode::Independent, 60, 20);
+    let one = in_pool(1, || sweep_omega(FIG6B, &grid, &generic, &o));
+    let four = in_pool(4, || sweep_omega(FIG6B, &grid, &generic, &o));
+    assert_eq!(summary_csv(&one), summary_csv(&four));
+    assert_eq!(poincare_csv(&one), poincare_csv(&four));
+}
+
+#[test]
+fn a_diverging_point_becomes_a_failure_row_and_the_sweep_goes_on() {
+    // Negative cubic stiffness with strong forcing escapes the potential well.
+    let base = DuffingParams {
+        forcing: 5.0,
+        ..FIG6B
+    };
+    let grid = Grid::list(vec![-0.5, 0.1, 0.5]).unwrap();
+    let make = SweepParameter::Alpha2.duffing_factory(base, 1.0).unwrap();
+    for mode in [Mode::Independent, Mode::Forward] {
+        let o = options(mode, 50, 20);
+        let r = run(&grid, &make, &ForcedRk4::new(50).unwrap(), &o, &|_| {});
+        assert_eq!(r.points.len(), 3);
+        assert_eq!(r.failures(), 1);
+        assert_eq!(r.points[0].result.status(), "diverged");
+        assert!(r.points[0].result.stats.rhs_evals > 0);
+        assert_eq!(r.points[1].result.status(), "ok");
+        assert_eq!(r.points[2].result.status(), "ok");
+        // After a failure, the next point starts again from the initial state.
+        assert_eq!(r.points[1].x0, o.x0);
+        let summary = summary_csv(&r);
+        let rows: Vec<&str> = summary.lines().collect();
+        assert_eq!(rows[0], SUMMARY_HEADER);
+        assert_eq!(rows.len(), 4);
+        assert!(rows[1].starts_with("-5.000000000000e-1,"), "{}", rows[1]);
+        assert!(rows[1].contains(",,NaN,NaN,"), "{}", rows[1]);
+        assert!(
+            rows[1].contains(",diverged,trajectory diverged at t = "),
+            "{}",
+            rows[1]
+        );
+        assert!(rows[2].ends_with(",ok,"), "{}", rows[2]);
+        // Poincaré rows only for the two good points.
+        let poincare = poincare_csv(&r);
+        assert_eq!(poincare.lines().count(), 1 + 2 * 20);
+        assert!(!poincare.contains("-5.000000000000e-1"));
+    }
+    // A model that cannot be built (Ω ≤ 0) is a failed row too.
+    let make = SweepParameter::Omega.duffing_factory(FIG6B, 1.0).unwrap();
+    let grid = Grid::list(vec![-1.0, 1.8]).unwrap();
+    let r = run(
+        &grid,
+        &make,
+        &ForcedRk4::new(50).unwrap(),
+        &options(Mode::Independent, 50, 20),
+        &|_| {},
+    );
+    assert_eq!(r.points[0].result.status(), "failed");
+    assert!(summary_csv(&r).contains("must be finite and > 0"));
+    assert_eq!(r.points[1].result.status(), "ok");
+}
+
+#[test]
+fn partial_rows_as_points_finish_then_complete_ordered_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let grid = Grid::range(0.4, 1.6, 9).unwrap();
+    let o = options(Mode::Both, 40, 16);
+    let make = SweepParameter::Omega.duffing_factory(FIG6B, 1.0).unwrap();
+    let writer = PartialWriter::create(dir.path()).unwrap();
+    let partial_path = dir.path().join("summary.csv.partial");
+    let r = run(&grid, &make, &ForcedRk4::new(40).unwrap(), &o, &|p| {
+        writer.record(p);
+        // The finished point is on disk as soon as it is recorded.
+        let mut row = String::new();
+        summary_row(&mut row, p);
+        assert!(
+            std::fs::read_to_string(&partial_path)
+                .unwrap()
+                .contains(&row)
+        );
+    });
+    let partial = std::fs::read_to_string(&partial_path).unwrap();
+    assert_eq!(partial.lines().count(), 1 + 18);
+    assert_eq!(partial.lines().next(), Some(SUMMARY_HEADER));
+    let partial_p = std::fs::read_to_string(dir.path().join("poincare.csv.partial")).unwrap();
+    assert_eq!(partial_p.lines().next(), Some(POINCARE_HEADER));
+    assert_eq!(partial_p.lines().count(), 1 + 18 * 16);
+    writer.finish(&r).unwrap();
+    let summary = std::fs::read_to_string(dir.path().join(SUMMARY_FILE)).unwrap();
+    assert_eq!(summary, summary_csv(&r));
+    let poincare = std::fs::read_to_string(dir.path().join(POINCARE_FILE)).unwrap();
+    assert_eq!(poincare, poincare_csv(&r));
+    // The same rows as the partial file, now in order.
+    let mut a: Vec<&str> = partial.lines().collect();
+    let mut b: Vec<&str> = summary.lines().collect();
+    a.sort();
+    b.sort();
+    assert_eq!(a, b);
+    let names: Vec<String> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    let mut names = names;
+    names.sort();
+    assert_eq!(names, vec![POINCARE_FILE, SUMMARY_FILE]);
+    // Forward rows first, then backward, each in increasing Ω.
+    let dirs: Vec<&str> = summary
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(1).unwrap())
+        .collect();
+    assert!(dirs[..9].iter().all(|d| *d == "forward"));
+    assert!(dirs[9..].iter().all(|d| *d == "backward"));
+}
+
+#[test]
+fn figures_are_written_as_png() {
+    let dir = tempfile::tempdir().unwrap();
+    let grid = Grid::range(0.5, 1.1, 13).unwrap();
+    let r = sweep_omega(
+        FIG5A,
+        &grid,
+        &ForcedRk4::new(50).unwrap(),
+        &options(Mode::Both, 100, 20),
+    );
+    let opts = PlotOptions {
+        width: 640,
+        height: 400,
+        title: "test".into(),
+        ..PlotOptions::default()
+    };
+    let b = dir.path().join("bifurcation.png");
+    let a = dir.path().join("amplitude.png");
+    bifurcation_png(&b, &r, &opts).unwrap();
+    amplitude_png(&a, &r, &opts).unwrap();
+    for f in [&a, &b] {
+        let bytes = std::fs::read(f).unwrap();
+        assert!(bytes.len() > 1000);
+        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+    }
+    assert_eq!(
+        std::fs::read_dir(dir.path()).unwrap().count(),
+        2,
+        "no temporary files left"
+    );
+    // A directory that does not exist is an error naming the file.
+    let bad = dir.path().join("missing").join("bifurcation.png");
+    let e = bifurcation_png(&bad, &r, &opts).unwrap_err().to_string();
+    assert!(e.contains("bifurcation.png"), "{e}");
+}
