@@ -74,5 +74,10 @@ fn point(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bif_b, point);
+criterion_group! {
+    name = benches;
+    // No HTML plots: they need a registered font (plotters without system fonts) and CI time.
+    config = Criterion::default().without_plots();
+    targets = bif_b, point
+}
 criterion_main!(benches);
