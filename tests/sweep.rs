@@ -323,3 +323,368 @@ fn figures_are_written_as_png() {
     let e = bifurcation_png(&bad, &r, &opts).unwrap_err().to_string();
     assert!(e.contains("bifurcation.png"), "{e}");
 }
+
+// ---------------------------------------------------------------------------------------------
+// The binary: `yawdyn sweep CONFIG [--out DIR] [--quiet]`.
+
+mod cli {
+    use assert_cmd::Command;
+    use std::path::{Path, PathBuf};
+    use yawdyn::config::sweep::SweepSpec;
+    use yawdyn::sweep::{Grid, Mode, SweepParameter};
+
+    fn yawdyn() -> Command {
+        Command::cargo_bin("yawdyn").unwrap()
+    }
+
+    fn repo(p: &str) -> PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
+    }
+
+    const SMALL: &str = r#"
+title = "small"
+[duffing]
+gamma = 0.05
+alpha1 = 0.1
+alpha2 = 0.5
+delta = 0.01
+F = 0.5
+[integrator]
+method = "rk4"
+steps_per_period = 40
+[sweep]
+range = [0.3, 1.9]
+points = 13
+mode = "both"
+transient_periods = 40
+record_periods = 16
+p_max = 8
+"#;
+
+    fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        p
+    }
+
+    #[test]
+    fn shipped_configs_parse() {
+        let want = [
+            ("fig5a", Mode::Both, (0.5, 1.1), 0.0358, 0.0716),
+            ("fig6a", Mode::Independent, (0.2, 2.0), 0.2, 0.5),
+            ("fig6b", Mode::Independent, (0.2, 2.0), 0.5, 0.5),
+            ("fig11a", Mode::Independent, (0.2, 2.0), 0.3, 0.7),
+            ("fig11b", Mode::Independent, (0.2, 2.0), 0.6, 0.7),
+        ];
+        for (name, mode, bounds, forcing, alpha2) in want {
+            let spec = yawdyn::config::load(&repo(&format!("configs/paper/{name}.toml")))
+                .unwrap_or_else(|e| panic!("{name}: {e}"));
+            let s = SweepSpec::from_spec(&spec).unwrap_or_else(|e| panic!("{name}: {e}"));
+            assert_eq!(s.parameter, SweepParameter::Omega, "{name}");
+            assert_eq!(s.mode, mode, "{name}");
+            assert_eq!(s.grid.bounds(), bounds, "{name}");
+            assert!(
+                matches!(s.grid, Grid::Range { points, .. } if points >= 121),
+                "{name}"
+            );
+            let p = spec.model.duffing();
+            assert_eq!((p.forcing, p.alpha2), (forcing, alpha2), "{name}");
+            assert_eq!(s.point.transient_periods, 500, "{name}");
+            assert_eq!(s.point.record_periods, 200, "{name}");
+        }
+    }
+
+    #[test]
+    fn one_and_two_threads_write_identical_files() {
+        let dir = tempfile::tempdir().unwrap();
+        let cfg = write(dir.path(), "small.toml", SMALL);
+        let mut outs = Vec::new();
+        for threads in ["1", "2"] {
+            let out = dir.path().join(format!("out{threads}"));
+            yawdyn()
+                .env("RAYON_NUM_THREADS", threads)
+                .arg("sweep")
+                .arg(&cfg)
+                .arg("--out")
+                .arg(&out)
+                .arg("--quiet")
+                .assert()
+                .success()
+                .stderr("");
+            outs.push(out);
+        }
+        let files = [
+            "summary.csv",
+            "poincare.csv",
+            "run.toml",
+            "bifurcation.png",
+            "amplitude.png",
+        ];
+        for f in files {
+            let a = std::fs::read(outs[0].join(f)).unwrap();
+            let b = std::fs::read(outs[1].join(f)).unwrap();
+            assert!(!a.is_empty(), "{f}");
+            assert!(a == b, "{f} differs between 1 and 2 threads");
+        }
+        let mut names: Vec<String> = std::fs::read_dir(&outs[0])
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        let mut want: Vec<String> = files.iter().map(|s| s.to_string()).collect();
+        want.sort();
+        assert_eq!(names, want, "no partial or temporary files left");
+        let summary = std::fs::read_to_string(outs[0].join("summary.csv")).unwrap();
+        assert_eq!(summary.lines().count(), 1 + 26);
+        let record = std::fs::read_to_string(outs[0].join("run.toml")).unwrap();
+        for k in [
+            "command = \"sweep\"",
+            "version = ",
+            "points = 26",
+            "rhs_evals = ",
+            "mode = \"both\"",
+            "[config]",
+        ] {
+            assert!(record.contains(k), "run.toml lacks {k}:\n{record}");
+        }
+    }
+
+    #[test]
+    fn summary_line_unless_quiet() {
+        let dir = tempfile::tempdir().unwrap();
+        let cfg = write(dir.path(), "small.toml", SMALL);
+        let out = yawdyn()
+            .arg("sweep")
+            .arg(&cfg)
+            .arg("--out")
+            .arg(dir.path().join("o"))
+            .output()
+            .unwrap();
+        assert!(out.status.success());
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains("sweep: omega over 13 points"), "{err}");
+        assert!(err.contains("26 points"), "{err}");
+    }
+
+    #[test]
+    fn a_diverging_point_is_a_row_and_the_run_succeeds() {
+        let dir = tempfile::tempdir().unwrap();
+        let text = SMALL
+            .replace("F = 0.5", "F = 5.0")
+            .replace(
+                "range = [0.3, 1.9]\npoints = 13",
+                "parameter = \"alpha2\"\nvalues = [-0.5, 0.5]",
+            )
+            .replace("mode = \"both\"", "mode = \"forward\"")
+            + "[forcing]\nomega = 1.0\n";
+        let cfg = write(dir.path(), "div.toml", &text);
+        let out = dir.path().join("o");
+        yawdyn()
+            .arg("sweep")
+            .arg(&cfg)
+            .arg("--out")
+            .arg(&out)
+            .arg("-q")
+            .assert()
+            .success();
+        let summary = std::fs::read_to_string(out.join("summary.csv")).unwrap();
+        let rows: Vec<&str> = summary.lines().collect();
+        assert_eq!(rows.len(), 3);
+        assert!(
+            rows[1].contains(",diverged,trajectory diverged at t = "),
+            "{}",
+            rows[1]
+        );
+        assert!(rows[2].contains(",ok,"), "{}", rows[2]);
+        let record = std::fs::read_to_string(out.join("run.toml")).unwrap();
+        assert!(record.contains("diverged = 1"), "{record}");
+    }
+
+    #[test]
+    fn bad_input_exits_with_2_before_any_work() {
+        let dir = tempfile::tempdir().unwrap();
+        let cases: Vec<(&str, String, &str)> = vec![
+            (
+                "zero points",
+                SMALL.replace("points = 13", "points = 0"),
+                "sweep.points",
+            ),
+            (
+                "negative points",
+                SMALL.replace("points = 13", "points = -3"),
+                "sweep.points",
+            ),
+            (
+                "inverted",
+                SMALL.replace("[0.3, 1.9]", "[1.9, 0.3]"),
+                "inverted",
+            ),
+            ("empty", SMALL.replace("[0.3, 1.9]", "[0.3, 0.3]"), "empty"),
+            (
+                "unknown parameter",
+                SMALL.replace("[sweep]\n", "[sweep]\nparameter = \"beta\"\n"),
+                "unknown sweep parameter",
+            ),
+            (
+                "ship parameter on Eq 17",
+                SMALL.replace("[sweep]\n", "[sweep]\nparameter = \"kp\"\n"),
+                "ship-derived",
+            ),
+            (
+                "no transient",
+                SMALL.replace("transient_periods = 40", "transient_periods = 0"),
+                "sweep.transient_periods",
+            ),
+            (
+                "no record",
+                SMALL.replace("record_periods = 16", "record_periods = 0"),
+                "sweep.record_periods",
+            ),
+            (
+                "misspelled key",
+                SMALL.replace("p_max = 8", "pmax = 8"),
+                "unknown field `pmax`",
+            ),
+            (
+                "no sweep table",
+                SMALL[..SMALL.find("[sweep]").unwrap()].to_string(),
+                "[sweep]",
+            ),
+        ];
+        for (what, text, msg) in cases {
+            let cfg = write(dir.path(), "bad.toml", &text);
+            let out = dir.path().join("never");
+            let o = yawdyn()
+                .arg("sweep")
+                .arg(&cfg)
+                .arg("--out")
+                .arg(&out)
+                .output()
+                .unwrap();
+            assert_eq!(o.status.code(), Some(2), "{what}");
+            let err = String::from_utf8_lossy(&o.stderr);
+            assert!(err.contains(msg), "{what}: {err}");
+            assert!(err.contains("bad.toml"), "{what}: {err}");
+            assert!(!out.exists(), "{what}: nothing is written");
+        }
+        // An output directory that cannot be created (a regular file is in the way).
+        let cfg = write(dir.path(), "ok.toml", SMALL);
+        let blocker = write(dir.path(), "file", "");
+        let o = yawdyn()
+            .arg("sweep")
+            .arg(&cfg)
+            .arg("--out")
+            .arg(blocker.join("sub"))
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2));
+        assert!(String::from_utf8_lossy(&o.stderr).contains("cannot write"));
+        // A missing config file.
+        yawdyn()
+            .arg("sweep")
+            .arg(dir.path().join("missing.toml"))
+            .assert()
+            .code(2);
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// From a run config: the method matched at the edge, ship-derived parameters through the chain.
+
+mod from_config {
+    use std::path::Path;
+    use yawdyn::config::load_str;
+    use yawdyn::config::sweep::SweepSpec;
+    use yawdyn::sweep::run_config;
+
+    fn sweep(text: &str) -> (yawdyn::config::Spec, SweepSpec) {
+        let spec = load_str(Path::new("t.toml"), text).unwrap();
+        let s = SweepSpec::from_spec(&spec).unwrap();
+        (spec, s)
+    }
+
+    const FIG6B: &str =
+        "[duffing]\ngamma = 0.05\nalpha1 = 0.1\nalpha2 = 0.5\ndelta = 0.01\nF = 0.5\n";
+
+    #[test]
+    fn dopri5_and_rk4_sweeps_agree() {
+        let tail = "[sweep]\nvalues = [1.5, 1.8]\ntransient_periods = 300\nrecord_periods = 20\np_max = 4\n";
+        let (spec_a, sa) = sweep(&format!(
+            "{FIG6B}[integrator]\nmethod = \"dopri5\"\nrtol = 1e-9\natol = 1e-9\n{tail}"
+        ));
+        let (spec_b, sb) = sweep(&format!(
+            "{FIG6B}[integrator]\nmethod = \"rk4\"\nsteps_per_period = 200\n{tail}"
+        ));
+        let a = run_config(&spec_a, &sa, &|_| {}).unwrap();
+        let b = run_config(&spec_b, &sb, &|_| {}).unwrap();
+        assert_eq!(a.failures() + b.failures(), 0);
+        for (p, q) in a.points.iter().zip(&b.points) {
+            let (ra, rb) = (
+                p.result.outcome.as_ref().unwrap(),
+                q.result.outcome.as_ref().unwrap(),
+            );
+            assert_eq!(ra.periodicity, rb.periodicity);
+            assert!(
+                (ra.amplitude - rb.amplitude).abs() < 1e-6,
+                "{} vs {}",
+                ra.amplitude,
+                rb.amplitude
+            );
+            for (x, y) in ra.poincare.iter().zip(&rb.poincare) {
+                assert!((x[0] - y[0]).abs() < 1e-6 && (x[1] - y[1]).abs() < 1e-6);
+            }
+            // Dopri5 rejects steps sometimes and takes fewer, larger steps than RK4 here.
+            assert!(p.result.stats.accepted < q.result.stats.accepted);
+        }
+    }
+
+    fn ship(tail: &str) -> String {
+        let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/ships/container-paper.toml");
+        format!(
+            "[ship]\nfile = {:?}\n[autopilot]\nkp = 1.9\nkd = 0.1986\n[maneuvering]\na = 1.6\n\
+             b = -0.052\nc = 2.7\nd = -0.00057\n[wave]\nsea_state = \"slight\"\n{tail}",
+            file.display().to_string()
+        )
+    }
+
+    #[test]
+    fn ship_derived_parameters_go_through_the_chain() {
+        // Wave height H: f = H/2 and F = (F/f) f (ERRATA 9, 10); H = 1 m is Table 3's slight sea.
+        let (spec, s) = sweep(&ship(
+            "[forcing]\nomega = 0.85\n[sweep]\nparameter = \"wave_height\"\nvalues = [0.4, 1.0]\n",
+        ));
+        let f = s.factory(&spec);
+        let m = f.model(1.0).unwrap();
+        assert!((m.p.forcing - 0.0358).abs() < 5e-5, "F = {}", m.p.forcing);
+        assert!((f.model(0.4).unwrap().p.forcing - 0.0143).abs() < 5e-5);
+        assert_eq!(m.omega, 0.85);
+        assert!((m.p.alpha1 - 0.6457).abs() < 5e-5);
+        // kp: the chain is rebuilt; at the paper's kp it gives the paper's alpha1, and a kp that
+        // makes b11 <= 0 is a failed point, not a config error.
+        let (spec, s) = sweep(&ship(
+            "[forcing]\nomega = 0.85\n[sweep]\nparameter = \"kp\"\nvalues = [-10.0, 1.0, 1.9]\n",
+        ));
+        let f = s.factory(&spec);
+        assert!((f.model(1.9).unwrap().p.alpha1 - 0.6457).abs() < 5e-5);
+        assert_ne!(f.model(1.0).unwrap().p.gamma, f.model(1.9).unwrap().p.gamma);
+        let e = f.model(-10.0).unwrap_err();
+        assert!(e.contains("parameter chain"), "{e}");
+        // A short sweep runs, with the bad kp as a failed row.
+        let (spec, s) = sweep(&ship(
+            "[forcing]\nomega = 0.85\n[integrator]\nmethod = \"rk4\"\nsteps_per_period = 50\n\
+             [sweep]\nparameter = \"kp\"\nvalues = [-10.0, 1.9]\ntransient_periods = 20\n\
+             record_periods = 4\np_max = 2\n",
+        ));
+        let r = run_config(&spec, &s, &|_| {}).unwrap();
+        assert_eq!(r.points[0].result.status(), "failed");
+        assert_eq!(r.points[1].result.status(), "ok");
+        // Eq 17's own coefficients are the chain's output, not sweepable for a ship.
+        let spec = load_str(
+            Path::new("t.toml"),
+            &ship("[forcing]\nomega = 0.85\n[sweep]\nparameter = \"gamma\"\nvalues = [0.1]\n"),
+        )
+        .unwrap();
+        let e = SweepSpec::from_spec(&spec).unwrap_err().to_string();
+        assert!(e.contains("parameter chain"), "{e}");
+    }
+}

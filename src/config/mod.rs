@@ -8,6 +8,7 @@
 pub mod raw;
 pub mod sea_state;
 mod spec;
+pub mod sweep;
 
 pub use spec::{IntegratorSpec, ModelSpec, ShipModel, Spec, TimeSpec, WaveSource, load, load_str};
 

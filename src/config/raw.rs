@@ -34,6 +34,8 @@ pub struct RawConfig {
     pub time: Option<RawTime>,
     /// Options of `yawdyn simulate`.
     pub simulate: Option<RawSimulate>,
+    /// The parameter sweep of `yawdyn sweep`.
+    pub sweep: Option<super::sweep::RawSweep>,
     /// Output options.
     pub output: Option<RawOutput>,
 }

@@ -26,6 +26,7 @@
 //! assert_eq!(result.failures(), 0);
 //! ```
 
+mod from_config;
 mod grid;
 pub mod output;
 mod param;
@@ -34,6 +35,7 @@ pub mod point;
 pub mod progress;
 mod run;
 
+pub use from_config::run_config;
 pub use grid::{Grid, GridError};
 pub use param::{NotAnEq17Parameter, SweepParameter, UnknownParameter};
 pub use point::{

@@ -20,6 +20,8 @@ pub enum Command {
     Params(ParamsArgs),
     /// Integrate one run: time history, phase plane with Poincare points, power spectrum.
     Simulate(SimulateArgs),
+    /// Sweep a parameter: bifurcation diagram, amplitude with forward/backward hysteresis.
+    Sweep(crate::cmd_sweep::SweepArgs),
 }
 
 /// `yawdyn params`.

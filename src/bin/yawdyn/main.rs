@@ -7,6 +7,7 @@
 mod args;
 mod cmd_params;
 mod cmd_simulate;
+mod cmd_sweep;
 mod figures;
 
 use clap::Parser;
@@ -70,5 +71,6 @@ fn run(cli: args::Cli) -> Result<(), Failure> {
     match cli.command {
         args::Command::Params(a) => cmd_params::run(&a),
         args::Command::Simulate(a) => cmd_simulate::run(&a),
+        args::Command::Sweep(a) => cmd_sweep::run(&a),
     }
 }

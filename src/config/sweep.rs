@@ -1,0 +1,552 @@
+//! `[sweep]`: the parameter sweep of `yawdyn sweep`.
+//!
+//! ```toml
+//! [sweep]
+//! parameter = "omega"        # omega (default), F, gamma, alpha1, alpha2, delta;
+//!                            # ship-derived runs: omega, F, kp, kd, wave_amplitude, wave_height
+//! range = [0.2, 2.0]         # with `points`: values start + i (end - start)/(points - 1)
+//! points = 1000
+//! # values = [0.3255, 0.633] # or an explicit, strictly increasing list (instead of range)
+//! mode = "independent"       # independent (default), forward, backward, both
+//! transient_periods = 500    # forcing periods discarded at each point (default 500, >= 1)
+//! record_periods = 200       # forcing periods recorded (default 200, >= 2 p_max)
+//! p_max = 16                 # largest period detected (default 16)
+//! tolerance = 1e-6           # relative tolerance of the period detection (default 1e-6)
+//! ```
+//!
+//! The model, the integrator (`[integrator]`: rk4 with `steps_per_period`, or dopri5/dop853
+//! with `rtol`, `atol`), the initial state (`[initial]`) and the divergence bound come from the
+//! rest of the run config. The forcing frequency `[forcing] omega` is needed unless Ω is the
+//! swept parameter (then it must be absent). `transient_periods` and `record_periods` may be
+//! given in `[time]` instead (not in both).
+//!
+//! Ship-derived runs sweep through the parameter chain: `kp`, `kd` rebuild the chain of
+//! Table 1 → Eq 17 at every point (a value for which the chain fails is a failed point, not an
+//! error of the config); `wave_amplitude` is the wave-moment amplitude f of Eq 15 and
+//! `wave_height` the wave height H in metres (f = H/2, ERRATA 10), both giving F = (F/f) f;
+//! Ω is Eq 17's nondimensional frequency.
+
+use super::raw::Method;
+use super::{ConfigError, ModelSpec, Spec, check};
+use crate::analysis::period::PeriodOptions;
+use crate::models::{Duffing, DuffingParams};
+use crate::ship::{Autopilot, Chain};
+use crate::sweep::{Grid, Mode, PointOptions, SweepParameter};
+use serde::{Deserialize, Serialize};
+
+/// `[sweep]` as written.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawSweep {
+    /// The swept parameter's name. Default "omega".
+    pub parameter: Option<String>,
+    /// `[start, end]` (with `points`).
+    pub range: Option<Vec<f64>>,
+    /// Number of values in `range`.
+    pub points: Option<i64>,
+    /// Explicit values (instead of `range` and `points`).
+    pub values: Option<Vec<f64>>,
+    /// "independent" (default), "forward", "backward" or "both".
+    pub mode: Option<Mode>,
+    /// Forcing periods discarded at each point. Default 500.
+    pub transient_periods: Option<i64>,
+    /// Forcing periods recorded at each point. Default 200.
+    pub record_periods: Option<i64>,
+    /// Largest period detected. Default 16.
+    pub p_max: Option<i64>,
+    /// Relative tolerance of the period detection. Default 1e-6.
+    pub tolerance: Option<f64>,
+}
+
+/// A validated `[sweep]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepSpec {
+    /// The swept parameter.
+    pub parameter: SweepParameter,
+    /// Its values.
+    pub grid: Grid,
+    /// How points are started.
+    pub mode: Mode,
+    /// What each point integrates and records (the divergence bound and step limit from
+    /// `[integrator]`).
+    pub point: PointOptions,
+    /// The forcing frequency of the points when Ω is not swept.
+    pub omega: Option<f64>,
+}
+
+/// The models of a sweep: Eq 17 with one coefficient varied, or a ship-derived model with a
+/// chain input varied. Built by [`SweepSpec::factory`].
+#[derive(Debug, Clone)]
+pub struct ModelFactory {
+    parameter: SweepParameter,
+    base: DuffingParams,
+    omega: f64,
+    ship: Option<Box<super::ShipModel>>,
+}
+
+impl ModelFactory {
+    /// Eq 17 at parameter value `v` (an error string for a value where the model does not exist:
+    /// Ω ≤ 0, or a parameter chain that fails).
+    pub fn model(&self, v: f64) -> Result<Duffing, String> {
+        use SweepParameter as P;
+        let chain_at = |ap: Autopilot| -> Result<Chain, String> {
+            let s = self.ship.as_ref().ok_or("not a ship-derived run")?;
+            Chain::new(&s.ship, &ap, &s.curve, &s.options)
+                .map_err(|e| format!("the parameter chain fails: {e}"))
+        };
+        let m = match self.parameter {
+            P::Kp | P::Kd | P::WaveAmplitude | P::WaveHeight => {
+                let s = self.ship.as_ref().ok_or("not a ship-derived run")?;
+                let (chain, f) = match self.parameter {
+                    P::Kp => (
+                        chain_at(Autopilot {
+                            kp: v,
+                            ..s.autopilot
+                        })?,
+                        s.f,
+                    ),
+                    P::Kd => (
+                        chain_at(Autopilot {
+                            kd: v,
+                            ..s.autopilot
+                        })?,
+                        s.f,
+                    ),
+                    P::WaveAmplitude => (s.chain, v),
+                    _ => (s.chain, v / 2.0),
+                };
+                Duffing::new(chain.duffing_params(f), self.omega)
+            }
+            p => p
+                .apply(self.base, self.omega, v)
+                .map_err(|e| e.to_string())?,
+        };
+        if !(m.omega.is_finite() && m.omega > 0.0) {
+            return Err(format!(
+                "forcing frequency Omega = {} must be finite and > 0",
+                m.omega
+            ));
+        }
+        Ok(m)
+    }
+}
+
+impl SweepSpec {
+    /// The `[sweep]` table of `spec`, validated against the model and the rest of the config.
+    pub fn from_spec(spec: &Spec) -> Result<Self, ConfigError> {
+        let src = &spec.source;
+        let raw = spec.raw.sweep.clone().ok_or_else(|| {
+            src.error(
+                &[],
+                "`yawdyn sweep` needs a [sweep] table: parameter, range and points (or values), \
+                 mode, transient_periods, record_periods",
+            )
+        })?;
+        let k = |n: &'static str| ["sweep", n];
+
+        let name = raw.parameter.as_deref().unwrap_or("omega");
+        let parameter: SweepParameter =
+            name.parse().map_err(|e: crate::sweep::UnknownParameter| {
+                src.error(&k("parameter"), e.to_string())
+            })?;
+        let ship = spec.model.ship().is_some();
+        use SweepParameter as P;
+        match (ship, parameter) {
+            (false, P::Kp | P::Kd | P::WaveAmplitude | P::WaveHeight) => {
+                return Err(src.error(
+                    &k("parameter"),
+                    format!(
+                        "`{name}` is a parameter of ship-derived runs ([ship]); with [duffing] \
+                         sweep one of omega, F, gamma, alpha1, alpha2, delta"
+                    ),
+                ));
+            }
+            (true, P::Gamma | P::Alpha1 | P::Alpha2 | P::Delta) => {
+                return Err(src.error(
+                    &k("parameter"),
+                    format!(
+                        "`{name}` is computed by the ship's parameter chain in a ship-derived \
+                         run; sweep omega, F, kp, kd, wave_amplitude or wave_height, or give \
+                         Eq 17's parameters in [duffing]"
+                    ),
+                ));
+            }
+            _ => {}
+        }
+
+        let grid = match (&raw.range, raw.points, &raw.values) {
+            (Some(_), _, Some(_)) | (None, Some(_), Some(_)) => {
+                return Err(src.error(
+                    &k("values"),
+                    "give either `range` with `points` or `values`, not both",
+                ));
+            }
+            (None, None, None) => {
+                return Err(src.error(
+                    &["sweep"],
+                    "missing the parameter values: `range = [start, end]` with `points = N`, \
+                     or `values = [...]`",
+                ));
+            }
+            (None, Some(_), None) => {
+                return Err(src.error(&k("points"), "`points` needs `range = [start, end]`"));
+            }
+            (Some(_), None, None) => {
+                return Err(src.error(
+                    &k("range"),
+                    "`range` needs `points` (the number of values, >= 1)",
+                ));
+            }
+            (Some(r), Some(n), None) => {
+                if r.len() != 2 {
+                    return Err(src.error(
+                        &k("range"),
+                        format!("`range` must be [start, end] (got {} values)", r.len()),
+                    ));
+                }
+                if n < 1 {
+                    return Err(src.error(
+                        &k("points"),
+                        format!("{n} is out of range: the sweep needs at least 1 point"),
+                    ));
+                }
+                if n > 100_000_000 {
+                    return Err(src.error(
+                        &k("points"),
+                        format!("{n} is out of range: at most 100000000 points"),
+                    ));
+                }
+                Grid::range(r[0], r[1], n as usize)
+                    .map_err(|e| src.error(&k("range"), e.to_string()))?
+            }
+            (None, None, Some(v)) => {
+                Grid::list(v.clone()).map_err(|e| src.error(&k("values"), e.to_string()))?
+            }
+        };
+        let grid_key = if raw.values.is_some() {
+            k("values")
+        } else {
+            k("range")
+        };
+        let (lo, _) = grid.bounds();
+        let need_positive = matches!(parameter, P::Omega);
+        let need_non_negative = matches!(
+            parameter,
+            P::Forcing | P::Gamma | P::WaveAmplitude | P::WaveHeight
+        );
+        if need_positive && !(lo > 0.0) {
+            return Err(src.error(
+                &grid_key,
+                format!("{name} must be > 0 at every point (the smallest value is {lo})"),
+            ));
+        }
+        if need_non_negative && !(lo >= 0.0) {
+            return Err(src.error(
+                &grid_key,
+                format!("{name} must be >= 0 at every point (the smallest value is {lo})"),
+            ));
+        }
+
+        let omega = match (parameter, spec.omega) {
+            (P::Omega, Some(_)) => {
+                return Err(src.error(
+                    &["forcing", "omega"],
+                    "Omega is the swept parameter: remove `omega` from [forcing] (the values \
+                     come from [sweep])",
+                ));
+            }
+            (P::Omega, None) => None,
+            (_, Some(w)) => Some(w),
+            (_, None) => Some(spec.require_omega()?),
+        };
+
+        let time = spec.raw.time.clone().unwrap_or_default();
+        let periods = |key: &'static str,
+                       sweep_v: Option<i64>,
+                       time_v: Option<u64>,
+                       default: u64,
+                       min: u64|
+         -> Result<u64, ConfigError> {
+            match (sweep_v, time_v) {
+                (Some(_), Some(_)) => Err(src.error(
+                    &k(key),
+                    format!("`{key}` is given in both [sweep] and [time]; keep one"),
+                )),
+                (Some(v), None) => {
+                    if v < min as i64 {
+                        Err(src.error(&k(key), format!("{v} is out of range: must be >= {min}")))
+                    } else {
+                        check::count(src, &k(key), v as u64, min, 100_000_000)
+                    }
+                }
+                (None, Some(v)) => check::count(src, &["time", key], v, min, 100_000_000),
+                (None, None) => Ok(default),
+            }
+        };
+        let transient = periods(
+            "transient_periods",
+            raw.transient_periods,
+            time.transient_periods,
+            500,
+            1,
+        )?;
+        let record = periods(
+            "record_periods",
+            raw.record_periods,
+            time.record_periods,
+            200,
+            2,
+        )?;
+        let p_max = match raw.p_max {
+            Some(p) if p < 1 => {
+                return Err(src.error(&k("p_max"), format!("{p} is out of range: must be >= 1")));
+            }
+            Some(p) => p as u64,
+            None => 16.min(record / 2),
+        };
+        if 2 * p_max > record {
+            return Err(src.error(
+                &k("p_max"),
+                format!(
+                    "p_max = {p_max} needs record_periods >= {} (each period must repeat at \
+                     least once in the record; record_periods = {record})",
+                    2 * p_max
+                ),
+            ));
+        }
+        let tolerance = match raw.tolerance {
+            Some(t) => {
+                if !(0.0..1.0).contains(&t) {
+                    return Err(src.error(
+                        &k("tolerance"),
+                        format!("{t} is out of range: must be >= 0 and < 1"),
+                    ));
+                }
+                t
+            }
+            None => 1e-6,
+        };
+        let point = PointOptions {
+            transient_periods: u32::try_from(transient).unwrap_or(u32::MAX),
+            record_periods: u32::try_from(record).unwrap_or(u32::MAX),
+            period: PeriodOptions {
+                p_max: p_max as usize,
+                rtol: tolerance,
+            },
+            drive: spec.integrator.drive,
+        };
+        point
+            .validate()
+            .map_err(|e| src.error(&["sweep"], e.to_string()))?;
+        if spec.integrator.method == Method::Rk4 && spec.integrator.steps_per_period < 4 {
+            return Err(src.error(&["integrator", "steps_per_period"], "must be at least 4"));
+        }
+        Ok(SweepSpec {
+            parameter,
+            grid,
+            mode: raw.mode.unwrap_or(Mode::Independent),
+            point,
+            omega,
+        })
+    }
+
+    /// The model factory of this sweep for the model of `spec`.
+    pub fn factory(&self, spec: &Spec) -> ModelFactory {
+        ModelFactory {
+            parameter: self.parameter,
+            base: spec.model.duffing(),
+            omega: self.omega.unwrap_or(1.0),
+            ship: match &spec.model {
+                ModelSpec::Ship(s) => Some(s.clone()),
+                ModelSpec::Duffing(_) => None,
+            },
+        }
+    }
+
+    /// The number of points computed (both passes for [`Mode::Both`]).
+    pub fn total_points(&self) -> usize {
+        self.grid.len() * self.mode.directions().len()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::Path;
+
+    const DUFFING: &str =
+        "[duffing]\ngamma = 0.05\nalpha1 = 0.1\nalpha2 = 0.5\ndelta = 0.01\nF = 0.5\n";
+
+    fn load(extra: &str) -> Result<SweepSpec, ConfigError> {
+        let text = format!("{DUFFING}{extra}");
+        let spec = crate::config::load_str(Path::new("t.toml"), &text)?;
+        SweepSpec::from_spec(&spec)
+    }
+
+    fn err(extra: &str) -> String {
+        load(extra).unwrap_err().to_string()
+    }
+
+    #[test]
+    fn a_full_sweep_table() {
+        let s = load(
+            "[sweep]\nparameter = \"omega\"\nrange = [0.2, 2.0]\npoints = 1000\nmode = \"both\"\n\
+             transient_periods = 300\nrecord_periods = 100\np_max = 12\ntolerance = 1e-7\n",
+        )
+        .unwrap();
+        assert_eq!(s.parameter, SweepParameter::Omega);
+        assert_eq!(s.grid, Grid::range(0.2, 2.0, 1000).unwrap());
+        assert_eq!(s.mode, Mode::Both);
+        assert_eq!(s.point.transient_periods, 300);
+        assert_eq!(s.point.record_periods, 100);
+        assert_eq!(s.point.period.p_max, 12);
+        assert_eq!(s.point.period.rtol, 1e-7);
+        assert_eq!(s.omega, None);
+        assert_eq!(s.total_points(), 2000);
+    }
+
+    #[test]
+    fn defaults_and_time_table() {
+        let s = load("[sweep]\nvalues = [0.5, 1.0]\n").unwrap();
+        assert_eq!(s.mode, Mode::Independent);
+        assert_eq!(
+            (s.point.transient_periods, s.point.record_periods),
+            (500, 200)
+        );
+        assert_eq!(s.point.period.p_max, 16);
+        let s =
+            load("[time]\ntransient_periods = 50\nrecord_periods = 10\n[sweep]\nvalues = [0.5]\n")
+                .unwrap();
+        assert_eq!(
+            (s.point.transient_periods, s.point.record_periods),
+            (50, 10)
+        );
+        assert_eq!(s.point.period.p_max, 5);
+        // Sweeping F needs a forcing frequency.
+        let s = load(
+            "[forcing]\nomega = 1.2\n[sweep]\nparameter = \"F\"\nrange = [0.1, 0.5]\npoints = 5\n",
+        )
+        .unwrap();
+        let f = s.factory(
+            &crate::config::load_str(
+                Path::new("t.toml"),
+                &format!("{DUFFING}[forcing]\nomega = 1.2\n"),
+            )
+            .unwrap(),
+        );
+        let m = f.model(0.3).unwrap();
+        assert_eq!((m.p.forcing, m.omega, m.p.alpha2), (0.3, 1.2, 0.5));
+    }
+
+    #[test]
+    fn bad_sweep_tables_name_the_key() {
+        let cases = [
+            (
+                "[sweep]\nrange = [0.2, 2.0]\npoints = 0\n",
+                "sweep.points",
+                "at least 1",
+            ),
+            (
+                "[sweep]\nrange = [0.2, 2.0]\npoints = -5\n",
+                "sweep.points",
+                "at least 1",
+            ),
+            (
+                "[sweep]\nrange = [2.0, 0.2]\npoints = 10\n",
+                "sweep.range",
+                "inverted",
+            ),
+            (
+                "[sweep]\nrange = [1.0, 1.0]\npoints = 10\n",
+                "sweep.range",
+                "empty",
+            ),
+            (
+                "[sweep]\nrange = [0.0, 1.0]\npoints = 10\n",
+                "sweep.range",
+                "must be > 0",
+            ),
+            (
+                "[sweep]\nrange = [0.2]\npoints = 10\n",
+                "sweep.range",
+                "[start, end]",
+            ),
+            (
+                "[sweep]\nrange = [0.2, 2.0]\n",
+                "sweep.range",
+                "needs `points`",
+            ),
+            ("[sweep]\nvalues = []\n", "sweep.values", "empty"),
+            (
+                "[sweep]\nvalues = [0.5, 0.4]\n",
+                "sweep.values",
+                "increasing",
+            ),
+            (
+                "[sweep]\nparameter = \"kp\"\nvalues = [1.0]\n",
+                "sweep.parameter",
+                "ship-derived",
+            ),
+            (
+                "[sweep]\nparameter = \"Omega\"\nvalues = [1.0]\n",
+                "sweep.parameter",
+                "unknown sweep parameter",
+            ),
+            (
+                "[sweep]\nvalues = [1.0]\ntransient_periods = 0\n",
+                "sweep.transient_periods",
+                ">= 1",
+            ),
+            (
+                "[sweep]\nvalues = [1.0]\nrecord_periods = 0\n",
+                "sweep.record_periods",
+                ">= 2",
+            ),
+            (
+                "[sweep]\nvalues = [1.0]\nrecord_periods = 10\np_max = 6\n",
+                "sweep.p_max",
+                "record_periods >= 12",
+            ),
+            (
+                "[sweep]\nvalues = [1.0]\ntolerance = -1.0\n",
+                "sweep.tolerance",
+                "out of range",
+            ),
+            (
+                "[forcing]\nomega = 1.0\n[sweep]\nvalues = [1.0]\n",
+                "forcing.omega",
+                "swept",
+            ),
+            (
+                "[sweep]\nparameter = \"F\"\nvalues = [1.0]\n",
+                "forcing",
+                "omega",
+            ),
+            (
+                "[sweep]\nparameter = \"F\"\nvalues = [-1.0, 1.0]\n",
+                "sweep.values",
+                ">= 0",
+            ),
+            (
+                "[sweep]\nvalues = [1.0]\nmode = \"sideways\"\n",
+                "",
+                "unknown variant",
+            ),
+            ("[sweep]\nvalues = [1.0]\npoint = 3\n", "", "unknown field"),
+            (
+                "[time]\nrecord_periods = 10\n[sweep]\nvalues = [1.0]\nrecord_periods = 10\n",
+                "sweep.record_periods",
+                "both",
+            ),
+        ];
+        for (extra, key, what) in cases {
+            let e = err(extra);
+            assert!(e.contains(what), "{extra:?}: {e}");
+            if !key.is_empty() {
+                assert!(e.contains(&format!("key `{key}`")), "{extra:?}: {e}");
+            }
+            assert!(e.starts_with("t.toml:"), "{e}");
+        }
+        assert!(err("").contains("needs a [sweep] table"));
+    }
+}
