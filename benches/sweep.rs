@@ -4,6 +4,9 @@
 //! - `bif_b/N=8`: variant B (RK4, 200 steps per forcing period, the lane-batched fast path)
 //!   with a small N that CI can afford; the throughput is in RK4 steps, so criterion's
 //!   "elem/s" is steps per second (ns per step = 1e9 / that).
+//! - `bif_a/N=2`: variant A (Dormand–Prince 5(4), rtol = atol = 1e-9, through the generic
+//!   driver and observers); the throughput is an estimate fixed in the code (the accepted steps
+//!   of these two points, counted once before timing), so "elem/s" is again steps per second.
 //! - `point/*`: one point (Ω = 1.1): the fast path on a single lane, a batch of
 //!   `ForcedRk4::LANES` points, and the same RK4 through the generic `integrate` driver.
 //!
@@ -12,11 +15,11 @@
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use std::hint::black_box;
-use yawdyn::integrate::State;
+use yawdyn::integrate::{AdaptiveOptions, Dopri5, State};
 use yawdyn::models::{Duffing, DuffingParams};
 use yawdyn::sweep::{
-    ForcedRk4, Grid, Mode, PointOptions, PointSolver, SweepOptions, SweepParameter, rk4_aligned,
-    run,
+    ForcedRk4, Grid, Mode, PointOptions, PointSolver, StepperSolver, SweepOptions, SweepParameter,
+    rk4_aligned, run,
 };
 
 const BIF: DuffingParams = DuffingParams {
@@ -42,6 +45,30 @@ fn bif_b(c: &mut Criterion) {
         ..SweepOptions::default()
     };
     g.bench_function("N=8", |b| {
+        b.iter(|| black_box(run(black_box(&grid), &make, &solver, &opts, &|_| {})))
+    });
+    g.finish();
+}
+
+fn bif_a(c: &mut Criterion) {
+    let mut g = c.benchmark_group("bif_a");
+    g.sample_size(10);
+    let grid = Grid::range(0.2, 2.0, 2).unwrap();
+    let make = SweepParameter::Omega.duffing_factory(BIF, 1.0).unwrap();
+    let adaptive = AdaptiveOptions {
+        rtol: 1e-9,
+        atol: 1e-9,
+        ..AdaptiveOptions::default()
+    };
+    let solver = StepperSolver::new("dopri5", move |_: &Duffing| Dopri5::new(adaptive));
+    let opts = SweepOptions {
+        mode: Mode::Independent,
+        ..SweepOptions::default()
+    };
+    // Count the steps once (setup, outside the timed closure).
+    let steps = run(&grid, &make, &solver, &opts, &|_| {}).totals().accepted;
+    g.throughput(Throughput::Elements(steps));
+    g.bench_function("N=2", |b| {
         b.iter(|| black_box(run(black_box(&grid), &make, &solver, &opts, &|_| {})))
     });
     g.finish();
@@ -78,6 +105,6 @@ criterion_group! {
     name = benches;
     // No HTML plots: they need a registered font (plotters without system fonts) and CI time.
     config = Criterion::default().without_plots();
-    targets = bif_b, point
+    targets = bif_b, bif_a, point
 }
 criterion_main!(benches);
