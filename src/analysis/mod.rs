@@ -4,4 +4,5 @@
 //! Everything here works on plain sampled data (`&[f64]`), never on an integrator, so it reads
 //! the same values the CSV writers read.
 
+pub mod period;
 pub mod spectrum;

@@ -29,6 +29,8 @@ pub enum Command {
     /// Frequency-response curves by harmonic balance or shooting: folds, stability, Floquet
     /// multipliers (paper Figs 3-4).
     Hbm(crate::cmd_hbm::HbmArgs),
+    /// Sweep a parameter: bifurcation diagram, amplitude with forward/backward hysteresis.
+    Sweep(crate::cmd_sweep::SweepArgs),
 }
 
 /// `yawdyn params`.

@@ -9,6 +9,7 @@ mod cmd_compare;
 mod cmd_hbm;
 mod cmd_params;
 mod cmd_simulate;
+mod cmd_sweep;
 mod cmd_trial;
 mod cmd_turn;
 mod figures;
@@ -78,5 +79,6 @@ fn run(cli: args::Cli) -> Result<(), Failure> {
         args::Command::Trial(a) => cmd_trial::run(&a),
         args::Command::Compare(a) => cmd_compare::run(&a),
         args::Command::Hbm(a) => cmd_hbm::run(&a),
+        args::Command::Sweep(a) => cmd_sweep::run(&a),
     }
 }
