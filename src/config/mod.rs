@@ -6,9 +6,11 @@
 //! [`raw::RawConfig`] and validate it with the same [`Source::error`] helper.
 
 pub mod abkowitz;
+pub mod hbm;
 pub mod raw;
 pub mod sea_state;
 mod spec;
+pub mod sweep;
 
 pub use spec::{IntegratorSpec, ModelSpec, ShipModel, Spec, TimeSpec, WaveSource, load, load_str};
 

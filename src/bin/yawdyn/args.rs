@@ -26,6 +26,11 @@ pub enum Command {
     Trial(crate::cmd_trial::TrialArgs),
     /// The reduced yaw model (Eq 15) against the Abkowitz model: same autopilot, same wave.
     Compare(crate::cmd_compare::CompareArgs),
+    /// Frequency-response curves by harmonic balance or shooting: folds, stability, Floquet
+    /// multipliers (paper Figs 3-4).
+    Hbm(crate::cmd_hbm::HbmArgs),
+    /// Sweep a parameter: bifurcation diagram, amplitude with forward/backward hysteresis.
+    Sweep(crate::cmd_sweep::SweepArgs),
 }
 
 /// `yawdyn params`.

@@ -6,8 +6,10 @@
 
 mod args;
 mod cmd_compare;
+mod cmd_hbm;
 mod cmd_params;
 mod cmd_simulate;
+mod cmd_sweep;
 mod cmd_trial;
 mod cmd_turn;
 mod figures;
@@ -76,5 +78,7 @@ fn run(cli: args::Cli) -> Result<(), Failure> {
         args::Command::Turn(a) => cmd_turn::run(&a),
         args::Command::Trial(a) => cmd_trial::run(&a),
         args::Command::Compare(a) => cmd_compare::run(&a),
+        args::Command::Hbm(a) => cmd_hbm::run(&a),
+        args::Command::Sweep(a) => cmd_sweep::run(&a),
     }
 }
