@@ -68,6 +68,12 @@ pub enum MarkerShape {
     Cross,
     /// A six-spoke asterisk ✱ (the paper's "red asterisk").
     Star,
+    /// An open diamond ◇.
+    Diamond,
+    /// An open square □.
+    Square,
+    /// An open upward triangle △.
+    Triangle,
 }
 
 /// How a series is drawn. Sizes are in pixels.
@@ -97,6 +103,16 @@ pub enum Style {
         color: Rgb,
         /// Radius in pixels.
         radius: u32,
+    },
+    /// Opaque filled squares of `size × size` pixels on the pixel grid, for dense point clouds
+    /// (10^5–10^6 points, e.g. bifurcation diagrams): points falling on the same pixel are drawn
+    /// once, so the cost is bounded by the image size. In the legend a larger square shows the
+    /// colour.
+    Dots {
+        /// Colour.
+        color: Rgb,
+        /// Side in pixels (1 = single pixels).
+        size: u32,
     },
     /// Open markers.
     Markers {
@@ -188,6 +204,34 @@ pub struct Figure {
     pub size: (u32, u32),
     /// Legend corner (shown only if some series has a label).
     pub legend: LegendPosition,
+    /// Text notes at data coordinates (e.g. curve labels), drawn above and right of the point.
+    pub notes: Vec<Note>,
+    /// Equal scales on both axes (one data unit is as many pixels in x as in y): the shorter
+    /// range is widened about its centre to fill the axes rectangle. Needs a linear y axis.
+    pub equal_aspect: bool,
+}
+
+/// A text note on a figure, anchored at a data point (its lower left corner a few pixels above
+/// and right of the point). Notes outside the axes are left out.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Note {
+    /// Anchor abscissa (data units).
+    pub x: f64,
+    /// Anchor ordinate (data units).
+    pub y: f64,
+    /// The text.
+    pub text: String,
+}
+
+impl Note {
+    /// A note at `(x, y)`.
+    pub fn new(x: f64, y: f64, text: impl Into<String>) -> Self {
+        Self {
+            x,
+            y,
+            text: text.into(),
+        }
+    }
 }
 
 impl Default for Figure {
@@ -201,6 +245,8 @@ impl Default for Figure {
             log_y: false,
             size: (1200, 800),
             legend: LegendPosition::UpperRight,
+            notes: Vec::new(),
+            equal_aspect: false,
         }
     }
 }
@@ -616,7 +662,10 @@ struct Prepared {
     x_ticks: Ticks,
     y_ticks: Ticks,
     geometry: Vec<(Geometry, Style, Option<String>)>,
+    /// Notes inside the axes, in plot coordinates.
+    notes: Vec<((f64, f64), String)>,
     scale: f64,
+    size: (u32, u32),
 }
 
 fn check_size(path: &Path, (w, h): (u32, u32)) -> Result<(), PlotError> {
@@ -762,14 +811,7 @@ fn prepare(
     }
 
     let scale = font_scale(size);
-    let x_max_ticks = ((size.0 as f64 / (150.0 * scale)) as usize).clamp(3, 10);
-    let y_max_ticks = ((size.1 as f64 / (95.0 * scale)) as usize).clamp(3, 10);
-    let x_ticks = linear_ticks(x.0, x.1, x_max_ticks);
-    let y_ticks = if figure.log_y {
-        log_ticks(y.0, y.1, y_max_ticks)
-    } else {
-        linear_ticks(y.0, y.1, y_max_ticks)
-    };
+    let (x_ticks, y_ticks) = axis_ticks(x, y, figure.log_y, size);
 
     let rect = Rect {
         x0: x.0,
@@ -792,14 +834,37 @@ fn prepare(
                 (g, s.style, s.label.clone())
             })
             .collect();
+    let notes = figure
+        .notes
+        .iter()
+        .filter(|n| finite(n.x, n.y))
+        .map(|n| ((n.x, ty(n.y)), n.text.clone()))
+        .filter(|(q, _)| rect.contains(*q))
+        .collect();
     Ok(Prepared {
         x,
         y,
         x_ticks,
         y_ticks,
         geometry,
+        notes,
         scale,
+        size,
     })
+}
+
+/// The ticks of both axes of a figure of `size` pixels.
+fn axis_ticks(x: (f64, f64), y: (f64, f64), log_y: bool, size: (u32, u32)) -> (Ticks, Ticks) {
+    let scale = font_scale(size);
+    let x_max_ticks = ((size.0 as f64 / (150.0 * scale)) as usize).clamp(3, 10);
+    let y_max_ticks = ((size.1 as f64 / (95.0 * scale)) as usize).clamp(3, 10);
+    let x_ticks = linear_ticks(x.0, x.1, x_max_ticks);
+    let y_ticks = if log_y {
+        log_ticks(y.0, y.1, y_max_ticks)
+    } else {
+        linear_ticks(y.0, y.1, y_max_ticks)
+    };
+    (x_ticks, y_ticks)
 }
 
 /// Font scale of a figure of `size` pixels relative to 1200 × 800.
@@ -1402,23 +1467,40 @@ fn render(path: &Path, area: &Area<'_>, figure: &Figure, p: &Prepared) -> Result
             "a panel of {w} x {h} px is too small for its labels and title"
         )));
     }
-    let sx = (r - l) as f64 / (p.x.1 - p.x.0);
-    let sy = (b - t) as f64 / (p.y.1 - p.y.0);
-    let px_x = |x: f64| l as f64 + (x - p.x.0) * sx;
-    let px_y = |y: f64| b as f64 - (y - p.y.0) * sy;
+    // Equal scales: widen the shorter range about its centre, and tick it anew.
+    let equal;
+    let (px_range, py_range, x_ticks, y_ticks) = if figure.equal_aspect && !figure.log_y {
+        let ux = (p.x.1 - p.x.0) / (r - l) as f64;
+        let uy = (p.y.1 - p.y.0) / (b - t) as f64;
+        let u = ux.max(uy);
+        let widen = |(lo, hi): (f64, f64), n: i32| {
+            let c = 0.5 * (lo + hi);
+            let half = 0.5 * u * n as f64;
+            (c - half, c + half)
+        };
+        let (xr, yr) = (widen(p.x, r - l), widen(p.y, b - t));
+        equal = axis_ticks(xr, yr, false, p.size);
+        (xr, yr, &equal.0, &equal.1)
+    } else {
+        (p.x, p.y, &p.x_ticks, &p.y_ticks)
+    };
+    let sx = (r - l) as f64 / (px_range.1 - px_range.0);
+    let sy = (b - t) as f64 / (py_range.1 - py_range.0);
+    let px_x = |x: f64| l as f64 + (x - px_range.0) * sx;
+    let px_y = |y: f64| b as f64 - (y - py_range.0) * sy;
     let to_px = |q: (f64, f64)| (px_x(q.0).round() as i32, px_y(q.1).round() as i32);
     let inside_x = |x: i32| x > l + m.frame && x < r - m.frame;
     let inside_y = |y: i32| y > t + m.frame && y < b - m.frame;
 
     // Grid.
     let grid = RGBColor(224, 224, 224);
-    for &v in &p.x_ticks.values {
+    for &v in &x_ticks.values {
         let x = px_x(v).round() as i32;
         if inside_x(x) {
             line1(area, (x, t), (x, b), grid).map_err(|e| err(&e))?;
         }
     }
-    for &v in &p.y_ticks.values {
+    for &v in &y_ticks.values {
         let y = px_y(v).round() as i32;
         if inside_y(y) {
             line1(area, (l, y), (r, y), grid).map_err(|e| err(&e))?;
@@ -1453,8 +1535,13 @@ fn render(path: &Path, area: &Area<'_>, figure: &Figure, p: &Prepared) -> Result
                 }
             }
             Geometry::Points(points) => {
-                for &q in points {
-                    marker(area, to_px(q), style).map_err(|e| err(&e))?;
+                if let Style::Dots { color, size } = *style {
+                    dots(area, points.iter().map(|&q| to_px(q)), color, size)
+                        .map_err(|e| err(&e))?;
+                } else {
+                    for &q in points {
+                        marker(area, to_px(q), style).map_err(|e| err(&e))?;
+                    }
                 }
             }
         }
@@ -1474,7 +1561,7 @@ fn render(path: &Path, area: &Area<'_>, figure: &Figure, p: &Prepared) -> Result
         }
     }
     let fw = m.frame;
-    for &v in &p.x_ticks.values {
+    for &v in &x_ticks.values {
         let x = px_x(v).round() as i32;
         if x >= l && x <= r {
             for k in 0..fw {
@@ -1484,7 +1571,7 @@ fn render(path: &Path, area: &Area<'_>, figure: &Figure, p: &Prepared) -> Result
             }
         }
     }
-    for &v in &p.y_ticks.values {
+    for &v in &y_ticks.values {
         let y = px_y(v).round() as i32;
         if y >= t && y <= b {
             for k in 0..fw {
@@ -1497,7 +1584,7 @@ fn render(path: &Path, area: &Area<'_>, figure: &Figure, p: &Prepared) -> Result
 
     // Tick labels.
     let x_label_top = b as f64 + fw as f64 + tick_len + gap;
-    for (v, label) in p.x_ticks.values.iter().zip(&p.x_ticks.labels) {
+    for (v, label) in x_ticks.values.iter().zip(&x_ticks.labels) {
         let x = px_x(*v);
         if x >= l as f64 - 0.5 && x <= r as f64 + 0.5 {
             tick_label
@@ -1512,7 +1599,7 @@ fn render(path: &Path, area: &Area<'_>, figure: &Figure, p: &Prepared) -> Result
         }
     }
     let y_label_right = l as f64 - fw as f64 - tick_len - gap;
-    for (v, label) in p.y_ticks.values.iter().zip(&p.y_ticks.labels) {
+    for (v, label) in y_ticks.values.iter().zip(&y_ticks.labels) {
         let y = px_y(*v);
         if y >= t as f64 - 0.5 && y <= b as f64 + 0.5 {
             tick_label
@@ -1569,7 +1656,51 @@ fn render(path: &Path, area: &Area<'_>, figure: &Figure, p: &Prepared) -> Result
             .map_err(|e| err(&e))?;
     }
 
+    // Notes, over the data, under the legend.
+    let note = Typesetter::new(face, m.legend);
+    let off = 0.3 * m.legend as f64;
+    for (q, text) in &p.notes {
+        let (x, y) = (px_x(q.0) + off, px_y(q.1) - off - note.digit_height());
+        note.draw(area, text, (x, y), HAlign::Left, VAlign::CapTop, false)
+            .map_err(|e| err(&e))?;
+    }
+
     draw_legend(area, figure.legend, p, &m, face, (l, r, t, b)).map_err(|e| err(&e))?;
+    Ok(())
+}
+
+/// Draws opaque `size × size` squares at the pixel centres `centres`, each covered pixel once
+/// (a coverage mask of the drawing area), in a fixed order so the output is deterministic.
+fn dots<E: std::error::Error + Send + Sync>(
+    area: &DrawingArea<impl DrawingBackend<ErrorType = E>, Shift>,
+    centres: impl Iterator<Item = (i32, i32)>,
+    color: Rgb,
+    size: u32,
+) -> Result<(), DrawingAreaErrorKind<E>> {
+    let (w, h) = area.dim_in_pixel();
+    let (w, h) = (w as i32, h as i32);
+    let s = size.clamp(1, 64) as i32;
+    let lo = -(s - 1) / 2;
+    let mut mask = vec![false; (w.max(0) as usize) * (h.max(0) as usize)];
+    for (cx, cy) in centres {
+        for dy in lo..lo + s {
+            let y = cy + dy;
+            if y < 0 || y >= h {
+                continue;
+            }
+            for dx in lo..lo + s {
+                let x = cx + dx;
+                if x >= 0 && x < w {
+                    mask[(y * w + x) as usize] = true;
+                }
+            }
+        }
+    }
+    let c = color.to_plotters();
+    for (i, _) in mask.iter().enumerate().filter(|(_, m)| **m) {
+        let i = i as i32;
+        area.draw_pixel((i % w, i / w), &c)?;
+    }
     Ok(())
 }
 
@@ -1669,6 +1800,14 @@ fn marker<E: std::error::Error + Send + Sync>(
         Style::Points { color, radius } => {
             area.draw(&Circle::new(c, radius.max(1), color.to_plotters().filled()))?;
         }
+        Style::Dots { color, size } => {
+            // The legend sample: a square large enough to show the colour.
+            let half = (size.max(5) as i32 * 2).min(9) / 2 + 1;
+            area.draw(&Rectangle::new(
+                [(c.0 - half, c.1 - half), (c.0 + half, c.1 + half)],
+                color.to_plotters().filled(),
+            ))?;
+        }
         Style::Markers {
             color,
             shape,
@@ -1687,6 +1826,24 @@ fn marker<E: std::error::Error + Send + Sync>(
                 }
                 MarkerShape::Cross => &[45.0, 135.0],
                 MarkerShape::Star => &[90.0, 30.0, 150.0],
+                MarkerShape::Diamond | MarkerShape::Square | MarkerShape::Triangle => {
+                    let corners: &[(f64, f64)] = match shape {
+                        MarkerShape::Diamond => &[(0.0, -1.0), (1.0, 0.0), (0.0, 1.0), (-1.0, 0.0)],
+                        MarkerShape::Square => {
+                            &[(-0.8, -0.8), (0.8, -0.8), (0.8, 0.8), (-0.8, 0.8)]
+                        }
+                        _ => &[(0.0, -1.0), (0.9, 0.6), (-0.9, 0.6)],
+                    };
+                    let mut px: Vec<(i32, i32)> = corners
+                        .iter()
+                        .map(|&(dx, dy)| {
+                            (c.0 + (r * dx).round() as i32, c.1 + (r * dy).round() as i32)
+                        })
+                        .collect();
+                    px.push(px[0]);
+                    stroke(area, &px, color, width)?;
+                    &[]
+                }
             };
             for deg in spokes {
                 let (s, co) = deg.to_radians().sin_cos();
@@ -1772,7 +1929,7 @@ fn draw_legend<E: std::error::Error + Send + Sync>(
                     stroke(area, &piece, color, width)?;
                 }
             }
-            Style::Points { .. } | Style::Markers { .. } => {
+            Style::Points { .. } | Style::Markers { .. } | Style::Dots { .. } => {
                 marker(area, ((x0 + x1) / 2, cy), style)?
             }
         }

@@ -1,24 +1,56 @@
-//! The sweep's figures, drawn from the same [`SweepResult`] the CSV writers read:
+//! The sweep's figures, drawn with the house figure style ([`crate::output::plot`]) from the
+//! same [`SweepResult`] the CSV writers read:
 //! - `bifurcation.png`: the Poincaré points `y(t_n)` against the parameter (the paper's Fig 6
-//!   and 11 style), one translucent dot of 2×2 pixels per point (single pixels above 3·10^5
-//!   points), so that 10^5–10^6 points stay readable; forward and backward passes in two
-//!   colours, the forward dots one pixel larger so that coinciding passes show both;
-//! - `amplitude.png`: the response amplitude against the parameter, forward ○ and backward ✱
-//!   (the paper's Fig 5(a) style).
+//!   and 11 style) as small opaque squares ([`Style::Dots`]), 5, 3, 2 or 1 pixels wide as the
+//!   points cover more distinct pixels (a few periodic branches get bold dots, a chaotic cloud
+//!   of 10^5–10^6 points fine ones); the forward pass blue, the backward pass red, drawn on top
+//!   of larger forward dots so that where both passes agree the blue shows as a rim; a legend
+//!   when there are two passes; one colour (blue) for a single pass;
+//! - `amplitude.png`: the response amplitude against the parameter, forward ○ blue and
+//!   backward ✱ red (the paper's Fig 5(a) style).
 //!
-//! Failed points are left out of both (they are rows of `summary.csv`). Text uses the
-//! embedded DejaVu Sans ([`crate::output::font::ensure_font`]).
+//! Failed points are left out of both (they are rows of `summary.csv`).
 
-use super::output::temp_path;
 use super::run::{Direction, SweepResult};
-use plotters::coord::Shift;
-use plotters::prelude::*;
+use crate::output::plot::{self, Figure, LegendPosition, MarkerShape, Rgb, Series, Style};
 use std::path::{Path, PathBuf};
 
 /// File name of the bifurcation diagram.
 pub const BIFURCATION_FILE: &str = "bifurcation.png";
 /// File name of the amplitude plot.
 pub const AMPLITUDE_FILE: &str = "amplitude.png";
+
+/// The dot side in pixels for `distinct` occupied pixels: big dots for a few periodic
+/// branches, small ones for dense (chaotic) clouds so that their structure stays visible.
+fn dot_size(distinct: usize) -> u32 {
+    match distinct {
+        0..=6_000 => 5,
+        6_001..=40_000 => 3,
+        40_001..=400_000 => 2,
+        _ => 1,
+    }
+}
+
+/// The number of distinct pixels of a `size` image the points fall on (with `x`, `y` ranges
+/// mapped onto the whole image).
+fn distinct_cells(
+    points: impl Iterator<Item = (f64, f64)>,
+    x: (f64, f64),
+    y: (f64, f64),
+    size: (u32, u32),
+) -> usize {
+    let (w, h) = (size.0.max(1) as f64, size.1.max(1) as f64);
+    let mut cells: Vec<u64> = points
+        .map(|(a, b)| {
+            let i = ((a - x.0) / (x.1 - x.0) * w).clamp(0.0, w) as u64;
+            let j = ((b - y.0) / (y.1 - y.0) * h).clamp(0.0, h) as u64;
+            (i << 32) | j
+        })
+        .collect();
+    cells.sort_unstable();
+    cells.dedup();
+    cells.len()
+}
 
 /// A figure that could not be drawn or written.
 #[derive(Debug, thiserror::Error)]
@@ -54,22 +86,18 @@ impl Default for PlotOptions {
     }
 }
 
-const FORWARD: RGBColor = RGBColor(31, 90, 200);
-const BACKWARD: RGBColor = RGBColor(210, 40, 40);
-const INDEPENDENT: RGBColor = RGBColor(0, 0, 0);
-
-fn colour(d: Direction) -> RGBColor {
+/// The colour of a pass: blue for forward (and a single pass), red for backward.
+fn colour(d: Direction) -> Rgb {
     match d {
-        Direction::Independent => INDEPENDENT,
-        Direction::Forward => FORWARD,
-        Direction::Backward => BACKWARD,
+        Direction::Independent | Direction::Forward => Rgb::BLUE,
+        Direction::Backward => Rgb::RED,
     }
 }
 
-fn err(path: &Path) -> impl Fn(String) -> PlotError + '_ {
-    move |message| PlotError {
+fn wrap(path: &Path, e: plot::PlotError) -> PlotError {
+    PlotError {
         path: path.to_path_buf(),
-        message,
+        message: e.to_string(),
     }
 }
 
@@ -91,29 +119,50 @@ fn padded_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - 0.04 * span, hi + 0.04 * span)
 }
 
-/// Draws into a temporary file next to `path` and renames it into place.
-fn draw_png<F>(path: &Path, opts: &PlotOptions, draw: F) -> Result<(), PlotError>
-where
-    F: FnOnce(&DrawingArea<BitMapBackend<'_>, Shift>) -> Result<(), String>,
-{
-    crate::output::font::ensure_font();
-    let tmp = temp_path(path);
-    let res = (|| {
-        let root = BitMapBackend::new(&tmp, (opts.width, opts.height)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| e.to_string())?;
-        draw(&root)?;
-        root.present().map_err(|e| e.to_string())?;
-        drop(root);
-        std::fs::rename(&tmp, path).map_err(|e| e.to_string())
-    })();
-    if res.is_err() {
-        let _ = std::fs::remove_file(&tmp);
+fn frame(opts: &PlotOptions, y_label: &str) -> Figure {
+    Figure {
+        size: (opts.width, opts.height),
+        ..Figure::new(opts.title.as_str(), opts.param_label.as_str(), y_label)
     }
-    res.map_err(err(path))
 }
 
-fn directions(result: &SweepResult) -> &'static [Direction] {
-    result.mode.directions()
+/// Draws the figure; without any series (every point failed) an empty frame with a note.
+fn draw_or_empty(
+    path: &Path,
+    mut figure: Figure,
+    mut series: Vec<Series<'_>>,
+) -> Result<(), PlotError> {
+    if series.is_empty() {
+        let (x, y) = (
+            figure.x_range.unwrap_or((0.0, 1.0)),
+            figure.y_range.unwrap_or((0.0, 1.0)),
+        );
+        let (cx, cy) = (0.5 * (x.0 + x.1), 0.5 * (y.0 + y.1));
+        figure.notes.push(plot::Note::new(
+            x.0 + 0.35 * (x.1 - x.0),
+            cy,
+            "no successful point",
+        ));
+        series.push(Series::new(
+            vec![cx],
+            vec![cy],
+            Style::Dots {
+                color: Rgb(255, 255, 255),
+                size: 1,
+            },
+        ));
+    }
+    plot::draw(path, &figure, &series).map_err(|e| wrap(path, e))
+}
+
+/// The `(parameter, y)` Poincaré points of pass `d` (successful points only).
+fn poincare(result: &SweepResult, d: Direction) -> (Vec<f64>, Vec<f64>) {
+    result
+        .pass(d)
+        .filter_map(|p| p.result.outcome.as_ref().ok().map(|r| (p.param, r)))
+        .flat_map(|(x, r)| r.poincare.iter().map(move |q| (x, q[0])))
+        .filter(|(_, y)| y.is_finite())
+        .unzip()
 }
 
 /// Draws `bifurcation.png` (see the module docs) to `path`.
@@ -122,83 +171,50 @@ pub fn bifurcation_png(
     result: &SweepResult,
     opts: &PlotOptions,
 ) -> Result<(), PlotError> {
-    let n_points: usize = result
-        .points
-        .iter()
-        .map(|p| p.result.outcome.as_ref().map_or(0, |r| r.poincare.len()))
-        .sum();
-    // Up to 3·10^5 points: 2×2-pixel dots; denser diagrams single, fainter pixels, so that
-    // repeated points build up instead of blotting out the structure.
-    let (dot, alpha) = if n_points > 300_000 {
-        (1, 0.4)
-    } else {
-        (2, 0.6)
+    let dirs = result.mode.directions();
+    let passes: Vec<(Direction, (Vec<f64>, Vec<f64>))> =
+        dirs.iter().map(|&d| (d, poincare(result, d))).collect();
+    let x_range = padded_range(result.points.iter().map(|p| p.param));
+    let y_range = padded_range(passes.iter().flat_map(|(_, (_, y))| y.iter().copied()));
+    let distinct = distinct_cells(
+        passes
+            .iter()
+            .flat_map(|(_, (x, y))| x.iter().copied().zip(y.iter().copied())),
+        x_range,
+        y_range,
+        (opts.width, opts.height),
+    );
+    let dot = dot_size(distinct);
+    let figure = Figure {
+        x_range: Some(x_range),
+        y_range: Some(y_range),
+        legend: LegendPosition::UpperRight,
+        ..frame(opts, "Poincaré section y(2πn/Ω)")
     };
-    let (x0, x1) = padded_range(result.points.iter().map(|p| p.param));
-    let (y0, y1) = padded_range(result.points.iter().flat_map(|p| {
-        p.result
-            .outcome
-            .as_ref()
-            .map(|r| r.poincare.iter().map(|q| q[0]).collect::<Vec<_>>())
-            .unwrap_or_default()
-    }));
-    draw_png(path, opts, |root| {
-        let mut chart = ChartBuilder::on(root)
-            .caption(&opts.title, ("sans-serif", 28))
-            .margin(24)
-            .x_label_area_size(60)
-            .y_label_area_size(90)
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(|e| e.to_string())?;
-        chart
-            .configure_mesh()
-            .disable_mesh()
-            .x_desc(opts.param_label.as_str())
-            .y_desc("y(t_n), t_n = 2πn/Ω")
-            .label_style(("sans-serif", 20))
-            .axis_desc_style(("sans-serif", 24))
-            .draw()
-            .map_err(|e| e.to_string())?;
-        let dirs = directions(result);
-        for &d in dirs {
-            let c = colour(d);
-            let pts = result
-                .pass(d)
-                .filter_map(|p| p.result.outcome.as_ref().ok().map(|r| (p.param, r)))
-                .flat_map(|(x, r)| r.poincare.iter().map(move |q| (x, q[0])));
-            // With two passes the forward dots are one pixel larger, so that where both passes
-            // agree the backward dot sits visibly inside the forward one.
-            let dot = if d == Direction::Forward && dirs.len() > 1 {
-                dot + 1
+    let two = passes.iter().filter(|(_, (x, _))| !x.is_empty()).count() > 1;
+    let series: Vec<Series<'_>> = passes
+        .into_iter()
+        .filter(|(_, (x, _))| !x.is_empty())
+        .map(|(d, (x, y))| {
+            // With two passes the forward dots are one pixel larger, so that where both
+            // passes agree the backward dot sits visibly inside the forward one.
+            let size = if two && d == Direction::Forward {
+                dot + if dot >= 3 { 2 } else { 1 }
             } else {
                 dot
             };
-            let style = c.mix(alpha).filled();
-            let series = if dot == 1 {
-                chart.draw_series(pts.map(|(x, y)| Pixel::new((x, y), c.mix(alpha))))
-            } else {
-                chart.draw_series(pts.map(|(x, y)| {
-                    EmptyElement::at((x, y)) + Rectangle::new([(0, 0), (dot - 1, dot - 1)], style)
-                }))
-            }
-            .map_err(|e| e.to_string())?;
-            if dirs.len() > 1 {
-                series.label(d.name()).legend(move |(x, y)| {
-                    Rectangle::new([(x - 6, y - 6), (x + 6, y + 6)], c.filled())
-                });
-            }
-        }
-        if dirs.len() > 1 {
-            chart
-                .configure_series_labels()
-                .label_font(("sans-serif", 22))
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .draw()
-                .map_err(|e| e.to_string())?;
-        }
-        Ok(())
-    })
+            let s = Series::new(
+                x,
+                y,
+                Style::Dots {
+                    color: colour(d),
+                    size,
+                },
+            );
+            if two { s.with_label(d.name()) } else { s }
+        })
+        .collect();
+    draw_or_empty(path, figure, series)
 }
 
 /// Draws `amplitude.png` (see the module docs) to `path`.
@@ -207,7 +223,7 @@ pub fn amplitude_png(
     result: &SweepResult,
     opts: &PlotOptions,
 ) -> Result<(), PlotError> {
-    let amp = |d: Direction| {
+    let amp = |d: Direction| -> (Vec<f64>, Vec<f64>) {
         result
             .pass(d)
             .filter_map(|p| {
@@ -218,79 +234,79 @@ pub fn amplitude_png(
                     .map(|r| (p.param, r.amplitude))
             })
             .filter(|(_, a)| a.is_finite())
-            .collect::<Vec<_>>()
+            .unzip()
     };
-    let (x0, x1) = padded_range(result.points.iter().map(|p| p.param));
-    let all: Vec<f64> = directions(result)
+    let dirs = result.mode.directions();
+    let passes: Vec<(Direction, (Vec<f64>, Vec<f64>))> = dirs
         .iter()
-        .flat_map(|&d| amp(d))
-        .map(|(_, a)| a)
+        .map(|&d| (d, amp(d)))
+        .filter(|(_, (x, _))| !x.is_empty())
         .collect();
-    let (_, y1) = padded_range(all.iter().copied().chain([0.0]));
-    draw_png(path, opts, |root| {
-        let mut chart = ChartBuilder::on(root)
-            .caption(&opts.title, ("sans-serif", 28))
-            .margin(24)
-            .x_label_area_size(60)
-            .y_label_area_size(90)
-            .build_cartesian_2d(x0..x1, 0.0..y1)
-            .map_err(|e| e.to_string())?;
-        chart
-            .configure_mesh()
-            .disable_mesh()
-            .x_desc(opts.param_label.as_str())
-            .y_desc("amplitude (max y − min y)/2")
-            .label_style(("sans-serif", 20))
-            .axis_desc_style(("sans-serif", 24))
-            .draw()
-            .map_err(|e| e.to_string())?;
-        for &d in directions(result) {
-            let style = ShapeStyle::from(&colour(d)).stroke_width(2);
-            // Backward ✱ (a six-armed asterisk of radius 6 px), otherwise ○ (radius 5 px).
-            if d == Direction::Backward {
-                chart
-                    .draw_series(amp(d).into_iter().map(|p| {
-                        EmptyElement::at(p) + PathElement::new(asterisk_path((0, 0), 6), style)
-                    }))
-                    .map_err(|e| e.to_string())?
-                    .label(d.name())
-                    .legend(move |p| PathElement::new(asterisk_path(p, 6), style));
+    let (_, y1) = padded_range(
+        passes
+            .iter()
+            .flat_map(|(_, (_, y))| y.iter().copied())
+            .chain([0.0]),
+    );
+    let figure = Figure {
+        x_range: Some(padded_range(result.points.iter().map(|p| p.param))),
+        y_range: Some((0.0, y1)),
+        legend: LegendPosition::UpperRight,
+        ..frame(opts, "amplitude (max y − min y)/2")
+    };
+    let scale = (opts.width as f64 / 1600.0)
+        .min(opts.height as f64 / 1000.0)
+        .max(0.4);
+    let px = |v: f64| (v * scale).round().max(4.0) as u32;
+    let series: Vec<Series<'_>> = passes
+        .into_iter()
+        .map(|(d, (x, y))| {
+            let (shape, size) = if d == Direction::Backward {
+                (MarkerShape::Star, px(15.0))
             } else {
-                chart
-                    .draw_series(
-                        amp(d)
-                            .into_iter()
-                            .map(|p| EmptyElement::at(p) + Circle::new((0, 0), 5, style)),
-                    )
-                    .map_err(|e| e.to_string())?
-                    .label(d.name())
-                    .legend(move |p| Circle::new(p, 5, style));
-            }
-        }
-        chart
-            .configure_series_labels()
-            .label_font(("sans-serif", 22))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .draw()
-            .map_err(|e| e.to_string())?;
-        Ok(())
-    })
+                (MarkerShape::Circle, px(12.0))
+            };
+            Series::new(
+                x,
+                y,
+                Style::Markers {
+                    color: colour(d),
+                    shape,
+                    size,
+                    width: 2,
+                },
+            )
+            .with_label(d.name())
+        })
+        .collect();
+    draw_or_empty(path, figure, series)
 }
 
-/// The three strokes of a six-armed asterisk of radius `r` around `(x, y)` (pixels) as one
-/// polyline.
-fn asterisk_path((x, y): (i32, i32), r: i32) -> Vec<(i32, i32)> {
-    let dx = (r as f64 * 0.866).round() as i32;
-    let dy = (r as f64 * 0.5).round() as i32;
-    vec![
-        (x, y - r),
-        (x, y + r),
-        (x, y),
-        (x - dx, y - dy),
-        (x + dx, y + dy),
-        (x, y),
-        (x - dx, y + dy),
-        (x + dx, y - dy),
-    ]
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ranges_are_padded_and_never_empty() {
+        assert_eq!(padded_range([0.0, 1.0].into_iter()), (-0.04, 1.04));
+        assert_eq!(padded_range([f64::NAN].into_iter()), (-1.0, 1.0));
+        assert_eq!(padded_range([2.0, 2.0].into_iter()), (1.9, 2.1));
+        assert_eq!(padded_range([0.0].into_iter()), (-1.0, 1.0));
+    }
+
+    #[test]
+    fn dots_shrink_as_the_cloud_grows() {
+        let r = (0.0, 1.0);
+        // 200 copies of 3 points: 3 cells, bold dots.
+        let few = (0..600).map(|i| ([0.1, 0.5, 0.9][i % 3], 0.5));
+        let d = distinct_cells(few, r, r, (100, 100));
+        assert_eq!(d, 3);
+        assert_eq!(dot_size(d), 5);
+        // A 300 x 300 lattice on a 1000 x 1000 image: 90 000 cells.
+        let cloud = (0..90_000).map(|k| ((k % 300) as f64 / 300.0, (k / 300) as f64 / 300.0));
+        let d = distinct_cells(cloud, r, r, (1000, 1000));
+        assert_eq!(d, 90_000);
+        assert_eq!(dot_size(d), 2);
+        assert_eq!(dot_size(1_000_000), 1);
+    }
 }
