@@ -1,22 +1,54 @@
-//! `frequency_response.png` and `stability.png` (the paper's Figs 3(a), 3(b), 4), drawn with
-//! plotters from the same [`Response`] values the CSV writers read.
+//! `frequency_response.png` and `stability.png` (the paper's Figs 3(a), 3(b), 4), drawn in the
+//! house figure style ([`crate::output::plot`]) from the same [`Response`] values the CSV
+//! writers read.
 //!
 //! Stable parts are blue solid lines, unstable parts red dashed lines (the paper's colours),
-//! folds black diamonds, period doublings green triangles, branch points magenta squares; a
-//! sweep's amplitudes are red open circles. Each curve is labelled with its forcing F.
+//! parts without a stability verdict grey; folds are black open diamonds, period doublings
+//! green triangles, branch points magenta squares; a sweep's amplitudes are red open circles.
+//! Each curve is labelled with its forcing F at its peak.
 
-use super::output::{OutputError, SweepPoint, temp_name};
+use super::output::{OutputError, SweepPoint};
 use super::{Response, ResponsePoint};
 use crate::continuation::{SpecialKind, StabilityKind};
-use plotters::prelude::*;
+use crate::output::plot::{self, Figure, LegendPosition, MarkerShape, Note, Rgb, Series, Style};
 use std::path::Path;
 
-const STABLE: RGBColor = RGBColor(31, 90, 200);
-const UNSTABLE: RGBColor = RGBColor(215, 40, 40);
-const UNKNOWN: RGBColor = RGBColor(90, 90, 90);
-const FONT: &str = "sans-serif";
+const UNKNOWN: Rgb = Rgb(110, 110, 110);
+const GREEN: Rgb = Rgb(20, 140, 60);
+const MAGENTA: Rgb = Rgb(180, 30, 180);
 
 type ValueFn = fn(&nalgebra::Complex<f64>) -> f64;
+
+/// The three stability classes: stable, unstable, not computed.
+const CLASSES: [Option<bool>; 3] = [Some(true), Some(false), None];
+
+fn class_style(stable: Option<bool>) -> (Style, &'static str) {
+    match stable {
+        Some(true) => (
+            Style::Line {
+                color: Rgb::BLUE,
+                width: 3,
+            },
+            "stable",
+        ),
+        Some(false) => (
+            Style::Dashed {
+                color: Rgb::RED,
+                width: 3,
+                dash: 12,
+                gap: 8,
+            },
+            "unstable",
+        ),
+        None => (
+            Style::Line {
+                color: UNKNOWN,
+                width: 2,
+            },
+            "stability not computed",
+        ),
+    }
+}
 
 /// Consecutive runs of equal stability, each run starting at the last point of the previous one
 /// so the curve has no gaps.
@@ -47,11 +79,51 @@ fn runs<T: Copy>(
     out
 }
 
-fn style(stable: Option<bool>) -> RGBColor {
-    match stable {
-        Some(true) => STABLE,
-        Some(false) => UNSTABLE,
-        None => UNKNOWN,
+/// Appends the runs of class `class` to `(x, y)`, separated by NaN (a break in the line).
+fn append_class(
+    xy: &mut (Vec<f64>, Vec<f64>),
+    runs: &[(Option<bool>, Vec<(f64, f64)>)],
+    class: Option<bool>,
+) {
+    for (_, run) in runs.iter().filter(|(s, _)| *s == class) {
+        if !xy.0.is_empty() {
+            xy.0.push(f64::NAN);
+            xy.1.push(f64::NAN);
+        }
+        for &(x, y) in run {
+            xy.0.push(x);
+            xy.1.push(y);
+        }
+    }
+}
+
+/// One series per stability class present in `runs`, labelled on first use.
+fn class_series(
+    runs: &[(Option<bool>, Vec<(f64, f64)>)],
+    series: &mut Vec<Series<'static>>,
+    labelled: &mut [bool; 3],
+) {
+    for (k, class) in CLASSES.into_iter().enumerate() {
+        let mut xy = (Vec::new(), Vec::new());
+        append_class(&mut xy, runs, class);
+        if !xy.0.iter().any(|v| v.is_finite()) {
+            continue;
+        }
+        let (style, name) = class_style(class);
+        let s = Series::new(xy.0, xy.1, style);
+        series.push(if labelled[k] {
+            s
+        } else {
+            labelled[k] = true;
+            s.with_label(name)
+        });
+    }
+}
+
+fn plot_err(path: &Path, e: plot::PlotError) -> OutputError {
+    OutputError::Plot {
+        path: path.to_path_buf(),
+        message: e.to_string(),
     }
 }
 
@@ -70,20 +142,6 @@ fn range_of(vals: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo, hi)
 }
 
-fn plot_err(path: &Path) -> impl Fn(String) -> OutputError + '_ {
-    move |message| OutputError::Plot {
-        path: path.to_path_buf(),
-        message,
-    }
-}
-
-fn finish(tmp: &Path, path: &Path) -> Result<(), OutputError> {
-    std::fs::rename(tmp, path).map_err(|source| OutputError::Io {
-        path: path.to_path_buf(),
-        source,
-    })
-}
-
 /// Draws the amplitude–frequency curves of all `responses` (one per forcing level) in one
 /// figure, with an optional sweep overlay (points with status `ok`).
 pub fn frequency_response_png(
@@ -92,250 +150,223 @@ pub fn frequency_response_png(
     sweep: Option<&[SweepPoint]>,
     title: &str,
 ) -> Result<(), OutputError> {
-    crate::output::font::ensure_font();
-    let err = plot_err(path);
-    let tmp = temp_name(path);
-    {
-        let root = BitMapBackend::new(&tmp, (1100, 760)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
-        let sweep_ok: Vec<&SweepPoint> = sweep
-            .unwrap_or(&[])
+    let sweep_ok: Vec<&SweepPoint> = sweep
+        .unwrap_or(&[])
+        .iter()
+        .filter(|s| s.status == "ok" && s.param.is_finite() && s.amplitude.is_finite())
+        .collect();
+    let (x0, x1) = range_of(
+        responses
             .iter()
-            .filter(|s| s.status == "ok" && s.param.is_finite() && s.amplitude.is_finite())
-            .collect();
-        let (x0, x1) = range_of(
-            responses
-                .iter()
-                .flat_map(|r| r.points.iter().map(|p| p.omega))
-                .chain(sweep_ok.iter().map(|s| s.param)),
-        );
-        let (_, y1) = range_of(
-            responses
-                .iter()
-                .flat_map(|r| r.points.iter().map(|p| p.amplitude))
-                .chain(sweep_ok.iter().map(|s| s.amplitude)),
-        );
-        let mut chart = ChartBuilder::on(&root)
-            .caption(title, (FONT, 24))
-            .margin(16)
-            .x_label_area_size(50)
-            .y_label_area_size(70)
-            .build_cartesian_2d(x0..x1, 0.0..y1 * 1.08)
-            .map_err(|e| err(e.to_string()))?;
-        chart
-            .configure_mesh()
-            .x_desc("Ω (forcing frequency)")
-            .y_desc("amplitude (max y − min y)/2")
-            .label_style((FONT, 16))
-            .axis_desc_style((FONT, 18))
-            .light_line_style(WHITE.mix(0.0))
-            .draw()
-            .map_err(|e| err(e.to_string()))?;
-        let mut labelled = [false; 3];
-        for r in responses {
-            for (st, run) in runs(&r.points, |p| Some((p.omega, p.amplitude))) {
-                let c = style(st);
-                let idx = match st {
-                    Some(true) => 0,
-                    Some(false) => 1,
-                    None => 2,
-                };
-                let name = ["stable", "unstable", "stability not computed"][idx];
-                let ann = if st == Some(false) {
-                    chart.draw_series(DashedLineSeries::new(run, 7, 5, c.stroke_width(2)))
-                } else {
-                    chart.draw_series(LineSeries::new(run, c.stroke_width(2)))
-                }
-                .map_err(|e| err(e.to_string()))?;
-                if !labelled[idx] {
-                    labelled[idx] = true;
-                    ann.label(name).legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 24, y)], c.stroke_width(2))
-                    });
-                }
-            }
-            if let Some(pk) = r.peak {
-                chart
-                    .draw_series(std::iter::once(Text::new(
-                        format!("F = {}", r.params.forcing),
-                        (pk.omega + 0.012 * (x1 - x0), pk.amplitude + 0.01 * y1),
-                        (FONT, 16).into_font().color(&BLACK),
-                    )))
-                    .map_err(|e| err(e.to_string()))?;
-            }
+            .flat_map(|r| r.points.iter().map(|p| p.omega))
+            .chain(sweep_ok.iter().map(|s| s.param)),
+    );
+    let (_, y1) = range_of(
+        responses
+            .iter()
+            .flat_map(|r| r.points.iter().map(|p| p.amplitude))
+            .chain(sweep_ok.iter().map(|s| s.amplitude))
+            .chain([0.0]),
+    );
+    let pad = 0.02 * (x1 - x0);
+    let mut figure = Figure {
+        x_range: Some((x0 - pad, x1 + pad)),
+        y_range: Some((0.0, 1.1 * y1)),
+        size: (1200, 800),
+        // The backbone leans right, so the upper left corner is free (and the peak labels
+        // stay visible).
+        legend: LegendPosition::UpperLeft,
+        ..Figure::new(
+            title,
+            "Ω (forcing frequency)",
+            "amplitude (max y − min y)/2",
+        )
+    };
+    let mut series: Vec<Series<'static>> = Vec::new();
+    let mut labelled = [false; 3];
+    for r in responses {
+        let rs = runs(&r.points, |p| Some((p.omega, p.amplitude)));
+        class_series(&rs, &mut series, &mut labelled);
+        if let Some(pk) = r.peak {
+            figure.notes.push(Note::new(
+                pk.omega,
+                pk.amplitude,
+                format!("F = {}", r.params.forcing),
+            ));
         }
-        let marks: [(SpecialKind, &str, RGBColor); 3] = [
-            (SpecialKind::Fold, "fold", BLACK),
-            (
-                SpecialKind::PeriodDoubling,
-                "period doubling",
-                RGBColor(20, 150, 60),
-            ),
-            (
-                SpecialKind::BranchPoint,
-                "branch point",
-                RGBColor(190, 30, 190),
-            ),
-        ];
-        for (kind, name, c) in marks {
-            let pts: Vec<(f64, f64)> = responses
-                .iter()
-                .flat_map(|r| r.special.iter())
-                .filter(|s| s.kind == kind)
-                .map(|s| (s.omega, s.amplitude))
-                .collect();
-            if pts.is_empty() {
-                continue;
-            }
-            let ann = chart
-                .draw_series(pts.iter().map(|&(x, y)| -> DynElement<_, _> {
-                    match kind {
-                        SpecialKind::Fold => {
-                            Polygon::new(diamond(&(x, y), x1 - x0, y1), c.filled()).into_dyn()
-                        }
-                        SpecialKind::PeriodDoubling => {
-                            TriangleMarker::new((x, y), 7, c.filled()).into_dyn()
-                        }
-                        _ => Rectangle::new(square(&(x, y), x1 - x0, y1), c.filled()).into_dyn(),
-                    }
-                }))
-                .map_err(|e| err(e.to_string()))?;
-            ann.label(name).legend(move |(x, y)| -> DynElement<_, _> {
-                let (x, y) = (x + 12, y);
-                match kind {
-                    SpecialKind::Fold => Polygon::new(
-                        vec![(x - 6, y), (x, y - 6), (x + 6, y), (x, y + 6)],
-                        c.filled(),
-                    )
-                    .into_dyn(),
-                    SpecialKind::PeriodDoubling => {
-                        TriangleMarker::new((x, y), 7, c.filled()).into_dyn()
-                    }
-                    _ => Rectangle::new([(x - 5, y - 5), (x + 5, y + 5)], c.filled()).into_dyn(),
-                }
-            });
-        }
-        if !sweep_ok.is_empty() {
-            chart
-                .draw_series(
-                    sweep_ok
-                        .iter()
-                        .map(|s| Circle::new((s.param, s.amplitude), 4, UNSTABLE.stroke_width(1))),
-                )
-                .map_err(|e| err(e.to_string()))?
-                .label("time integration (sweep)")
-                .legend(|(x, y)| Circle::new((x + 12, y), 4, UNSTABLE.stroke_width(1)));
-        }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK.mix(0.4))
-            .label_font((FONT, 15))
-            .draw()
-            .map_err(|e| err(e.to_string()))?;
-        root.present().map_err(|e| err(e.to_string()))?;
     }
-    finish(&tmp, path)
-}
-
-fn diamond(c: &(f64, f64), xspan: f64, yspan: f64) -> Vec<(f64, f64)> {
-    let (dx, dy) = (xspan * 0.006, yspan * 0.012);
-    vec![
-        (c.0 - dx, c.1),
-        (c.0, c.1 + dy),
-        (c.0 + dx, c.1),
-        (c.0, c.1 - dy),
-    ]
-}
-
-fn square(c: &(f64, f64), xspan: f64, yspan: f64) -> [(f64, f64); 2] {
-    let (dx, dy) = (xspan * 0.004, yspan * 0.008);
-    [(c.0 - dx, c.1 + dy), (c.0 + dx, c.1 - dy)]
+    let marks: [(SpecialKind, &str, Rgb, MarkerShape); 3] = [
+        (SpecialKind::Fold, "fold", Rgb::BLACK, MarkerShape::Diamond),
+        (
+            SpecialKind::PeriodDoubling,
+            "period doubling",
+            GREEN,
+            MarkerShape::Triangle,
+        ),
+        (
+            SpecialKind::BranchPoint,
+            "branch point",
+            MAGENTA,
+            MarkerShape::Square,
+        ),
+    ];
+    for (kind, name, color, shape) in marks {
+        let (x, y): (Vec<f64>, Vec<f64>) = responses
+            .iter()
+            .flat_map(|r| r.special.iter())
+            .filter(|s| s.kind == kind)
+            .map(|s| (s.omega, s.amplitude))
+            .unzip();
+        if x.iter()
+            .zip(&y)
+            .any(|(a, b)| a.is_finite() && b.is_finite())
+        {
+            series.push(
+                Series::new(
+                    x,
+                    y,
+                    Style::Markers {
+                        color,
+                        shape,
+                        size: 18,
+                        width: 3,
+                    },
+                )
+                .with_label(name),
+            );
+        }
+    }
+    if !sweep_ok.is_empty() {
+        let (x, y): (Vec<f64>, Vec<f64>) = sweep_ok.iter().map(|s| (s.param, s.amplitude)).unzip();
+        series.push(
+            Series::new(
+                x,
+                y,
+                Style::Markers {
+                    color: Rgb::RED,
+                    shape: MarkerShape::Circle,
+                    size: 11,
+                    width: 2,
+                },
+            )
+            .with_label("time integration (sweep)"),
+        );
+    }
+    if series.is_empty() {
+        return Err(OutputError::Plot {
+            path: path.to_path_buf(),
+            message: "nothing to plot: no response point and no sweep point".into(),
+        });
+    }
+    plot::draw(path, &figure, &series).map_err(|e| plot_err(path, e))
 }
 
 /// Draws the stability of each response against Ω (one panel per forcing level): the real
 /// parts of the slow-flow eigenvalues (line Re λ = 0) or the multipliers' moduli (line
-/// |μ| = 1), blue where the solution is stable and red where it is not.
+/// |μ| = 1), blue solid where the solution is stable and red dashed where it is not.
 pub fn stability_png(path: &Path, responses: &[Response], title: &str) -> Result<(), OutputError> {
-    crate::output::font::ensure_font();
-    let err = plot_err(path);
-    let tmp = temp_name(path);
-    let n = responses.len().max(1);
-    {
-        let root = BitMapBackend::new(&tmp, (1100, (330 * n + 60) as u32)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
-        let (top, body) = root.split_vertically(50);
-        top.draw(&Text::new(
-            title.to_string(),
-            (20, 14),
-            (FONT, 22).into_font().color(&BLACK),
-        ))
-        .map_err(|e| err(e.to_string()))?;
-        let panels = body.split_evenly((n, 1));
-        for (r, area) in responses.iter().zip(panels.iter()) {
-            let kind = r.stability_kind();
-            let (value, threshold, ylabel): (ValueFn, f64, &str) = match kind {
-                Some(StabilityKind::Multipliers) => (|v| v.norm(), 1.0, "|μ| (Floquet)"),
-                _ => (|v| v.re, 0.0, "Re λ (slow flow)"),
-            };
-            let vals = |i: usize| {
-                move |p: &ResponsePoint| {
+    let mut panels: Vec<(Figure, Vec<Series<'static>>)> = Vec::new();
+    for r in responses {
+        let kind = r.stability_kind();
+        let (value, threshold, ylabel): (ValueFn, f64, &str) = match kind {
+            Some(StabilityKind::Multipliers) => (|v| v.norm(), 1.0, "|μ| (Floquet multipliers)"),
+            _ => (|v| v.re, 0.0, "Re λ (slow-flow eigenvalues)"),
+        };
+        let (x0, x1) = range_of(r.points.iter().map(|p| p.omega));
+        let (ylo, yhi) = range_of(
+            r.points
+                .iter()
+                .flat_map(|p| p.stability.iter().flat_map(|s| s.values.iter().map(value)))
+                .chain(std::iter::once(threshold)),
+        );
+        let pad = 0.06 * (yhi - ylo);
+        let panel_title = if title.is_empty() {
+            format!("F = {} ({})", r.params.forcing, r.method.name())
+        } else {
+            format!("{title}: F = {} ({})", r.params.forcing, r.method.name())
+        };
+        let mut figure = Figure {
+            x_range: Some((x0, x1)),
+            y_range: Some((ylo - pad, yhi + pad)),
+            size: (1200, 560),
+            legend: LegendPosition::UpperRight,
+            ..Figure::new(panel_title, "Ω", ylabel)
+        };
+        let mut series = vec![
+            Series::new(
+                vec![x0, x1],
+                vec![threshold, threshold],
+                Style::Line {
+                    color: Rgb::GREY,
+                    width: 1,
+                },
+            )
+            .with_label(if threshold == 0.0 {
+                "Re λ = 0"
+            } else {
+                "|μ| = 1"
+            }),
+        ];
+        if kind.is_none() {
+            figure.notes.push(Note::new(
+                x0 + 0.35 * (x1 - x0),
+                threshold,
+                "stability not computed",
+            ));
+        } else {
+            let mut labelled = [false; 3];
+            let n = r
+                .points
+                .iter()
+                .filter_map(|p| p.stability.as_ref().map(|s| s.values.len()))
+                .max()
+                .unwrap_or(0);
+            for i in 0..n {
+                let rs = runs(&r.points, |p: &ResponsePoint| {
                     p.stability
                         .as_ref()
                         .and_then(|s| s.values.get(i))
                         .map(|v| (p.omega, value(v)))
-                }
-            };
-            let (x0, x1) = range_of(r.points.iter().map(|p| p.omega));
-            let (ylo, yhi) = range_of(
-                r.points
-                    .iter()
-                    .flat_map(|p| p.stability.iter().flat_map(|s| s.values.iter().map(value)))
-                    .chain(std::iter::once(threshold)),
-            );
-            let pad = 0.06 * (yhi - ylo);
-            let mut chart = ChartBuilder::on(area)
-                .caption(
-                    format!("F = {}  ({})", r.params.forcing, r.method.name()),
-                    (FONT, 18),
-                )
-                .margin(12)
-                .x_label_area_size(42)
-                .y_label_area_size(80)
-                .build_cartesian_2d(x0..x1, (ylo - pad)..(yhi + pad))
-                .map_err(|e| err(e.to_string()))?;
-            chart
-                .configure_mesh()
-                .x_desc("Ω")
-                .y_desc(ylabel)
-                .label_style((FONT, 14))
-                .axis_desc_style((FONT, 16))
-                .light_line_style(WHITE.mix(0.0))
-                .draw()
-                .map_err(|e| err(e.to_string()))?;
-            chart
-                .draw_series(LineSeries::new(
-                    vec![(x0, threshold), (x1, threshold)],
-                    BLACK.mix(0.6).stroke_width(1),
-                ))
-                .map_err(|e| err(e.to_string()))?;
-            if kind.is_none() {
-                continue;
-            }
-            for i in 0..2 {
-                for (st, run) in runs(&r.points, vals(i)) {
-                    let c = style(st);
-                    if st == Some(false) {
-                        chart.draw_series(DashedLineSeries::new(run, 7, 5, c.stroke_width(2)))
-                    } else {
-                        chart.draw_series(LineSeries::new(run, c.stroke_width(2)))
-                    }
-                    .map_err(|e| err(e.to_string()))?;
-                }
+                });
+                class_series(&rs, &mut series, &mut labelled);
             }
         }
-        root.present().map_err(|e| err(e.to_string()))?;
+        panels.push((figure, series));
     }
-    finish(&tmp, path)
+    if panels.is_empty() {
+        return Err(OutputError::Plot {
+            path: path.to_path_buf(),
+            message: "no response to plot".into(),
+        });
+    }
+    let n = panels.len();
+    plot::draw_panels(path, n, 1, &panels).map_err(|e| plot_err(path, e))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn classes_are_joined_with_breaks() {
+        let runs = vec![
+            (Some(true), vec![(0.0, 1.0), (1.0, 2.0)]),
+            (Some(false), vec![(1.0, 2.0), (2.0, 3.0)]),
+            (Some(true), vec![(2.0, 3.0), (3.0, 1.0)]),
+        ];
+        let mut xy = (Vec::new(), Vec::new());
+        append_class(&mut xy, &runs, Some(true));
+        assert_eq!(xy.0.len(), 5);
+        assert!(xy.0[2].is_nan());
+        let mut series = Vec::new();
+        let mut labelled = [false; 3];
+        class_series(&runs, &mut series, &mut labelled);
+        class_series(&runs, &mut series, &mut labelled);
+        assert_eq!(series.len(), 4);
+        let labels: Vec<_> = series.iter().map(|s| s.label.clone()).collect();
+        assert_eq!(
+            labels,
+            vec![Some("stable".into()), Some("unstable".into()), None, None]
+        );
+    }
 }
