@@ -19,6 +19,9 @@ const MAGENTA: Rgb = Rgb(180, 30, 180);
 
 type ValueFn = fn(&nalgebra::Complex<f64>) -> f64;
 
+/// A run of equal stability: the class and its `(Ω, value)` points.
+type Run = (Option<bool>, Vec<(f64, f64)>);
+
 /// The three stability classes: stable, unstable, not computed.
 const CLASSES: [Option<bool>; 3] = [Some(true), Some(false), None];
 
@@ -80,11 +83,7 @@ fn runs<T: Copy>(
 }
 
 /// Appends the runs of class `class` to `(x, y)`, separated by NaN (a break in the line).
-fn append_class(
-    xy: &mut (Vec<f64>, Vec<f64>),
-    runs: &[(Option<bool>, Vec<(f64, f64)>)],
-    class: Option<bool>,
-) {
+fn append_class(xy: &mut (Vec<f64>, Vec<f64>), runs: &[Run], class: Option<bool>) {
     for (_, run) in runs.iter().filter(|(s, _)| *s == class) {
         if !xy.0.is_empty() {
             xy.0.push(f64::NAN);
@@ -98,11 +97,7 @@ fn append_class(
 }
 
 /// One series per stability class present in `runs`, labelled on first use.
-fn class_series(
-    runs: &[(Option<bool>, Vec<(f64, f64)>)],
-    series: &mut Vec<Series<'static>>,
-    labelled: &mut [bool; 3],
-) {
+fn class_series(runs: &[Run], series: &mut Vec<Series<'static>>, labelled: &mut [bool; 3]) {
     for (k, class) in CLASSES.into_iter().enumerate() {
         let mut xy = (Vec::new(), Vec::new());
         append_class(&mut xy, runs, class);

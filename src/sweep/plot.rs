@@ -52,6 +52,9 @@ fn distinct_cells(
     cells.len()
 }
 
+/// One pass and its `(parameter, value)` columns.
+type Pass = (Direction, (Vec<f64>, Vec<f64>));
+
 /// A figure that could not be drawn or written.
 #[derive(Debug, thiserror::Error)]
 #[error("cannot draw {}: {message}", path.display())]
@@ -172,8 +175,7 @@ pub fn bifurcation_png(
     opts: &PlotOptions,
 ) -> Result<(), PlotError> {
     let dirs = result.mode.directions();
-    let passes: Vec<(Direction, (Vec<f64>, Vec<f64>))> =
-        dirs.iter().map(|&d| (d, poincare(result, d))).collect();
+    let passes: Vec<Pass> = dirs.iter().map(|&d| (d, poincare(result, d))).collect();
     let x_range = padded_range(result.points.iter().map(|p| p.param));
     let y_range = padded_range(passes.iter().flat_map(|(_, (_, y))| y.iter().copied()));
     let distinct = distinct_cells(
@@ -237,7 +239,7 @@ pub fn amplitude_png(
             .unzip()
     };
     let dirs = result.mode.directions();
-    let passes: Vec<(Direction, (Vec<f64>, Vec<f64>))> = dirs
+    let passes: Vec<Pass> = dirs
         .iter()
         .map(|&d| (d, amp(d)))
         .filter(|(_, (x, _))| !x.is_empty())
