@@ -2175,6 +2175,62 @@ mod tests {
     }
 
     #[test]
+    fn dots_cover_their_squares_once_and_fast() {
+        // 2·10^5 points on a 1600 x 1000 figure, two colours.
+        let n = 200_000;
+        let x: Vec<f64> = (0..n).map(|i| (i % 1000) as f64 / 1000.0).collect();
+        let y: Vec<f64> = (0..n)
+            .map(|i| ((i as f64) * 0.618_034).fract() * 2.0 - 1.0)
+            .collect();
+        let fig = Figure {
+            size: (1600, 1000),
+            x_range: Some((0.0, 1.0)),
+            y_range: Some((-1.0, 1.0)),
+            ..Figure::new("dots", "x", "y")
+        };
+        let s = [
+            Series::new(
+                &x[..],
+                &y[..],
+                Style::Dots {
+                    color: Rgb::BLUE,
+                    size: 2,
+                },
+            )
+            .with_label("forward"),
+            Series::new(
+                &x[..10],
+                &y[..10],
+                Style::Dots {
+                    color: Rgb::RED,
+                    size: 3,
+                },
+            )
+            .with_label("backward"),
+        ];
+        let start = std::time::Instant::now();
+        let a = render_rgb(&fig, &s).unwrap();
+        let elapsed = start.elapsed();
+        let b = render_rgb(&fig, &s).unwrap();
+        assert!(a == b, "two renderings differ");
+        let blue = a.chunks(3).filter(|p| p == &[0, 70, 190]).count();
+        assert!(blue > 100_000, "{blue} blue pixels");
+        // Generous even for the dev profile (release takes a few tens of ms).
+        assert!(elapsed.as_secs_f64() < 5.0, "{elapsed:?}");
+        // A single dot of size 3 covers exactly 9 pixels.
+        let one = [Series::new(
+            &[0.5][..],
+            &[0.0][..],
+            Style::Dots {
+                color: Rgb::RED,
+                size: 3,
+            },
+        )];
+        let c = render_rgb(&fig, &one).unwrap();
+        assert_eq!(c.chunks(3).filter(|p| p == &[205, 20, 20]).count(), 9);
+    }
+
+    #[test]
     fn bad_series_are_errors_not_panics() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("bad.png");
