@@ -12,7 +12,15 @@
 //! record_periods = 200       # forcing periods recorded (default 200, >= 2 p_max)
 //! p_max = 16                 # largest period detected (default 16)
 //! tolerance = 1e-6           # relative tolerance of the period detection (default 1e-6)
+//! kernel = "auto"            # auto (default), scalar, avx512, avx2, sse2, portable
 //! ```
+//!
+//! `kernel` picks how independent sweeps with rk4 or dopri5 are integrated: `auto` uses the
+//! lane-batched SIMD kernels of [`crate::simd`] (the widest this CPU has) and the scalar path
+//! for everything else (forward/backward/both, dop853); `scalar` always takes the scalar path
+//! (for checking); `avx512`, `avx2`, `sse2`, `portable` force one SIMD kernel, and the config is
+//! rejected if this CPU lacks it or the sweep cannot use a kernel. `run.toml` names the kernel
+//! that ran (`kernel = "avx512x8"`, ..., or `"scalar"`).
 //!
 //! The model, the integrator (`[integrator]`: rk4 with `steps_per_period`, or dopri5/dop853
 //! with `rtol`, `atol`), the initial state (`[initial]`) and the divergence bound come from the
@@ -56,6 +64,8 @@ pub struct RawSweep {
     pub p_max: Option<i64>,
     /// Relative tolerance of the period detection. Default 1e-6.
     pub tolerance: Option<f64>,
+    /// "auto" (default), "scalar", "avx512", "avx2", "sse2" or "portable".
+    pub kernel: Option<String>,
 }
 
 /// A validated `[sweep]`.
@@ -72,6 +82,8 @@ pub struct SweepSpec {
     pub point: PointOptions,
     /// The forcing frequency of the points when Ω is not swept.
     pub omega: Option<f64>,
+    /// How points are integrated (`kernel`; default auto).
+    pub kernel: crate::sweep::KernelChoice,
 }
 
 /// The models of a sweep: Eq 17 with one coefficient varied, or a ship-derived model with a
@@ -341,12 +353,25 @@ impl SweepSpec {
         if spec.integrator.method == Method::Rk4 && spec.integrator.steps_per_period < 4 {
             return Err(src.error(&["integrator", "steps_per_period"], "must be at least 4"));
         }
+        let mode = raw.mode.unwrap_or(Mode::Independent);
+        let kernel = match raw.kernel.as_deref() {
+            None => crate::sweep::KernelChoice::Auto,
+            Some(name) => {
+                let kc: crate::sweep::KernelChoice = name
+                    .parse()
+                    .map_err(|e: String| src.error(&k("kernel"), e))?;
+                kc.check(mode, spec.integrator.method)
+                    .map_err(|e| src.error(&k("kernel"), e))?;
+                kc
+            }
+        };
         Ok(SweepSpec {
             parameter,
             grid,
-            mode: raw.mode.unwrap_or(Mode::Independent),
+            mode,
             point,
             omega,
+            kernel,
         })
     }
 

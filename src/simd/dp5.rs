@@ -113,6 +113,8 @@ struct Slots {
     active: [f64; MAX_LANES],
     ymin: [f64; MAX_LANES],
     ymax: [f64; MAX_LANES],
+    /// `∫ y dt` over the part of the recorded window integrated so far.
+    isum: [f64; MAX_LANES],
     /// Dense output at the period boundary crossed in the last attempt.
     yb: [f64; MAX_LANES],
     vb: [f64; MAX_LANES],
@@ -146,6 +148,7 @@ impl Slots {
             active: z,
             ymin: z,
             ymax: z,
+            isum: z,
             yb: z,
             vb: z,
             evals0: [0; MAX_LANES],
@@ -180,7 +183,12 @@ impl Slots {
     /// Puts point `i` into `lane` at `t = 0`, with Hairer's initial step.
     fn load(&mut self, lane: usize, i: usize, p: &Duffing, x0: [f64; 2], opts: &Dp5Options) {
         let period = std::f64::consts::TAU / p.omega;
-        let hmax = opts.tol.h_max.min(period);
+        let hmax = if opts.tol.h_max.is_infinite() {
+            opts.h_max_fraction * period
+        } else {
+            opts.tol.h_max
+        }
+        .min(period);
         let xs = State::<2>::new(x0[0], x0[1]);
         // f(0, x0) with cos(0) = 1.
         let f0 = State::<2>::new(x0[1], p.p.forcing - p.internal(x0[0], x0[1]));
@@ -217,6 +225,7 @@ impl Slots {
         self.active[lane] = 1.0;
         self.ymin[lane] = x0[0];
         self.ymax[lane] = x0[0];
+        self.isum[lane] = 0.0;
         self.evals0[lane] = evals;
         self.point[lane] = i;
     }
@@ -286,6 +295,23 @@ fn dense<L: Lanes>(r: &[L; 5], th: L) -> (L, L) {
     let da = u.mul_sub(db, b);
     let dp = th.mul_add(da, a);
     (p, dp)
+}
+
+/// `∫₀^θ` of the continuous extension with coefficients `r` (in units of the step), i.e. of
+/// `r0 + r1 θ + r2 θ(1−θ) + r3 θ²(1−θ) + r4 θ²(1−θ)²`.
+#[inline(always)]
+fn dense_integral<L: Lanes>(r: &[L; 5], th: L) -> L {
+    let t2 = th.mul(th);
+    let t3 = t2.mul(th);
+    let t4 = t3.mul(th);
+    let t5 = t4.mul(th);
+    let c = |x: f64| L::splat(x);
+    let third = c(1.0 / 3.0).mul(t3);
+    r[0].mul(th)
+        .add(r[1].mul(c(0.5).mul(t2)))
+        .add(r[2].mul(c(0.5).mul(t2).sub(third)))
+        .add(r[3].mul(third.sub(c(0.25).mul(t4))))
+        .add(r[4].mul(third.sub(c(0.5).mul(t4)).add(c(0.2).mul(t5))))
 }
 
 /// Bit masks of what happened in one attempt, lane by lane.
@@ -404,6 +430,17 @@ fn attempt<L: Lanes>(s: &mut Slots, at: usize, k: &Consts<L>) -> Events {
 
     let mut ymin = ld!(s.ymin);
     let mut ymax = ld!(s.ymax);
+    let mut isum = ld!(s.isum);
+    if k.track {
+        // Steps wholly inside the window: the quintic Hermite quadrature from the end data (as
+        // the scalar sweep path); the two steps across the window's ends use the dense output.
+        let end_cross = L::m_and(cross, eq(n, k.last));
+        let full = L::m_andnot(L::m_and(accept, L::le(k.transient, n)), end_cross);
+        let q = h.mul(L::splat(0.5).mul(y.add(yn)).add(h.mul(
+            L::splat(0.1).mul(v.sub(vn)).add(h.mul(k1v.add(k7v).mul(L::splat(1.0 / 120.0)))),
+        )));
+        isum = isum.add(L::select(full, q, zero));
+    }
     let turn = if k.track {
         // Lanes whose step lies (partly) in the recorded window [transient T, t_end].
         let start_cross = L::m_and(cross, eq(n, k.transient_m1));
@@ -442,6 +479,11 @@ fn attempt<L: Lanes>(s: &mut Slots, at: usize, k: &Consts<L>) -> Events {
             let start = L::m_and(cross, eq(n, k.transient_m1));
             ymin = L::select(start, yb, ymin);
             ymax = L::select(start, yb, ymax);
+            let end = L::m_and(cross, eq(n, k.last));
+            let part_b = h.mul(dense_integral(&ry, thb));
+            let part_a = h.mul(dense_integral(&ry, one)).sub(part_b);
+            isum = isum.add(L::select(start, part_a, zero));
+            isum = isum.add(L::select(end, part_b, zero));
             if L::m_any(turn) {
                 let th0 = hermite_root(y, v, yn, vn, h);
                 let (pv, dpv) = dense(&rv, th0);
@@ -478,6 +520,7 @@ fn attempt<L: Lanes>(s: &mut Slots, at: usize, k: &Consts<L>) -> Events {
     st!(nrej, s.rej);
     st!(ymin, s.ymin);
     st!(ymax, s.ymax);
+    st!(isum, s.isum);
     Events {
         cross: L::m_bits(cross) << at,
         diverged: L::m_bits(diverged) << at,
@@ -585,6 +628,7 @@ pub(crate) fn run<L: Lanes, const V: usize>(job: Dp5Job<'_>) {
                     r.stats = s.stats(lane);
                     if opts.track_range {
                         r.y_range = Some([s.ymin[lane], s.ymax[lane]]);
+                        r.y_mean = Some(s.isum[lane] / (opts.record as f64 * s.period[lane]));
                     }
                     r.status = PointStatus::Done;
                     s.point[lane] = EMPTY;

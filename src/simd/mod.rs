@@ -140,6 +140,10 @@ pub struct Dp5Options {
     /// Tolerances and step limits (`rtol`, `atol`, `h0`, `h_max`, `h_min`, `safety`); `h0 = 0`
     /// picks the first step by Hairer's heuristic. The step is also capped at the period `T`.
     pub tol: AdaptiveOptions,
+    /// When `tol.h_max` is infinite, each point's largest step is `h_max_fraction · T` (its
+    /// forcing period); the sweep's default, like `IntegratorSpec::adaptive_for_period`, is
+    /// 0.1. Default 1.0 (the step is always capped at `T`).
+    pub h_max_fraction: f64,
     /// Step attempts (accepted + rejected) per point before `MaxStepsExceeded`. Default 10^8.
     pub max_steps: u64,
     /// Forcing periods integrated before recording. Default 500.
@@ -158,6 +162,7 @@ impl Default for Dp5Options {
     fn default() -> Self {
         Self {
             tol: AdaptiveOptions::default(),
+            h_max_fraction: 1.0,
             max_steps: 100_000_000,
             transient: 500,
             record: 200,
@@ -178,6 +183,12 @@ impl Dp5Options {
             return Err(KernelError::InvalidOption(
                 "record = 0 periods: at least one period must be recorded".into(),
             ));
+        }
+        if !(self.h_max_fraction > 0.0 && self.h_max_fraction.is_finite()) {
+            return Err(KernelError::InvalidOption(format!(
+                "h_max_fraction = {} must be finite and > 0",
+                self.h_max_fraction
+            )));
         }
         if self.max_steps < 1 {
             return Err(KernelError::InvalidOption(
@@ -223,6 +234,9 @@ pub struct PointResult {
     pub stats: Stats,
     /// `[min, max]` of `y` over the recorded window (when tracked and done).
     pub y_range: Option<[f64; 2]>,
+    /// The time average of `y` over the recorded window (when tracked and done), from the
+    /// quintic Hermite quadrature of each step (RK4) or the dense output (DP5).
+    pub y_mean: Option<f64>,
     /// How the point ended.
     pub status: PointStatus,
 }
@@ -241,6 +255,7 @@ impl PointResult {
         self.t_final = 0.0;
         self.stats = Stats::default();
         self.y_range = None;
+        self.y_mean = None;
         self.status = PointStatus::Pending;
     }
 }
@@ -333,6 +348,16 @@ impl Kernel {
             Kernel::Sse2 => 2,
             _ => 1,
         }
+    }
+
+    /// Lanes in flight per thread in [`sweep_rk4`] (vectors per group × lanes per vector).
+    pub fn rk4_batch(self) -> usize {
+        self.lanes() * self.vectors(Method::Rk4)
+    }
+
+    /// Lanes in flight per thread in [`sweep_dp5`].
+    pub fn dp5_batch(self) -> usize {
+        self.lanes() * self.vectors(Method::Dp5)
     }
 
     /// Vectors interleaved per group (to hide the FMA latency), per method.

@@ -93,6 +93,12 @@ struct Slots {
     win: [f64; MAX_LANES],
     ymin: [f64; MAX_LANES],
     ymax: [f64; MAX_LANES],
+    /// Sums over the recorded window's steps of `y` and `y''` at each step start (the mean).
+    sum_y: [f64; MAX_LANES],
+    sum_a: [f64; MAX_LANES],
+    /// The state at the window start.
+    y_win: [f64; MAX_LANES],
+    v_win: [f64; MAX_LANES],
     y_start: [f64; MAX_LANES],
     v_start: [f64; MAX_LANES],
     period: [f64; MAX_LANES],
@@ -118,6 +124,10 @@ impl Slots {
             win: [0.0; MAX_LANES],
             ymin: [0.0; MAX_LANES],
             ymax: [0.0; MAX_LANES],
+            sum_y: [0.0; MAX_LANES],
+            sum_a: [0.0; MAX_LANES],
+            y_win: [0.0; MAX_LANES],
+            v_win: [0.0; MAX_LANES],
             y_start: [0.0; MAX_LANES],
             v_start: [0.0; MAX_LANES],
             period: [0.0; MAX_LANES],
@@ -277,7 +287,7 @@ impl SharedForcing {
 /// One RK4 step of Eq 17; `g0`, `gh`, `g1` are `F cos(Ω t) − Δ` at the start, the midpoint
 /// and the end of the step.
 #[inline(always)]
-fn rk4_step<L: Lanes>(y: L, v: L, p: &Prm<L>, g0: L, gh: L, g1: L) -> (L, L) {
+fn rk4_step<L: Lanes>(y: L, v: L, p: &Prm<L>, g0: L, gh: L, g1: L) -> (L, L, L) {
     // x + (k1 + 2 k2 + 2 k3 + k4) h/6, the sums accumulated as the stages go so that each
     // stage value dies at its last use (no register copies in the 3-operand FMA forms).
     let two = L::splat(2.0);
@@ -297,7 +307,7 @@ fn rk4_step<L: Lanes>(y: L, v: L, p: &Prm<L>, g0: L, gh: L, g1: L) -> (L, L) {
     let k4 = accel(y4, v4, g1, p);
     let sy = sy.add(v4);
     let sv = sv.add(k4);
-    (sy.mul_add(p.h6, y), sv.mul_add(p.h6, v))
+    (sy.mul_add(p.h6, y), sv.mul_add(p.h6, v), k1)
 }
 
 /// The root `s ∈ [0, 1]` of the derivative of the cubic Hermite interpolant through
@@ -326,22 +336,72 @@ pub(crate) fn hermite_root<L: Lanes>(y0: L, v0: L, y1: L, v1: L, h: L) -> L {
     L::select(in1, s1, s2).min(one).max(zero)
 }
 
-/// The value of `y` at the extremum inside a step where `y'` changes sign, from the cubic
-/// Hermite interpolant (the dense output of `Rk4`) at [`hermite_root`].
+/// The extremum of `y` inside a step where `y'` changes sign, from the end data `y, y', y''`
+/// at both ends: the root of the cubic Hermite interpolant of `y'` (start: [`hermite_root`],
+/// then three Newton steps, kept in `[0, 1]`) and the value of the quintic Hermite interpolant
+/// of `y` there: the construction of the scalar sweep path (`sweep::point::locate_extremum`),
+/// `O(h⁶)` accurate, so both paths agree far below 1e-9.
 #[inline(always)]
-pub(crate) fn hermite_extremum<L: Lanes>(y0: L, v0: L, y1: L, v1: L, h: L) -> L {
-    let s = hermite_root(y0, v0, y1, v1, h);
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn quintic_extremum<L: Lanes>(y0: L, v0: L, a0: L, y1: L, v1: L, a1: L, h: L) -> L {
+    let zero = L::splat(0.0);
     let one = L::splat(1.0);
+    let (two, three, four, six) = (L::splat(2.0), L::splat(3.0), L::splat(4.0), L::splat(6.0));
+    let (m0, m1) = (h.mul(a0), h.mul(a1));
+    let mut s = hermite_root(y0, v0, y1, v1, h);
+    for _ in 0..3 {
+        let s2 = s.mul(s);
+        let s3 = s2.mul(s);
+        // v(s) = v0 (2s³ − 3s² + 1) + m0 (s³ − 2s² + s) + v1 (3s² − 2s³) + m1 (s³ − s²)
+        let h00 = two.mul_sub(s3, three.mul(s2)).add(one);
+        let h10 = s3.sub(two.mul(s2)).add(s);
+        let h01 = three.mul_sub(s2, two.mul(s3));
+        let h11 = s3.sub(s2);
+        let f = v0
+            .mul(h00)
+            .add(m0.mul(h10))
+            .add(v1.mul(h01))
+            .add(m1.mul(h11));
+        let d00 = six.mul_sub(s2, six.mul(s));
+        let d10 = three.mul_sub(s2, four.mul(s)).add(one);
+        let d01 = six.mul_sub(s, six.mul(s2));
+        let d11 = three.mul_sub(s2, two.mul(s));
+        let d = v0
+            .mul(d00)
+            .add(m0.mul(d10))
+            .add(v1.mul(d01))
+            .add(m1.mul(d11));
+        let next = s.sub(f.div(d));
+        // A zero or non-finite derivative keeps the current root estimate.
+        let ok = L::m_and(L::le(zero, next), L::le(next, one));
+        s = L::select(ok, next, s);
+    }
+    let (d0, d1) = (h.mul(v0), h.mul(v1));
+    let hh = h.mul(h);
+    let (e0, e1) = (hh.mul(a0), hh.mul(a1));
     let s2 = s.mul(s);
     let s3 = s2.mul(s);
-    let h01 = s2.mul(L::splat(3.0).sub(s.add(s)));
-    let h00 = one.sub(h01);
-    let h10 = s3.sub(s2.add(s2)).add(s);
-    let h11 = s3.sub(s2);
-    h00.mul(y0)
-        .add(h01.mul(y1))
-        .add(h10.mul(h.mul(v0)))
-        .add(h11.mul(h.mul(v1)))
+    let s4 = s3.mul(s);
+    let s5 = s4.mul(s);
+    let half = L::splat(0.5);
+    let c = |a: f64, b: f64, cc: f64| {
+        L::splat(a)
+            .mul(s3)
+            .add(L::splat(b).mul(s4))
+            .add(L::splat(cc).mul(s5))
+    };
+    let q0 = one.add(c(-10.0, 15.0, -6.0));
+    let q1 = s.add(c(-6.0, 8.0, -3.0));
+    let q2 = half.mul(s2.add(c(-3.0, 3.0, -1.0)));
+    let q3 = half.mul(c(1.0, -2.0, 1.0));
+    let q4 = c(-4.0, 7.0, -3.0);
+    let q5 = c(10.0, -15.0, 6.0);
+    y0.mul(q0)
+        .add(d0.mul(q1))
+        .add(e0.mul(q2))
+        .add(e1.mul(q3))
+        .add(d1.mul(q4))
+        .add(y1.mul(q5))
 }
 
 /// Runs `steps` steps of one period for all `V` vectors of the group; with `SHARED`, the
@@ -368,6 +428,8 @@ fn run_period<L: Lanes, const V: usize, const TRACK: bool, const SHARED: bool>(
     }; V];
     let mut ymin = [zero; V];
     let mut ymax = [zero; V];
+    let mut sum_y = [zero; V];
+    let mut sum_a = [zero; V];
     let mut win = [L::le(zero, zero); V];
     for i in 0..V {
         y[i] = L::load(&s.y[i * w..]);
@@ -376,6 +438,8 @@ fn run_period<L: Lanes, const V: usize, const TRACK: bool, const SHARED: bool>(
         if TRACK {
             ymin[i] = L::load(&s.ymin[i * w..]);
             ymax[i] = L::load(&s.ymax[i * w..]);
+            sum_y[i] = L::load(&s.sum_y[i * w..]);
+            sum_a[i] = L::load(&s.sum_a[i * w..]);
             win[i] = L::lt(L::splat(0.5), L::load(&s.win[i * w..]));
         }
     }
@@ -391,11 +455,14 @@ fn run_period<L: Lanes, const V: usize, const TRACK: bool, const SHARED: bool>(
         };
         for i in 0..V {
             let (g0, gh, g1) = if SHARED { g } else { forcing(&p[i], tab, j) };
-            let (y1, v1) = rk4_step(y[i], v[i], &p[i], g0, gh, g1);
+            let (y1, v1, a0) = rk4_step(y[i], v[i], &p[i], g0, gh, g1);
             if TRACK {
+                sum_y[i] = sum_y[i].add(L::select(win[i], y[i], zero));
+                sum_a[i] = sum_a[i].add(L::select(win[i], a0, zero));
                 let turn = L::m_and(win[i], L::le(v[i].mul(v1), zero));
                 if L::m_any(turn) {
-                    let e = hermite_extremum(y[i], v[i], y1, v1, p[i].h);
+                    let a1 = accel(y1, v1, g1, &p[i]);
+                    let e = quintic_extremum(y[i], v[i], a0, y1, v1, a1, p[i].h);
                     ymax[i] = L::select(turn, ymax[i].max(e), ymax[i]);
                     ymin[i] = L::select(turn, ymin[i].min(e), ymin[i]);
                 }
@@ -410,6 +477,8 @@ fn run_period<L: Lanes, const V: usize, const TRACK: bool, const SHARED: bool>(
         if TRACK {
             ymin[i].store(&mut s.ymin[i * w..]);
             ymax[i].store(&mut s.ymax[i * w..]);
+            sum_y[i].store(&mut s.sum_y[i * w..]);
+            sum_a[i].store(&mut s.sum_a[i * w..]);
         }
     }
 }
@@ -424,7 +493,7 @@ fn locate_failure<L: Lanes>(s: &Slots, lane: usize, tab: &CosTable, bound: f64) 
     let mut buf = [0.0; MAX_LANES];
     for j in 0..tab.half.len() {
         let (g0, gh, g1) = forcing(&p, tab, j);
-        let (y1, v1) = rk4_step(y, v, &p, g0, gh, g1);
+        let (y1, v1, _) = rk4_step(y, v, &p, g0, gh, g1);
         y = y1;
         v = v1;
         let ok = L::m_and(L::le(y.abs(), b), L::le(v.abs(), b));
@@ -498,6 +567,10 @@ pub(crate) fn run<L: Lanes, const V: usize>(job: Rk4Job<'_>) {
             if s.n[lane] == opts.transient {
                 s.ymin[lane] = s.y[lane];
                 s.ymax[lane] = s.y[lane];
+                s.sum_y[lane] = 0.0;
+                s.sum_a[lane] = 0.0;
+                s.y_win[lane] = s.y[lane];
+                s.v_win[lane] = s.v[lane];
             }
             s.y_start[lane] = s.y[lane];
             s.v_start[lane] = s.v[lane];
@@ -556,12 +629,29 @@ pub(crate) fn run<L: Lanes, const V: usize>(job: Rk4Job<'_>) {
                 r.stats = rk4_stats(n as u64 * steps as u64);
                 if opts.track_range {
                     r.y_range = Some([s.ymin[lane].min(y), s.ymax[lane].max(y)]);
+                    r.y_mean = Some(window_mean(&s, lane, &points[i], opts.record));
                 }
                 r.status = PointStatus::Done;
                 s.point[lane] = EMPTY;
             }
         }
     }
+}
+
+/// The time average of `y` over the recorded window of `lane`: the sum over its steps of the
+/// quintic Hermite quadrature `h [(y0 + y1)/2 + h (y0' − y1')/10 + h² (y0'' + y1'')/120]`
+/// (that of the scalar sweep path), regrouped: with `Y` and `A` the sums of `y` and `y''` at the
+/// step starts, `∫ y = h (2Y − y_s + y_e)/2 + h² (y'_s − y'_e)/10 + h³ (2A − a_s + a_e)/120`,
+/// `s` and `e` the window's start and end (both at forcing phase 0).
+fn window_mean(s: &Slots, lane: usize, p: &Duffing, record: u32) -> f64 {
+    let h = s.h[lane];
+    let g = p.p.forcing - p.p.delta;
+    let acc = |y: f64, v: f64| g - p.p.gamma * v - (p.p.alpha1 + p.p.alpha2 * y * y) * y;
+    let (ys, vs, ye, ve) = (s.y_win[lane], s.v_win[lane], s.y[lane], s.v[lane]);
+    let iy = 2.0 * s.sum_y[lane] - ys + ye;
+    let ia = 2.0 * s.sum_a[lane] - acc(ys, vs) + acc(ye, ve);
+    let integral = h * (0.5 * iy + h * (0.1 * (vs - ve) + h * (ia * (1.0 / 120.0))));
+    integral / (record as f64 * s.period[lane])
 }
 
 fn rk4_stats(steps: u64) -> Stats {

@@ -1,6 +1,7 @@
-//! A sweep from a validated run config: the method is matched once here, the sweep itself is
-//! generic.
+//! A sweep from a validated run config: the method and the kernel are matched once here, the
+//! sweep itself is generic.
 
+use super::kernel;
 use super::point::{ForcedRk4, StepperSolver};
 use super::run::{SweepPoint, SweepResult, run};
 use crate::config::Spec;
@@ -9,15 +10,40 @@ use crate::config::sweep::SweepSpec;
 use crate::integrate::{Dop853, Dopri5, IntegrationError};
 use crate::models::{Duffing, Forced};
 
+/// A sweep's result and how it was computed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ConfigRun {
+    /// The points.
+    pub result: SweepResult,
+    /// The kernel that ran: a [`crate::simd::Kernel::name`] (`"avx512x8"`, ...) or `"scalar"`.
+    pub kernel: &'static str,
+}
+
 /// Runs the sweep `sweep` of the config `spec` (Eq 17; ship-derived models through their
 /// parameter chain), with `[integrator]`'s method: RK4 through [`ForcedRk4`], Dormand–Prince
 /// through [`StepperSolver`] with the adaptive options of `[integrator]` (a missing `h_max` is a
 /// tenth of each point's forcing period). `on_point` sees every point as it finishes.
+///
+/// Independent sweeps with rk4 or dopri5 run on the lane-batched SIMD kernels
+/// ([`super::kernel`]) unless `[sweep] kernel = "scalar"`; see [`run_config_info`] for which
+/// kernel ran.
 pub fn run_config<CB>(
     spec: &Spec,
     sweep: &SweepSpec,
     on_point: &CB,
 ) -> Result<SweepResult, IntegrationError>
+where
+    CB: Fn(&SweepPoint) + Sync,
+{
+    run_config_info(spec, sweep, on_point).map(|r| r.result)
+}
+
+/// [`run_config`], also naming the kernel that ran.
+pub fn run_config_info<CB>(
+    spec: &Spec,
+    sweep: &SweepSpec,
+    on_point: &CB,
+) -> Result<ConfigRun, IntegrationError>
 where
     CB: Fn(&SweepPoint) + Sync,
 {
@@ -30,22 +56,62 @@ where
     };
     opts.point.drive = spec.integrator.drive;
     let ig = spec.integrator;
-    Ok(match ig.method {
-        Method::Rk4 => {
-            let solver = ForcedRk4::new(ig.steps_per_period as usize)?;
-            run(&sweep.grid, &make, &solver, &opts, on_point)
+    let kerr = |e: crate::simd::KernelError| IntegrationError::InvalidOption(e.to_string());
+    let simd = sweep.kernel.kernel_for(sweep.mode, ig.method);
+    // The RK4 kernel has no step limit: a sweep that would hit it takes the scalar path, which
+    // reports MaxStepsExceeded per point.
+    let rk4_steps = (opts.point.transient_periods as u64 + opts.point.record_periods as u64)
+        .saturating_mul(ig.steps_per_period);
+    let scalar = "scalar";
+    Ok(match (ig.method, simd) {
+        (Method::Rk4, Some(k)) if rk4_steps <= opts.point.drive.max_steps => {
+            // Same check (and error) as the scalar path.
+            ForcedRk4::new(ig.steps_per_period as usize)?;
+            let steps = u32::try_from(ig.steps_per_period).map_err(|_| {
+                IntegrationError::InvalidOption(format!(
+                    "steps per forcing period = {} is too large",
+                    ig.steps_per_period
+                ))
+            })?;
+            let result = kernel::run_rk4(k, &sweep.grid, &make, steps, &opts, on_point)
+                .map_err(kerr)?;
+            ConfigRun {
+                result,
+                kernel: k.name(),
+            }
         }
-        Method::Dopri5 => {
+        (Method::Rk4, _) => {
+            let solver = ForcedRk4::new(ig.steps_per_period as usize)?;
+            ConfigRun {
+                result: run(&sweep.grid, &make, &solver, &opts, on_point),
+                kernel: scalar,
+            }
+        }
+        (Method::Dopri5, Some(k)) => {
+            let result = kernel::run_dp5(k, &sweep.grid, &make, ig.adaptive, &opts, on_point)
+                .map_err(kerr)?;
+            ConfigRun {
+                result,
+                kernel: k.name(),
+            }
+        }
+        (Method::Dopri5, None) => {
             let solver = StepperSolver::new("dopri5", move |m: &Duffing| {
                 Dopri5::new(ig.adaptive_for_period(m.forcing_period()))
             });
-            run(&sweep.grid, &make, &solver, &opts, on_point)
+            ConfigRun {
+                result: run(&sweep.grid, &make, &solver, &opts, on_point),
+                kernel: scalar,
+            }
         }
-        Method::Dop853 => {
+        (Method::Dop853, _) => {
             let solver = StepperSolver::new("dop853", move |m: &Duffing| {
                 Dop853::new(ig.adaptive_for_period(m.forcing_period()))
             });
-            run(&sweep.grid, &make, &solver, &opts, on_point)
+            ConfigRun {
+                result: run(&sweep.grid, &make, &solver, &opts, on_point),
+                kernel: scalar,
+            }
         }
     })
 }

@@ -6,6 +6,8 @@
 //!   at `t_n = 2πn/Ω`, amplitude from located extrema, mean, period, work counters. Solvers:
 //!   [`ForcedRk4`] (RK4 aligned to the forcing period with the forcing tabulated: the fast path)
 //!   and [`StepperSolver`] (any [`crate::integrate::Stepper`], e.g. Dormand–Prince).
+//! - [`kernel`]: independent sweeps of Eq 17 on the lane-batched SIMD kernels of
+//!   [`crate::simd`] (what `yawdyn sweep` uses by default for rk4 and dopri5).
 //! - [`run()`]: independent points in parallel, or forward / backward / both continuation
 //!   passes; results in grid order whatever the thread count.
 //! - [`output`]: `summary.csv`, `poincare.csv` (rows flushed as points finish, final files
@@ -28,6 +30,7 @@
 
 mod from_config;
 mod grid;
+pub mod kernel;
 pub mod output;
 mod param;
 pub mod plot;
@@ -35,8 +38,9 @@ pub mod point;
 pub mod progress;
 mod run;
 
-pub use from_config::run_config;
+pub use from_config::{ConfigRun, run_config, run_config_info};
 pub use grid::{Grid, GridError};
+pub use kernel::KernelChoice;
 pub use param::{NotAnEq17Parameter, SweepParameter, UnknownParameter};
 pub use point::{
     ForcedRk4, PointError, PointOptions, PointOptionsError, PointResult, PointSolver, Response,

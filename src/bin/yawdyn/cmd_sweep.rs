@@ -17,7 +17,7 @@ use yawdyn::sweep::plot::{
     AMPLITUDE_FILE, BIFURCATION_FILE, PlotOptions, amplitude_png, bifurcation_png,
 };
 use yawdyn::sweep::progress::progress_bar;
-use yawdyn::sweep::{ForcedRk4, Grid, SweepResult, run_config};
+use yawdyn::sweep::{ForcedRk4, Grid, SweepResult, run_config_info};
 
 /// `yawdyn sweep`.
 #[derive(Debug, Args)]
@@ -53,11 +53,12 @@ pub fn run(a: &SweepArgs) -> Result<(), Failure> {
 
     let pb = progress_bar(sweep.total_points() as u64, a.quiet);
     let t0 = Instant::now();
-    let result = run_config(&spec, &sweep, &|p| {
+    let run = run_config_info(&spec, &sweep, &|p| {
         writer.record(p);
         pb.inc(1);
     })
     .map_err(input)?;
+    let result = run.result;
     pb.finish_and_clear();
     let wall = t0.elapsed().as_secs_f64();
 
@@ -65,7 +66,7 @@ pub fn run(a: &SweepArgs) -> Result<(), Failure> {
     let totals = Totals::of(&result);
     write_atomic(
         &dir.join("run.toml"),
-        run_record(&spec, &sweep, &result, &totals, &a.config)?.as_bytes(),
+        run_record(&spec, &sweep, &result, run.kernel, &totals, &a.config)?.as_bytes(),
     )?;
     if spec.png {
         let opts = PlotOptions {
@@ -79,7 +80,7 @@ pub fn run(a: &SweepArgs) -> Result<(), Failure> {
     if !a.quiet {
         eprintln!(
             "sweep: {} over {}, mode {}, {}: {} points ({} periodic, {} not periodic, {} \
-             diverged, {} failed); {}; {wall:.2} s -> {}",
+             diverged, {} failed); {}; kernel {}; {wall:.2} s -> {}",
             sweep.parameter,
             sweep.grid,
             sweep.mode,
@@ -90,6 +91,7 @@ pub fn run(a: &SweepArgs) -> Result<(), Failure> {
             totals.diverged,
             totals.failed,
             totals.work,
+            run.kernel,
             dir.display()
         );
     }
@@ -168,6 +170,8 @@ struct Resolved<'a> {
     #[serde(skip_serializing_if = "Option::is_none")]
     omega: Option<f64>,
     method: &'static str,
+    /// The kernel that ran: a SIMD kernel's name (e.g. "avx512x8") or "scalar".
+    kernel: &'static str,
     #[serde(skip_serializing_if = "Option::is_none")]
     steps_per_period: Option<u64>,
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -198,6 +202,7 @@ fn run_record(
     spec: &Spec,
     sweep: &SweepSpec,
     result: &SweepResult,
+    kernel: &'static str,
     totals: &Totals,
     config_path: &Path,
 ) -> Result<String, Failure> {
@@ -238,6 +243,7 @@ fn run_record(
             forcing: p.forcing,
             omega: sweep.omega,
             method: ig.method.name(),
+            kernel,
             steps_per_period: (!adaptive).then_some(ig.steps_per_period),
             rtol: adaptive.then_some(ig.adaptive.rtol),
             atol: adaptive.then_some(ig.adaptive.atol),
