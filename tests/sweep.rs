@@ -449,6 +449,51 @@ p_max = 8
         }
     }
 
+    /// The same on the SIMD kernel path: an independent sweep of 200 points (several kernel
+    /// chunks, rk4 and dopri5).
+    #[test]
+    fn one_and_two_threads_write_identical_files_on_the_kernel_path() {
+        let dir = tempfile::tempdir().unwrap();
+        let rk4 = SMALL
+            .replace("\"both\"", "\"independent\"")
+            .replace("points = 13", "points = 200");
+        let dp5 = rk4.replace(
+            "method = \"rk4\"\nsteps_per_period = 40",
+            "method = \"dopri5\"\nrtol = 1e-8\natol = 1e-8",
+        );
+        for (name, text) in [("rk4", rk4), ("dp5", dp5)] {
+            let cfg = write(dir.path(), &format!("{name}.toml"), &text);
+            let mut outs = Vec::new();
+            for threads in ["1", "2"] {
+                let out = dir.path().join(format!("{name}{threads}"));
+                yawdyn()
+                    .env("RAYON_NUM_THREADS", threads)
+                    .arg("sweep")
+                    .arg(&cfg)
+                    .arg("--out")
+                    .arg(&out)
+                    .arg("--quiet")
+                    .assert()
+                    .success()
+                    .stderr("");
+                outs.push(out);
+            }
+            for f in ["summary.csv", "poincare.csv", "run.toml", "bifurcation.png"] {
+                let a = std::fs::read(outs[0].join(f)).unwrap();
+                let b = std::fs::read(outs[1].join(f)).unwrap();
+                assert!(a == b, "{name}: {f} differs between 1 and 2 threads");
+            }
+            let record = std::fs::read_to_string(outs[0].join("run.toml")).unwrap();
+            let k = yawdyn::simd::Kernel::Auto.name();
+            assert!(
+                record.contains(&format!("kernel = \"{k}\"")),
+                "{name}: run.toml does not name kernel {k}:\n{record}"
+            );
+            let summary = std::fs::read_to_string(outs[0].join("summary.csv")).unwrap();
+            assert_eq!(summary.lines().count(), 1 + 200);
+        }
+    }
+
     #[test]
     fn summary_line_unless_quiet() {
         let dir = tempfile::tempdir().unwrap();

@@ -436,9 +436,15 @@ fn attempt<L: Lanes>(s: &mut Slots, at: usize, k: &Consts<L>) -> Events {
         // the scalar sweep path); the two steps across the window's ends use the dense output.
         let end_cross = L::m_and(cross, eq(n, k.last));
         let full = L::m_andnot(L::m_and(accept, L::le(k.transient, n)), end_cross);
-        let q = h.mul(L::splat(0.5).mul(y.add(yn)).add(h.mul(
-            L::splat(0.1).mul(v.sub(vn)).add(h.mul(k1v.add(k7v).mul(L::splat(1.0 / 120.0)))),
-        )));
+        let q = h.mul(
+            L::splat(0.5).mul(y.add(yn)).add(
+                h.mul(
+                    L::splat(0.1)
+                        .mul(v.sub(vn))
+                        .add(h.mul(k1v.add(k7v).mul(L::splat(1.0 / 120.0)))),
+                ),
+            ),
+        );
         isum = isum.add(L::select(full, q, zero));
     }
     let turn = if k.track {

@@ -73,8 +73,8 @@ where
                     ig.steps_per_period
                 ))
             })?;
-            let result = kernel::run_rk4(k, &sweep.grid, &make, steps, &opts, on_point)
-                .map_err(kerr)?;
+            let result =
+                kernel::run_rk4(k, &sweep.grid, &make, steps, &opts, on_point).map_err(kerr)?;
             ConfigRun {
                 result,
                 kernel: k.name(),

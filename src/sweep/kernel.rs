@@ -215,7 +215,9 @@ pub fn convert(r: simd::PointResult, opts: &PointOptions) -> PointResult {
         },
         PointStatus::Pending => PointResult {
             stats,
-            outcome: Err(PointError::Model("the kernel did not run this point".into())),
+            outcome: Err(PointError::Model(
+                "the kernel did not run this point".into(),
+            )),
         },
     }
 }
@@ -341,11 +343,28 @@ mod tests {
     fn forced_kernels_need_an_independent_rk4_or_dopri5_sweep() {
         let k = KernelChoice::Simd(Kernel::Portable);
         assert!(k.check(Mode::Independent, Method::Rk4).is_ok());
-        assert!(k.check(Mode::Both, Method::Rk4).unwrap_err().contains("independent"));
-        assert!(k.check(Mode::Independent, Method::Dop853).unwrap_err().contains("dop853"));
-        assert_eq!(KernelChoice::Auto.kernel_for(Mode::Forward, Method::Rk4), None);
-        assert_eq!(KernelChoice::Auto.kernel_for(Mode::Independent, Method::Dop853), None);
-        assert_eq!(KernelChoice::Scalar.kernel_for(Mode::Independent, Method::Rk4), None);
+        assert!(
+            k.check(Mode::Both, Method::Rk4)
+                .unwrap_err()
+                .contains("independent")
+        );
+        assert!(
+            k.check(Mode::Independent, Method::Dop853)
+                .unwrap_err()
+                .contains("dop853")
+        );
+        assert_eq!(
+            KernelChoice::Auto.kernel_for(Mode::Forward, Method::Rk4),
+            None
+        );
+        assert_eq!(
+            KernelChoice::Auto.kernel_for(Mode::Independent, Method::Dop853),
+            None
+        );
+        assert_eq!(
+            KernelChoice::Scalar.kernel_for(Mode::Independent, Method::Rk4),
+            None
+        );
         assert_eq!(
             KernelChoice::Auto.kernel_for(Mode::Independent, Method::Dopri5),
             Some(Kernel::Auto.resolve())
