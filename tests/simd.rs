@@ -449,8 +449,9 @@ fn range_comes_from_located_extrema() {
         assert!((lo - (mid - amp)).abs() < 1e-8, "min {lo} vs {}", mid - amp);
         assert!((r.amplitude().unwrap() - amp).abs() < 1e-8);
     }
-    // Nonlinear: the located extrema equal a brute-force search of the same cubic Hermite
-    // interpolants (RK4's dense output) built from the scalar path's step ends.
+    // Nonlinear: the located extrema equal a brute-force search of the same quintic Hermite
+    // interpolants (from y, y', y'' at the step ends, as the scalar sweep path) built from the
+    // scalar path's step ends.
     let p = Duffing::new(BIF, 1.4);
     let r = run_rk4(Kernel::Auto, &[p], &rk4_opts(200, 30, 4)).remove(0);
     let period = std::f64::consts::TAU / p.omega;
@@ -471,13 +472,11 @@ fn range_comes_from_located_extrema() {
     let (mut lo, mut hi) = (f64::MAX, f64::MIN);
     for w in s.samples.windows(2) {
         let (y0, v0, y1, v1) = (w[0].1[0], w[0].1[1], w[1].1[0], w[1].1[1]);
+        let a0 = p.rhs(w[0].0, &w[0].1)[1];
+        let a1 = p.rhs(w[1].0, &w[1].1)[1];
         for i in 0..=2000 {
             let u = i as f64 / 2000.0;
-            let (u2, u3) = (u * u, u * u * u);
-            let y = (2.0 * u3 - 3.0 * u2 + 1.0) * y0
-                + (u3 - 2.0 * u2 + u) * h * v0
-                + (3.0 * u2 - 2.0 * u3) * y1
-                + (u3 - u2) * h * v1;
+            let y = yawdyn::sweep::point::hermite5(h, y0, v0, a0, y1, v1, a1, u);
             lo = lo.min(y);
             hi = hi.max(y);
         }

@@ -27,9 +27,13 @@
 //!   [`PointResult::final_state`] is the state there (the last Poincaré point).
 //! - With [`Rk4Options::track_range`] (or [`Dp5Options::track_range`]), `y_range` is the
 //!   `[min, max]` of `y` over the recorded window `[transient T, t_end]`: the window's end values
-//!   and every extremum inside it, each located in the step where `y'` changes sign (cubic
-//!   Hermite for RK4; Hermite start + one Newton step on the dense output for DP5). The
-//!   response amplitude is `(max − min)/2` ([`PointResult::amplitude`]).
+//!   and every extremum inside it, each located in the step where `y'` changes sign (for RK4
+//!   the root of the cubic Hermite interpolant of `y'` by Newton and the quintic Hermite value
+//!   of `y` from `y, y', y''` at the step ends, as the scalar sweep path; for DP5 a Hermite
+//!   start + one Newton step on the dense output). The response amplitude is `(max − min)/2`
+//!   ([`PointResult::amplitude`]). `y_mean` is the time average of `y` over the window: the
+//!   quintic Hermite quadrature of each step (RK4, as the scalar sweep path; DP5 for the steps
+//!   wholly inside the window, the dense output for the two steps across its ends).
 //! - A point whose state leaves `|y|, |y'| ≤ divergence_bound` (or becomes NaN/∞) fails with
 //!   [`IntegrationError::Diverged`] at the end time of the first such step; DP5 also fails
 //!   with `StepSizeUnderflow` and `MaxStepsExceeded`; a point with Ω ≤ 0 or a non-finite
