@@ -12,16 +12,39 @@ use super::single::eigenvalues_2x2;
 use crate::integrate::{
     DriveOptions, IntegrationError, NoObserver, OdeSystem, State, Stepper, integrate,
 };
-use crate::models::DuffingParams;
+use crate::models::{Duffing, DuffingParams};
 use nalgebra::{Complex, Matrix2, Vector2};
 use std::f64::consts::TAU;
 
 #[inline(always)]
+/// Eq 17's vector field at phase θ = Ω t (the model's own force, [`Duffing::internal`]).
 fn field(p: &DuffingParams, y: f64, v: f64, theta: f64) -> (f64, f64) {
-    (
-        v,
-        p.forcing * theta.cos() - p.gamma * v - y * (p.alpha1 + p.alpha2 * y * y) - p.delta,
-    )
+    let m = Duffing::new(*p, 1.0);
+    (v, p.forcing * theta.cos() - m.internal(y, v))
+}
+
+/// The first six rows shared by [`Variational`] and [`Sensitivity`] (time θ = Ω t, so every
+/// row carries 1/Ω), and the pieces the sensitivity rows reuse: `(rows, f0, f1, k)` with
+/// `k = α1 + 3 α2 y²`.
+fn variational_rows(
+    p: &DuffingParams,
+    omega: f64,
+    x: &[f64],
+    theta: f64,
+) -> ([f64; 6], f64, f64, f64) {
+    let inv = 1.0 / omega;
+    let (f0, f1) = field(p, x[0], x[1], theta);
+    let k = p.alpha1 + 3.0 * p.alpha2 * x[0] * x[0];
+    let g = p.gamma;
+    let rows = [
+        f0 * inv,
+        f1 * inv,
+        x[3] * inv,
+        (-k * x[2] - g * x[3]) * inv,
+        x[5] * inv,
+        (-k * x[4] - g * x[5]) * inv,
+    ];
+    (rows, f0, f1, k)
 }
 
 /// State, and fundamental matrix (columns), in θ: `[y, y', Φ11, Φ21, Φ12, Φ22]`.
@@ -36,18 +59,8 @@ pub struct Variational {
 impl OdeSystem<6> for Variational {
     #[inline]
     fn rhs(&self, theta: f64, x: &State<6>) -> State<6> {
-        let inv = 1.0 / self.omega;
-        let (f0, f1) = field(&self.p, x[0], x[1], theta);
-        let k = self.p.alpha1 + 3.0 * self.p.alpha2 * x[0] * x[0];
-        let g = self.p.gamma;
-        State::<6>::from([
-            f0 * inv,
-            f1 * inv,
-            x[3] * inv,
-            (-k * x[2] - g * x[3]) * inv,
-            x[5] * inv,
-            (-k * x[4] - g * x[5]) * inv,
-        ])
+        let (rows, _, _, _) = variational_rows(&self.p, self.omega, x.as_slice(), theta);
+        State::<6>::from(rows)
     }
 }
 
@@ -63,17 +76,15 @@ pub struct Sensitivity {
 impl OdeSystem<8> for Sensitivity {
     #[inline]
     fn rhs(&self, theta: f64, x: &State<8>) -> State<8> {
-        let inv = 1.0 / self.omega;
-        let (f0, f1) = field(&self.p, x[0], x[1], theta);
-        let k = self.p.alpha1 + 3.0 * self.p.alpha2 * x[0] * x[0];
-        let g = self.p.gamma;
+        let (r, f0, f1, k) = variational_rows(&self.p, self.omega, x.as_slice(), theta);
+        let (inv, g) = (1.0 / self.omega, self.p.gamma);
         State::<8>::from([
-            f0 * inv,
-            f1 * inv,
-            x[3] * inv,
-            (-k * x[2] - g * x[3]) * inv,
-            x[5] * inv,
-            (-k * x[4] - g * x[5]) * inv,
+            r[0],
+            r[1],
+            r[2],
+            r[3],
+            r[4],
+            r[5],
             (x[7] - f0 * inv) * inv,
             (-k * x[6] - g * x[7] - f1 * inv) * inv,
         ])

@@ -535,11 +535,6 @@ fn attempt<L: Lanes>(s: &mut Slots, at: usize, k: &Consts<L>) -> Events {
     }
 }
 
-fn norm2(y: f64, v: f64) -> f64 {
-    let (a, b) = (y.abs(), v.abs());
-    if !(a <= b) { a } else { b }
-}
-
 /// Integrates every point of `job` with a group of `V` vectors of `L` lanes.
 #[inline(always)]
 pub(crate) fn run<L: Lanes, const V: usize>(job: Dp5Job<'_>) {
@@ -617,7 +612,7 @@ pub(crate) fn run<L: Lanes, const V: usize>(job: Dp5Job<'_>) {
                     t,
                     IntegrationError::Diverged {
                         t,
-                        norm: norm2(y, v),
+                        norm: super::math::max_abs(y, v),
                         bound: opts.divergence_bound,
                     },
                 );

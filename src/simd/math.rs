@@ -106,6 +106,13 @@ pub(crate) fn exp2<L: Lanes>(x: L) -> L {
     p.mul(L::exp2i(n))
 }
 
+/// `max(|y|, |v|)` of a scalar state, NaN-propagating (a NaN component gives NaN): the norm
+/// reported with a divergence.
+pub(crate) fn max_abs(y: f64, v: f64) -> f64 {
+    let (a, b) = (y.abs(), v.abs());
+    if !(a <= b) { a } else { b }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

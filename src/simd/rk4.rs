@@ -508,11 +508,6 @@ fn locate_failure<L: Lanes>(s: &Slots, lane: usize, tab: &CosTable, bound: f64) 
     (tab.half.len() as u32 - 1, s.y[lane], s.v[lane])
 }
 
-fn norm2(y: f64, v: f64) -> f64 {
-    let (a, b) = (y.abs(), v.abs());
-    if !(a <= b) { a } else { b }
-}
-
 /// Integrates every point of `job` with a group of `V` vectors of `L` lanes.
 #[inline(always)]
 pub(crate) fn run<L: Lanes, const V: usize>(job: Rk4Job<'_>) {
@@ -612,7 +607,7 @@ pub(crate) fn run<L: Lanes, const V: usize>(job: Rk4Job<'_>) {
                 r.stats = rk4_stats(done);
                 r.status = PointStatus::Failed(IntegrationError::Diverged {
                     t,
-                    norm: norm2(yf, vf),
+                    norm: super::math::max_abs(yf, vf),
                     bound,
                 });
                 s.point[lane] = EMPTY;
