@@ -12,7 +12,7 @@
 
 use super::dopri5::{Controller, clamp_step, too_small};
 use super::{
-    AdaptiveOptions, IntegrationError, OdeSystem, State, Stats, Stepper, hermite, initial_step,
+    AdaptiveOptions, IntegrationError, OdeSystem, State, Stats, Stepper, adaptive_start, hermite,
 };
 
 // Nodes c_i (stage 13 is at c = 1: FSAL).
@@ -376,30 +376,18 @@ impl<const N: usize> Stepper<N> for Dop853<N> {
     }
 
     fn init<S: OdeSystem<N>>(&mut self, sys: &S, t0: f64, x0: &State<N>) {
-        self.stats = Stats::default();
+        // The error estimate is O(h^8), as in Hairer's DOP853 (IORD = 8).
+        let (f, h, stats) = adaptive_start(sys, t0, x0, &self.opts, 7.0);
+        self.stats = stats;
         self.t = t0;
         self.t_prev = t0;
         self.x = *x0;
         self.x_prev = *x0;
-        self.f = sys.rhs(t0, x0);
-        self.f_prev = self.f;
-        self.stats.rhs_evals = 1;
+        self.f = f;
+        self.f_prev = f;
         self.r = [State::zeros(); 7];
         self.ctrl.reset();
-        self.h = if self.opts.h0 > 0.0 {
-            self.opts.h0.min(self.opts.h_max)
-        } else {
-            initial_step(
-                sys,
-                t0,
-                x0,
-                &self.f,
-                // The error estimate is O(h^8), as in Hairer's DOP853 (IORD = 8).
-                7.0,
-                &self.opts,
-                &mut self.stats.rhs_evals,
-            )
-        };
+        self.h = h;
     }
 
     fn step<S: OdeSystem<N>>(&mut self, sys: &S, t_stop: f64) -> Result<(), IntegrationError> {

@@ -1,7 +1,7 @@
 //! Dormand–Prince 5(4) with PI step-size control, FSAL and Hairer's continuous extension of
 //! order 4 (Hairer, Nørsett & Wanner, *Solving ODEs I*, Sec. II.5 and II.6; the code DOPRI5).
 
-use super::{AdaptiveOptions, IntegrationError, OdeSystem, State, Stats, Stepper, initial_step};
+use super::{AdaptiveOptions, IntegrationError, OdeSystem, State, Stats, Stepper, adaptive_start};
 
 // The Butcher tableau of Dormand & Prince (1980), HNW I, Table II.5.2. Stage 7 is evaluated at
 // the new point (`a_7j = b_j`), so it is the first stage of the next step (FSAL).
@@ -238,30 +238,18 @@ impl<const N: usize> Stepper<N> for Dopri5<N> {
     }
 
     fn init<S: OdeSystem<N>>(&mut self, sys: &S, t0: f64, x0: &State<N>) {
-        self.stats = Stats::default();
+        // The error estimate is O(h^5), as in Hairer's DOPRI5 (IORD = 5).
+        let (f, h, stats) = adaptive_start(sys, t0, x0, &self.opts, 4.0);
+        self.stats = stats;
         self.t = t0;
         self.t_prev = t0;
         self.x = *x0;
         self.x_prev = *x0;
-        self.f = sys.rhs(t0, x0);
-        self.f_prev = self.f;
-        self.stats.rhs_evals = 1;
+        self.f = f;
+        self.f_prev = f;
         self.r = [State::zeros(); 4];
         self.ctrl.reset();
-        self.h = if self.opts.h0 > 0.0 {
-            self.opts.h0.min(self.opts.h_max)
-        } else {
-            initial_step(
-                sys,
-                t0,
-                x0,
-                &self.f,
-                // The error estimate is O(h^5), as in Hairer's DOPRI5 (IORD = 5).
-                4.0,
-                &self.opts,
-                &mut self.stats.rhs_evals,
-            )
-        };
+        self.h = h;
     }
 
     fn step<S: OdeSystem<N>>(&mut self, sys: &S, t_stop: f64) -> Result<(), IntegrationError> {

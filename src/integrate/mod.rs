@@ -375,6 +375,29 @@ impl AdaptiveOptions {
     }
 }
 
+/// The common start of the adaptive methods: `f(t0, x0)`, the work counters (that evaluation
+/// plus those of the automatic first step) and the first step size — `opts.h0` (capped by
+/// `h_max`) when given, else [`initial_step`] for an error estimate of `O(h^(order + 1))`.
+pub(crate) fn adaptive_start<const N: usize, S: OdeSystem<N>>(
+    sys: &S,
+    t0: f64,
+    x0: &State<N>,
+    opts: &AdaptiveOptions,
+    order: f64,
+) -> (State<N>, f64, Stats) {
+    let f = sys.rhs(t0, x0);
+    let mut stats = Stats {
+        rhs_evals: 1,
+        ..Stats::default()
+    };
+    let h = if opts.h0 > 0.0 {
+        opts.h0.min(opts.h_max)
+    } else {
+        initial_step(sys, t0, x0, &f, order, opts, &mut stats.rhs_evals)
+    };
+    (f, h, stats)
+}
+
 /// Hairer's automatic initial step size (Hairer, Nørsett & Wanner, Sec. II.4) for a method whose
 /// error estimate is `O(h^(order + 1))` (`order` = 4 for DOPRI5, 7 for DOP853, as in Hairer's
 /// codes).
