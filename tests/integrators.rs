@@ -155,7 +155,7 @@ fn dop853_is_eighth_order_with_seventh_order_dense_output() {
 fn tolerance_run<St: Stepper<2>>(st: &mut St) -> (f64, Stats) {
     let osc = oscillator();
     let exact = osc.solution(0.0, &x0());
-    let mut s = Sampler::new(0.0, 0.25, 41);
+    let mut s = Sampler::interpolating(0.0, 0.25, 41);
     let (finish, stats) = integrate(
         &osc,
         st,

@@ -276,8 +276,9 @@ fn dp5_poincare_points_from_dense_output_meet_the_tolerance() {
     }
 }
 
-/// An independent scalar Dormand–Prince 5(4) (Hairer's DOPRI5 controller and dense output) in
-/// absolute time with `f64::cos` and `powf`, stroboscope at `t_n = n T` by dense output.
+/// An independent scalar Dormand–Prince 5(4) (Hairer's DOPRI5 controller) in absolute time with
+/// `f64::cos` and `powf`; a step that would pass `t_n = n T` (or stop short of it by less than
+/// 1 % of the step) ends there, keeps the proposal it replaced, and gives the Poincaré point.
 fn scalar_dp5(p: &Duffing, tol: f64, h0: f64, transient: u32, record: u32) -> (Vec<[f64; 2]>, u64) {
     let c = [0.0, 0.2, 0.3, 0.8, 8.0 / 9.0, 1.0, 1.0];
     let a: [&[f64]; 7] = [
@@ -316,15 +317,6 @@ fn scalar_dp5(p: &Duffing, tol: f64, h0: f64, transient: u32, record: u32) -> (V
         22.0 / 525.0,
         -1.0 / 40.0,
     ];
-    let d = [
-        -12715105075.0 / 11282082432.0,
-        0.0,
-        87487479700.0 / 32700410799.0,
-        -10690763975.0 / 1880347072.0,
-        701980252875.0 / 199316789632.0,
-        -1453857185.0 / 822651844.0,
-        69997945.0 / 29380423.0,
-    ];
     let period = std::f64::consts::TAU / p.omega;
     let t_end = (transient + record) as f64 * period;
     let (mut t, mut x) = (0.0, State::<2>::zeros());
@@ -332,23 +324,27 @@ fn scalar_dp5(p: &Duffing, tol: f64, h0: f64, transient: u32, record: u32) -> (V
     k[0] = p.rhs(0.0, &x);
     let (mut h, mut facold, mut rejected, mut steps) = (h0, 1e-4f64, false, 0u64);
     let mut out = Vec::new();
-    let mut next = transient + 1;
-    while next <= transient + record {
-        h = h.min(period);
+    // The next period boundary, by index.
+    let mut nb = 1;
+    while nb <= transient + record {
+        let hp = h.min(period);
+        let tb = nb as f64 * period;
+        let clamped = t + 1.01 * hp >= tb;
+        let h1 = if clamped { tb - t } else { hp };
         for s in 1..7 {
             let mut xs = x;
             for (j, aj) in a[s].iter().enumerate() {
-                xs += k[j] * (h * aj);
+                xs += k[j] * (h1 * aj);
             }
-            k[s] = p.rhs(t + c[s] * h, &xs);
+            k[s] = p.rhs(t + c[s] * h1, &xs);
         }
         let mut xn = x;
         for (j, aj) in a[6].iter().enumerate() {
-            xn += k[j] * (h * aj);
+            xn += k[j] * (h1 * aj);
         }
         let mut err = 0.0;
         for i in 0..2 {
-            let ei: f64 = (0..7).map(|j| e[j] * k[j][i]).sum::<f64>() * h;
+            let ei: f64 = (0..7).map(|j| e[j] * k[j][i]).sum::<f64>() * h1;
             let sc = tol + tol * x[i].abs().max(xn[i].abs());
             err += (ei / sc).powi(2);
         }
@@ -358,32 +354,25 @@ fn scalar_dp5(p: &Duffing, tol: f64, h0: f64, transient: u32, record: u32) -> (V
         if err <= 1.0 {
             facold = err.max(1e-4);
             steps += 1;
-            let t1 = t + h;
-            while next <= transient + record && next as f64 * period <= t1 {
-                let th = (next as f64 * period - t) / h;
-                let mut yv = [0.0; 2];
-                for i in 0..2 {
-                    let ydiff = xn[i] - x[i];
-                    let bspl = h * k[0][i] - ydiff;
-                    let r4 = ydiff - h * k[6][i] - bspl;
-                    let r5 = h * (0..7).map(|j| d[j] * k[j][i]).sum::<f64>();
-                    yv[i] = x[i] + th * (ydiff + (1.0 - th) * (bspl + th * (r4 + (1.0 - th) * r5)));
-                }
-                out.push(yv);
-                next += 1;
-            }
-            let mut hn = h / fac;
+            let mut hn = (h1 / fac).min(period);
             if rejected {
-                hn = hn.min(h);
+                hn = hn.min(h1);
+            }
+            if clamped {
+                hn = hn.max(hp);
+                if nb > transient {
+                    out.push([xn[0], xn[1]]);
+                }
+                nb += 1;
             }
             rejected = false;
-            t = t1;
+            t = if clamped { tb } else { t + h1 };
             x = xn;
             k[0] = k[6];
             h = hn;
         } else {
             rejected = true;
-            h /= (fac11 / 0.9).min(5.0);
+            h = h1 / (fac11 / 0.9).min(5.0);
         }
         assert!(t < 2.0 * t_end);
     }
@@ -666,7 +655,8 @@ fn dp5_matches_the_crate_dopri5_with_a_stroboscope() {
             ..AdaptiveOptions::default()
         };
         let mut st = Dopri5::<2>::new(tol).unwrap();
-        let mut s = Sampler::new(41.0 * period, period, 20);
+        // Every period boundary, as the kernel ends a step at each (transient ones too).
+        let mut s = Sampler::new(period, period, 60);
         let (_, stats) = integrate(
             p,
             &mut st,
@@ -677,7 +667,7 @@ fn dp5_matches_the_crate_dopri5_with_a_stroboscope() {
             &DriveOptions::default(),
         )
         .unwrap();
-        let sp: Vec<[f64; 2]> = s.samples.iter().map(|(_, x)| [x[0], x[1]]).collect();
+        let sp: Vec<[f64; 2]> = s.samples[40..].iter().map(|(_, x)| [x[0], x[1]]).collect();
         let d = max_diff(&r.poincare, &sp);
         eprintln!(
             "Ω = {:.3}: max |ΔP| {d:.1e}, steps {} vs Dopri5 {}",

@@ -204,8 +204,7 @@ const FAC_MAX: f64 = 6.0;
 ///
 /// Dense output (optional, see [`Dop853::with_dense_output`]): Hairer's continuous extension of
 /// order 7, which needs 3 extra stages per accepted step. Without it [`Stepper::dense`] is the
-/// cubic Hermite interpolant and [`Stepper::has_dense_output`] is `false`, so the driver ends
-/// steps at the observer's stop times instead.
+/// cubic Hermite interpolant and [`Stepper::has_dense_output`] is `false`.
 ///
 /// Stepping, clamping to `t_stop` and errors as for [`super::Dopri5`].
 ///

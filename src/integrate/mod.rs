@@ -128,8 +128,8 @@ pub enum IntegrationError {
 /// After each step, [`Stepper::t_prev`]..=[`Stepper::t`] is the last step and
 /// [`Stepper::dense`] evaluates the solution anywhere in it.
 pub trait Stepper<const N: usize> {
-    /// Whether [`Stepper::dense`] is of the method's own order class (4 or better). When it is
-    /// not, the driver ends steps exactly at the observer's requested stop times instead.
+    /// Whether [`Stepper::dense`] is of the method's own order class (4 or better), rather than
+    /// the cubic Hermite fallback; for interpolated output grids (`Sampler::interpolating`).
     fn has_dense_output(&self) -> bool;
 
     /// Short name for reports (`"rk4"`, `"dopri5"`, `"dop853"`).
@@ -194,7 +194,10 @@ pub fn hermite<const N: usize>(
 /// Receives every accepted step and decides what to keep and when to stop.
 pub trait Observer<const N: usize> {
     /// The next time at which this observer needs the exact state (`f64::INFINITY` for none).
-    /// Methods without dense output end a step there; others interpolate.
+    /// Every method ends a step there, so the observer sees the method's own solution at that
+    /// time rather than an interpolant. For Dormand–Prince this matters: the step result is the
+    /// 5th-order solution, whereas the continuous extension is 4th order with an error of the
+    /// size of the tolerance, which would dominate stroboscopic (Poincaré) samples.
     fn next_stop(&self) -> f64 {
         f64::INFINITY
     }
@@ -279,11 +282,9 @@ where
             });
         }
         let mut t_stop = t_end;
-        if !stepper.has_dense_output() {
-            let s = observer.next_stop();
-            if s > stepper.t() && s < t_stop {
-                t_stop = s;
-            }
+        let s = observer.next_stop();
+        if s > stepper.t() && s < t_stop {
+            t_stop = s;
         }
         stepper.step(sys, t_stop)?;
         check_finite(stepper.t(), stepper.x(), opts.divergence_bound)?;

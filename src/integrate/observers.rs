@@ -5,12 +5,12 @@ use super::{Observer, State, Stepper};
 use std::ops::ControlFlow;
 
 /// Samples the state at `t_k = t_first + k · dt` for `k = 0 .. count` (times computed by index,
-/// no drift), from the dense output of the step that contains each time.
+/// no drift).
 ///
 /// With `dt` the forcing period this is the stroboscope that gives Poincaré points
-/// `(y(t_n), y'(t_n))` at `t_n = 2πn/Ω`. For methods without dense output the driver ends a step
-/// at every sample time (see [`Observer::next_stop`]); a sample within `1e-9` of a step's length
-/// from its end takes the step's end state exactly.
+/// `(y(t_n), y'(t_n))` at `t_n = 2πn/Ω`. The driver ends a step at every sample time (see
+/// [`Observer::next_stop`]), so the samples are the method's step results, not interpolants; a
+/// sample within `1e-9` of a step's length from its end takes the step's end state exactly.
 #[derive(Debug, Clone)]
 pub struct Sampler<const N: usize> {
     exact: bool,
@@ -23,8 +23,8 @@ pub struct Sampler<const N: usize> {
 }
 
 impl<const N: usize> Sampler<N> {
-    /// `count` samples `dt` apart from `t_first`; the buffer is allocated here, once. Methods
-    /// without dense output end a step at each sample time.
+    /// `count` samples `dt` apart from `t_first`; the buffer is allocated here, once. Every
+    /// method ends a step at each sample time.
     pub fn new(t_first: f64, dt: f64, count: usize) -> Self {
         Self {
             exact: true,

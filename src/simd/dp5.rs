@@ -10,11 +10,13 @@
 //! arithmetic, so it is the same for every kernel).
 //!
 //! Time is kept per lane as `n T + τ` (completed periods `n`, phase time `τ ∈ [0, T)`): the
-//! stage forcing is `cos(Ω (τ + c h))`, with an argument below ~2π + Ω h, so the vectorized
-//! cosine needs almost no range reduction and has no large-argument rounding. When a step
-//! crosses `τ = T`, the Poincaré point is the dense output at `θ = (T − τ)/h` (the exact time
-//! `t_{n+1}`), and `τ` drops by `T`. Steps are capped at `T`, so a step crosses at most one
-//! boundary.
+//! stage forcing is `cos(Ω (τ + c h))`, with an argument below 2π, so the vectorized cosine
+//! needs almost no range reduction and has no large-argument rounding. A step that would pass
+//! `τ = T` (or stop short of it by less than 1 % of the step) ends exactly there, as the scalar
+//! driver ends a step at each Poincaré time: the Poincaré point is then the 5th-order step
+//! result, not the 4th-order continuous extension (whose error, of the size of the tolerance,
+//! would dominate it), `τ` restarts at 0 and the proposal the clamp replaced is kept. No step
+//! straddles a period boundary, so none straddles the recorded window's ends either.
 //!
 //! A lane whose point finished or failed takes the next point of the chunk at once (refill).
 
@@ -115,9 +117,6 @@ struct Slots {
     ymax: [f64; MAX_LANES],
     /// `∫ y dt` over the part of the recorded window integrated so far.
     isum: [f64; MAX_LANES],
-    /// Dense output at the period boundary crossed in the last attempt.
-    yb: [f64; MAX_LANES],
-    vb: [f64; MAX_LANES],
     evals0: [u64; MAX_LANES],
     point: [usize; MAX_LANES],
 }
@@ -149,8 +148,6 @@ impl Slots {
             ymin: z,
             ymax: z,
             isum: z,
-            yb: z,
-            vb: z,
             evals0: [0; MAX_LANES],
             point: [EMPTY; MAX_LANES],
         }
@@ -297,23 +294,6 @@ fn dense<L: Lanes>(r: &[L; 5], th: L) -> (L, L) {
     (p, dp)
 }
 
-/// `∫₀^θ` of the continuous extension with coefficients `r` (in units of the step), i.e. of
-/// `r0 + r1 θ + r2 θ(1−θ) + r3 θ²(1−θ) + r4 θ²(1−θ)²`.
-#[inline(always)]
-fn dense_integral<L: Lanes>(r: &[L; 5], th: L) -> L {
-    let t2 = th.mul(th);
-    let t3 = t2.mul(th);
-    let t4 = t3.mul(th);
-    let t5 = t4.mul(th);
-    let c = |x: f64| L::splat(x);
-    let third = c(1.0 / 3.0).mul(t3);
-    r[0].mul(th)
-        .add(r[1].mul(c(0.5).mul(t2)))
-        .add(r[2].mul(c(0.5).mul(t2).sub(third)))
-        .add(r[3].mul(third.sub(c(0.25).mul(t4))))
-        .add(r[4].mul(third.sub(c(0.5).mul(t4)).add(c(0.2).mul(t5))))
-}
-
 /// Bit masks of what happened in one attempt, lane by lane.
 #[derive(Clone, Copy, Default)]
 struct Events {
@@ -351,7 +331,12 @@ fn attempt<L: Lanes>(s: &mut Slots, at: usize, k: &Consts<L>) -> Events {
     let (tau, period, omega) = (ld!(s.tau), ld!(s.period), ld!(s.omega));
     let (gamma, a1, a2, delta, f) = (ld!(s.gamma), ld!(s.a1), ld!(s.a2), ld!(s.delta), ld!(s.f));
     let hmax = ld!(s.hmax);
-    let h = ld!(s.h).min(hmax);
+    let hp = ld!(s.h).min(hmax);
+    // Clamp to the period boundary (as `integrate::dopri5::clamp_step`): `cross` lanes end
+    // their step exactly at `τ = T`.
+    let rest = period.sub(tau);
+    let clamp = L::le(period, L::splat(1.01).mul_add(hp, tau));
+    let h = L::select(clamp, rest, hp);
 
     // Forcing at the stage phases Ω (τ + c h); c6 = c7 = 1.
     macro_rules! g {
@@ -415,13 +400,14 @@ fn attempt<L: Lanes>(s: &mut Slots, at: usize, k: &Consts<L>) -> Events {
     let lastrej = L::lt(L::splat(0.5), ld!(s.lastrej));
     let h_acc = hnew.min(hmax);
     let h_acc = L::select(lastrej, h_acc.min(h), h_acc);
+    // A step clamped to the boundary says nothing against the proposal it replaced.
+    let h_acc = L::select(clamp, h_acc.max(hp), h_acc);
     let hnew = L::select(accept, h_acc, hnew);
     let lfo = L::select(accept, lerr.max(L::splat(LOG2_FACOLD_MIN)), lfo);
     let nacc = ld!(s.acc).add(L::select(accept, one, zero));
     let nrej = ld!(s.rej).add(L::select(L::m_andnot(act, accept), one, zero));
 
-    let tau1 = tau.add(h);
-    let cross = L::m_and(accept, L::le(period, tau1));
+    let cross = L::m_and(accept, clamp);
     let n = ld!(s.n);
     let inside = L::m_and(L::le(yn.abs(), k.bound), L::le(vn.abs(), k.bound));
     let diverged = L::m_andnot(accept, inside);
@@ -432,10 +418,10 @@ fn attempt<L: Lanes>(s: &mut Slots, at: usize, k: &Consts<L>) -> Events {
     let mut ymax = ld!(s.ymax);
     let mut isum = ld!(s.isum);
     if k.track {
-        // Steps wholly inside the window: the quintic Hermite quadrature from the end data (as
-        // the scalar sweep path); the two steps across the window's ends use the dense output.
-        let end_cross = L::m_and(cross, eq(n, k.last));
-        let full = L::m_andnot(L::m_and(accept, L::le(k.transient, n)), end_cross);
+        // Steps of the recorded window [transient T, (transient + record) T]; no step straddles
+        // its ends. The mean: the quintic Hermite quadrature from the end data (as the scalar
+        // sweep path); the range: the window's end values and the extrema inside the steps.
+        let in_win = L::m_and(accept, L::le(k.transient, n));
         let q = h.mul(
             L::splat(0.5).mul(y.add(yn)).add(
                 h.mul(
@@ -445,70 +431,42 @@ fn attempt<L: Lanes>(s: &mut Slots, at: usize, k: &Consts<L>) -> Events {
                 ),
             ),
         );
-        isum = isum.add(L::select(full, q, zero));
-    }
-    let turn = if k.track {
-        // Lanes whose step lies (partly) in the recorded window [transient T, t_end].
-        let start_cross = L::m_and(cross, eq(n, k.transient_m1));
-        let in_win = L::m_or(L::le(k.transient, n), start_cross);
-        L::m_and(L::m_and(accept, in_win), L::le(v.mul(vn), zero))
-    } else {
-        L::le(one, zero)
-    };
-    if L::m_any(L::m_or(cross, turn)) {
-        let ydiff = yn.sub(y);
-        let vdiff = vn.sub(v);
-        let by = h.mul_sub(k1y, ydiff);
-        let bv = h.mul_sub(k1v, vdiff);
-        let cd = [D1, D3, D4, D5, D6, D7];
-        let ry = [
-            y,
-            ydiff,
-            by,
-            ydiff.sub(h.mul(k7y)).sub(by),
-            h.mul(comb([k1y, k3y, k4y, k5y, k6y, k7y], cd)),
-        ];
-        let rv = [
-            v,
-            vdiff,
-            bv,
-            vdiff.sub(h.mul(k7v)).sub(bv),
-            h.mul(comb([k1v, k3v, k4v, k5v, k6v, k7v], cd)),
-        ];
-        let thb = period.sub(tau).div(h);
-        let (yb, _) = dense(&ry, thb);
-        let (vb, _) = dense(&rv, thb);
-        st!(yb, s.yb);
-        st!(vb, s.vb);
-        if k.track {
-            // Window start: the range begins at the boundary value.
-            let start = L::m_and(cross, eq(n, k.transient_m1));
-            ymin = L::select(start, yb, ymin);
-            ymax = L::select(start, yb, ymax);
-            let end = L::m_and(cross, eq(n, k.last));
-            let part_b = h.mul(dense_integral(&ry, thb));
-            let part_a = h.mul(dense_integral(&ry, one)).sub(part_b);
-            isum = isum.add(L::select(start, part_a, zero));
-            isum = isum.add(L::select(end, part_b, zero));
-            if L::m_any(turn) {
-                let th0 = hermite_root(y, v, yn, vn, h);
-                let (pv, dpv) = dense(&rv, th0);
-                let th1 = th0.sub(pv.div(dpv));
-                let ok = L::le(th1.sub(th0).abs(), one);
-                let th = L::select(ok, th1, th0).min(one).max(zero);
-                let (e, _) = dense(&ry, th);
-                // Only the part of the step inside the window counts.
-                let lo = L::select(start, thb, zero);
-                let end = L::m_and(cross, eq(n, k.last));
-                let hi = L::select(end, thb, one);
-                let m = L::m_and(turn, L::m_and(L::le(lo, th), L::le(th, hi)));
-                ymin = L::select(m, ymin.min(e), ymin);
-                ymax = L::select(m, ymax.max(e), ymax);
-            }
-            // Window end: include the final value.
-            let end = L::m_and(cross, eq(n, k.last));
-            ymin = L::select(end, ymin.min(yb), ymin);
-            ymax = L::select(end, ymax.max(yb), ymax);
+        isum = isum.add(L::select(in_win, q, zero));
+        let start = L::m_and(cross, eq(n, k.transient_m1));
+        ymin = L::select(start, yn, ymin);
+        ymax = L::select(start, yn, ymax);
+        let end = L::m_and(cross, eq(n, k.last));
+        ymin = L::select(end, ymin.min(yn), ymin);
+        ymax = L::select(end, ymax.max(yn), ymax);
+        let turn = L::m_and(in_win, L::le(v.mul(vn), zero));
+        if L::m_any(turn) {
+            let ydiff = yn.sub(y);
+            let vdiff = vn.sub(v);
+            let by = h.mul_sub(k1y, ydiff);
+            let bv = h.mul_sub(k1v, vdiff);
+            let cd = [D1, D3, D4, D5, D6, D7];
+            let ry = [
+                y,
+                ydiff,
+                by,
+                ydiff.sub(h.mul(k7y)).sub(by),
+                h.mul(comb([k1y, k3y, k4y, k5y, k6y, k7y], cd)),
+            ];
+            let rv = [
+                v,
+                vdiff,
+                bv,
+                vdiff.sub(h.mul(k7v)).sub(bv),
+                h.mul(comb([k1v, k3v, k4v, k5v, k6v, k7v], cd)),
+            ];
+            let th0 = hermite_root(y, v, yn, vn, h);
+            let (pv, dpv) = dense(&rv, th0);
+            let th1 = th0.sub(pv.div(dpv));
+            let ok = L::le(th1.sub(th0).abs(), one);
+            let th = L::select(ok, th1, th0).min(one).max(zero);
+            let (e, _) = dense(&ry, th);
+            ymin = L::select(turn, ymin.min(e), ymin);
+            ymax = L::select(turn, ymax.max(e), ymax);
         }
     }
 
@@ -516,7 +474,7 @@ fn attempt<L: Lanes>(s: &mut Slots, at: usize, k: &Consts<L>) -> Events {
     st!(L::select(accept, vn, v), s.v);
     st!(L::select(accept, k7y, k1y), s.k1y);
     st!(L::select(accept, k7v, k1v), s.k1v);
-    let tau_new = L::select(cross, tau1.sub(period), tau1);
+    let tau_new = L::select(cross, zero, tau.add(h));
     st!(L::select(accept, tau_new, tau), s.tau);
     st!(n.add(L::select(cross, one, zero)), s.n);
     st!(hnew, s.h);
@@ -621,10 +579,10 @@ pub(crate) fn run<L: Lanes, const V: usize>(job: Dp5Job<'_>) {
             if ev.cross & b != 0 {
                 let n = s.n[lane] as u32;
                 if n > opts.transient {
-                    r.poincare.push([s.yb[lane], s.vb[lane]]);
+                    r.poincare.push([s.y[lane], s.v[lane]]);
                 }
                 if n == total {
-                    r.final_state = [s.yb[lane], s.vb[lane]];
+                    r.final_state = [s.y[lane], s.v[lane]];
                     r.t_final = n as f64 * s.period[lane];
                     r.stats = s.stats(lane);
                     if opts.track_range {

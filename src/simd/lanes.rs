@@ -56,7 +56,6 @@ pub(crate) trait Lanes: Copy {
     /// `self <= b` (false when either is NaN).
     fn le(self, b: Self) -> Self::M;
     fn m_and(a: Self::M, b: Self::M) -> Self::M;
-    fn m_or(a: Self::M, b: Self::M) -> Self::M;
     /// `a & !b`.
     fn m_andnot(a: Self::M, b: Self::M) -> Self::M;
     /// Bit `i` set when lane `i` is set.
@@ -203,14 +202,6 @@ impl<const W: usize, const FMA: bool> Lanes for Arr<W, FMA> {
         r
     }
     #[inline(always)]
-    fn m_or(a: [bool; W], b: [bool; W]) -> [bool; W] {
-        let mut r = [false; W];
-        for i in 0..W {
-            r[i] = a[i] | b[i];
-        }
-        r
-    }
-    #[inline(always)]
     fn m_andnot(a: [bool; W], b: [bool; W]) -> [bool; W] {
         let mut r = [false; W];
         for i in 0..W {
@@ -349,7 +340,6 @@ impl<L: Lanes, const V: usize> Lanes for Multi<L, V> {
     multi_cmp!(lt);
     multi_cmp!(le);
     multi_mask!(m_and);
-    multi_mask!(m_or);
     multi_mask!(m_andnot);
     #[inline(always)]
     fn m_bits(m: Self::M) -> u64 {
@@ -496,10 +486,6 @@ mod x86 {
             a & b
         }
         #[inline(always)]
-        fn m_or(a: __mmask8, b: __mmask8) -> __mmask8 {
-            a | b
-        }
-        #[inline(always)]
         fn m_andnot(a: __mmask8, b: __mmask8) -> __mmask8 {
             a & !b
         }
@@ -614,11 +600,6 @@ mod x86 {
             fn m_and(a: $v, b: $v) -> $v {
                 // SAFETY: feature present (module invariant).
                 unsafe { $and(a, b) }
-            }
-            #[inline(always)]
-            fn m_or(a: $v, b: $v) -> $v {
-                // SAFETY: feature present (module invariant).
-                unsafe { $or(a, b) }
             }
             #[inline(always)]
             fn m_andnot(a: $v, b: $v) -> $v {

@@ -339,8 +339,8 @@ impl Window {
 ///
 /// The transient and the record are two runs of [`integrate`]; the second starts exactly at
 /// `t = N_tr T`, so no step straddles the window's start. Poincaré points come from a
-/// [`Sampler`] (exact sample times: step ends for fixed-step methods, dense output otherwise),
-/// extrema and the mean from each step's end data.
+/// [`Sampler`] (every method ends a step at each sample time), extrema and the mean from each
+/// step's end data.
 pub struct StepperSolver<F, St> {
     make: F,
     name: &'static str,
