@@ -81,7 +81,8 @@ fn rk4_kernels_match_the_scalar_sweep_to_1e9() {
             d[1],
             d[2]
         );
-        assert!(d.iter().all(|&x| x <= 1e-9), "{}: {d:?}", k.name());
+        // The bound for RK4: the kernel is the scalar path to within 1e-12.
+        assert!(d.iter().all(|&x| x <= 1e-12), "{}: {d:?}", k.name());
         // The work counters follow ForcedRk4.
         for (p, q) in scalar.points.iter().zip(&r.points) {
             assert_eq!(p.result.stats, q.result.stats);

@@ -89,8 +89,6 @@ struct Slots {
     h: [f64; MAX_LANES],
     hh: [f64; MAX_LANES],
     h6: [f64; MAX_LANES],
-    /// 1.0 when the lane is inside its recorded window during this period.
-    win: [f64; MAX_LANES],
     ymin: [f64; MAX_LANES],
     ymax: [f64; MAX_LANES],
     /// Sums over the recorded window's steps of `y` and `y''` at each step start (the mean).
@@ -121,7 +119,6 @@ impl Slots {
             h: [0.0; MAX_LANES],
             hh: [0.0; MAX_LANES],
             h6: [0.0; MAX_LANES],
-            win: [0.0; MAX_LANES],
             ymin: [0.0; MAX_LANES],
             ymax: [0.0; MAX_LANES],
             sum_y: [0.0; MAX_LANES],
@@ -155,11 +152,12 @@ impl Slots {
         self.point[lane] = i;
     }
 
-    /// Makes `lane` idle: zero coefficients and state, so it computes finite zeros.
+    /// Makes `lane` idle: zero coefficients and step, so it keeps `y = 0`, `y' = 1` (finite,
+    /// and never an extremum: `y'` keeps its sign).
     fn clear(&mut self, lane: usize) {
+        self.v[lane] = 1.0;
         for a in [
             &mut self.y,
-            &mut self.v,
             &mut self.gamma,
             &mut self.a1,
             &mut self.a2,
@@ -168,7 +166,6 @@ impl Slots {
             &mut self.h,
             &mut self.hh,
             &mut self.h6,
-            &mut self.win,
         ] {
             a[lane] = 0.0;
         }
@@ -337,10 +334,12 @@ pub(crate) fn hermite_root<L: Lanes>(y0: L, v0: L, y1: L, v1: L, h: L) -> L {
 }
 
 /// The extremum of `y` inside a step where `y'` changes sign, from the end data `y, y', y''`
-/// at both ends: the root of the cubic Hermite interpolant of `y'` (start: [`hermite_root`],
-/// then three Newton steps, kept in `[0, 1]`) and the value of the quintic Hermite interpolant
-/// of `y` there: the construction of the scalar sweep path (`sweep::point::locate_extremum`),
-/// `O(h⁶)` accurate, so both paths agree far below 1e-9.
+/// at both ends: the root of the cubic Hermite interpolant of `y'` (start: the root of the
+/// linear interpolant of `y'`, then two Newton steps, kept in `[0, 1]`) and the value of the
+/// quintic Hermite interpolant of `y` there: the construction of the scalar sweep path
+/// (`sweep::point::locate_extremum`, which iterates to convergence), `O(h⁶)` accurate. A root
+/// error `δs` only enters the value as `O(h² y'' δs²)` (`y'` vanishes there), so two Newton
+/// steps (`δs` ~ `δs₀⁴`) put both paths within rounding of each other.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn quintic_extremum<L: Lanes>(y0: L, v0: L, a0: L, y1: L, v1: L, a1: L, h: L) -> L {
@@ -348,8 +347,9 @@ pub(crate) fn quintic_extremum<L: Lanes>(y0: L, v0: L, a0: L, y1: L, v1: L, a1: 
     let one = L::splat(1.0);
     let (two, three, four, six) = (L::splat(2.0), L::splat(3.0), L::splat(4.0), L::splat(6.0));
     let (m0, m1) = (h.mul(a0), h.mul(a1));
-    let mut s = hermite_root(y0, v0, y1, v1, h);
-    for _ in 0..3 {
+    // In [0, 1] (also 1 for the 0/0 of a lane at rest: `min` takes its second operand on NaN).
+    let mut s = v0.div(v0.sub(v1)).min(one).max(zero);
+    for _ in 0..2 {
         let s2 = s.mul(s);
         let s3 = s2.mul(s);
         // v(s) = v0 (2s³ − 3s² + 1) + m0 (s³ − 2s² + s) + v1 (3s² − 2s³) + m1 (s³ − s²)
@@ -430,7 +430,6 @@ fn run_period<L: Lanes, const V: usize, const TRACK: bool, const SHARED: bool>(
     let mut ymax = [zero; V];
     let mut sum_y = [zero; V];
     let mut sum_a = [zero; V];
-    let mut win = [L::le(zero, zero); V];
     for i in 0..V {
         y[i] = L::load(&s.y[i * w..]);
         v[i] = L::load(&s.v[i * w..]);
@@ -440,7 +439,6 @@ fn run_period<L: Lanes, const V: usize, const TRACK: bool, const SHARED: bool>(
             ymax[i] = L::load(&s.ymax[i * w..]);
             sum_y[i] = L::load(&s.sum_y[i * w..]);
             sum_a[i] = L::load(&s.sum_a[i * w..]);
-            win[i] = L::lt(L::splat(0.5), L::load(&s.win[i * w..]));
         }
     }
     for j in 0..tab.half.len() {
@@ -457,9 +455,11 @@ fn run_period<L: Lanes, const V: usize, const TRACK: bool, const SHARED: bool>(
             let (g0, gh, g1) = if SHARED { g } else { forcing(&p[i], tab, j) };
             let (y1, v1, a0) = rk4_step(y[i], v[i], &p[i], g0, gh, g1);
             if TRACK {
-                sum_y[i] = sum_y[i].add(L::select(win[i], y[i], zero));
-                sum_a[i] = sum_a[i].add(L::select(win[i], a0, zero));
-                let turn = L::m_and(win[i], L::le(v[i].mul(v1), zero));
+                // Every lane accumulates (a lane still in its transient restarts its sums and
+                // range at its window start; idle lanes never turn).
+                sum_y[i] = sum_y[i].add(y[i]);
+                sum_a[i] = sum_a[i].add(a0);
+                let turn = L::le(v[i].mul(v1), zero);
                 if L::m_any(turn) {
                     let a1 = accel(y1, v1, g1, &p[i]);
                     let e = quintic_extremum(y[i], v[i], a0, y1, v1, a1, p[i].h);
@@ -556,9 +556,7 @@ pub(crate) fn run<L: Lanes, const V: usize>(job: Rk4Job<'_>) {
                 continue;
             }
             any_active = true;
-            let inside = s.n[lane] >= opts.transient;
-            s.win[lane] = if inside && opts.track_range { 1.0 } else { 0.0 };
-            track |= inside && opts.track_range;
+            track |= s.n[lane] >= opts.transient && opts.track_range;
             if s.n[lane] == opts.transient {
                 s.ymin[lane] = s.y[lane];
                 s.ymax[lane] = s.y[lane];
