@@ -69,41 +69,57 @@ pub(crate) fn cos<L: Lanes>(x: L) -> L {
     s.flip_sign_if_odd(t)
 }
 
-/// `log2 x` for positive normal `x`, relative error below 1e-9 (enough for step-size control).
+/// `p0 + p1 u + … + p5 u⁵` by Estrin's scheme (dependency depth 3 instead of Horner's 5: these
+/// polynomials sit on the step-size controller's loop-carried path).
+#[inline(always)]
+fn estrin5<L: Lanes>(p: &[f64; 6], u: L) -> L {
+    let c = |i: usize| L::splat(p[i]);
+    let u2 = u.mul(u);
+    let a = c(1).mul_add(u, c(0));
+    let b = c(3).mul_add(u, c(2));
+    let d = c(5).mul_add(u, c(4));
+    d.mul_add(u2, b).mul_add(u2, a)
+}
+
+// log2(1 + u) / u on u ∈ [√2/2 − 1, √2 − 1]: least-squares fit on Chebyshev nodes; the product
+// with u has an absolute error of 3.8e-6 (the tests measure it).
+const LOG2P: [f64; 6] = [
+    1.4427018018935533,
+    -0.7212084425136925,
+    0.47979363912788675,
+    -0.36641372051466903,
+    0.318410576970584,
+    -0.20686046088943877,
+];
+
+// 2^f on f ∈ [−1/2, 1/2]: least-squares fit on Chebyshev nodes, relative error 1.1e-7.
+const EXP2P: [f64; 6] = [
+    1.0000000755142247,
+    0.6931472067162179,
+    0.24022107265229514,
+    0.05550327202262255,
+    0.00967604192990834,
+    0.00134004369447205,
+];
+
+/// `log2 x` for positive normal `x` to an absolute error of 4e-6: controller grade (a step size
+/// factor `err^0.17` then carries a relative error below 1e-6), with no division.
 #[inline(always)]
 pub(crate) fn log2<L: Lanes>(x: L) -> L {
     let (m, e) = x.frexp1();
     let big = L::lt(L::splat(std::f64::consts::SQRT_2), m);
     let m = L::select(big, m.mul(L::splat(0.5)), m);
     let e = L::select(big, e.add(L::splat(1.0)), e);
-    // ln m = 2 atanh z, z = (m − 1)/(m + 1), |z| ≤ 0.172.
-    let one = L::splat(1.0);
-    let z = m.sub(one).div(m.add(one));
-    let z2 = z.mul(z);
-    let mut p = L::splat(2.0 / 11.0);
-    for a in [2.0 / 9.0, 2.0 / 7.0, 2.0 / 5.0, 2.0 / 3.0, 2.0] {
-        p = p.mul_add(z2, L::splat(a));
-    }
-    z.mul(p).mul_add(L::splat(std::f64::consts::LOG2_E), e)
+    let u = m.sub(L::splat(1.0));
+    u.mul_add(estrin5(&LOG2P, u), e)
 }
 
-/// `2^x`, relative error below 1e-11 (enough for step-size control); `x` is clamped to
-/// `[−1000, 1000]`.
+/// `2^x` to a relative error of 1.1e-7 (controller grade) for `|x| ≤ 1000`; the callers' arguments
+/// are bounded by the controller's clamps (within `[−3, 17]`).
 #[inline(always)]
 pub(crate) fn exp2<L: Lanes>(x: L) -> L {
-    let x = x.max(L::splat(-1000.0)).min(L::splat(1000.0));
     let n = round(x);
-    let t = x.sub(n).mul(L::splat(std::f64::consts::LN_2));
-    // e^t by Taylor to degree 10 on |t| ≤ 0.347.
-    let mut p = L::splat(1.0 / 3628800.0);
-    for k in (0..10).rev() {
-        let mut fact = 1.0;
-        for i in 2..=k {
-            fact *= i as f64;
-        }
-        p = p.mul_add(t, L::splat(1.0 / fact));
-    }
-    p.mul(L::exp2i(n))
+    estrin5(&EXP2P, x.sub(n)).mul(L::exp2i(n))
 }
 
 /// `max(|y|, |v|)` of a scalar state, NaN-propagating (a NaN component gives NaN): the norm
@@ -184,20 +200,24 @@ mod tests {
 
     #[test]
     fn log2_and_exp2_are_accurate_enough_for_control() {
-        let mut x = 1e-30;
-        while x < 1e30 {
-            let l = log2(S::splat(x)).0[0];
-            assert!(
-                (l - x.log2()).abs() <= 1e-9 * x.log2().abs().max(1.0),
-                "log2 {x}"
-            );
-            x *= 1.37;
+        let (mut worst_l, mut worst_e) = (0.0f64, 0.0f64);
+        let mut x = 1e-300;
+        while x < 1e300 {
+            worst_l = worst_l.max((log2(S::splat(x)).0[0] - x.log2()).abs());
+            x *= 1.0137;
         }
         let mut y = -60.0;
         while y < 60.0 {
-            let e = exp2(S::splat(y)).0[0];
-            assert!((e / y.exp2() - 1.0).abs() < 1e-11, "exp2 {y}");
-            y += 0.173;
+            worst_e = worst_e.max((exp2(S::splat(y)).0[0] / y.exp2() - 1.0).abs());
+            y += 0.00173;
+        }
+        eprintln!("log2: {worst_l:.2e} absolute, exp2: {worst_e:.2e} relative");
+        assert!(worst_l < 4e-6, "log2 error {worst_l:e}");
+        assert!(worst_e < 1.2e-7, "exp2 error {worst_e:e}");
+        // The controller's factor err^0.17 = exp2(0.17 log2 err) to better than 1e-6.
+        for err in [1e-8, 3e-3, 0.5, 1.0, 7.0, 1e4] {
+            let f = exp2(S::splat(0.17).mul(log2(S::splat(err)))).0[0];
+            assert!((f / err.powf(0.17) - 1.0).abs() < 1e-6, "err {err}: {f}");
         }
     }
 
