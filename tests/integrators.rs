@@ -302,6 +302,64 @@ fn all_methods_agree_on_eq17_poincare_points() {
     assert!(jump_late < 0.1 * jump_early);
 }
 
+/// The Poincaré points of Eq 17 (as above) over `periods` periods, the sampler ending a step at
+/// each (`exact`) or interpolating.
+fn strobe<St: Stepper<2>>(st: &mut St, periods: usize, exact: bool) -> Vec<(f64, State<2>)> {
+    let sys = duffing_eq17();
+    let period = TAU / sys.omega;
+    let mut s = if exact {
+        Sampler::new(period, period, periods)
+    } else {
+        Sampler::interpolating(period, period, periods)
+    };
+    let end = periods as f64 * period;
+    integrate(
+        &sys,
+        st,
+        0.0,
+        &State::<2>::zeros(),
+        end,
+        &mut s,
+        &DriveOptions::default(),
+    )
+    .unwrap();
+    assert_eq!(s.samples.len(), periods);
+    s.samples
+}
+
+/// Why the driver ends a step at every exact sample time even for methods with dense output:
+/// DP5's step result is of order 5, its continuous extension of order 4 with an error of the
+/// size of the tolerance, which then dominates stroboscopic samples. Over a range of tolerances
+/// the step-end Poincaré points are several times closer to the reference (summed: 0.12 of the
+/// interpolated errors when this was written) and within the tolerance, while the interpolated
+/// ones exceed it (at Ω = 1.8 of workload BIF, 700 periods: 2.9e-9 at tol 1e-9).
+#[test]
+fn poincare_points_from_step_ends_beat_the_dense_output() {
+    // The last 100 of 400 periods: the transient has decayed (e^(−γt/2) ≈ 1e-7), the numerical
+    // solutions sit on their period maps' fixed points.
+    const N: usize = 400;
+    let last = |v: Vec<(f64, State<2>)>| v[N - 100..].to_vec();
+    let reference = last(strobe(&mut Dop853::new(tol(1e-13)).unwrap(), N, true));
+    let (mut sum_exact, mut sum_dense) = (0.0, 0.0);
+    for t in [2e-9, 1e-9, 5e-10, 2e-10] {
+        let run = |exact| last(strobe(&mut Dopri5::new(tol(t)).unwrap(), N, exact));
+        let e_exact = max_diff(&run(true), &reference);
+        let e_dense = max_diff(&run(false), &reference);
+        eprintln!("DP5 tol {t:e}: step ends {e_exact:.3e}, dense output {e_dense:.3e}");
+        assert!(e_exact < 1.5 * t, "tol {t:e}: step-end error {e_exact:e}");
+        sum_exact += e_exact;
+        sum_dense += e_dense;
+    }
+    eprintln!(
+        "summed: step ends / dense output = {:.3}",
+        sum_exact / sum_dense
+    );
+    assert!(
+        sum_exact < 0.4 * sum_dense,
+        "{sum_exact:e} vs {sum_dense:e}"
+    );
+}
+
 // ---------------------------------------------------------------------------------------------
 // Typed errors
 
