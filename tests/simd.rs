@@ -638,6 +638,26 @@ fn auto_picks_the_widest_supported_kernel() {
             Kernel::Sse2
         };
         assert_eq!(k, want);
+        // SSE2 is the x86-64 baseline; the portable and scalar kernels run everywhere.
+        for k in [
+            Kernel::Sse2,
+            Kernel::Portable,
+            Kernel::Scalar,
+            Kernel::ScalarFma,
+        ] {
+            assert!(Kernel::available().contains(&k), "{k:?}");
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        // Off x86 the portable kernel is the widest, and the comparisons with the scalar path
+        // (which loop over `available()`) run it, the scalar kernel and its FMA twin.
+        assert_eq!(k, Kernel::Portable);
+        assert_eq!(
+            Kernel::available(),
+            [Kernel::Portable, Kernel::Scalar, Kernel::ScalarFma]
+        );
+        assert_eq!((k.name(), k.lanes()), ("portablex4", 4));
     }
     let pts = grid(BIF, 0.5, 1.5, 3);
     let mut out = vec![PointResult::default(); 3];

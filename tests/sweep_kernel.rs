@@ -341,13 +341,13 @@ fn cli_rejects_a_kernel_the_sweep_or_cpu_cannot_use() {
         ),
     ];
     let mut bad: Vec<(String, &str)> = bad.into_iter().collect();
-    for k in [Kernel::Avx512, Kernel::Avx2] {
+    // On x86-64 SSE2 is always there; off x86 all three are rejected.
+    for (k, name) in [
+        (Kernel::Avx512, "avx512"),
+        (Kernel::Avx2, "avx2"),
+        (Kernel::Sse2, "sse2"),
+    ] {
         if !k.is_supported() {
-            let name = if k == Kernel::Avx512 {
-                "avx512"
-            } else {
-                "avx2"
-            };
             bad.push((cfg("rk4", name), "lacks"));
         }
     }

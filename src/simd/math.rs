@@ -214,23 +214,47 @@ mod tests {
         }
     }
 
+    /// cos, log2 and exp2 on `xs` with lane type `L`, mixed into one value per argument.
+    fn apply<L: Lanes>(xs: &[f64]) -> Vec<f64> {
+        let mut out = vec![0.0; xs.len()];
+        for (x, o) in xs.chunks(L::W).zip(out.chunks_mut(L::W)) {
+            let c = cos(L::load(x));
+            let l = log2(L::load(x).abs().max(L::splat(1e-300)));
+            let e = exp2(L::load(x).mul(L::splat(0.01)));
+            c.add(l.mul(L::splat(1e-3)))
+                .add(e.mul(L::splat(1e-6)))
+                .store(o);
+        }
+        out
+    }
+
+    /// The arguments of the lane-type comparisons (a multiple of 8 long).
+    fn lane_args() -> Vec<f64> {
+        (0..4096).map(|i| (i as f64 - 2048.0) * 0.731).collect()
+    }
+
+    fn bits(v: &[f64]) -> Vec<u64> {
+        v.iter().map(|x| x.to_bits()).collect()
+    }
+
+    /// The portable lane types (every architecture) give the bits of the scalar twin
+    /// (`Arr<1, FMA>`), also as the `Multi` pair the portable DP5 kernel uses.
+    #[test]
+    fn portable_lane_types_give_the_scalar_bits() {
+        use crate::simd::lanes::Multi;
+        let xs = lane_args();
+        let fma = bits(&apply::<Arr<1, true>>(&xs));
+        assert_eq!(bits(&apply::<Arr<4, true>>(&xs)), fma);
+        assert_eq!(bits(&apply::<Multi<Arr<4, true>, 2>>(&xs)), fma);
+        let plain = bits(&apply::<Arr<1, false>>(&xs));
+        assert_eq!(bits(&apply::<Arr<4, false>>(&xs)), plain);
+    }
+
     /// `f` on every supported x86 lane type gives the bits of the scalar twin (`Arr<1, FMA>`).
     #[cfg(target_arch = "x86_64")]
     #[test]
     fn every_lane_type_gives_the_scalar_bits() {
         use crate::simd::lanes::{Avx2, Avx512, Sse2};
-        fn apply<L: Lanes>(xs: &[f64]) -> Vec<f64> {
-            let mut out = vec![0.0; xs.len()];
-            for (x, o) in xs.chunks(L::W).zip(out.chunks_mut(L::W)) {
-                let c = cos(L::load(x));
-                let l = log2(L::load(x).abs().max(L::splat(1e-300)));
-                let e = exp2(L::load(x).mul(L::splat(0.01)));
-                c.add(l.mul(L::splat(1e-3)))
-                    .add(e.mul(L::splat(1e-6)))
-                    .store(o);
-            }
-            out
-        }
         #[target_feature(enable = "avx512f")]
         fn on_avx512(xs: &[f64]) -> Vec<f64> {
             apply::<Avx512>(xs)
@@ -239,12 +263,10 @@ mod tests {
         fn on_avx2(xs: &[f64]) -> Vec<f64> {
             apply::<Avx2>(xs)
         }
-        let xs: Vec<f64> = (0..4096).map(|i| (i as f64 - 2048.0) * 0.731).collect();
+        let xs = lane_args();
         let fma = apply::<Arr<1, true>>(&xs);
         let plain = apply::<Arr<1, false>>(&xs);
-        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
         assert_eq!(bits(&apply::<Sse2>(&xs)), bits(&plain));
-        assert_eq!(bits(&apply::<Arr<4, true>>(&xs)), bits(&fma));
         if std::arch::is_x86_feature_detected!("avx512f") {
             // SAFETY: AVX-512F was detected just above.
             assert_eq!(bits(&unsafe { on_avx512(&xs) }), bits(&fma));
