@@ -147,9 +147,9 @@ fn main() {
         .filter(|r| !matches!(r.status, PointStatus::Done))
         .count();
     println!(
-        "RESULT tool=yawdyn variant={variant} kernel={name} n={n} threads={} steps={steps_total} \
-         attempts={attempts} rhs={rhs} failed={failed} cpu_s={cpu:.4} wall_s={wall:.4} \
-         ns_per_step={:.3}",
+        "RESULT tool=yawdyn variant={variant} kernel={name} range={track_range} n={n} threads={} \
+         steps={steps_total} attempts={attempts} rhs={rhs} failed={failed} cpu_s={cpu:.4} \
+         wall_s={wall:.4} ns_per_step={:.3}",
         rayon::current_num_threads(),
         cpu * 1e9 / steps_total.max(1) as f64
     );

@@ -373,6 +373,7 @@ p_max = 8
             ("fig5a", Mode::Both, (0.5, 1.1), 0.0358, 0.0716),
             ("fig6a", Mode::Independent, (0.2, 2.0), 0.2, 0.5),
             ("fig6b", Mode::Independent, (0.2, 2.0), 0.5, 0.5),
+            ("fig6b-dopri5", Mode::Independent, (0.2, 2.0), 0.5, 0.5),
             ("fig11a", Mode::Independent, (0.2, 2.0), 0.3, 0.7),
             ("fig11b", Mode::Independent, (0.2, 2.0), 0.6, 0.7),
         ];
@@ -392,6 +393,14 @@ p_max = 8
             assert_eq!(s.point.transient_periods, 500, "{name}");
             assert_eq!(s.point.record_periods, 200, "{name}");
         }
+        // The two BIF variants of BENCHMARKS.md differ only in the integrator.
+        let a = std::fs::read_to_string(repo("configs/paper/fig6b-dopri5.toml")).unwrap();
+        let b = std::fs::read_to_string(repo("configs/paper/fig6b.toml")).unwrap();
+        let body = |t: &str| t[t.find("[duffing]").unwrap()..].replace("[integrator]", "");
+        let (a, b) = (body(&a), body(&b));
+        let int_a = "method = \"dopri5\"\nrtol = 1e-9\natol = 1e-9\n";
+        let int_b = "method = \"rk4\"\nsteps_per_period = 200\n";
+        assert_eq!(a.replace(int_a, ""), b.replace(int_b, ""));
     }
 
     #[test]

@@ -6,7 +6,9 @@
 #   N=200 ROUNDS=1 benches/peers/run.sh  # quicker
 #
 # Variant B: RK4, 200 steps per forcing period; variant A: Dormand-Prince 5(4),
-# rtol = atol = 1e-9. 500 transient + 200 recorded periods from rest. yawdyn runs on one thread
+# rtol = atol = 1e-9. yawdyn variant B runs twice per round: with the window mean and the
+# located extrema of y (what `yawdyn sweep` writes) and with the Poincare points only
+# (--no-range, the same output as the peers). 500 transient + 200 recorded periods from rest. yawdyn runs on one thread
 # (RAYON_NUM_THREADS=1) for the CPU figures, plus once on all threads for the wall time.
 # scipy/numpy integrate a few points of the grid and are scaled to N (SCIPY_A, SCIPY_B).
 # The reference for the accuracy column is Boost's runge_kutta_fehlberg78 at rtol = atol = 1e-13.
@@ -40,6 +42,7 @@ ODE="$OUT/bif_odeint"
 for round in $(seq "$ROUNDS"); do
   echo "round $round/$ROUNDS" >&2
   RAYON_NUM_THREADS=1 "$BIF" --variant B --n "$N" --dump "$OUT/yawdyn_B.txt" | tee -a "$RES" >&2
+  RAYON_NUM_THREADS=1 "$BIF" --variant B --n "$N" --no-range | tee -a "$RES" >&2
   "$ODE" --method rk4 --n "$N" --dump "$OUT/boost_B.txt" | tee -a "$RES" >&2
   RAYON_NUM_THREADS=1 "$BIF" --variant A --n "$N" --dump "$OUT/yawdyn_A.txt" | tee -a "$RES" >&2
   "$ODE" --method dopri5 --n "$N" --tol 1e-9 --dump "$OUT/boost_A.txt" | tee -a "$RES" >&2

@@ -34,25 +34,30 @@ def main():
     best = {}
     for r in rows:
         variant = r.get("variant") or {"rk4": "B", "dopri5": "A"}[r["method"]]
-        key = (variant, r["tool"], r.get("threads", "1"))
+        # yawdyn rows: with or without the window statistics (range=true/false).
+        key = (variant, r["tool"], r.get("threads", "1"), r.get("range", "true"))
         if key not in best or float(r["cpu_s"]) < float(best[key]["cpu_s"]):
             best[key] = dict(r, variant=variant)
     names = {
-        ("B", "yawdyn"): "yawdyn RK4 kernel ({kernel})",
+        ("B", "yawdyn"): "yawdyn RK4 kernel ({kernel}){what}",
         ("B", "boost"): "Boost.Odeint runge_kutta4",
         ("B", "scipy"): "numpy RK4, vectorized over Ω ({subset} of N, scaled)",
-        ("A", "yawdyn"): "yawdyn DP5 kernel ({kernel})",
+        ("A", "yawdyn"): "yawdyn DP5 kernel ({kernel}){what}",
         ("A", "boost"): "Boost.Odeint runge_kutta_dopri5 (dense output)",
         ("A", "scipy"): "scipy solve_ivp RK45 ({subset} of N, scaled)",
     }
     print("| variant | program | threads | steps | CPU s | wall s | ns/step | CPU ratio to yawdyn | max abs dP at Ω=1.8 |")
     print("|---|---|---|---|---|---|---|---|---|")
     for variant in ["B", "A"]:
-        base = best.get((variant, "yawdyn", "1"))
-        for (v, tool, th), r in sorted(best.items(), key=lambda kv: (kv[0][1] != "yawdyn", kv[0][1], kv[0][2])):
+        base = best.get((variant, "yawdyn", "1", "true"))
+        order = lambda kv: (kv[0][1] != "yawdyn", kv[0][1], kv[0][2], kv[0][3] != "true")
+        for (v, tool, th, rng), r in sorted(best.items(), key=order):
             if v != variant:
                 continue
-            name = names[(v, tool)].format(**{k: r.get(k, "?") for k in ["kernel", "subset"]})
+            what = "" if tool != "yawdyn" else (
+                ", + mean and located extrema" if rng == "true" else ", Poincaré points only")
+            fields = {k: r.get(k, "?") for k in ["kernel", "subset"]}
+            name = names[(v, tool)].format(what=what, **fields)
             ratio = float(r["cpu_s"]) / float(base["cpu_s"]) if base else float("nan")
             dump = os.path.join(out, f"{tool}_{variant}.txt")
             d = maxdiff(dump, ref)

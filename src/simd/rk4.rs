@@ -75,6 +75,8 @@ struct Prm<L> {
     h: L,
     hh: L,
     h6: L,
+    /// `h²/6`.
+    hh6: L,
 }
 
 /// Structure-of-arrays state of one group of lanes.
@@ -89,6 +91,7 @@ struct Slots {
     h: [f64; MAX_LANES],
     hh: [f64; MAX_LANES],
     h6: [f64; MAX_LANES],
+    hh6: [f64; MAX_LANES],
     ymin: [f64; MAX_LANES],
     ymax: [f64; MAX_LANES],
     /// Sums over the recorded window's steps of `y` and `y''` at each step start (the mean).
@@ -119,6 +122,7 @@ impl Slots {
             h: [0.0; MAX_LANES],
             hh: [0.0; MAX_LANES],
             h6: [0.0; MAX_LANES],
+            hh6: [0.0; MAX_LANES],
             ymin: [0.0; MAX_LANES],
             ymax: [0.0; MAX_LANES],
             sum_y: [0.0; MAX_LANES],
@@ -147,6 +151,7 @@ impl Slots {
         self.h[lane] = h;
         self.hh[lane] = 0.5 * h;
         self.h6[lane] = h / 6.0;
+        self.hh6[lane] = h * h / 6.0;
         self.period[lane] = period;
         self.n[lane] = 0;
         self.point[lane] = i;
@@ -166,6 +171,7 @@ impl Slots {
             &mut self.h,
             &mut self.hh,
             &mut self.h6,
+            &mut self.hh6,
         ] {
             a[lane] = 0.0;
         }
@@ -182,7 +188,8 @@ impl Slots {
             f: L::load(&self.f[r.clone()]),
             h: L::load(&self.h[r.clone()]),
             hh: L::load(&self.hh[r.clone()]),
-            h6: L::load(&self.h6[r]),
+            h6: L::load(&self.h6[r.clone()]),
+            hh6: L::load(&self.hh6[r]),
         }
     }
 
@@ -196,6 +203,7 @@ impl Slots {
             h: L::splat(self.h[lane]),
             hh: L::splat(self.hh[lane]),
             h6: L::splat(self.h6[lane]),
+            hh6: L::splat(self.hh6[lane]),
         }
     }
 }
@@ -285,26 +293,26 @@ impl SharedForcing {
 /// and the end of the step.
 #[inline(always)]
 fn rk4_step<L: Lanes>(y: L, v: L, p: &Prm<L>, g0: L, gh: L, g1: L) -> (L, L, L) {
-    // x + (k1 + 2 k2 + 2 k3 + k4) h/6, the sums accumulated as the stages go so that each
-    // stage value dies at its last use (no register copies in the 3-operand FMA forms).
+    // v + (k1 + 2 k2 + 2 k3 + k4) h/6, the sum accumulated as the stages go so that each stage
+    // value dies at its last use (no register copies in the 3-operand FMA forms). For y' = v
+    // the y sum telescopes onto the last stage: y4 = y + h v + (h²/2) k2, so
+    // y + (v + 2 v2 + 2 v3 + v4) h/6 = y4 + (k1 + k3 − 2 k2) h²/6: 29 operations, not 30.
     let two = L::splat(2.0);
     let k1 = accel(y, v, g0, p);
     let y2 = v.mul_add(p.hh, y);
     let v2 = k1.mul_add(p.hh, v);
     let k2 = accel(y2, v2, gh, p);
     let y3 = v2.mul_add(p.hh, y);
-    let sy = v2.mul_add(two, v);
     let v3 = k2.mul_add(p.hh, v);
     let sv = k2.mul_add(two, k1);
     let k3 = accel(y3, v3, gh, p);
-    let sy = v3.mul_add(two, sy);
     let y4 = v3.mul_add(p.h, y);
     let sv = k3.mul_add(two, sv);
     let v4 = k3.mul_add(p.h, v);
+    let dy = two.neg_mul_add(k2, k1.add(k3));
     let k4 = accel(y4, v4, g1, p);
-    let sy = sy.add(v4);
     let sv = sv.add(k4);
-    (sy.mul_add(p.h6, y), sv.mul_add(p.h6, v), k1)
+    (dy.mul_add(p.hh6, y4), sv.mul_add(p.h6, v), k1)
 }
 
 /// The root `s ∈ [0, 1]` of the derivative of the cubic Hermite interpolant through
@@ -425,6 +433,7 @@ fn run_period<L: Lanes, const V: usize, const TRACK: bool, const SHARED: bool>(
         h: zero,
         hh: zero,
         h6: zero,
+        hh6: zero,
     }; V];
     let mut ymin = [zero; V];
     let mut ymax = [zero; V];

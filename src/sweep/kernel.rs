@@ -18,11 +18,12 @@
 //!   evaluates `f(0, x0)`).
 //!
 //! Differences from the scalar path, all far below the comparison tolerances (tests in
-//! `tests/sweep_kernel.rs`): RK4 agrees to rounding (≤ 1e-9 on Poincaré points, amplitude and
-//! mean); a diverging RK4 point reports the step where the bound was first exceeded (the scalar
-//! path reports the end of that forcing period). Dormand–Prince steps straight through the start
-//! of the recorded window with dense output, where the scalar path stops there and restarts, so
-//! the two take different steps and agree to the tolerance; `h_max` is each point's `T/10`
+//! `tests/sweep_kernel.rs`): RK4 agrees to rounding (≤ 1e-12 on Poincaré points, amplitude and
+//! mean, tested); a diverging RK4 point reports the step where the bound was first exceeded (the
+//! scalar path reports the end of that forcing period). Both Dormand–Prince paths end a step at
+//! every period boundary, but the scalar path restarts its integration (initial step, controller
+//! memory) at the start of the recorded window where the kernel goes on, so the two take
+//! different steps and agree to the tolerance; `h_max` is each point's `T/10`
 //! unless `[integrator] h_max` is given, as in [`crate::config::IntegratorSpec::adaptive_for_period`]
 //! (both paths also cap the step at `T`).
 
