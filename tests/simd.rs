@@ -256,7 +256,7 @@ fn rk4_converges_at_fourth_order_to_the_exact_linear_solution() {
 }
 
 #[test]
-fn dp5_poincare_points_from_dense_output_meet_the_tolerance() {
+fn dp5_poincare_points_meet_the_tolerance() {
     // Several Ω in one vector: each lane has its own period, steps and boundary crossings.
     for om in [0.45, 0.8, 1.3, 2.5] {
         let p = Duffing::new(LIN, om);

@@ -4,6 +4,8 @@
 usage: table.py RESULTS_FILE OUT_DIR
 For each (variant, tool) the run with the least CPU time is shown; "max |dP|" is the largest
 difference of the Poincare points (y and y') at W = 1.8 against the reference dump ref18.txt.
+The ratios are to yawdyn on one thread computing what the peers compute (Poincare points only,
+the --no-range rows) where that ran, else to its run with the window statistics.
 """
 import os
 import sys
@@ -49,7 +51,8 @@ def main():
     print("| variant | program | threads | steps | CPU s | wall s | ns/step | CPU ratio to yawdyn | max abs dP at Ω=1.8 |")
     print("|---|---|---|---|---|---|---|---|---|")
     for variant in ["B", "A"]:
-        base = best.get((variant, "yawdyn", "1", "true"))
+        # Ratios against yawdyn doing what the peers do (Poincaré points only) where it ran so.
+        base = best.get((variant, "yawdyn", "1", "false")) or best.get((variant, "yawdyn", "1", "true"))
         order = lambda kv: (kv[0][1] != "yawdyn", kv[0][1], kv[0][2], kv[0][3] != "true")
         for (v, tool, th, rng), r in sorted(best.items(), key=order):
             if v != variant:

@@ -5,8 +5,9 @@
 //! (`err ≤ 1`) selects, lane by lane, the new state, FSAL stage and time or the old ones.
 //! The method is the one of Hairer's `DOPRI5`: the Dormand–Prince tableau, the RMS error norm
 //! with `sc = atol + rtol·max(|x_old|, |x_new|)`, the PI controller (`β = 0.04`,
-//! `fac ∈ [0.2, 10]`, no growth right after a rejection), the 4th-order continuous extension
-//! (Shampine's coefficients) and Hairer's initial step heuristic (computed per point in scalar
+//! `fac ∈ [0.2, 10]`, no growth right after a rejection; its `err^0.17` from controller-grade
+//! `log2`/`exp2`), the 4th-order continuous extension (Shampine's coefficients; here only for the
+//! extrema of `y`) and Hairer's initial step heuristic (computed per point in scalar
 //! arithmetic, so it is the same for every kernel).
 //!
 //! Time is kept per lane as `n T + τ` (completed periods `n`, phase time `τ ∈ [0, T)`): the

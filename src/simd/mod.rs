@@ -12,13 +12,16 @@
 //!   tests bound the difference by 1e-12 over 70 periods, and over the 700 periods of workload
 //!   BIF by the scalar path's own time rounding (`ulp(t) · |y'|`, 1.6e-12 at Ω = 1).
 //! - [`sweep_dp5`]: Dormand–Prince 5(4) with a step size, an accept/reject decision and an
-//!   error-control history per lane (masks), Hairer's PI controller, FSAL, and Poincaré points
-//!   from the 4th-order dense output at the exact times `t_n = 2πn/Ω`. The forcing uses a
-//!   vectorized cosine (19 operations: Cody–Waite reduction by π/2 in three parts, an odd
+//!   error-control history per lane (masks), Hairer's PI controller (with controller-grade
+//!   `log2`/`exp2`), FSAL, and steps that end exactly at every `t_n = 2πn/Ω` (a step that would
+//!   pass it is shortened and the proposal kept, as [`crate::integrate::Dopri5`] does for the
+//!   driver's stop times), so the Poincaré points are 5th-order step results. The forcing uses
+//!   a vectorized cosine (19 operations: Cody–Waite reduction by π/2 in three parts, an odd
 //!   polynomial for sin on [−π/2, π/2]; within 2 ulp of `f64::cos`, 1 ulp on the phases used)
-//!   of the phase within the current period, so the argument stays below ~2π + Ω h. It takes
-//!   the same steps as [`crate::integrate::Dopri5`] (a test found equal step counts and
-//!   Poincaré points within 9e-10 at rtol = atol = 1e-9 over 60 periods).
+//!   of the phase within the current period, so the argument stays in [0, 2π]. It takes the
+//!   same steps as [`crate::integrate::Dopri5`] driven by a stroboscope up to the rounding of
+//!   the controller (tests: step counts within 1 %, Poincaré points within 1e-9 at
+//!   rtol = atol = 1e-9 over 60 periods).
 //!
 //! # Conventions (both methods)
 //! - Every point starts at `t = 0` from `x0 = [y, y']`.
@@ -32,8 +35,8 @@
 //!   of `y` from `y, y', y''` at the step ends, as the scalar sweep path; for DP5 a Hermite
 //!   start + one Newton step on the dense output). The response amplitude is `(max − min)/2`
 //!   ([`PointResult::amplitude`]). `y_mean` is the time average of `y` over the window: the
-//!   quintic Hermite quadrature of each step (RK4, as the scalar sweep path; DP5 for the steps
-//!   wholly inside the window, the dense output for the two steps across its ends).
+//!   quintic Hermite quadrature of each step (as the scalar sweep path; no step straddles the
+//!   window's ends).
 //! - A point whose state leaves `|y|, |y'| ≤ divergence_bound` (or becomes NaN/∞) fails with
 //!   [`IntegrationError::Diverged`] at the end time of the first such step; DP5 also fails
 //!   with `StepSizeUnderflow` and `MaxStepsExceeded`; a point with Ω ≤ 0 or a non-finite
@@ -239,7 +242,7 @@ pub struct PointResult {
     /// `[min, max]` of `y` over the recorded window (when tracked and done).
     pub y_range: Option<[f64; 2]>,
     /// The time average of `y` over the recorded window (when tracked and done), from the
-    /// quintic Hermite quadrature of each step (RK4) or the dense output (DP5).
+    /// quintic Hermite quadrature of each step.
     pub y_mean: Option<f64>,
     /// How the point ended.
     pub status: PointStatus,
