@@ -23,7 +23,7 @@
 
 use super::lanes::Lanes;
 use super::math::{cos, exp2, log2};
-use super::rk4::{MAX_LANES, check_point, hermite_root};
+use super::rk4::{MAX_LANES, hermite_root, next_valid_point};
 use super::{Dp5Options, PointResult, PointStatus};
 use crate::integrate::{IntegrationError, State, Stats, initial_step};
 use crate::models::Duffing;
@@ -525,20 +525,8 @@ pub(crate) fn run<L: Lanes, const V: usize>(job: Dp5Job<'_>) {
         for lane in 0..nl {
             if s.point[lane] == EMPTY {
                 s.clear(lane);
-                while next < points.len() {
-                    let i = next;
-                    next += 1;
-                    out[i].reset(opts.record as usize);
-                    match check_point(&points[i]) {
-                        Ok(()) => {
-                            s.load(lane, i, &points[i], x0, opts);
-                            break;
-                        }
-                        Err(e) => {
-                            out[i].final_state = x0;
-                            out[i].status = PointStatus::Failed(e);
-                        }
-                    }
+                if let Some(i) = next_valid_point(points, out, &mut next, opts.record, x0) {
+                    s.load(lane, i, &points[i], x0, opts);
                 }
             }
             any_active |= s.point[lane] != EMPTY;

@@ -233,6 +233,31 @@ pub(crate) fn check_point(p: &Duffing) -> Result<(), IntegrationError> {
     Ok(())
 }
 
+/// The next point of a chunk that can be integrated, from `*next` on (both kernels refill idle
+/// lanes with it): every point passed over has its result reset, and one that cannot be
+/// integrated ([`check_point`]) gets its failure and is skipped.
+pub(crate) fn next_valid_point(
+    points: &[Duffing],
+    out: &mut [PointResult],
+    next: &mut usize,
+    record: u32,
+    x0: [f64; 2],
+) -> Option<usize> {
+    while *next < points.len() {
+        let i = *next;
+        *next += 1;
+        out[i].reset(record as usize);
+        match check_point(&points[i]) {
+            Ok(()) => return Some(i),
+            Err(e) => {
+                out[i].final_state = x0;
+                out[i].status = PointStatus::Failed(e);
+            }
+        }
+    }
+    None
+}
+
 /// The acceleration of Eq 17, `g − γ y' − (α1 + α2 y²) y` with `g = F cos(Ωt) − Δ`.
 #[inline(always)]
 fn accel<L: Lanes>(y: L, v: L, g: L, p: &Prm<L>) -> L {
@@ -542,20 +567,8 @@ pub(crate) fn run<L: Lanes, const V: usize>(job: Rk4Job<'_>) {
                 continue;
             }
             s.clear(lane);
-            while next < points.len() {
-                let i = next;
-                next += 1;
-                out[i].reset(opts.record as usize);
-                match check_point(&points[i]) {
-                    Ok(()) => {
-                        s.load(lane, i, &points[i], x0, steps);
-                        break;
-                    }
-                    Err(e) => {
-                        out[i].final_state = x0;
-                        out[i].status = PointStatus::Failed(e);
-                    }
-                }
+            if let Some(i) = next_valid_point(points, out, &mut next, opts.record, x0) {
+                s.load(lane, i, &points[i], x0, steps);
             }
         }
         let mut any_active = false;
