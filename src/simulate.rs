@@ -2,7 +2,7 @@
 //! (Poincaré) points, and the work counters.
 //!
 //! The model and method are matched once here; the integration itself is generic
-//! ([`run_generic`]), so the inner loop is monomorphized for each (model, method) pair.
+//! (`run_generic`), so the inner loop is monomorphized for each (model, method) pair.
 
 use crate::config::raw::{Equation, Method};
 use crate::config::{ModelSpec, Spec};

@@ -10,7 +10,7 @@
 //! - [`steady`]: steady turns by Newton, their stability, the folds of an S-shaped curve.
 //! - [`fit`]: least squares of `δ = a r + b r² + c r³ + d`.
 //! - [`trials`]: turning circle and zig-zag runs and their measures from the track.
-//! - [`compare`]: the reduced yaw model (Eq 15) against the full model, same autopilot and wave.
+//! - [`compare`](mod@compare): the reduced yaw model (Eq 15) against the full model, same autopilot and wave.
 //!
 //! Inputs are in the prime system (lengths in L, speeds in U, time in L/U, angles in rad);
 //! [`Units`] turns results into metres, seconds and degrees.

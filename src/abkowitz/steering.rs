@@ -12,7 +12,7 @@
 //!
 //! # What the paper's reduction assumes about the autopilot
 //! Eq 10 and Eq 34 follow from Nomoto's model `T1 T2 r̈ + (T1 + T2) ṙ + r = K (δ + T3 δ̇)` with
-//! `δ = −kp r + kd ṙ` (ERRATA 6; in general `δ = σp kp r + σd kd ṙ`, [`PdLaw::signs`]) substituted,
+//! `δ = −kp r + kd ṙ` (ERRATA 6; in general `δ = σp kp r + σd kd ṙ`, [`PdLaw::signs`](crate::ship::PdLaw::signs)) substituted,
 //! `δ̇` obtained by differentiating the law (so `r̈` appears on the right). That presumes
 //! - a *yaw-rate regulator* driving `r` to 0, not a heading autopilot: `ψ` does not appear, so the
 //!   heading drifts freely;
@@ -24,7 +24,7 @@
 //!
 //! [`HeadingPd`] is the conventional alternative with the same gains and sign convention one
 //! derivative lower: `δ = σp kp (ψ − ψ_ref) + σd kd r`. For a conventional (stabilising) heading
-//! autopilot on a ship with `K > 0` use [`PdLaw::NegativeFeedback`]; the paper's signs (−, +) feed
+//! autopilot on a ship with `K > 0` use [`PdLaw::NegativeFeedback`](crate::ship::PdLaw::NegativeFeedback); the paper's signs (−, +) feed
 //! the yaw rate back positively.
 
 use super::model::Abkowitz;
@@ -65,7 +65,7 @@ impl Steering for FixedRudder {
     }
 }
 
-/// PD heading autopilot `δ = σp kp (ψ − ψ_ref) + σd kd r` (signs from the autopilot's [`PdLaw`]).
+/// PD heading autopilot `δ = σp kp (ψ − ψ_ref) + σd kd r` (signs from the autopilot's [`PdLaw`](crate::ship::PdLaw)).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HeadingPd {
     /// Gains and sign convention.

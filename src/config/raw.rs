@@ -2,7 +2,7 @@
 //!
 //! Every table is a strict struct (`deny_unknown_fields`), no `flatten`, no internally tagged
 //! enums, so a misspelled key is always reported with its position. Validation (ranges, which
-//! tables go together) happens in [`super::spec`].
+//! tables go together) happens in `config::spec` (private; its result is [`super::Spec`]).
 
 use serde::{Deserialize, Serialize};
 

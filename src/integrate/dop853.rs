@@ -204,7 +204,7 @@ const FAC_MAX: f64 = 6.0;
 ///
 /// Dense output (optional, see [`Dop853::with_dense_output`]): Hairer's continuous extension of
 /// order 7, which needs 3 extra stages per accepted step. Without it [`Stepper::dense`] is the
-/// cubic Hermite interpolant and [`Stepper::has_dense_output`] is `false`.
+/// cubic Hermite interpolant (samples at requested stop times are step results either way).
 ///
 /// Stepping, clamping to `t_stop` and errors as for [`super::Dopri5`].
 ///
@@ -366,10 +366,6 @@ impl<const N: usize> Dop853<N> {
 }
 
 impl<const N: usize> Stepper<N> for Dop853<N> {
-    fn has_dense_output(&self) -> bool {
-        self.dense
-    }
-
     fn name(&self) -> &'static str {
         "dop853"
     }
@@ -878,7 +874,6 @@ mod tests {
         };
         for dense in [true, false] {
             let mut st = Dop853::<2>::with_dense_output(opts, dense).unwrap();
-            assert_eq!(st.has_dense_output(), dense);
             st.init(&Forced, t0, &x0);
             st.step(&Forced, f64::INFINITY).unwrap();
             assert_eq!(st.t(), t0 + h);

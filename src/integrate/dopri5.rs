@@ -229,10 +229,6 @@ impl<const N: usize> Dopri5<N> {
 }
 
 impl<const N: usize> Stepper<N> for Dopri5<N> {
-    fn has_dense_output(&self) -> bool {
-        true
-    }
-
     fn name(&self) -> &'static str {
         "dopri5"
     }

@@ -128,10 +128,6 @@ pub enum IntegrationError {
 /// After each step, [`Stepper::t_prev`]..=[`Stepper::t`] is the last step and
 /// [`Stepper::dense`] evaluates the solution anywhere in it.
 pub trait Stepper<const N: usize> {
-    /// Whether [`Stepper::dense`] is of the method's own order class (4 or better), rather than
-    /// the cubic Hermite fallback; for interpolated output grids (`Sampler::interpolating`).
-    fn has_dense_output(&self) -> bool;
-
     /// Short name for reports (`"rk4"`, `"dopri5"`, `"dop853"`).
     fn name(&self) -> &'static str;
 

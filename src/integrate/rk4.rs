@@ -52,10 +52,6 @@ impl<const N: usize> Rk4<N> {
 }
 
 impl<const N: usize> Stepper<N> for Rk4<N> {
-    fn has_dense_output(&self) -> bool {
-        false
-    }
-
     fn name(&self) -> &'static str {
         "rk4"
     }
