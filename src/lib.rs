@@ -11,8 +11,11 @@
 //! 3. [`integrate`]: RK4, Dormand–Prince 5(4) with dense output, DOP853; observers pick
 //!    stroboscopic (Poincaré) points and samples.
 //! 4. [`analysis`]: Poincaré sections, power spectra.
-//! 5. [`config`]: TOML run configs, validated once into a [`config::Spec`].
-//! 6. [`simulate`]: one time integration with its outputs; [`output`]: CSV, PNG, `run.toml`.
+//! 5. [`sweep`]: the ensemble driver (grids of parameter points and initial states, batch
+//!    solvers, observers); [`hbm`], [`continuation`]: frequency-response branches.
+//! 6. [`config`]: TOML run configs, validated once into a [`config::Spec`] per command;
+//!    [`run`]: the thin layer that turns a spec into library calls (the only library module
+//!    that reads `config`); [`output`]: CSV, PNG, `run.toml`.
 
 // NaN-rejecting range checks are written `!(x > 0.0)` on purpose.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
@@ -25,7 +28,7 @@ pub mod hbm;
 pub mod integrate;
 pub mod models;
 pub mod output;
+pub mod run;
 pub mod ship;
 pub mod simd;
-pub mod simulate;
 pub mod sweep;

@@ -330,7 +330,6 @@ fn figures_are_written_as_png() {
 mod cli {
     use assert_cmd::Command;
     use std::path::{Path, PathBuf};
-    use yawdyn::config::sweep::SweepSpec;
     use yawdyn::sweep::{Grid, Mode, SweepParameter};
 
     fn yawdyn() -> Command {
@@ -378,9 +377,18 @@ p_max = 8
             ("fig11b", Mode::Independent, (0.2, 2.0), 0.6, 0.7),
         ];
         for (name, mode, bounds, forcing, alpha2) in want {
-            let spec = yawdyn::config::load(&repo(&format!("configs/paper/{name}.toml")))
-                .unwrap_or_else(|e| panic!("{name}: {e}"));
-            let s = SweepSpec::from_spec(&spec).unwrap_or_else(|e| panic!("{name}: {e}"));
+            let loaded = yawdyn::config::load(
+                &repo(&format!("configs/paper/{name}.toml")),
+                yawdyn::config::Command::Sweep,
+            )
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+            let yawdyn::config::Task::Sweep {
+                run: spec,
+                sweep: s,
+            } = loaded.task
+            else {
+                panic!("{name}: not a sweep task")
+            };
             assert_eq!(s.parameter, SweepParameter::Omega, "{name}");
             assert_eq!(s.mode, mode, "{name}");
             assert_eq!(s.grid.bounds(), bounds, "{name}");
@@ -639,106 +647,5 @@ p_max = 8
             .arg(dir.path().join("missing.toml"))
             .assert()
             .code(2);
-    }
-}
-
-// ---------------------------------------------------------------------------------------------
-// From a run config: the method matched at the edge, ship-derived parameters through the chain.
-
-mod from_config {
-    use std::path::Path;
-    use yawdyn::config::load_str;
-    use yawdyn::config::sweep::SweepSpec;
-    use yawdyn::sweep::run_config;
-
-    fn sweep(text: &str) -> (yawdyn::config::Spec, SweepSpec) {
-        let spec = load_str(Path::new("t.toml"), text).unwrap();
-        let s = SweepSpec::from_spec(&spec).unwrap();
-        (spec, s)
-    }
-
-    const FIG6B: &str =
-        "[duffing]\ngamma = 0.05\nalpha1 = 0.1\nalpha2 = 0.5\ndelta = 0.01\nF = 0.5\n";
-
-    #[test]
-    fn dopri5_and_rk4_sweeps_agree() {
-        let tail = "[sweep]\nvalues = [1.5, 1.8]\ntransient_periods = 300\nrecord_periods = 20\np_max = 4\n";
-        let (spec_a, sa) = sweep(&format!(
-            "{FIG6B}[integrator]\nmethod = \"dopri5\"\nrtol = 1e-9\natol = 1e-9\n{tail}"
-        ));
-        let (spec_b, sb) = sweep(&format!(
-            "{FIG6B}[integrator]\nmethod = \"rk4\"\nsteps_per_period = 200\n{tail}"
-        ));
-        let a = run_config(&spec_a, &sa, &|_| {}).unwrap();
-        let b = run_config(&spec_b, &sb, &|_| {}).unwrap();
-        assert_eq!(a.failures() + b.failures(), 0);
-        for (p, q) in a.points.iter().zip(&b.points) {
-            let (ra, rb) = (
-                p.result.outcome.as_ref().unwrap(),
-                q.result.outcome.as_ref().unwrap(),
-            );
-            assert_eq!(ra.periodicity, rb.periodicity);
-            assert!(
-                (ra.amplitude - rb.amplitude).abs() < 1e-6,
-                "{} vs {}",
-                ra.amplitude,
-                rb.amplitude
-            );
-            for (x, y) in ra.poincare.iter().zip(&rb.poincare) {
-                assert!((x[0] - y[0]).abs() < 1e-6 && (x[1] - y[1]).abs() < 1e-6);
-            }
-            // Dopri5 rejects steps sometimes and takes fewer, larger steps than RK4 here.
-            assert!(p.result.stats.accepted < q.result.stats.accepted);
-        }
-    }
-
-    fn ship(tail: &str) -> String {
-        let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/ships/container-paper.toml");
-        format!(
-            "[ship]\nfile = {:?}\n[autopilot]\nkp = 1.9\nkd = 0.1986\n[maneuvering]\na = 1.6\n\
-             b = -0.052\nc = 2.7\nd = -0.00057\n[wave]\nsea_state = \"slight\"\n{tail}",
-            file.display().to_string()
-        )
-    }
-
-    #[test]
-    fn ship_derived_parameters_go_through_the_chain() {
-        // Wave height H: f = H/2 and F = (F/f) f (ERRATA 9, 10); H = 1 m is Table 3's slight sea.
-        let (spec, s) = sweep(&ship(
-            "[forcing]\nomega = 0.85\n[sweep]\nparameter = \"wave_height\"\nvalues = [0.4, 1.0]\n",
-        ));
-        let f = s.factory(&spec);
-        let m = f.model(1.0).unwrap();
-        assert!((m.p.forcing - 0.0358).abs() < 5e-5, "F = {}", m.p.forcing);
-        assert!((f.model(0.4).unwrap().p.forcing - 0.0143).abs() < 5e-5);
-        assert_eq!(m.omega, 0.85);
-        assert!((m.p.alpha1 - 0.6457).abs() < 5e-5);
-        // kp: the chain is rebuilt; at the paper's kp it gives the paper's alpha1, and a kp that
-        // makes b11 <= 0 is a failed point, not a config error.
-        let (spec, s) = sweep(&ship(
-            "[forcing]\nomega = 0.85\n[sweep]\nparameter = \"kp\"\nvalues = [-10.0, 1.0, 1.9]\n",
-        ));
-        let f = s.factory(&spec);
-        assert!((f.model(1.9).unwrap().p.alpha1 - 0.6457).abs() < 5e-5);
-        assert_ne!(f.model(1.0).unwrap().p.gamma, f.model(1.9).unwrap().p.gamma);
-        let e = f.model(-10.0).unwrap_err();
-        assert!(e.contains("parameter chain"), "{e}");
-        // A short sweep runs, with the bad kp as a failed row.
-        let (spec, s) = sweep(&ship(
-            "[forcing]\nomega = 0.85\n[integrator]\nmethod = \"rk4\"\nsteps_per_period = 50\n\
-             [sweep]\nparameter = \"kp\"\nvalues = [-10.0, 1.9]\ntransient_periods = 20\n\
-             record_periods = 4\np_max = 2\n",
-        ));
-        let r = run_config(&spec, &s, &|_| {}).unwrap();
-        assert_eq!(r.points[0].result.status(), "failed");
-        assert_eq!(r.points[1].result.status(), "ok");
-        // Eq 17's own coefficients are the chain's output, not sweepable for a ship.
-        let spec = load_str(
-            Path::new("t.toml"),
-            &ship("[forcing]\nomega = 0.85\n[sweep]\nparameter = \"gamma\"\nvalues = [0.1]\n"),
-        )
-        .unwrap();
-        let e = SweepSpec::from_spec(&spec).unwrap_err().to_string();
-        assert!(e.contains("parameter chain"), "{e}");
     }
 }

@@ -40,94 +40,13 @@
 //! steps_per_period = 512          # RK4 steps per wave period
 //! ```
 
-use super::raw::{RawConfig, RawManeuvering};
+use super::raw::{RawConfig, RawManeuvering, RudderModel};
 use super::{ConfigError, Source, check, sea_state};
 use crate::abkowitz::{
-    Abkowitz, FitOptions, FitSampling, Rudder, SurgeMode, TurningOptions, ZigZagOptions,
-    maneuvering_fit,
+    Abkowitz, FitOptions, Rudder, SurgeMode, TurningOptions, ZigZagOptions, maneuvering_fit,
 };
 use crate::ship::{ManeuveringCurve, Ship};
-use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
-
-/// `[turn]` as written.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RawTurn {
-    /// Lower end of the rudder range, degrees. Default −35.
-    pub rudder_min_deg: Option<f64>,
-    /// Upper end of the rudder range, degrees. Default 35.
-    pub rudder_max_deg: Option<f64>,
-    /// "frozen" (default) or "dynamic".
-    pub surge: Option<SurgeMode>,
-    /// The H(r) fit covers |δ| ≤ this, degrees. Default min(35, range).
-    pub fit_max_rudder_deg: Option<f64>,
-    /// Steady turns in the fit. Default 71.
-    pub fit_points: Option<u64>,
-    /// "rudder" (default) or "yaw-rate".
-    pub fit_sampling: Option<FitSampling>,
-    /// Largest continuation step. Default 0.01.
-    pub ds_max: Option<f64>,
-}
-
-/// How the rudder is modelled in the trials.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum RudderModel {
-    /// A steering machine with angle and rate limits (default).
-    #[default]
-    Servo,
-    /// The rudder angle follows the command instantly (angle limit only).
-    Instant,
-}
-
-/// `[trial]` as written.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RawTrial {
-    /// "servo" (default) or "instant".
-    pub rudder: Option<RudderModel>,
-    /// Rudder angle limit, degrees (0, 90]. Default 35.
-    pub max_rudder_deg: Option<f64>,
-    /// Rudder rate limit, deg/s (servo only). Default 2.5.
-    pub max_rudder_rate_deg_s: Option<f64>,
-    /// Servo time constant, seconds (servo only). Default 1.
-    pub servo_time_constant_s: Option<f64>,
-    /// Turning-circle rudder angle, degrees (sign = side). Default 35.
-    pub turning_rudder_deg: Option<f64>,
-    /// Turning circle: stop after this heading change, degrees. Default 540.
-    pub heading_change_deg: Option<f64>,
-    /// Turning circle: steady after this heading change, degrees. Default 360.
-    pub steady_from_deg: Option<f64>,
-    /// Zig-zags as [rudder, checking heading] pairs in degrees. Default [[10, 10], [20, 20]].
-    pub zigzag: Option<Vec<[f64; 2]>>,
-    /// Rudder reversals per zig-zag. Default 4.
-    pub zigzag_reversals: Option<u64>,
-    /// Time limit of each trial, seconds. Default 3600.
-    pub max_time_s: Option<f64>,
-    /// Output interval, seconds. Default 1.
-    pub dt_s: Option<f64>,
-    /// RK4 step, seconds. Default 0.1.
-    pub step_s: Option<f64>,
-    /// Interval of the ship outlines on the track figure, seconds. Default 30.
-    pub outline_every_s: Option<f64>,
-}
-
-/// `[compare]` as written.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RawCompare {
-    /// Eq 15 wave amplitudes f. Default: the representative f = H/2 of Table 3's sea states.
-    pub amplitudes: Option<Vec<f64>>,
-    /// Wave periods simulated. Default 60.
-    pub periods: Option<u64>,
-    /// Wave periods left out of the statistics. Default 30.
-    pub transient_periods: Option<u64>,
-    /// Output samples per wave period. Default 64.
-    pub samples_per_period: Option<u64>,
-    /// RK4 steps per wave period (a multiple of samples_per_period). Default 512.
-    pub steps_per_period: Option<u64>,
-}
 
 /// Validated `[turn]`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -186,122 +105,52 @@ pub struct CompareSpec {
     pub steps_per_period: u64,
 }
 
-/// A validated config of `yawdyn turn` / `yawdyn trial`.
-#[derive(Debug, Clone)]
-pub struct AbkowitzSpec {
-    /// The config file (or ship file) and its text.
-    pub source: Source,
-    /// Title for figures.
-    pub title: String,
+/// The ship of `yawdyn turn` / `yawdyn trial` / `yawdyn params` (validated data).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ShipData {
     /// The ship.
     pub ship: Ship,
     /// The ship file, when the ship came from one.
     pub ship_file: Option<PathBuf>,
-    /// `[turn]`.
-    pub turn: TurnSpec,
-    /// `[trial]`.
-    pub trial: TrialSpec,
-    /// `[output] dir`.
-    pub output_dir: Option<PathBuf>,
-    /// `[output] png`.
-    pub png: bool,
 }
 
-impl AbkowitzSpec {
-    /// The output directory: the flag, else `[output] dir`, else `out/<config stem>`.
-    pub fn output_dir(&self, flag: Option<&std::path::Path>) -> PathBuf {
-        if let Some(p) = flag {
-            return p.to_path_buf();
-        }
-        if let Some(p) = &self.output_dir {
-            return p.clone();
-        }
-        let stem = self
-            .source
-            .path
-            .file_stem()
-            .map_or_else(|| "run".into(), |s| s.to_string_lossy().into_owned());
-        PathBuf::from("out").join(stem)
-    }
-
-    /// The plant (validated ship data, the turn's surge mode).
-    pub fn plant(&self) -> Result<Abkowitz, ConfigError> {
-        Abkowitz::new(&self.ship, self.turn.surge)
-            .map_err(|e| self.source.error(&["ship"], e.to_string()))
-    }
-}
-
-fn is_ship_file(src: &Source) -> Result<bool, ConfigError> {
+/// Whether `src` is a ship file (`configs/ships/*.toml`) rather than a run config.
+pub(super) fn is_ship_file(src: &Source) -> Result<bool, ConfigError> {
     let table: toml::Table = src.parse()?;
     Ok(table.contains_key("coefficients") || table.contains_key("m") || table.contains_key("Iz"))
 }
 
-const RUDDER_RANGE: &str = "the rudder angle must be within [-90, 90] deg";
-
-/// Reads the config of `yawdyn turn` / `yawdyn trial`: a run config with `[ship]`, or a ship
-/// file.
-pub fn load(path: &std::path::Path) -> Result<AbkowitzSpec, ConfigError> {
-    let src = Source::read(path)?;
-    load_source(src)
-}
-
-/// [`load`] from text (`path` for messages and relative ship files).
-pub fn load_str(path: &std::path::Path, text: &str) -> Result<AbkowitzSpec, ConfigError> {
-    load_source(Source {
-        path: path.to_path_buf(),
-        text: text.to_string(),
+/// The ship of a ship file.
+pub(super) fn ship_file(src: &Source) -> Result<ShipData, ConfigError> {
+    let ship: Ship = src.parse()?;
+    super::spec::check_ship(src, &ship, &[])?;
+    Ok(ShipData {
+        ship,
+        ship_file: Some(src.path.clone()),
     })
 }
 
-fn load_source(src: Source) -> Result<AbkowitzSpec, ConfigError> {
-    let (ship, ship_file, raw) = if is_ship_file(&src)? {
-        let ship: Ship = src.parse()?;
-        super::spec::check_ship(&src, &ship, &[])?;
-        (ship, Some(src.path.clone()), RawConfig::default())
-    } else {
-        let raw: RawConfig = src.parse()?;
-        if raw.duffing.is_some() {
-            return Err(src.error(
-                &["duffing"],
-                "the Abkowitz commands need ship data ([ship]), not Eq 17's parameters",
-            ));
-        }
-        let rs = raw.ship.as_ref().ok_or_else(|| {
-            src.error(
-                &[],
-                "missing [ship]: give `file = \"configs/ships/...\"` or the ship data inline \
-                 (m, Iz, length_m, speed_mps, [ship.coefficients])",
-            )
-        })?;
-        let (ship, file) = super::spec::resolve_ship(&src, rs)?;
-        (ship, file, raw)
-    };
-    let turn = turn_spec(&src, &raw)?;
-    let time_unit = ship.time_unit_s();
-    let trial = trial_spec(&src, &raw, time_unit)?;
-    let out = raw.output.clone().unwrap_or_default();
-    let title = raw.title.clone().unwrap_or_else(|| {
-        if ship.name.is_empty() {
-            src.path
-                .file_stem()
-                .map_or_else(|| "yawdyn".into(), |s| s.to_string_lossy().into_owned())
-        } else {
-            ship.name.clone()
-        }
-    });
-    let spec = AbkowitzSpec {
-        title,
-        ship,
-        ship_file,
-        turn,
-        trial,
-        output_dir: out.dir.map(PathBuf::from),
-        png: out.png.unwrap_or(true),
-        source: src,
-    };
-    spec.plant()?;
-    Ok(spec)
+/// The `[ship]` of a run config given to `yawdyn turn` / `yawdyn trial` (which need no
+/// `[autopilot]`, `[maneuvering]` or `[wave]`).
+pub(super) fn ship_of_run_config(src: &Source, raw: &RawConfig) -> Result<ShipData, ConfigError> {
+    if raw.duffing.is_some() {
+        return Err(src.error(
+            &["duffing"],
+            "the Abkowitz commands need ship data ([ship]), not Eq 17's parameters",
+        ));
+    }
+    let rs = raw.ship.as_ref().ok_or_else(|| {
+        src.error(
+            &[],
+            "missing [ship]: give `file = \"configs/ships/...\"` or the ship data inline \
+             (m, Iz, length_m, speed_mps, [ship.coefficients])",
+        )
+    })?;
+    let (ship, ship_file) = super::spec::resolve_ship(src, rs)?;
+    Ok(ShipData { ship, ship_file })
 }
+
+const RUDDER_RANGE: &str = "the rudder angle must be within [-90, 90] deg";
 
 fn rudder_deg(src: &Source, key: &[&str], v: f64) -> Result<f64, ConfigError> {
     let v = check::finite(src, key, v)?;
@@ -312,7 +161,7 @@ fn rudder_deg(src: &Source, key: &[&str], v: f64) -> Result<f64, ConfigError> {
 }
 
 /// Validates `[turn]` (defaults when absent).
-pub fn turn_spec(src: &Source, raw: &RawConfig) -> Result<TurnSpec, ConfigError> {
+pub(super) fn turn_spec(src: &Source, raw: &RawConfig) -> Result<TurnSpec, ConfigError> {
     let t = raw.turn.clone().unwrap_or_default();
     let k = |n: &'static str| ["turn", n];
     let lo = rudder_deg(src, &k("rudder_min_deg"), t.rudder_min_deg.unwrap_or(-35.0))?;
@@ -355,7 +204,7 @@ pub fn turn_spec(src: &Source, raw: &RawConfig) -> Result<TurnSpec, ConfigError>
 }
 
 /// Validates `[trial]` (defaults when absent), converting seconds with `time_unit_s` = L/U.
-pub fn trial_spec(
+pub(super) fn trial_spec(
     src: &Source,
     raw: &RawConfig,
     time_unit_s: f64,
@@ -493,7 +342,11 @@ pub fn trial_spec(
 }
 
 /// Validates `[compare]`; `f` is the run config's own wave amplitude (always compared).
-pub fn compare_spec(src: &Source, raw: &RawConfig, f: f64) -> Result<CompareSpec, ConfigError> {
+pub(super) fn compare_spec(
+    src: &Source,
+    raw: &RawConfig,
+    f: f64,
+) -> Result<CompareSpec, ConfigError> {
     let c = raw.compare.clone().unwrap_or_default();
     let k = |n: &'static str| ["compare", n];
     let mut amplitudes = match c.amplitudes {
@@ -561,7 +414,7 @@ pub fn compare_spec(src: &Source, raw: &RawConfig, f: f64) -> Result<CompareSpec
 /// `[maneuvering] source = "fit"`: H(r) from the steady turns of the ship (`[turn]` sets the
 /// surge mode and the fit's sampling; `fit_max_rudder_deg` in `[maneuvering]` overrides the
 /// fit's rudder range).
-pub fn fitted_curve(
+pub(super) fn fitted_curve(
     src: &Source,
     raw: &RawConfig,
     ship: &Ship,
@@ -597,7 +450,35 @@ pub fn fitted_curve(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::config::{Command, Task};
     use std::path::Path;
+
+    /// What `yawdyn trial` loads.
+    #[derive(Debug)]
+    struct Loaded {
+        ship: Ship,
+        turn: TurnSpec,
+        trial: TrialSpec,
+    }
+
+    fn load_str(path: &Path, text: &str) -> Result<Loaded, ConfigError> {
+        loaded(crate::config::load_str(path, text, Command::Trial)?.task)
+    }
+
+    fn load(path: &Path) -> Result<Loaded, ConfigError> {
+        loaded(crate::config::load(path, Command::Trial)?.task)
+    }
+
+    fn loaded(task: Task) -> Result<Loaded, ConfigError> {
+        match task {
+            Task::Trial { ship, turn, trial } => Ok(Loaded {
+                ship: ship.ship,
+                turn,
+                trial,
+            }),
+            other => panic!("not a trial task: {other:?}"),
+        }
+    }
 
     fn ship_file() -> String {
         Path::new(env!("CARGO_MANIFEST_DIR"))

@@ -22,46 +22,12 @@
 //! 1024 here); `"dopri5"` / `"dop853"` take `rtol` / `atol` (default 1e-12 here).
 
 use super::raw::Method as IntegratorMethod;
-use super::{ConfigError, Source, Spec, check};
+use super::raw::RawConfig;
+use super::{ConfigError, RunSpec, Source, check};
 use crate::continuation::ContinuationOptions;
-use crate::hbm::{self, HbmError, HbmOptions, Method, PeriodIntegrator};
+use crate::hbm::{self, HbmError, HbmOptions, PeriodIntegrator};
 use crate::models::DuffingParams;
-use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
-
-/// `[hbm]` as written.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RawHbm {
-    /// "single" (default), "multi" or "shooting".
-    pub method: Option<Method>,
-    /// Harmonics H. Default 7.
-    pub harmonics: Option<u64>,
-    /// Lower end of the Ω range. Default 0.2.
-    pub omega_min: Option<f64>,
-    /// Upper end of the Ω range. Default 2.0.
-    pub omega_max: Option<f64>,
-    /// Forcing amplitudes F, one branch each. Default: the model's F.
-    pub forcing_levels: Option<Vec<f64>>,
-    /// Whether to compute stability. Default true.
-    pub stability: Option<bool>,
-    /// Shooting: samples per period of each orbit. Default 256.
-    pub orbit_samples: Option<u64>,
-    /// A sweep `summary.csv` to overlay, relative to this config file.
-    pub overlay: Option<String>,
-    /// First arclength step. Default 0.01.
-    pub ds0: Option<f64>,
-    /// Smallest step (below it the branch ends as stalled). Default 1e-8.
-    pub ds_min: Option<f64>,
-    /// Largest step. Default 0.02.
-    pub ds_max: Option<f64>,
-    /// Largest number of points per branch. Default 2000.
-    pub max_points: Option<u64>,
-    /// Newton tolerance on `|F|_∞`. Default 1e-11.
-    pub newton_tol: Option<f64>,
-    /// Newton iterations per step before the step is shortened. Default 12.
-    pub max_newton_iters: Option<u64>,
-}
 
 /// A validated `yawdyn hbm` run.
 #[derive(Debug, Clone, PartialEq)]
@@ -87,9 +53,12 @@ impl HbmSpec {
 }
 
 /// Reads `[hbm]` (and `[integrator]`) of a loaded config. Every error names its key.
-pub fn hbm_spec(spec: &Spec) -> Result<HbmSpec, ConfigError> {
-    let src = &spec.source;
-    let r = spec.raw.hbm.clone().unwrap_or_default();
+pub(super) fn hbm_spec(
+    src: &Source,
+    raw: &RawConfig,
+    spec: &RunSpec,
+) -> Result<HbmSpec, ConfigError> {
+    let r = raw.hbm.clone().unwrap_or_default();
     let k = |n: &'static str| ["hbm", n];
     let mut o = HbmOptions::default();
     if let Some(m) = r.method {
@@ -150,7 +119,7 @@ pub fn hbm_spec(spec: &Spec) -> Result<HbmSpec, ConfigError> {
             .unwrap_or("ds0");
         return Err(src.error(&["hbm", key], e.to_string()));
     }
-    integrator(spec, &mut o)?;
+    integrator(src, raw, spec, &mut o)?;
     let params = spec.model.duffing();
     let forcing_levels = match r.forcing_levels {
         Some(v) => {
@@ -197,9 +166,13 @@ pub fn hbm_spec(spec: &Spec) -> Result<HbmSpec, ConfigError> {
 }
 
 /// The period integrator from `[integrator]` (see the module docs for the defaults).
-fn integrator(spec: &Spec, o: &mut HbmOptions) -> Result<(), ConfigError> {
-    let src: &Source = &spec.source;
-    let Some(ri) = spec.raw.integrator.as_ref() else {
+fn integrator(
+    src: &Source,
+    raw: &RawConfig,
+    spec: &RunSpec,
+    o: &mut HbmOptions,
+) -> Result<(), ConfigError> {
+    let Some(ri) = raw.integrator.as_ref() else {
         return Ok(());
     };
     match ri.method {
@@ -232,14 +205,20 @@ fn integrator(spec: &Spec, o: &mut HbmOptions) -> Result<(), ConfigError> {
 mod tests {
     use super::*;
     use crate::config::load_str;
+    use crate::hbm::Method;
     use std::path::Path;
 
     const BASE: &str = "[duffing]\ngamma = 0.0228\nalpha1 = 0.6457\nalpha2 = 0.0716\nF = 0.0358\n";
 
+    fn parse_text(text: &str) -> Result<HbmSpec, ConfigError> {
+        match load_str(Path::new("x.toml"), text, crate::config::Command::Hbm)?.task {
+            crate::config::Task::Hbm { hbm, .. } => Ok(hbm),
+            other => panic!("not an hbm task: {other:?}"),
+        }
+    }
+
     fn parse(extra: &str) -> Result<HbmSpec, ConfigError> {
-        let text = format!("{BASE}{extra}");
-        let spec = load_str(Path::new("x.toml"), &text)?;
-        hbm_spec(&spec)
+        parse_text(&format!("{BASE}{extra}"))
     }
 
     #[test]
@@ -286,8 +265,7 @@ mod tests {
         assert_eq!(e.key.as_deref(), Some("hbm.ds0"), "{e}");
         // γ = 0 passes [duffing] (non-negative) but not the balance.
         let text = BASE.replace("gamma = 0.0228", "gamma = 0.0");
-        let spec = load_str(Path::new("x.toml"), &text).unwrap();
-        let e = hbm_spec(&spec).unwrap_err();
+        let e = parse_text(&text).unwrap_err();
         assert_eq!(e.key.as_deref(), Some("duffing.gamma"), "{e}");
         assert!(e.message.contains("must be > 0"), "{e}");
     }

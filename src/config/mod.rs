@@ -1,9 +1,12 @@
-//! Run configs: TOML → [`raw`] serde structs (unknown keys rejected) → a validated [`Spec`].
+//! Run configs, the boundary between the user's files and the library: TOML → [`raw`] serde
+//! structs (unknown keys rejected) → one validated [`Spec`] per command, in one pass by
+//! [`load`]. Nothing after [`load`] reads TOML again: the spec holds plain values (and the
+//! config text only to record it), every value checked once, where it is parsed.
 //!
 //! Every error names the file, the line and column, and the key, e.g.
 //! `configs/x.toml:12:8: integrator.rtol = -1e-9 is out of range: must be > 0`.
-//! Subcommands with their own tables (`[sweep]`, `[hbm]`, ...) add a field to
-//! [`raw::RawConfig`] and validate it with the same [`Source::error`] helper.
+//! A command with its own table (`[sweep]`, `[hbm]`, ...) has its table as written in [`raw`],
+//! its validator in its own module (returning its part of [`Task`]), and a [`Command`].
 
 pub mod abkowitz;
 pub mod hbm;
@@ -12,10 +15,273 @@ pub mod sea_state;
 mod spec;
 pub mod sweep;
 
-pub use spec::{IntegratorSpec, ModelSpec, ShipModel, Spec, TimeSpec, WaveSource, load, load_str};
+pub use abkowitz::{CompareSpec, ShipData, TrialRudder, TrialSpec, TurnSpec};
+pub use hbm::HbmSpec;
+pub use spec::{IntegratorSpec, ModelSpec, RunSpec, ShipModel, TimeSpec, WaveSource};
+pub use sweep::SweepSpec;
 
+use raw::RawConfig;
 use std::fmt;
 use std::path::{Path, PathBuf};
+
+/// The subcommand a config is loaded for: it decides which tables are read and required.
+/// Tables of other commands are parsed (a misspelled key is an error everywhere) but not
+/// validated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Command {
+    /// `yawdyn params`: a run config or a ship file.
+    Params,
+    /// `yawdyn simulate`: a run config with `[forcing] omega`.
+    Simulate,
+    /// `yawdyn sweep`: a run config with `[sweep]`.
+    Sweep,
+    /// `yawdyn hbm`: a run config (`[hbm]` optional).
+    Hbm,
+    /// `yawdyn turn`: a run config with `[ship]`, or a ship file.
+    Turn,
+    /// `yawdyn trial`: a run config with `[ship]`, or a ship file.
+    Trial,
+    /// `yawdyn compare`: a ship-derived run config with `[forcing] omega` (`[compare]` optional).
+    Compare,
+}
+
+impl Command {
+    /// The subcommand's name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Command::Params => "params",
+            Command::Simulate => "simulate",
+            Command::Sweep => "sweep",
+            Command::Hbm => "hbm",
+            Command::Turn => "turn",
+            Command::Trial => "trial",
+            Command::Compare => "compare",
+        }
+    }
+}
+
+/// What every command's config has.
+#[derive(Debug, Clone)]
+pub struct Common {
+    /// The config file's path and text (the text is kept to be recorded in `run.toml`; nothing
+    /// parses it again).
+    pub source: Source,
+    /// The command it was loaded for.
+    pub command: Command,
+    /// Title for figures: `title`, else the ship's name (turn, trial), else the file stem.
+    pub title: String,
+    /// `[output] dir`, if given.
+    pub output_dir: Option<PathBuf>,
+    /// `[output] png`: whether to draw figures. Default true.
+    pub png: bool,
+}
+
+impl Common {
+    /// The output directory: the `--out` flag, else `[output] dir`, else `out/<config stem>`.
+    pub fn output_dir(&self, flag: Option<&Path>) -> PathBuf {
+        if let Some(p) = flag {
+            return p.to_path_buf();
+        }
+        if let Some(p) = &self.output_dir {
+            return p.clone();
+        }
+        PathBuf::from("out").join(self.source.stem())
+    }
+}
+
+/// `yawdyn params`'s input: a run config's model, or a ship file alone (the binary supplies
+/// the autopilot and H(r) then).
+#[derive(Debug, Clone, PartialEq)]
+pub enum ParamsInput {
+    /// A run config.
+    Run(RunSpec),
+    /// A ship file.
+    ShipFile(Box<ShipData>),
+}
+
+/// The command's part of a validated config.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Task {
+    /// `yawdyn params`.
+    Params(ParamsInput),
+    /// `yawdyn simulate` at forcing frequency `omega`.
+    Simulate {
+        /// The model, integrator, initial state and time span.
+        run: RunSpec,
+        /// Ω, finite and > 0.
+        omega: f64,
+    },
+    /// `yawdyn sweep`.
+    Sweep {
+        /// The model, integrator, initial state.
+        run: RunSpec,
+        /// `[sweep]`.
+        sweep: SweepSpec,
+    },
+    /// `yawdyn hbm`.
+    Hbm {
+        /// The model.
+        run: RunSpec,
+        /// `[hbm]` with its period integrator.
+        hbm: HbmSpec,
+    },
+    /// `yawdyn compare` at forcing frequency `omega`.
+    Compare {
+        /// The ship-derived model.
+        run: RunSpec,
+        /// Ω, finite and > 0.
+        omega: f64,
+        /// `[compare]`.
+        compare: CompareSpec,
+    },
+    /// `yawdyn turn`.
+    Turn {
+        /// The ship.
+        ship: ShipData,
+        /// `[turn]`.
+        turn: TurnSpec,
+    },
+    /// `yawdyn trial`.
+    Trial {
+        /// The ship.
+        ship: ShipData,
+        /// `[turn]` (the surge mode of the plant).
+        turn: TurnSpec,
+        /// `[trial]`.
+        trial: TrialSpec,
+    },
+}
+
+/// A validated config: what every command has, and the command's task.
+#[derive(Debug, Clone)]
+pub struct Spec {
+    /// Source, title, output options.
+    pub common: Common,
+    /// The command's part.
+    pub task: Task,
+}
+
+/// Reads and validates the config `path` for `command`, in one pass.
+pub fn load(path: &Path, command: Command) -> Result<Spec, ConfigError> {
+    validate(Source::read(path)?, command)
+}
+
+/// [`load`] of a config given as text (`path` is used in messages and to resolve ship files).
+pub fn load_str(path: &Path, text: &str, command: Command) -> Result<Spec, ConfigError> {
+    validate(
+        Source {
+            path: path.to_path_buf(),
+            text: text.to_string(),
+        },
+        command,
+    )
+}
+
+fn validate(src: Source, command: Command) -> Result<Spec, ConfigError> {
+    use Command as C;
+    // A ship file (`configs/ships/*.toml`) stands for a run config with every default, for the
+    // commands that need only the ship.
+    if matches!(command, C::Params | C::Turn | C::Trial) && abkowitz::is_ship_file(&src)? {
+        let ship = abkowitz::ship_file(&src)?;
+        let raw = RawConfig::default();
+        let task = match command {
+            C::Params => Task::Params(ParamsInput::ShipFile(Box::new(ship.clone()))),
+            _ => ship_task(&src, &raw, command, ship.clone())?,
+        };
+        let title = if ship.ship.name.is_empty() {
+            src.stem()
+        } else {
+            ship.ship.name.clone()
+        };
+        return Ok(Spec {
+            common: Common {
+                title,
+                command,
+                output_dir: None,
+                png: true,
+                source: src,
+            },
+            task,
+        });
+    }
+    let raw: RawConfig = src.parse()?;
+    let mut title = raw.title.clone();
+    let task = match command {
+        C::Turn | C::Trial => {
+            let ship = abkowitz::ship_of_run_config(&src, &raw)?;
+            if title.is_none() && !ship.ship.name.is_empty() {
+                title = Some(ship.ship.name.clone());
+            }
+            ship_task(&src, &raw, command, ship)?
+        }
+        C::Params => Task::Params(ParamsInput::Run(spec::run_spec(&src, &raw)?)),
+        C::Simulate => {
+            let run = spec::run_spec(&src, &raw)?;
+            let omega = spec::require_omega(&src, &run)?;
+            Task::Simulate { run, omega }
+        }
+        C::Sweep => {
+            let run = spec::run_spec(&src, &raw)?;
+            let sweep = sweep::sweep_spec(&src, &raw, &run)?;
+            Task::Sweep { run, sweep }
+        }
+        C::Hbm => {
+            let run = spec::run_spec(&src, &raw)?;
+            let hbm = hbm::hbm_spec(&src, &raw, &run)?;
+            Task::Hbm { run, hbm }
+        }
+        C::Compare => {
+            let run = spec::run_spec(&src, &raw)?;
+            let ship = run.model.ship().ok_or_else(|| {
+                src.error(
+                    &["duffing"],
+                    "yawdyn compare needs a ship-derived config ([ship] with [autopilot], \
+                     [maneuvering], [wave]), not Eq 17's parameters",
+                )
+            })?;
+            let omega = spec::require_omega(&src, &run)?;
+            let compare = abkowitz::compare_spec(&src, &raw, ship.f)?;
+            crate::abkowitz::Abkowitz::new(&ship.ship, crate::abkowitz::SurgeMode::Frozen)
+                .map_err(|e| src.error(&["ship"], e.to_string()))?;
+            Task::Compare {
+                run,
+                omega,
+                compare,
+            }
+        }
+    };
+    let out = raw.output.clone().unwrap_or_default();
+    Ok(Spec {
+        common: Common {
+            title: title.unwrap_or_else(|| src.stem()),
+            command,
+            output_dir: out.dir.map(PathBuf::from),
+            png: out.png.unwrap_or(true),
+            source: src,
+        },
+        task,
+    })
+}
+
+/// The task of `yawdyn turn` / `yawdyn trial` for `ship`.
+fn ship_task(
+    src: &Source,
+    raw: &RawConfig,
+    command: Command,
+    ship: ShipData,
+) -> Result<Task, ConfigError> {
+    let turn = abkowitz::turn_spec(src, raw)?;
+    // The plant must exist for the turn's surge mode.
+    crate::abkowitz::Abkowitz::new(&ship.ship, turn.surge)
+        .map_err(|e| src.error(&["ship"], e.to_string()))?;
+    Ok(match command {
+        Command::Trial => {
+            let trial = abkowitz::trial_spec(src, raw, ship.ship.time_unit_s())?;
+            Task::Trial { ship, turn, trial }
+        }
+        _ => Task::Turn { ship, turn },
+    })
+}
 
 /// A config file's text and where it came from, for error positions.
 #[derive(Debug, Clone)]
@@ -66,6 +332,13 @@ impl Source {
             path: path.to_path_buf(),
             text,
         })
+    }
+
+    /// The file name without its extension (`"run"` when there is none).
+    pub fn stem(&self) -> String {
+        self.path
+            .file_stem()
+            .map_or_else(|| "run".into(), |s| s.to_string_lossy().into_owned())
     }
 
     /// Parses the text into `T`, turning TOML and serde errors into positioned messages.

@@ -1,4 +1,6 @@
-//! The run config as written: serde structs that reject unknown keys.
+//! The run config as written: serde structs that reject unknown keys, one per table, every
+//! command's tables included (so that this module imports no validator and the schema as
+//! written is in one file).
 //!
 //! Every table is a strict struct (`deny_unknown_fields`), no `flatten`, no internally tagged
 //! enums, so a misspelled key is always reported with its position. Validation (ranges, which
@@ -35,17 +37,17 @@ pub struct RawConfig {
     /// Options of `yawdyn simulate`.
     pub simulate: Option<RawSimulate>,
     /// Options of `yawdyn hbm`.
-    pub hbm: Option<super::hbm::RawHbm>,
+    pub hbm: Option<RawHbm>,
     /// The parameter sweep of `yawdyn sweep`.
-    pub sweep: Option<super::sweep::RawSweep>,
+    pub sweep: Option<RawSweep>,
     /// Output options.
     pub output: Option<RawOutput>,
-    /// Options of `yawdyn turn` ([`super::abkowitz::RawTurn`]).
-    pub turn: Option<super::abkowitz::RawTurn>,
-    /// Options of `yawdyn trial` ([`super::abkowitz::RawTrial`]).
-    pub trial: Option<super::abkowitz::RawTrial>,
-    /// Options of `yawdyn compare` ([`super::abkowitz::RawCompare`]).
-    pub compare: Option<super::abkowitz::RawCompare>,
+    /// Options of `yawdyn turn` ([`RawTurn`]).
+    pub turn: Option<RawTurn>,
+    /// Options of `yawdyn trial` ([`RawTrial`]).
+    pub trial: Option<RawTrial>,
+    /// Options of `yawdyn compare` ([`RawCompare`]).
+    pub compare: Option<RawCompare>,
 }
 
 /// `[duffing]`: y'' + γ y' + α1 y + α2 y³ + Δ = F cos(Ω t) (Eq 17).
@@ -170,29 +172,7 @@ pub struct RawForcing {
     pub omega: Option<f64>,
 }
 
-/// The integration method.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Method {
-    /// Classic RK4, fixed step `T / steps_per_period`.
-    Rk4,
-    /// Dormand–Prince 5(4) with dense output (default).
-    #[default]
-    Dopri5,
-    /// Dormand–Prince 8(5,3).
-    Dop853,
-}
-
-impl Method {
-    /// The name used in configs and reports.
-    pub fn name(self) -> &'static str {
-        match self {
-            Method::Rk4 => "rk4",
-            Method::Dopri5 => "dopri5",
-            Method::Dop853 => "dop853",
-        }
-    }
-}
+pub use crate::integrate::Method;
 
 /// `[integrator]`.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
@@ -271,4 +251,143 @@ pub struct RawOutput {
     pub dir: Option<String>,
     /// Whether to draw PNGs. Default true.
     pub png: Option<bool>,
+}
+
+/// `[sweep]` as written.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawSweep {
+    /// The swept parameter's name. Default "omega".
+    pub parameter: Option<String>,
+    /// `[start, end]` (with `points`).
+    pub range: Option<Vec<f64>>,
+    /// Number of values in `range`.
+    pub points: Option<i64>,
+    /// Explicit values (instead of `range` and `points`).
+    pub values: Option<Vec<f64>>,
+    /// "independent" (default), "forward", "backward" or "both".
+    pub mode: Option<crate::sweep::Mode>,
+    /// Forcing periods discarded at each point. Default 500.
+    pub transient_periods: Option<i64>,
+    /// Forcing periods recorded at each point. Default 200.
+    pub record_periods: Option<i64>,
+    /// Largest period detected. Default 16.
+    pub p_max: Option<i64>,
+    /// Relative tolerance of the period detection. Default 1e-6.
+    pub tolerance: Option<f64>,
+    /// "auto" (default), "scalar", "avx512", "avx2", "sse2" or "portable".
+    pub kernel: Option<String>,
+}
+
+/// `[hbm]` as written.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawHbm {
+    /// "single" (default), "multi" or "shooting".
+    pub method: Option<crate::hbm::Method>,
+    /// Harmonics H. Default 7.
+    pub harmonics: Option<u64>,
+    /// Lower end of the Ω range. Default 0.2.
+    pub omega_min: Option<f64>,
+    /// Upper end of the Ω range. Default 2.0.
+    pub omega_max: Option<f64>,
+    /// Forcing amplitudes F, one branch each. Default: the model's F.
+    pub forcing_levels: Option<Vec<f64>>,
+    /// Whether to compute stability. Default true.
+    pub stability: Option<bool>,
+    /// Shooting: samples per period of each orbit. Default 256.
+    pub orbit_samples: Option<u64>,
+    /// A sweep `summary.csv` to overlay, relative to this config file.
+    pub overlay: Option<String>,
+    /// First arclength step. Default 0.01.
+    pub ds0: Option<f64>,
+    /// Smallest step (below it the branch ends as stalled). Default 1e-8.
+    pub ds_min: Option<f64>,
+    /// Largest step. Default 0.02.
+    pub ds_max: Option<f64>,
+    /// Largest number of points per branch. Default 2000.
+    pub max_points: Option<u64>,
+    /// Newton tolerance on `|F|_∞`. Default 1e-11.
+    pub newton_tol: Option<f64>,
+    /// Newton iterations per step before the step is shortened. Default 12.
+    pub max_newton_iters: Option<u64>,
+}
+
+/// `[turn]` as written.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawTurn {
+    /// Lower end of the rudder range, degrees. Default −35.
+    pub rudder_min_deg: Option<f64>,
+    /// Upper end of the rudder range, degrees. Default 35.
+    pub rudder_max_deg: Option<f64>,
+    /// "frozen" (default) or "dynamic".
+    pub surge: Option<crate::abkowitz::SurgeMode>,
+    /// The H(r) fit covers |δ| ≤ this, degrees. Default min(35, range).
+    pub fit_max_rudder_deg: Option<f64>,
+    /// Steady turns in the fit. Default 71.
+    pub fit_points: Option<u64>,
+    /// "rudder" (default) or "yaw-rate".
+    pub fit_sampling: Option<crate::abkowitz::FitSampling>,
+    /// Largest continuation step. Default 0.01.
+    pub ds_max: Option<f64>,
+}
+
+/// How the rudder is modelled in the trials.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RudderModel {
+    /// A steering machine with angle and rate limits (default).
+    #[default]
+    Servo,
+    /// The rudder angle follows the command instantly (angle limit only).
+    Instant,
+}
+
+/// `[trial]` as written.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawTrial {
+    /// "servo" (default) or "instant".
+    pub rudder: Option<RudderModel>,
+    /// Rudder angle limit, degrees (0, 90]. Default 35.
+    pub max_rudder_deg: Option<f64>,
+    /// Rudder rate limit, deg/s (servo only). Default 2.5.
+    pub max_rudder_rate_deg_s: Option<f64>,
+    /// Servo time constant, seconds (servo only). Default 1.
+    pub servo_time_constant_s: Option<f64>,
+    /// Turning-circle rudder angle, degrees (sign = side). Default 35.
+    pub turning_rudder_deg: Option<f64>,
+    /// Turning circle: stop after this heading change, degrees. Default 540.
+    pub heading_change_deg: Option<f64>,
+    /// Turning circle: steady after this heading change, degrees. Default 360.
+    pub steady_from_deg: Option<f64>,
+    /// Zig-zags as [rudder, checking heading] pairs in degrees. Default [[10, 10], [20, 20]].
+    pub zigzag: Option<Vec<[f64; 2]>>,
+    /// Rudder reversals per zig-zag. Default 4.
+    pub zigzag_reversals: Option<u64>,
+    /// Time limit of each trial, seconds. Default 3600.
+    pub max_time_s: Option<f64>,
+    /// Output interval, seconds. Default 1.
+    pub dt_s: Option<f64>,
+    /// RK4 step, seconds. Default 0.1.
+    pub step_s: Option<f64>,
+    /// Interval of the ship outlines on the track figure, seconds. Default 30.
+    pub outline_every_s: Option<f64>,
+}
+
+/// `[compare]` as written.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawCompare {
+    /// Eq 15 wave amplitudes f. Default: the representative f = H/2 of Table 3's sea states.
+    pub amplitudes: Option<Vec<f64>>,
+    /// Wave periods simulated. Default 60.
+    pub periods: Option<u64>,
+    /// Wave periods left out of the statistics. Default 30.
+    pub transient_periods: Option<u64>,
+    /// Output samples per wave period. Default 64.
+    pub samples_per_period: Option<u64>,
+    /// RK4 steps per wave period (a multiple of samples_per_period). Default 512.
+    pub steps_per_period: Option<u64>,
 }

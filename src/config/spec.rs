@@ -109,18 +109,14 @@ pub struct TimeSpec {
     pub samples_per_period: u64,
 }
 
-/// A validated run config.
-#[derive(Debug, Clone)]
-pub struct Spec {
-    /// The config file and its text.
-    pub source: Source,
-    /// The parsed tables (subcommands read their own sections from here).
-    pub raw: RawConfig,
-    /// Title for figures.
-    pub title: String,
+/// The model part of a run config (`[duffing]` or `[ship]` with its tables, `[forcing]`,
+/// `[integrator]`, `[initial]`, `[time]`, `[simulate]`), validated: what `params`, `simulate`,
+/// `sweep`, `hbm` and `compare` integrate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunSpec {
     /// The model.
     pub model: ModelSpec,
-    /// Forcing frequency Ω, if given.
+    /// Forcing frequency Ω (checked finite and > 0 here, once), if given.
     pub omega: Option<f64>,
     /// Integrator.
     pub integrator: IntegratorSpec,
@@ -130,57 +126,21 @@ pub struct Spec {
     pub time: TimeSpec,
     /// Equation for `simulate`.
     pub equation: Equation,
-    /// Output directory from the config, if given.
-    pub output_dir: Option<PathBuf>,
-    /// Whether to draw PNGs.
-    pub png: bool,
 }
 
-impl Spec {
-    /// Ω, or an error naming `forcing.omega` when the config has none.
-    pub fn require_omega(&self) -> Result<f64, ConfigError> {
-        self.omega.ok_or_else(|| {
-            self.source.error(
-                &["forcing"],
-                "missing `omega` in [forcing]: the forcing frequency (nondimensional, > 0) is \
-                 required for this command",
-            )
-        })
-    }
-
-    /// The output directory: the `--out` flag, else `[output] dir`, else `out/<config stem>`.
-    pub fn output_dir(&self, flag: Option<&Path>) -> PathBuf {
-        if let Some(p) = flag {
-            return p.to_path_buf();
-        }
-        if let Some(p) = &self.output_dir {
-            return p.clone();
-        }
-        let stem = self
-            .source
-            .path
-            .file_stem()
-            .map_or_else(|| "run".into(), |s| s.to_string_lossy().into_owned());
-        PathBuf::from("out").join(stem)
-    }
-}
-
-/// Reads and validates a run config file.
-pub fn load(path: &Path) -> Result<Spec, ConfigError> {
-    let src = Source::read(path)?;
-    validate(src)
-}
-
-/// Validates a run config given as text (`path` is used in messages and to resolve ship files).
-pub fn load_str(path: &Path, text: &str) -> Result<Spec, ConfigError> {
-    validate(Source {
-        path: path.to_path_buf(),
-        text: text.to_string(),
+/// Ω of a run config, or an error naming `forcing.omega` when it has none.
+pub(super) fn require_omega(src: &Source, run: &RunSpec) -> Result<f64, ConfigError> {
+    run.omega.ok_or_else(|| {
+        src.error(
+            &["forcing"],
+            "missing `omega` in [forcing]: the forcing frequency (nondimensional, > 0) is \
+             required for this command",
+        )
     })
 }
 
-fn validate(src: Source) -> Result<Spec, ConfigError> {
-    let raw: RawConfig = src.parse()?;
+/// Validates the model part of a parsed run config.
+pub(super) fn run_spec(src: &Source, raw: &RawConfig) -> Result<RunSpec, ConfigError> {
     let model = match (&raw.duffing, &raw.ship) {
         (Some(_), Some(_)) => {
             return Err(src.error(
@@ -208,18 +168,18 @@ fn validate(src: Source) -> Result<Spec, ConfigError> {
             }
             let k = |n: &'static str| ["duffing", n];
             ModelSpec::Duffing(DuffingParams {
-                gamma: check::non_negative(&src, &k("gamma"), d.gamma)?,
-                alpha1: check::finite(&src, &k("alpha1"), d.alpha1)?,
-                alpha2: check::finite(&src, &k("alpha2"), d.alpha2)?,
-                delta: check::finite(&src, &k("delta"), d.delta)?,
-                forcing: check::non_negative(&src, &k("F"), d.forcing)?,
+                gamma: check::non_negative(src, &k("gamma"), d.gamma)?,
+                alpha1: check::finite(src, &k("alpha1"), d.alpha1)?,
+                alpha2: check::finite(src, &k("alpha2"), d.alpha2)?,
+                delta: check::finite(src, &k("delta"), d.delta)?,
+                forcing: check::non_negative(src, &k("F"), d.forcing)?,
             })
         }
-        (None, Some(s)) => ModelSpec::Ship(Box::new(ship_model(&src, &raw, s)?)),
+        (None, Some(s)) => ModelSpec::Ship(Box::new(ship_model(src, raw, s)?)),
     };
 
     let omega = match raw.forcing.as_ref().and_then(|f| f.omega) {
-        Some(w) => Some(check::positive(&src, &["forcing", "omega"], w)?),
+        Some(w) => Some(check::positive(src, &["forcing", "omega"], w)?),
         None => None,
     };
 
@@ -230,16 +190,16 @@ fn validate(src: Source) -> Result<Spec, ConfigError> {
         ..AdaptiveOptions::default()
     };
     if let Some(v) = ri.rtol {
-        adaptive.rtol = check::positive(&src, &ik("rtol"), v)?;
+        adaptive.rtol = check::positive(src, &ik("rtol"), v)?;
     }
     if let Some(v) = ri.atol {
-        adaptive.atol = check::positive(&src, &ik("atol"), v)?;
+        adaptive.atol = check::positive(src, &ik("atol"), v)?;
     }
     if let Some(v) = ri.h_max {
-        adaptive.h_max = check::positive(&src, &ik("h_max"), v)?;
+        adaptive.h_max = check::positive(src, &ik("h_max"), v)?;
     }
     if let Some(v) = ri.h_min {
-        adaptive.h_min = check::positive(&src, &ik("h_min"), v)?;
+        adaptive.h_min = check::positive(src, &ik("h_min"), v)?;
     }
     if adaptive.h_min >= adaptive.h_max {
         return Err(src.error(
@@ -264,7 +224,7 @@ fn validate(src: Source) -> Result<Spec, ConfigError> {
         return Err(src.error(&ik("steps_per_period"), "`steps_per_period` applies to method = \"rk4\" only; the adaptive methods take rtol/atol"));
     }
     let steps_per_period = check::count(
-        &src,
+        src,
         &ik("steps_per_period"),
         ri.steps_per_period.unwrap_or(200),
         4,
@@ -275,36 +235,36 @@ fn validate(src: Source) -> Result<Spec, ConfigError> {
         ..DriveOptions::default()
     };
     if let Some(v) = ri.max_steps {
-        drive.max_steps = check::count(&src, &ik("max_steps"), v, 1, u64::MAX)?;
+        drive.max_steps = check::count(src, &ik("max_steps"), v, 1, u64::MAX)?;
     }
     if let Some(v) = ri.divergence_bound {
-        drive.divergence_bound = check::positive(&src, &ik("divergence_bound"), v)?;
+        drive.divergence_bound = check::positive(src, &ik("divergence_bound"), v)?;
     }
 
     let init = raw.initial.clone().unwrap_or_default();
     let initial = [
-        check::finite(&src, &["initial", "y"], init.y.unwrap_or(0.0))?,
-        check::finite(&src, &["initial", "ydot"], init.ydot.unwrap_or(0.0))?,
+        check::finite(src, &["initial", "y"], init.y.unwrap_or(0.0))?,
+        check::finite(src, &["initial", "ydot"], init.ydot.unwrap_or(0.0))?,
     ];
 
     let rt = raw.time.clone().unwrap_or_default();
     let time = TimeSpec {
         transient_periods: check::count(
-            &src,
+            src,
             &["time", "transient_periods"],
             rt.transient_periods.unwrap_or(200),
             0,
             100_000_000,
         )?,
         record_periods: check::count(
-            &src,
+            src,
             &["time", "record_periods"],
             rt.record_periods.unwrap_or(100),
             1,
             100_000_000,
         )?,
         samples_per_period: check::count(
-            &src,
+            src,
             &["time", "samples_per_period"],
             rt.samples_per_period.unwrap_or(64),
             4,
@@ -320,14 +280,7 @@ fn validate(src: Source) -> Result<Spec, ConfigError> {
     if equation != Equation::Eq17 && model.ship().is_none() {
         return Err(src.error(&["simulate", "equation"], "eq15 and eq10 are dimensional ship models: they need a ship-derived config ([ship]); use eq17 with [duffing]"));
     }
-    let out = raw.output.clone().unwrap_or_default();
-    let title = raw.title.clone().unwrap_or_else(|| {
-        src.path
-            .file_stem()
-            .map_or_else(|| "yawdyn".into(), |s| s.to_string_lossy().into_owned())
-    });
-    Ok(Spec {
-        title,
+    Ok(RunSpec {
         model,
         omega,
         integrator: IntegratorSpec {
@@ -339,10 +292,6 @@ fn validate(src: Source) -> Result<Spec, ConfigError> {
         initial,
         time,
         equation,
-        output_dir: out.dir.map(PathBuf::from),
-        png: out.png.unwrap_or(true),
-        raw,
-        source: src,
     })
 }
 

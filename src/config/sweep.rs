@@ -34,39 +34,10 @@
 //! `wave_height` the wave height H in metres (f = H/2, ERRATA 10), both giving F = (F/f) f;
 //! Ω is Eq 17's nondimensional frequency.
 
-use super::raw::Method;
-use super::{ConfigError, ModelSpec, Spec, check};
+use super::raw::{Method, RawConfig};
+use super::{ConfigError, RunSpec, Source, check};
 use crate::analysis::period::PeriodOptions;
-use crate::models::{Duffing, DuffingParams};
-use crate::ship::{Autopilot, Chain};
-use crate::sweep::{Grid, Mode, PointOptions, SweepParameter};
-use serde::{Deserialize, Serialize};
-
-/// `[sweep]` as written.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RawSweep {
-    /// The swept parameter's name. Default "omega".
-    pub parameter: Option<String>,
-    /// `[start, end]` (with `points`).
-    pub range: Option<Vec<f64>>,
-    /// Number of values in `range`.
-    pub points: Option<i64>,
-    /// Explicit values (instead of `range` and `points`).
-    pub values: Option<Vec<f64>>,
-    /// "independent" (default), "forward", "backward" or "both".
-    pub mode: Option<Mode>,
-    /// Forcing periods discarded at each point. Default 500.
-    pub transient_periods: Option<i64>,
-    /// Forcing periods recorded at each point. Default 200.
-    pub record_periods: Option<i64>,
-    /// Largest period detected. Default 16.
-    pub p_max: Option<i64>,
-    /// Relative tolerance of the period detection. Default 1e-6.
-    pub tolerance: Option<f64>,
-    /// "auto" (default), "scalar", "avx512", "avx2", "sse2" or "portable".
-    pub kernel: Option<String>,
-}
+use crate::sweep::{Family, Grid, Mode, PointOptions, ShipBase, SweepParameter};
 
 /// A validated `[sweep]`.
 #[derive(Debug, Clone, PartialEq)]
@@ -86,306 +57,251 @@ pub struct SweepSpec {
     pub kernel: crate::sweep::KernelChoice,
 }
 
-/// The models of a sweep: Eq 17 with one coefficient varied, or a ship-derived model with a
-/// chain input varied. Built by [`SweepSpec::factory`].
-#[derive(Debug, Clone)]
-pub struct ModelFactory {
-    parameter: SweepParameter,
-    base: DuffingParams,
-    omega: f64,
-    ship: Option<Box<super::ShipModel>>,
-}
-
-impl ModelFactory {
-    /// Eq 17 at parameter value `v` (an error string for a value where the model does not exist:
-    /// Ω ≤ 0, or a parameter chain that fails).
-    pub fn model(&self, v: f64) -> Result<Duffing, String> {
-        use SweepParameter as P;
-        let chain_at = |ap: Autopilot| -> Result<Chain, String> {
-            let s = self.ship.as_ref().ok_or("not a ship-derived run")?;
-            Chain::new(&s.ship, &ap, &s.curve, &s.options)
-                .map_err(|e| format!("the parameter chain fails: {e}"))
-        };
-        let m = match self.parameter {
-            P::Kp | P::Kd | P::WaveAmplitude | P::WaveHeight => {
-                let s = self.ship.as_ref().ok_or("not a ship-derived run")?;
-                let (chain, f) = match self.parameter {
-                    P::Kp => (
-                        chain_at(Autopilot {
-                            kp: v,
-                            ..s.autopilot
-                        })?,
-                        s.f,
-                    ),
-                    P::Kd => (
-                        chain_at(Autopilot {
-                            kd: v,
-                            ..s.autopilot
-                        })?,
-                        s.f,
-                    ),
-                    P::WaveAmplitude => (s.chain, v),
-                    _ => (s.chain, v / 2.0),
-                };
-                Duffing::new(chain.duffing_params(f), self.omega)
-            }
-            p => p
-                .apply(self.base, self.omega, v)
-                .map_err(|e| e.to_string())?,
-        };
-        if !(m.omega.is_finite() && m.omega > 0.0) {
-            return Err(format!(
-                "forcing frequency Omega = {} must be finite and > 0",
-                m.omega
-            ));
-        }
-        Ok(m)
-    }
-}
-
-impl SweepSpec {
-    /// The `[sweep]` table of `spec`, validated against the model and the rest of the config.
-    pub fn from_spec(spec: &Spec) -> Result<Self, ConfigError> {
-        let src = &spec.source;
-        let raw = spec.raw.sweep.clone().ok_or_else(|| {
-            src.error(
-                &[],
-                "`yawdyn sweep` needs a [sweep] table: parameter, range and points (or values), \
+/// Validates `[sweep]` against the model and the rest of the config.
+pub(super) fn sweep_spec(
+    src: &Source,
+    config: &RawConfig,
+    spec: &RunSpec,
+) -> Result<SweepSpec, ConfigError> {
+    let raw = config.sweep.clone().ok_or_else(|| {
+        src.error(
+            &[],
+            "`yawdyn sweep` needs a [sweep] table: parameter, range and points (or values), \
                  mode, transient_periods, record_periods",
-            )
-        })?;
-        let k = |n: &'static str| ["sweep", n];
+        )
+    })?;
+    let k = |n: &'static str| ["sweep", n];
 
-        let name = raw.parameter.as_deref().unwrap_or("omega");
-        let parameter: SweepParameter =
-            name.parse().map_err(|e: crate::sweep::UnknownParameter| {
-                src.error(&k("parameter"), e.to_string())
-            })?;
-        let ship = spec.model.ship().is_some();
-        use SweepParameter as P;
-        match (ship, parameter) {
-            (false, P::Kp | P::Kd | P::WaveAmplitude | P::WaveHeight) => {
-                return Err(src.error(
-                    &k("parameter"),
-                    format!(
-                        "`{name}` is a parameter of ship-derived runs ([ship]); with [duffing] \
-                         sweep one of omega, F, gamma, alpha1, alpha2, delta"
-                    ),
-                ));
-            }
-            (true, P::Gamma | P::Alpha1 | P::Alpha2 | P::Delta) => {
-                return Err(src.error(
-                    &k("parameter"),
-                    format!(
-                        "`{name}` is computed by the ship's parameter chain in a ship-derived \
-                         run; sweep omega, F, kp, kd, wave_amplitude or wave_height, or give \
-                         Eq 17's parameters in [duffing]"
-                    ),
-                ));
-            }
-            _ => {}
-        }
-
-        let grid = match (&raw.range, raw.points, &raw.values) {
-            (Some(_), _, Some(_)) | (None, Some(_), Some(_)) => {
-                return Err(src.error(
-                    &k("values"),
-                    "give either `range` with `points` or `values`, not both",
-                ));
-            }
-            (None, None, None) => {
-                return Err(src.error(
-                    &["sweep"],
-                    "missing the parameter values: `range = [start, end]` with `points = N`, \
-                     or `values = [...]`",
-                ));
-            }
-            (None, Some(_), None) => {
-                return Err(src.error(&k("points"), "`points` needs `range = [start, end]`"));
-            }
-            (Some(_), None, None) => {
-                return Err(src.error(
-                    &k("range"),
-                    "`range` needs `points` (the number of values, >= 1)",
-                ));
-            }
-            (Some(r), Some(n), None) => {
-                if r.len() != 2 {
-                    return Err(src.error(
-                        &k("range"),
-                        format!("`range` must be [start, end] (got {} values)", r.len()),
-                    ));
-                }
-                if n < 1 {
-                    return Err(src.error(
-                        &k("points"),
-                        format!("{n} is out of range: the sweep needs at least 1 point"),
-                    ));
-                }
-                if n > 100_000_000 {
-                    return Err(src.error(
-                        &k("points"),
-                        format!("{n} is out of range: at most 100000000 points"),
-                    ));
-                }
-                Grid::range(r[0], r[1], n as usize)
-                    .map_err(|e| src.error(&k("range"), e.to_string()))?
-            }
-            (None, None, Some(v)) => {
-                Grid::list(v.clone()).map_err(|e| src.error(&k("values"), e.to_string()))?
-            }
-        };
-        let grid_key = if raw.values.is_some() {
-            k("values")
-        } else {
-            k("range")
-        };
-        let (lo, _) = grid.bounds();
-        let need_positive = matches!(parameter, P::Omega);
-        let need_non_negative = matches!(
-            parameter,
-            P::Forcing | P::Gamma | P::WaveAmplitude | P::WaveHeight
-        );
-        if need_positive && !(lo > 0.0) {
+    let name = raw.parameter.as_deref().unwrap_or("omega");
+    let parameter: SweepParameter = name
+        .parse()
+        .map_err(|e: crate::sweep::UnknownParameter| src.error(&k("parameter"), e.to_string()))?;
+    let ship = spec.model.ship().is_some();
+    use SweepParameter as P;
+    match (ship, parameter) {
+        (false, P::Kp | P::Kd | P::WaveAmplitude | P::WaveHeight) => {
             return Err(src.error(
-                &grid_key,
-                format!("{name} must be > 0 at every point (the smallest value is {lo})"),
-            ));
-        }
-        if need_non_negative && !(lo >= 0.0) {
-            return Err(src.error(
-                &grid_key,
-                format!("{name} must be >= 0 at every point (the smallest value is {lo})"),
-            ));
-        }
-
-        let omega = match (parameter, spec.omega) {
-            (P::Omega, Some(_)) => {
-                return Err(src.error(
-                    &["forcing", "omega"],
-                    "Omega is the swept parameter: remove `omega` from [forcing] (the values \
-                     come from [sweep])",
-                ));
-            }
-            (P::Omega, None) => None,
-            (_, Some(w)) => Some(w),
-            (_, None) => Some(spec.require_omega()?),
-        };
-
-        let time = spec.raw.time.clone().unwrap_or_default();
-        let periods = |key: &'static str,
-                       sweep_v: Option<i64>,
-                       time_v: Option<u64>,
-                       default: u64,
-                       min: u64|
-         -> Result<u64, ConfigError> {
-            match (sweep_v, time_v) {
-                (Some(_), Some(_)) => Err(src.error(
-                    &k(key),
-                    format!("`{key}` is given in both [sweep] and [time]; keep one"),
-                )),
-                (Some(v), None) => {
-                    if v < min as i64 {
-                        Err(src.error(&k(key), format!("{v} is out of range: must be >= {min}")))
-                    } else {
-                        check::count(src, &k(key), v as u64, min, 100_000_000)
-                    }
-                }
-                (None, Some(v)) => check::count(src, &["time", key], v, min, 100_000_000),
-                (None, None) => Ok(default),
-            }
-        };
-        let transient = periods(
-            "transient_periods",
-            raw.transient_periods,
-            time.transient_periods,
-            500,
-            1,
-        )?;
-        let record = periods(
-            "record_periods",
-            raw.record_periods,
-            time.record_periods,
-            200,
-            2,
-        )?;
-        let p_max = match raw.p_max {
-            Some(p) if p < 1 => {
-                return Err(src.error(&k("p_max"), format!("{p} is out of range: must be >= 1")));
-            }
-            Some(p) => p as u64,
-            None => 16.min(record / 2),
-        };
-        if 2 * p_max > record {
-            return Err(src.error(
-                &k("p_max"),
+                &k("parameter"),
                 format!(
-                    "p_max = {p_max} needs record_periods >= {} (each period must repeat at \
-                     least once in the record; record_periods = {record})",
-                    2 * p_max
+                    "`{name}` is a parameter of ship-derived runs ([ship]); with [duffing] \
+                         sweep one of omega, F, gamma, alpha1, alpha2, delta"
                 ),
             ));
         }
-        let tolerance = match raw.tolerance {
-            Some(t) => {
-                if !(0.0..1.0).contains(&t) {
-                    return Err(src.error(
-                        &k("tolerance"),
-                        format!("{t} is out of range: must be >= 0 and < 1"),
-                    ));
-                }
-                t
-            }
-            None => 1e-6,
-        };
-        let point = PointOptions {
-            transient_periods: u32::try_from(transient).unwrap_or(u32::MAX),
-            record_periods: u32::try_from(record).unwrap_or(u32::MAX),
-            period: PeriodOptions {
-                p_max: p_max as usize,
-                rtol: tolerance,
-            },
-            drive: spec.integrator.drive,
-        };
-        point
-            .validate()
-            .map_err(|e| src.error(&["sweep"], e.to_string()))?;
-        if spec.integrator.method == Method::Rk4 && spec.integrator.steps_per_period < 4 {
-            return Err(src.error(&["integrator", "steps_per_period"], "must be at least 4"));
+        (true, P::Gamma | P::Alpha1 | P::Alpha2 | P::Delta) => {
+            return Err(src.error(
+                &k("parameter"),
+                format!(
+                    "`{name}` is computed by the ship's parameter chain in a ship-derived \
+                         run; sweep omega, F, kp, kd, wave_amplitude or wave_height, or give \
+                         Eq 17's parameters in [duffing]"
+                ),
+            ));
         }
-        let mode = raw.mode.unwrap_or(Mode::Independent);
-        let kernel = match raw.kernel.as_deref() {
-            None => crate::sweep::KernelChoice::Auto,
-            Some(name) => {
-                let kc: crate::sweep::KernelChoice = name
-                    .parse()
-                    .map_err(|e: String| src.error(&k("kernel"), e))?;
-                kc.check(mode, spec.integrator.method)
-                    .map_err(|e| src.error(&k("kernel"), e))?;
-                kc
-            }
-        };
-        Ok(SweepSpec {
-            parameter,
-            grid,
-            mode,
-            point,
-            omega,
-            kernel,
-        })
+        _ => {}
     }
 
-    /// The model factory of this sweep for the model of `spec`.
-    pub fn factory(&self, spec: &Spec) -> ModelFactory {
-        ModelFactory {
-            parameter: self.parameter,
-            base: spec.model.duffing(),
-            omega: self.omega.unwrap_or(1.0),
-            ship: match &spec.model {
-                ModelSpec::Ship(s) => Some(s.clone()),
-                ModelSpec::Duffing(_) => None,
-            },
+    let grid = match (&raw.range, raw.points, &raw.values) {
+        (Some(_), _, Some(_)) | (None, Some(_), Some(_)) => {
+            return Err(src.error(
+                &k("values"),
+                "give either `range` with `points` or `values`, not both",
+            ));
         }
+        (None, None, None) => {
+            return Err(src.error(
+                &["sweep"],
+                "missing the parameter values: `range = [start, end]` with `points = N`, \
+                     or `values = [...]`",
+            ));
+        }
+        (None, Some(_), None) => {
+            return Err(src.error(&k("points"), "`points` needs `range = [start, end]`"));
+        }
+        (Some(_), None, None) => {
+            return Err(src.error(
+                &k("range"),
+                "`range` needs `points` (the number of values, >= 1)",
+            ));
+        }
+        (Some(r), Some(n), None) => {
+            if r.len() != 2 {
+                return Err(src.error(
+                    &k("range"),
+                    format!("`range` must be [start, end] (got {} values)", r.len()),
+                ));
+            }
+            if n < 1 {
+                return Err(src.error(
+                    &k("points"),
+                    format!("{n} is out of range: the sweep needs at least 1 point"),
+                ));
+            }
+            if n > 100_000_000 {
+                return Err(src.error(
+                    &k("points"),
+                    format!("{n} is out of range: at most 100000000 points"),
+                ));
+            }
+            Grid::range(r[0], r[1], n as usize)
+                .map_err(|e| src.error(&k("range"), e.to_string()))?
+        }
+        (None, None, Some(v)) => {
+            Grid::list(v.clone()).map_err(|e| src.error(&k("values"), e.to_string()))?
+        }
+    };
+    let grid_key = if raw.values.is_some() {
+        k("values")
+    } else {
+        k("range")
+    };
+    let (lo, _) = grid.bounds();
+    let need_positive = matches!(parameter, P::Omega);
+    let need_non_negative = matches!(
+        parameter,
+        P::Forcing | P::Gamma | P::WaveAmplitude | P::WaveHeight
+    );
+    if need_positive && !(lo > 0.0) {
+        return Err(src.error(
+            &grid_key,
+            format!("{name} must be > 0 at every point (the smallest value is {lo})"),
+        ));
+    }
+    if need_non_negative && !(lo >= 0.0) {
+        return Err(src.error(
+            &grid_key,
+            format!("{name} must be >= 0 at every point (the smallest value is {lo})"),
+        ));
+    }
+
+    let omega = match (parameter, spec.omega) {
+        (P::Omega, Some(_)) => {
+            return Err(src.error(
+                &["forcing", "omega"],
+                "Omega is the swept parameter: remove `omega` from [forcing] (the values \
+                     come from [sweep])",
+            ));
+        }
+        (P::Omega, None) => None,
+        (_, Some(w)) => Some(w),
+        (_, None) => Some(super::spec::require_omega(src, spec)?),
+    };
+
+    let time = config.time.clone().unwrap_or_default();
+    let periods = |key: &'static str,
+                   sweep_v: Option<i64>,
+                   time_v: Option<u64>,
+                   default: u64,
+                   min: u64|
+     -> Result<u64, ConfigError> {
+        match (sweep_v, time_v) {
+            (Some(_), Some(_)) => Err(src.error(
+                &k(key),
+                format!("`{key}` is given in both [sweep] and [time]; keep one"),
+            )),
+            (Some(v), None) => {
+                if v < min as i64 {
+                    Err(src.error(&k(key), format!("{v} is out of range: must be >= {min}")))
+                } else {
+                    check::count(src, &k(key), v as u64, min, 100_000_000)
+                }
+            }
+            (None, Some(v)) => check::count(src, &["time", key], v, min, 100_000_000),
+            (None, None) => Ok(default),
+        }
+    };
+    let transient = periods(
+        "transient_periods",
+        raw.transient_periods,
+        time.transient_periods,
+        500,
+        1,
+    )?;
+    let record = periods(
+        "record_periods",
+        raw.record_periods,
+        time.record_periods,
+        200,
+        2,
+    )?;
+    let p_max = match raw.p_max {
+        Some(p) if p < 1 => {
+            return Err(src.error(&k("p_max"), format!("{p} is out of range: must be >= 1")));
+        }
+        Some(p) => p as u64,
+        None => 16.min(record / 2),
+    };
+    if 2 * p_max > record {
+        return Err(src.error(
+            &k("p_max"),
+            format!(
+                "p_max = {p_max} needs record_periods >= {} (each period must repeat at \
+                     least once in the record; record_periods = {record})",
+                2 * p_max
+            ),
+        ));
+    }
+    let tolerance = match raw.tolerance {
+        Some(t) => {
+            if !(0.0..1.0).contains(&t) {
+                return Err(src.error(
+                    &k("tolerance"),
+                    format!("{t} is out of range: must be >= 0 and < 1"),
+                ));
+            }
+            t
+        }
+        None => 1e-6,
+    };
+    let point = PointOptions {
+        transient_periods: u32::try_from(transient).unwrap_or(u32::MAX),
+        record_periods: u32::try_from(record).unwrap_or(u32::MAX),
+        period: PeriodOptions {
+            p_max: p_max as usize,
+            rtol: tolerance,
+        },
+        drive: spec.integrator.drive,
+    };
+    point
+        .validate()
+        .map_err(|e| src.error(&["sweep"], e.to_string()))?;
+    if spec.integrator.method == Method::Rk4 && spec.integrator.steps_per_period < 4 {
+        return Err(src.error(&["integrator", "steps_per_period"], "must be at least 4"));
+    }
+    let mode = raw.mode.unwrap_or(Mode::Independent);
+    let kernel = match raw.kernel.as_deref() {
+        None => crate::sweep::KernelChoice::Auto,
+        Some(name) => {
+            let kc: crate::sweep::KernelChoice = name
+                .parse()
+                .map_err(|e: String| src.error(&k("kernel"), e))?;
+            kc.check(mode, spec.integrator.method)
+                .map_err(|e| src.error(&k("kernel"), e))?;
+            kc
+        }
+    };
+    Ok(SweepSpec {
+        parameter,
+        grid,
+        mode,
+        point,
+        omega,
+        kernel,
+    })
+}
+
+impl SweepSpec {
+    /// The model family of this sweep: the model of `run` with the swept parameter varied.
+    pub fn family(&self, run: &RunSpec) -> Family {
+        let ship = run.model.ship().map(|s| ShipBase {
+            ship: s.ship.clone(),
+            autopilot: s.autopilot,
+            curve: s.curve,
+            options: s.options,
+            chain: s.chain,
+            f: s.f,
+        });
+        Family::new(self.parameter, run.model.duffing(), self.omega, ship)
     }
 
     /// The number of points computed (both passes for [`Mode::Both`]).
@@ -402,10 +318,18 @@ mod tests {
     const DUFFING: &str =
         "[duffing]\ngamma = 0.05\nalpha1 = 0.1\nalpha2 = 0.5\ndelta = 0.01\nF = 0.5\n";
 
-    fn load(extra: &str) -> Result<SweepSpec, ConfigError> {
+    fn load_run(extra: &str) -> Result<(RunSpec, SweepSpec), ConfigError> {
         let text = format!("{DUFFING}{extra}");
-        let spec = crate::config::load_str(Path::new("t.toml"), &text)?;
-        SweepSpec::from_spec(&spec)
+        match crate::config::load_str(Path::new("t.toml"), &text, crate::config::Command::Sweep)?
+            .task
+        {
+            crate::config::Task::Sweep { run, sweep } => Ok((run, sweep)),
+            other => panic!("not a sweep task: {other:?}"),
+        }
+    }
+
+    fn load(extra: &str) -> Result<SweepSpec, ConfigError> {
+        load_run(extra).map(|(_, s)| s)
     }
 
     fn err(extra: &str) -> String {
@@ -448,17 +372,11 @@ mod tests {
         );
         assert_eq!(s.point.period.p_max, 5);
         // Sweeping F needs a forcing frequency.
-        let s = load(
+        let (run, s) = load_run(
             "[forcing]\nomega = 1.2\n[sweep]\nparameter = \"F\"\nrange = [0.1, 0.5]\npoints = 5\n",
         )
         .unwrap();
-        let f = s.factory(
-            &crate::config::load_str(
-                Path::new("t.toml"),
-                &format!("{DUFFING}[forcing]\nomega = 1.2\n"),
-            )
-            .unwrap(),
-        );
+        let f = s.family(&run);
         let m = f.model(0.3).unwrap();
         assert_eq!((m.p.forcing, m.omega, m.p.alpha2), (0.3, 1.2, 0.5));
     }

@@ -16,12 +16,14 @@
 
 mod dop853;
 mod dopri5;
+mod method;
 mod observers;
 pub mod reference;
 mod rk4;
 
 pub use dop853::Dop853;
 pub use dopri5::Dopri5;
+pub use method::Method;
 pub use observers::Sampler;
 pub use rk4::Rk4;
 

@@ -31,7 +31,7 @@ use super::grid::Grid;
 use super::point::{PointError, PointOptions, PointResult, Response};
 use super::run::{Direction, Mode, SweepOptions, SweepPoint, SweepResult};
 use crate::analysis::period::detect_period;
-use crate::config::raw::Method;
+use crate::integrate::Method;
 use crate::integrate::{AdaptiveOptions, State};
 use crate::models::Duffing;
 use crate::simd::{self, Dp5Options, Kernel, PointStatus, Rk4Options};

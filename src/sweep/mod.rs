@@ -28,7 +28,7 @@
 //! assert_eq!(result.failures(), 0);
 //! ```
 
-mod from_config;
+mod family;
 mod grid;
 pub mod kernel;
 pub mod output;
@@ -38,7 +38,7 @@ pub mod point;
 pub mod progress;
 mod run;
 
-pub use from_config::{ConfigRun, run_config, run_config_info};
+pub use family::{Family, FamilyError, ShipBase};
 pub use grid::{Grid, GridError};
 pub use kernel::KernelChoice;
 pub use param::{NotAnEq17Parameter, SweepParameter, UnknownParameter};

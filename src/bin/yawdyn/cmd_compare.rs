@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use yawdyn::abkowitz::{
     Abkowitz, CompareError, CompareOptions, Comparison, SurgeMode, Units, compare, plot,
 };
-use yawdyn::config::{self, abkowitz as abk_config};
+use yawdyn::config::{self, Command, Common, Task};
 use yawdyn::integrate::Rk4;
 use yawdyn::output::record::Producer;
 use yawdyn::output::{self, csv_bytes, num, write_atomic};
@@ -38,18 +38,23 @@ fn t3_name(t: T3Convention) -> &'static str {
 }
 
 pub fn run(a: &CompareArgs) -> Result<(), Failure> {
-    let spec = config::load(&a.config).map_err(input)?;
-    let ship = spec.model.ship().ok_or_else(|| {
-        input(spec.source.error(
-            &["duffing"],
-            "yawdyn compare needs a ship-derived config ([ship] with [autopilot], \
-             [maneuvering], [wave]), not Eq 17's parameters",
-        ))
-    })?;
-    let omega17 = spec.require_omega().map_err(input)?;
-    let cs = abk_config::compare_spec(&spec.source, &spec.raw, ship.f).map_err(input)?;
-    let plant = Abkowitz::new(&ship.ship, SurgeMode::Frozen)
-        .map_err(|e| input(spec.source.error(&["ship"], e.to_string())))?;
+    let loaded = config::load(&a.config, Command::Compare).map_err(input)?;
+    let Task::Compare {
+        run,
+        omega: omega17,
+        compare: cs,
+    } = &loaded.task
+    else {
+        unreachable!("a config loaded for compare has a compare task")
+    };
+    let spec = &loaded.common;
+    let omega17 = *omega17;
+    let ship = run
+        .model
+        .ship()
+        .expect("a config loaded for compare is ship-derived");
+    // Validated at load.
+    let plant = Abkowitz::new(&ship.ship, SurgeMode::Frozen)?;
     // Eq 17's time is ω t' with ω = sqrt(b11), which does not depend on T3.
     let omega = omega17 * ship.chain.duffing.omega;
     let period = std::f64::consts::TAU / omega;
@@ -125,7 +130,7 @@ pub fn run(a: &CompareArgs) -> Result<(), Failure> {
             )?;
         }
     }
-    write_record(&dir, &spec, &a.config, &results, omega17, omega, &notes)?;
+    write_record(&dir, spec, &a.config, &results, omega17, omega, &notes)?;
     if !a.quiet {
         for (t3, c) in &results {
             let worst = c
@@ -245,7 +250,7 @@ struct Text {
 
 fn write_record(
     dir: &Path,
-    spec: &config::Spec,
+    spec: &Common,
     config_path: &Path,
     results: &[(T3Convention, Comparison)],
     omega17: f64,

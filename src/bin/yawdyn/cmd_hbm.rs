@@ -10,8 +10,7 @@ use anyhow::Context;
 use clap::Args;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
-use yawdyn::config::hbm::{HbmSpec, hbm_spec};
-use yawdyn::config::{self, Spec};
+use yawdyn::config::{self, Command, Common, HbmSpec, Task};
 use yawdyn::continuation::{ContinuationStats, SpecialKind};
 use yawdyn::hbm::{
     HbmError, Method, PeriodIntegrator, Response, frequency_response, output as hout, plot,
@@ -42,8 +41,11 @@ enum Level {
 }
 
 pub fn run(a: &HbmArgs) -> Result<(), Failure> {
-    let spec = config::load(&a.config).map_err(input)?;
-    let hs = hbm_spec(&spec).map_err(input)?;
+    let loaded = config::load(&a.config, Command::Hbm).map_err(input)?;
+    let Task::Hbm { hbm: hs, .. } = &loaded.task else {
+        unreachable!("a config loaded for hbm has an hbm task")
+    };
+    let spec = &loaded.common;
     let overlay = a.overlay.clone().or_else(|| hs.overlay.clone());
     let sweep = match &overlay {
         Some(p) => Some(hout::read_sweep_summary(p).map_err(input)?),
@@ -88,7 +90,7 @@ pub fn run(a: &HbmArgs) -> Result<(), Failure> {
     }
     let done = done(&levels);
     if spec.png && !done.is_empty() {
-        let title = format!("{} — {}", spec.title, method_label(&hs));
+        let title = format!("{} — {}", spec.title, method_label(hs));
         plot::frequency_response_png(
             &dir.join("frequency_response.png"),
             &done,
@@ -101,7 +103,7 @@ pub fn run(a: &HbmArgs) -> Result<(), Failure> {
     }
     write_atomic(
         &dir.join("run.toml"),
-        record(&spec, &hs, &levels, overlay.as_deref(), &a.config)?.as_bytes(),
+        record(spec, hs, &levels, overlay.as_deref(), &a.config)?.as_bytes(),
     )?;
     let bad: Vec<String> = levels
         .iter()
@@ -261,7 +263,7 @@ struct ConfigText {
 }
 
 fn record(
-    spec: &Spec,
+    spec: &Common,
     hs: &HbmSpec,
     levels: &[Level],
     overlay: Option<&Path>,

@@ -3,7 +3,7 @@
 use crate::args::ParamsArgs;
 use crate::{Failure, input};
 use serde_json::json;
-use yawdyn::config::{self, ModelSpec, Source, WaveSource};
+use yawdyn::config::{self, Command, ModelSpec, ParamsInput, Task, WaveSource};
 use yawdyn::models::DuffingParams;
 use yawdyn::ship::{Autopilot, Chain, ChainOptions, ManeuveringCurve, PdLaw, Ship, T3Convention};
 
@@ -22,64 +22,67 @@ struct ShipRun {
 }
 
 pub fn run(a: &ParamsArgs) -> Result<(), Failure> {
-    let src = Source::read(&a.config).map_err(input)?;
-    let table: toml::Table = src.parse().map_err(input)?;
-    let is_ship_file = table.contains_key("coefficients") || table.contains_key("m");
+    let loaded = config::load(&a.config, Command::Params).map_err(input)?;
+    let Task::Params(what) = &loaded.task else {
+        unreachable!("a config loaded for params has a params task")
+    };
+    let title = loaded.common.title.clone();
     let t3_flag = a.corrected_t3.then_some(T3Convention::Corrected);
-    let (title, ship_run, duffing) = if is_ship_file {
-        let ship: Ship = src.parse().map_err(input)?;
-        let autopilot = Autopilot {
-            kp: a.kp.unwrap_or(PAPER_KP),
-            kd: a.kd.unwrap_or(PAPER_KD),
-            law: PdLaw::Paper,
-        };
-        let t3 = t3_flag.unwrap_or_default();
-        let curve = ManeuveringCurve::PAPER;
-        let chain = Chain::new(&ship, &autopilot, &curve, &ChainOptions { t3 })
-            .map_err(|e| input(anyhow::anyhow!("{}: {e}", a.config.display())))?;
-        let title = ship.name.clone();
-        let run = ShipRun {
-            ship,
-            autopilot,
-            curve,
-            t3,
-            chain,
-            wave: None,
-        };
-        let d = run.chain.duffing_params(0.0);
-        (title, Some(run), d)
-    } else {
-        if a.kp.is_some() || a.kd.is_some() {
-            return Err(input(anyhow::anyhow!(
-                "--kp/--kd apply to a ship file; a run config sets them in [autopilot]"
-            )));
+    let (ship_run, duffing) = match what {
+        ParamsInput::ShipFile(s) => {
+            let autopilot = Autopilot {
+                kp: a.kp.unwrap_or(PAPER_KP),
+                kd: a.kd.unwrap_or(PAPER_KD),
+                law: PdLaw::Paper,
+            };
+            let t3 = t3_flag.unwrap_or_default();
+            let curve = ManeuveringCurve::PAPER;
+            let chain = Chain::new(&s.ship, &autopilot, &curve, &ChainOptions { t3 })
+                .map_err(|e| input(anyhow::anyhow!("{}: {e}", a.config.display())))?;
+            let run = ShipRun {
+                ship: s.ship.clone(),
+                autopilot,
+                curve,
+                t3,
+                chain,
+                wave: None,
+            };
+            let d = run.chain.duffing_params(0.0);
+            (Some(run), d)
         }
-        let spec = config::load(&a.config).map_err(input)?;
-        match &spec.model {
-            ModelSpec::Duffing(p) => {
-                if a.corrected_t3 {
-                    return Err(input(anyhow::anyhow!(
-                        "--corrected-t3 applies to ship-derived configs; {} gives Eq 17's \
-                         parameters directly",
-                        a.config.display()
-                    )));
-                }
-                (spec.title.clone(), None, *p)
+        ParamsInput::Run(spec) => {
+            if a.kp.is_some() || a.kd.is_some() {
+                return Err(input(anyhow::anyhow!(
+                    "--kp/--kd apply to a ship file; a run config sets them in [autopilot]"
+                )));
             }
-            ModelSpec::Ship(s) => {
-                let t3 = t3_flag.unwrap_or(s.options.t3);
-                let chain = Chain::new(&s.ship, &s.autopilot, &s.curve, &ChainOptions { t3 })
-                    .map_err(|e| input(anyhow::anyhow!("{}: {e}", a.config.display())))?;
-                let d = chain.duffing_params(s.f);
-                let run = ShipRun {
-                    ship: s.ship.clone(),
-                    autopilot: s.autopilot,
-                    curve: s.curve,
-                    t3,
-                    chain,
-                    wave: Some((s.f, s.wave.clone())),
-                };
-                (spec.title.clone(), Some(run), d)
+            match &spec.model {
+                ModelSpec::Duffing(p) => {
+                    if a.corrected_t3 {
+                        return Err(input(anyhow::anyhow!(
+                            "--corrected-t3 applies to ship-derived configs; {} gives Eq 17's \
+                             parameters directly",
+                            a.config.display()
+                        )));
+                    }
+                    (None, *p)
+                }
+                ModelSpec::Ship(s) => {
+                    let t3 = t3_flag.unwrap_or(s.options.t3);
+                    let chain =
+                        Chain::new(&s.ship, &s.autopilot, &s.curve, &ChainOptions { t3 })
+                            .map_err(|e| input(anyhow::anyhow!("{}: {e}", a.config.display())))?;
+                    let d = chain.duffing_params(s.f);
+                    let run = ShipRun {
+                        ship: s.ship.clone(),
+                        autopilot: s.autopilot,
+                        curve: s.curve,
+                        t3,
+                        chain,
+                        wave: Some((s.f, s.wave.clone())),
+                    };
+                    (Some(run), d)
+                }
             }
         }
     };

@@ -6,18 +6,22 @@ use anyhow::Context;
 use serde::Serialize;
 use std::path::Path;
 use yawdyn::analysis::spectrum::{Spectrum, SpectrumOptions, power_spectrum_uniform};
-use yawdyn::config::{self, Spec, raw::Method};
+use yawdyn::config::{self, Command, Common, RunSpec, Task};
+use yawdyn::integrate::Method;
 use yawdyn::output::record::Producer;
 use yawdyn::output::{self, csv_bytes, num, write_atomic};
-use yawdyn::simulate::{self, SimulateError, Simulation, equation_name};
+use yawdyn::run::simulate::{self, SimulateError, Simulation, equation_name};
 
 pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
-    let spec = config::load(&a.config).map_err(input)?;
-    spec.require_omega().map_err(input)?;
-    let dir = spec.output_dir(a.out.as_deref());
+    let loaded = config::load(&a.config, Command::Simulate).map_err(input)?;
+    let Task::Simulate { run: spec, omega } = &loaded.task else {
+        unreachable!("a config loaded for simulate has a simulate task")
+    };
+    let common = &loaded.common;
+    let dir = common.output_dir(a.out.as_deref());
     output::create_dir(&dir).map_err(input)?;
-    let sim = simulate::run(&spec).map_err(|e| match e {
-        SimulateError::Config(c) => input(c),
+    let sim = simulate::run(spec, *omega).map_err(|e| match e {
+        SimulateError::NotShipDerived(_) => input(e),
         other => Failure::Run(other.into()),
     })?;
     // The spectrum of the recorded window (whole periods: drop the closing sample).
@@ -26,7 +30,7 @@ pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
     let dt = sim.period / spec.time.samples_per_period as f64;
     let spectrum = power_spectrum_uniform(&y, dt, sim.omega, &SpectrumOptions::default())
         .context("power spectrum of the recorded window")?;
-    write_all(&spec, &sim, &spectrum, &dir, &a.config)?;
+    write_all(common, spec, &sim, &spectrum, &dir, &a.config)?;
     if !a.quiet {
         eprintln!(
             "simulate: {} with {} at Omega = {}: {} ({} Poincare points) -> {}",
@@ -55,7 +59,8 @@ impl Dimensional<'_> {
 }
 
 fn write_all(
-    spec: &Spec,
+    common: &Common,
+    spec: &RunSpec,
     sim: &Simulation,
     spectrum: &Spectrum,
     dir: &Path,
@@ -109,10 +114,10 @@ fn write_all(
 
     write_atomic(
         &dir.join("run.toml"),
-        run_record(spec, sim, config_path)?.as_bytes(),
+        run_record(common, spec, sim, config_path)?.as_bytes(),
     )?;
-    if spec.png {
-        crate::figures::simulate(spec, sim, spectrum, dir)?;
+    if common.png {
+        crate::figures::simulate(common, sim, spectrum, dir)?;
     }
     Ok(())
 }
@@ -160,7 +165,12 @@ struct ConfigText {
     ship_text: Option<String>,
 }
 
-fn run_record(spec: &Spec, sim: &Simulation, config_path: &Path) -> Result<String, Failure> {
+fn run_record(
+    common: &Common,
+    spec: &RunSpec,
+    sim: &Simulation,
+    config_path: &Path,
+) -> Result<String, Failure> {
     let p = spec.model.duffing();
     let ig = &spec.integrator;
     let adaptive = ig.method != Method::Rk4;
@@ -174,7 +184,7 @@ fn run_record(spec: &Spec, sim: &Simulation, config_path: &Path) -> Result<Strin
     let rec = Record {
         producer: Producer::new("simulate", config_path),
         resolved: Resolved {
-            title: &spec.title,
+            title: &common.title,
             equation: equation_name(sim.equation),
             model: if spec.model.ship().is_some() {
                 "ship"
@@ -199,7 +209,7 @@ fn run_record(spec: &Spec, sim: &Simulation, config_path: &Path) -> Result<Strin
         },
         stats: sim.stats,
         config: ConfigText {
-            text: spec.source.text.clone(),
+            text: common.source.text.clone(),
             ship_file: ship_file.map(|f| f.display().to_string()),
             ship_text,
         },

@@ -8,16 +8,18 @@ use serde::Serialize;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use yawdyn::analysis::period::Periodicity;
-use yawdyn::config::{self, Spec, raw::Method, sweep::SweepSpec};
+use yawdyn::config::{self, Command, Common, RunSpec, SweepSpec, Task};
+use yawdyn::integrate::Method;
 use yawdyn::integrate::Stats;
 use yawdyn::output::record::Producer;
 use yawdyn::output::{self, write_atomic};
+use yawdyn::run::run_config_info;
 use yawdyn::sweep::output::PartialWriter;
 use yawdyn::sweep::plot::{
     AMPLITUDE_FILE, BIFURCATION_FILE, PlotOptions, amplitude_png, bifurcation_png,
 };
 use yawdyn::sweep::progress::progress_bar;
-use yawdyn::sweep::{ForcedRk4, Grid, SweepResult, run_config_info};
+use yawdyn::sweep::{ForcedRk4, Grid, SweepResult};
 
 /// `yawdyn sweep`.
 #[derive(Debug, Args)]
@@ -34,8 +36,11 @@ pub struct SweepArgs {
 
 pub fn run(a: &SweepArgs) -> Result<(), Failure> {
     // Everything that can be wrong with the input is checked before any work.
-    let spec = config::load(&a.config).map_err(input)?;
-    let sweep = SweepSpec::from_spec(&spec).map_err(input)?;
+    let loaded = config::load(&a.config, Command::Sweep).map_err(input)?;
+    let Task::Sweep { run: spec, sweep } = &loaded.task else {
+        unreachable!("a config loaded for sweep has a sweep task")
+    };
+    let common = &loaded.common;
     let ig = &spec.integrator;
     match ig.method {
         Method::Rk4 => {
@@ -47,13 +52,13 @@ pub fn run(a: &SweepArgs) -> Result<(), Failure> {
             ig.adaptive_for_period(1.0).validate().map_err(input)?;
         }
     }
-    let dir = spec.output_dir(a.out.as_deref());
+    let dir = common.output_dir(a.out.as_deref());
     output::create_dir(&dir).map_err(input)?;
     let writer = PartialWriter::create(&dir).map_err(input)?;
 
     let pb = progress_bar(sweep.total_points() as u64, a.quiet);
     let t0 = Instant::now();
-    let run = run_config_info(&spec, &sweep, &|p| {
+    let run = run_config_info(spec, sweep, &|p| {
         writer.record(p);
         pb.inc(1);
     })
@@ -66,12 +71,12 @@ pub fn run(a: &SweepArgs) -> Result<(), Failure> {
     let totals = Totals::of(&result);
     write_atomic(
         &dir.join("run.toml"),
-        run_record(&spec, &sweep, &result, run.kernel, &totals, &a.config)?.as_bytes(),
+        run_record(common, spec, sweep, &result, run.kernel, &totals, &a.config)?.as_bytes(),
     )?;
-    if spec.png {
+    if common.png {
         let opts = PlotOptions {
             param_label: sweep.parameter.label().into(),
-            title: spec.title.clone(),
+            title: common.title.clone(),
             ..PlotOptions::default()
         };
         bifurcation_png(&dir.join(BIFURCATION_FILE), &result, &opts)?;
@@ -199,7 +204,8 @@ struct ConfigText {
 /// `run.toml`: the resolved config, the version and the totals. Deterministic (no timings, no
 /// thread count), so that repeated runs give identical folders.
 fn run_record(
-    spec: &Spec,
+    common: &Common,
+    spec: &RunSpec,
     sweep: &SweepSpec,
     result: &SweepResult,
     kernel: &'static str,
@@ -223,7 +229,7 @@ fn run_record(
     let rec = Record {
         producer: Producer::new("sweep", config_path),
         resolved: Resolved {
-            title: &spec.title,
+            title: &common.title,
             equation: "eq17",
             model: if spec.model.ship().is_some() {
                 "ship"
@@ -257,7 +263,7 @@ fn run_record(
         },
         totals,
         config: ConfigText {
-            text: spec.source.text.clone(),
+            text: common.source.text.clone(),
             ship_file: ship_file.map(|f| f.display().to_string()),
             ship_text,
         },

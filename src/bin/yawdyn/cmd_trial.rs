@@ -10,7 +10,7 @@ use yawdyn::abkowitz::{
     FixedRudder, InstantRudder, ServoRudder, ShipSystem, TrackPoint, TrialError, TurningCircle,
     Units, ZigZagOutcome, plot, turning_circle, zigzag,
 };
-use yawdyn::config::abkowitz::{self as abk_config, AbkowitzSpec, TrialRudder};
+use yawdyn::config::{self, Command, Common, ShipData, Task, TrialRudder, TrialSpec, TurnSpec};
 use yawdyn::integrate::{Rk4, Stats, Stepper};
 use yawdyn::output::record::Producer;
 use yawdyn::output::{self, csv_bytes, num, write_atomic};
@@ -52,7 +52,7 @@ struct Results {
 
 /// Every trial on one closed loop `Sys` (instant or servo rudder), stepped by `St`.
 fn run_all<const N: usize, Sys, St>(
-    spec: &AbkowitzSpec,
+    spec: &ShipView<'_>,
     sys: &mut Sys,
     stepper: &mut St,
 ) -> Result<Results, Failure>
@@ -97,8 +97,17 @@ fn deg(rad: f64) -> String {
 }
 
 pub fn run(a: &TrialArgs) -> Result<(), Failure> {
-    let spec = abk_config::load(&a.config).map_err(input)?;
-    let plant = spec.plant().map_err(input)?;
+    let loaded = config::load(&a.config, Command::Trial).map_err(input)?;
+    let Task::Trial { ship, turn, trial } = &loaded.task else {
+        unreachable!("a config loaded for trial has its task")
+    };
+    let spec = ShipView {
+        common: &loaded.common,
+        ship,
+        turn,
+        trial,
+    };
+    let plant = spec.plant()?;
     let h = spec.trial.step;
     // The rudder model is matched once here; everything below is generic.
     let res = match spec.trial.rudder {
@@ -120,7 +129,7 @@ pub fn run(a: &TrialArgs) -> Result<(), Failure> {
         zigzags: zz,
         stats,
     } = res;
-    let dir = spec.output_dir(a.out.as_deref());
+    let dir = spec.common.output_dir(a.out.as_deref());
     output::create_dir(&dir).map_err(input)?;
     let units = Units::of(&plant);
     for r in &runs {
@@ -129,7 +138,7 @@ pub fn run(a: &TrialArgs) -> Result<(), Failure> {
     let record = record(&spec, &a.config, &turning, &zz, &units, stats);
     let text = yawdyn::output::record::to_toml(&record).context("serializing trials.toml")?;
     write_atomic(&dir.join("trials.toml"), text.as_bytes())?;
-    if spec.png {
+    if spec.common.png {
         for r in &runs {
             let what = if r.name == "turning" {
                 format!(
@@ -142,7 +151,7 @@ pub fn run(a: &TrialArgs) -> Result<(), Failure> {
                     r.name.trim_start_matches("zigzag_").replace('_', "/")
                 )
             };
-            let title = format!("{what} — {}", spec.title);
+            let title = format!("{what} — {}", spec.common.title);
             let track_png = if r.name == "turning" {
                 "track.png".to_string()
             } else {
@@ -286,7 +295,7 @@ struct Text {
 }
 
 fn record(
-    spec: &AbkowitzSpec,
+    spec: &ShipView<'_>,
     config: &Path,
     t: &TurningCircle,
     zz: &[(String, ZigZagOutcome)],
@@ -296,7 +305,7 @@ fn record(
     let m = |v: Option<f64>| v.map(|x| u.metres(x));
     Record {
         producer: Producer::new("trial", config),
-        ship: spec.ship.name.clone(),
+        ship: spec.ship.ship.name.clone(),
         length_m: u.length_m,
         speed_mps: u.speed_mps,
         rudder: match spec.trial.rudder {
@@ -350,7 +359,25 @@ fn record(
             .collect(),
         stats,
         config: Text {
-            text: spec.source.text.clone(),
+            text: spec.common.source.text.clone(),
         },
+    }
+}
+
+/// What this command reads of its loaded config.
+struct ShipView<'a> {
+    common: &'a Common,
+    ship: &'a ShipData,
+    turn: &'a TurnSpec,
+    trial: &'a TrialSpec,
+}
+
+impl ShipView<'_> {
+    /// The plant (validated at load for the turn's surge mode).
+    fn plant(&self) -> Result<yawdyn::abkowitz::Abkowitz, Failure> {
+        Ok(yawdyn::abkowitz::Abkowitz::new(
+            &self.ship.ship,
+            self.turn.surge,
+        )?)
     }
 }

@@ -10,7 +10,7 @@ use yawdyn::abkowitz::{
     self, FitSampling, HFit, LinearLimit, ManeuveringFitError, Spiral, SteadyError, SteadyTurns,
     Units, maneuvering_fit, plot,
 };
-use yawdyn::config::abkowitz::{self as abk_config, AbkowitzSpec};
+use yawdyn::config::{self, Command, Common, ShipData, Task, TurnSpec};
 use yawdyn::continuation::ContinuationOptions;
 use yawdyn::output::record::Producer;
 use yawdyn::output::{self, csv_bytes, num, write_atomic};
@@ -48,8 +48,8 @@ fn fit_failure(e: ManeuveringFitError) -> Failure {
 }
 
 /// Nomoto's K for the linear-limit check, and where it came from.
-fn nomoto_k(spec: &AbkowitzSpec, plant: &abkowitz::Abkowitz) -> (Option<f64>, &'static str) {
-    match Nomoto::from_ship(&spec.ship, T3Convention::Corrected) {
+fn nomoto_k(spec: &ShipView<'_>, plant: &abkowitz::Abkowitz) -> (Option<f64>, &'static str) {
+    match Nomoto::from_ship(&spec.ship.ship, T3Convention::Corrected) {
         Ok(n) => (Some(n.K), "Nomoto (Eq 27)"),
         // A directionally unstable ship has no positive T1, T2; Eq 27's K still exists.
         Err(_) => (plant.linear_gain(), "Eq 27 (the ship is not Nomoto-stable)"),
@@ -57,9 +57,17 @@ fn nomoto_k(spec: &AbkowitzSpec, plant: &abkowitz::Abkowitz) -> (Option<f64>, &'
 }
 
 pub fn run(a: &TurnArgs) -> Result<(), Failure> {
-    let spec = abk_config::load(&a.config).map_err(input)?;
-    let plant = spec.plant().map_err(input)?;
-    let t = &spec.turn;
+    let loaded = config::load(&a.config, Command::Turn).map_err(input)?;
+    let Task::Turn { ship, turn } = &loaded.task else {
+        unreachable!("a config loaded for turn has its task")
+    };
+    let spec = ShipView {
+        common: &loaded.common,
+        ship,
+        turn,
+    };
+    let plant = spec.plant()?;
+    let t = spec.turn;
     let st = SteadyTurns::new(plant);
     let opts = ContinuationOptions {
         ds_max: t.ds_max,
@@ -72,14 +80,14 @@ pub fn run(a: &TurnArgs) -> Result<(), Failure> {
     let (fit, fit_pts) = maneuvering_fit(&plant, &t.fit).map_err(fit_failure)?;
     let (k, k_source) = nomoto_k(&spec, &plant);
     let limit = k.map(|k| fit.linear_limit(k));
-    let dir = spec.output_dir(a.out.as_deref());
+    let dir = spec.common.output_dir(a.out.as_deref());
     output::create_dir(&dir).map_err(input)?;
     let units = Units::of(&plant);
     write_spiral(&dir, &spiral, &units)?;
     write_fit_points(&dir, &fit, &fit_pts)?;
     write_record(&dir, &spec, &a.config, &spiral, &fit, limit, k_source)?;
-    if spec.png {
-        let title = format!("Steady turns — {}", spec.title);
+    if spec.common.png {
+        let title = format!("Steady turns — {}", spec.common.title);
         plot::spiral_png(&dir.join("spiral.png"), &spiral, Some(&fit), &title)?;
     }
     if !a.quiet {
@@ -248,19 +256,19 @@ struct Text {
 
 fn write_record(
     dir: &Path,
-    spec: &AbkowitzSpec,
+    spec: &ShipView<'_>,
     config_path: &Path,
     s: &Spiral,
     fit: &HFit,
     limit: Option<LinearLimit>,
     k_source: &'static str,
 ) -> Result<(), Failure> {
-    let t = &spec.turn;
+    let t = spec.turn;
     let rec = Record {
         producer: Producer::new("turn", config_path),
         resolved: Resolved {
-            title: &spec.title,
-            ship: &spec.ship.name,
+            title: &spec.common.title,
+            ship: &spec.ship.ship.name,
             surge: match t.surge {
                 abkowitz::SurgeMode::Frozen => "frozen",
                 abkowitz::SurgeMode::Dynamic => "dynamic",
@@ -302,10 +310,24 @@ fn write_record(
             })
             .collect(),
         config: Text {
-            text: spec.source.text.clone(),
+            text: spec.common.source.text.clone(),
         },
     };
     let text = yawdyn::output::record::to_toml(&rec).context("serializing run.toml")?;
     write_atomic(&dir.join("run.toml"), text.as_bytes())?;
     Ok(())
+}
+
+/// What this command reads of its loaded config.
+struct ShipView<'a> {
+    common: &'a Common,
+    ship: &'a ShipData,
+    turn: &'a TurnSpec,
+}
+
+impl ShipView<'_> {
+    /// The plant (validated at load for the turn's surge mode).
+    fn plant(&self) -> Result<abkowitz::Abkowitz, Failure> {
+        Ok(abkowitz::Abkowitz::new(&self.ship.ship, self.turn.surge)?)
+    }
 }

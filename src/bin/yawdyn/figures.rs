@@ -2,11 +2,11 @@
 
 use std::path::Path;
 use yawdyn::analysis::spectrum::Spectrum;
-use yawdyn::config::Spec;
+use yawdyn::config::Common;
 use yawdyn::output::plot::{
     self, draw_panels, phase_plane_figure, spectrum_figure, time_history_figure,
 };
-use yawdyn::simulate::Simulation;
+use yawdyn::run::simulate::Simulation;
 
 /// Largest ω/Ω shown in spectra: the forcing and its first few harmonics and subharmonics.
 const SPECTRUM_MAX_RATIO: f64 = 5.0;
@@ -14,7 +14,7 @@ const SPECTRUM_MAX_RATIO: f64 = 5.0;
 /// `time_history.png`, `phase_plane.png`, `spectrum.png` and the three side by side in
 /// `overview.png`.
 pub fn simulate(
-    spec: &Spec,
+    spec: &Common,
     sim: &Simulation,
     spectrum: &Spectrum,
     dir: &Path,

@@ -4,8 +4,9 @@
 //! The model and method are matched once here; the integration itself is generic
 //! (`run_generic`), so the inner loop is monomorphized for each (model, method) pair.
 
-use crate::config::raw::{Equation, Method};
-use crate::config::{ModelSpec, Spec};
+use crate::config::raw::Equation;
+use crate::config::{ModelSpec, RunSpec};
+use crate::integrate::Method;
 use crate::integrate::{
     Dop853, Dopri5, DriveOptions, IntegrationError, OdeSystem, Rk4, Sampler, State, Stats, Stepper,
     integrate,
@@ -37,9 +38,9 @@ pub struct Simulation {
 /// Why a simulation failed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SimulateError {
-    /// The config lacks something this command needs.
-    #[error("{0}")]
-    Config(#[from] crate::config::ConfigError),
+    /// A dimensional equation (eq15, eq10) of a model given by Eq 17's parameters.
+    #[error("{0} is a dimensional ship model: it needs a ship-derived config ([ship])")]
+    NotShipDerived(&'static str),
     /// The integrator stopped (divergence, step-size underflow, step limit).
     #[error("integration failed: {source} [equation {equation}, method {method}, Omega = {omega}]")]
     Integration {
@@ -87,9 +88,8 @@ impl Coordinates {
     }
 }
 
-/// Runs `yawdyn simulate`'s integration for a validated config.
-pub fn run(spec: &Spec) -> Result<Simulation, SimulateError> {
-    let omega = spec.require_omega()?;
+/// Runs `yawdyn simulate`'s integration of the run config `spec` at forcing frequency `omega`.
+pub fn run(spec: &RunSpec, omega: f64) -> Result<Simulation, SimulateError> {
     let p = spec.model.duffing();
     match spec.equation {
         Equation::Eq17 => {
@@ -99,10 +99,7 @@ pub fn run(spec: &Spec) -> Result<Simulation, SimulateError> {
         Equation::Eq15 | Equation::Eq10 => {
             // Validation guarantees a ship for eq15 / eq10.
             let ModelSpec::Ship(s) = &spec.model else {
-                return Err(SimulateError::Config(spec.source.error(
-                    &["simulate", "equation"],
-                    "eq15 and eq10 need a ship-derived config",
-                )));
+                return Err(SimulateError::NotShipDerived(equation_name(spec.equation)));
             };
             let r = &s.chain.reduced;
             let w = s.chain.duffing.omega;
@@ -137,7 +134,7 @@ pub fn run(spec: &Spec) -> Result<Simulation, SimulateError> {
 }
 
 fn dispatch<M: OdeSystem<2> + Forced>(
-    spec: &Spec,
+    spec: &RunSpec,
     model: &M,
     omega: f64,
     coords: Coordinates,
@@ -173,7 +170,7 @@ fn dispatch<M: OdeSystem<2> + Forced>(
 /// The generic integration: transient, then the recorded window with uniform samples and
 /// stroboscopic points (exact times).
 fn run_generic<M, St>(
-    spec: &Spec,
+    spec: &RunSpec,
     model: &M,
     stepper: &mut St,
     omega: f64,

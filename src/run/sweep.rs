@@ -1,14 +1,11 @@
 //! A sweep from a validated run config: the method and the kernel are matched once here, the
 //! sweep itself is generic.
 
-use super::kernel;
-use super::point::{ForcedRk4, StepperSolver};
-use super::run::{SweepPoint, SweepResult, run};
-use crate::config::Spec;
-use crate::config::raw::Method;
-use crate::config::sweep::SweepSpec;
+use crate::config::{RunSpec, SweepSpec};
+use crate::integrate::Method;
 use crate::integrate::{Dop853, Dopri5, IntegrationError};
 use crate::models::{Duffing, Forced};
+use crate::sweep::{ForcedRk4, StepperSolver, SweepOptions, SweepPoint, SweepResult, kernel, run};
 
 /// A sweep's result and how it was computed.
 #[derive(Debug, Clone, PartialEq)]
@@ -19,16 +16,16 @@ pub struct ConfigRun {
     pub kernel: &'static str,
 }
 
-/// Runs the sweep `sweep` of the config `spec` (Eq 17; ship-derived models through their
+/// Runs the sweep `sweep` of the run config `spec` (Eq 17; ship-derived models through their
 /// parameter chain), with `[integrator]`'s method: RK4 through [`ForcedRk4`], Dormand–Prince
 /// through [`StepperSolver`] with the adaptive options of `[integrator]` (a missing `h_max` is a
 /// tenth of each point's forcing period). `on_point` sees every point as it finishes.
 ///
 /// Independent sweeps with rk4 or dopri5 run on the lane-batched SIMD kernels
-/// ([`super::kernel`]) unless `[sweep] kernel = "scalar"`; see [`run_config_info`] for which
+/// ([`crate::sweep::kernel`]) unless `[sweep] kernel = "scalar"`; see [`run_config_info`] for which
 /// kernel ran.
 pub fn run_config<CB>(
-    spec: &Spec,
+    spec: &RunSpec,
     sweep: &SweepSpec,
     on_point: &CB,
 ) -> Result<SweepResult, IntegrationError>
@@ -40,16 +37,16 @@ where
 
 /// [`run_config`], also naming the kernel that ran.
 pub fn run_config_info<CB>(
-    spec: &Spec,
+    spec: &RunSpec,
     sweep: &SweepSpec,
     on_point: &CB,
 ) -> Result<ConfigRun, IntegrationError>
 where
     CB: Fn(&SweepPoint) + Sync,
 {
-    let factory = sweep.factory(spec);
-    let make = |v: f64| factory.model(v);
-    let mut opts = super::SweepOptions {
+    let family = sweep.family(spec);
+    let make = |v: f64| family.model(v).map_err(|e| e.to_string());
+    let mut opts = SweepOptions {
         mode: sweep.mode,
         x0: crate::integrate::State::<2>::new(spec.initial[0], spec.initial[1]),
         point: sweep.point,

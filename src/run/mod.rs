@@ -1,0 +1,12 @@
+//! The run layer: a validated [`crate::config::Spec`] → library calls. Besides the binary, this
+//! is the only code that reads [`crate::config`]; the numerical and output modules below it take
+//! plain values (models, grids, options) and know nothing of TOML.
+//!
+//! - [`simulate`]: one time integration of a run config;
+//! - [`sweep`]: the ensemble of a `[sweep]` table, on the SIMD kernels or the reference path.
+
+pub mod simulate;
+pub mod sweep;
+
+pub use simulate::{SimulateError, Simulation, equation_name};
+pub use sweep::{ConfigRun, run_config, run_config_info};

@@ -1,0 +1,202 @@
+//! The run layer: specs from configs turned into library calls, and the layering rule that
+//! only the run layer (and the binary) reads the config.
+
+mod from_config {
+    use std::path::Path;
+    use yawdyn::config::{Command, ConfigError, RunSpec, SweepSpec, Task, load_str};
+    use yawdyn::run::run_config;
+
+    fn try_sweep(text: &str) -> Result<(RunSpec, SweepSpec), ConfigError> {
+        match load_str(Path::new("t.toml"), text, Command::Sweep)?.task {
+            Task::Sweep { run, sweep } => Ok((run, sweep)),
+            other => panic!("not a sweep task: {other:?}"),
+        }
+    }
+
+    fn sweep(text: &str) -> (RunSpec, SweepSpec) {
+        try_sweep(text).unwrap()
+    }
+
+    const FIG6B: &str =
+        "[duffing]\ngamma = 0.05\nalpha1 = 0.1\nalpha2 = 0.5\ndelta = 0.01\nF = 0.5\n";
+
+    #[test]
+    fn dopri5_and_rk4_sweeps_agree() {
+        let tail = "[sweep]\nvalues = [1.5, 1.8]\ntransient_periods = 300\nrecord_periods = 20\np_max = 4\n";
+        let (spec_a, sa) = sweep(&format!(
+            "{FIG6B}[integrator]\nmethod = \"dopri5\"\nrtol = 1e-9\natol = 1e-9\n{tail}"
+        ));
+        let (spec_b, sb) = sweep(&format!(
+            "{FIG6B}[integrator]\nmethod = \"rk4\"\nsteps_per_period = 200\n{tail}"
+        ));
+        let a = run_config(&spec_a, &sa, &|_| {}).unwrap();
+        let b = run_config(&spec_b, &sb, &|_| {}).unwrap();
+        assert_eq!(a.failures() + b.failures(), 0);
+        for (p, q) in a.points.iter().zip(&b.points) {
+            let (ra, rb) = (
+                p.result.outcome.as_ref().unwrap(),
+                q.result.outcome.as_ref().unwrap(),
+            );
+            assert_eq!(ra.periodicity, rb.periodicity);
+            assert!(
+                (ra.amplitude - rb.amplitude).abs() < 1e-6,
+                "{} vs {}",
+                ra.amplitude,
+                rb.amplitude
+            );
+            for (x, y) in ra.poincare.iter().zip(&rb.poincare) {
+                assert!((x[0] - y[0]).abs() < 1e-6 && (x[1] - y[1]).abs() < 1e-6);
+            }
+            // Dopri5 rejects steps sometimes and takes fewer, larger steps than RK4 here.
+            assert!(p.result.stats.accepted < q.result.stats.accepted);
+        }
+    }
+
+    fn ship(tail: &str) -> String {
+        let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/ships/container-paper.toml");
+        format!(
+            "[ship]\nfile = {:?}\n[autopilot]\nkp = 1.9\nkd = 0.1986\n[maneuvering]\na = 1.6\n\
+             b = -0.052\nc = 2.7\nd = -0.00057\n[wave]\nsea_state = \"slight\"\n{tail}",
+            file.display().to_string()
+        )
+    }
+
+    #[test]
+    fn ship_derived_parameters_go_through_the_chain() {
+        // Wave height H: f = H/2 and F = (F/f) f (ERRATA 9, 10); H = 1 m is Table 3's slight sea.
+        let (spec, s) = sweep(&ship(
+            "[forcing]\nomega = 0.85\n[sweep]\nparameter = \"wave_height\"\nvalues = [0.4, 1.0]\n",
+        ));
+        let f = s.family(&spec);
+        let m = f.model(1.0).unwrap();
+        assert!((m.p.forcing - 0.0358).abs() < 5e-5, "F = {}", m.p.forcing);
+        assert!((f.model(0.4).unwrap().p.forcing - 0.0143).abs() < 5e-5);
+        assert_eq!(m.omega, 0.85);
+        assert!((m.p.alpha1 - 0.6457).abs() < 5e-5);
+        // kp: the chain is rebuilt; at the paper's kp it gives the paper's alpha1, and a kp that
+        // makes b11 <= 0 is a failed point, not a config error.
+        let (spec, s) = sweep(&ship(
+            "[forcing]\nomega = 0.85\n[sweep]\nparameter = \"kp\"\nvalues = [-10.0, 1.0, 1.9]\n",
+        ));
+        let f = s.family(&spec);
+        assert!((f.model(1.9).unwrap().p.alpha1 - 0.6457).abs() < 5e-5);
+        assert_ne!(f.model(1.0).unwrap().p.gamma, f.model(1.9).unwrap().p.gamma);
+        let e = f.model(-10.0).unwrap_err().to_string();
+        assert!(e.contains("parameter chain"), "{e}");
+        // A short sweep runs, with the bad kp as a failed row.
+        let (spec, s) = sweep(&ship(
+            "[forcing]\nomega = 0.85\n[integrator]\nmethod = \"rk4\"\nsteps_per_period = 50\n\
+             [sweep]\nparameter = \"kp\"\nvalues = [-10.0, 1.9]\ntransient_periods = 20\n\
+             record_periods = 4\np_max = 2\n",
+        ));
+        let r = run_config(&spec, &s, &|_| {}).unwrap();
+        assert_eq!(r.points[0].result.status(), "failed");
+        assert_eq!(r.points[1].result.status(), "ok");
+        // Eq 17's own coefficients are the chain's output, not sweepable for a ship.
+        let e = try_sweep(&ship(
+            "[forcing]\nomega = 0.85\n[sweep]\nparameter = \"gamma\"\nvalues = [0.1]\n",
+        ))
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("parameter chain"), "{e}");
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Layering: the numerical and output modules know nothing of configs.
+
+mod layering {
+    use std::path::{Path, PathBuf};
+
+    /// The modules below the config boundary: none may import `crate::config` or `crate::run`.
+    const BELOW_CONFIG: [&str; 11] = [
+        "models",
+        "ship",
+        "integrate",
+        "simd",
+        "sweep",
+        "hbm",
+        "continuation",
+        "analysis",
+        "abkowitz",
+        "output",
+        "figures",
+    ];
+
+    fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
+        let Ok(entries) = std::fs::read_dir(dir) else {
+            return;
+        };
+        for e in entries.flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                rust_files(&p, out);
+            } else if p.extension().is_some_and(|x| x == "rs") {
+                out.push(p);
+            }
+        }
+    }
+
+    /// The lines of `text` that name `crate::<module>` (a `use` or a path in code; doc comments
+    /// and intra-doc links are prose, not imports).
+    pub fn imports_of(text: &str, module: &str) -> Vec<String> {
+        let needle = format!("crate::{module}");
+        let mut hits = Vec::new();
+        for line in text.lines() {
+            let code = line.trim_start();
+            if code.starts_with("//") {
+                continue;
+            }
+            let mut rest = code;
+            while let Some(i) = rest.find(&needle) {
+                let after = &rest[i + needle.len()..];
+                if !after.starts_with(|c: char| c.is_alphanumeric() || c == '_') {
+                    hits.push(line.trim().to_string());
+                    break;
+                }
+                rest = after;
+            }
+        }
+        hits
+    }
+
+    #[test]
+    fn the_rule_finds_imports_and_ignores_prose() {
+        let text = "use crate::config::Spec;\n/// See [`crate::config::load`].\nlet x = \
+                    crate::configure();\nfn f(s: &crate::config::RunSpec) {}\n";
+        assert_eq!(
+            imports_of(text, "config"),
+            vec![
+                "use crate::config::Spec;".to_string(),
+                "fn f(s: &crate::config::RunSpec) {}".to_string()
+            ]
+        );
+    }
+
+    #[test]
+    fn numerical_and_output_modules_do_not_import_config_or_run() {
+        let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+        let mut bad = Vec::new();
+        for m in BELOW_CONFIG {
+            let mut files = Vec::new();
+            rust_files(&src.join(m), &mut files);
+            let single = src.join(format!("{m}.rs"));
+            if single.is_file() {
+                files.push(single);
+            }
+            for f in files {
+                let text = std::fs::read_to_string(&f).unwrap();
+                for upper in ["config", "run"] {
+                    for line in imports_of(&text, upper) {
+                        bad.push(format!("{}: {line}", f.display()));
+                    }
+                }
+            }
+        }
+        assert!(
+            bad.is_empty(),
+            "modules below the config boundary import it:\n{}",
+            bad.join("\n")
+        );
+    }
+}
