@@ -200,3 +200,67 @@ mod layering {
         );
     }
 }
+
+// ---------------------------------------------------------------------------------------------
+// `--set` overrides: validated as the file is, errors naming the override.
+
+mod overrides {
+    use std::path::{Path, PathBuf};
+    use yawdyn::config::{Command, ModelSpec, Override, ParamsInput, Task, load, load_with};
+
+    fn repo(p: &str) -> PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
+    }
+
+    fn sets(s: &[&str]) -> Vec<Override> {
+        s.iter().map(|a| Override::parse(a).unwrap()).collect()
+    }
+
+    fn ship_of(task: &Task) -> &yawdyn::config::ShipModel {
+        match task {
+            Task::Params(ParamsInput::Run(r)) => match &r.model {
+                ModelSpec::Ship(s) => s,
+                other => panic!("{other:?}"),
+            },
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn ship_coefficients_reach_the_ship_file_and_change_the_chain() {
+        let cfg = repo("configs/paper/table2.toml");
+        let base = load(&cfg, Command::Params).unwrap();
+        let n_r = ship_of(&base.task).ship.coefficients.N_r;
+        let set = load_with(
+            &cfg,
+            Command::Params,
+            &sets(&[&format!("ship.coefficients.N_r={}", 1.1 * n_r)]),
+        )
+        .unwrap();
+        let s = ship_of(&set.task);
+        assert_eq!(s.ship.coefficients.N_r, 1.1 * n_r);
+        assert_ne!(s.chain.nomoto.T1, ship_of(&base.task).chain.nomoto.T1);
+        // With no override the result is the file's, bit for bit.
+        let same = load_with(&cfg, Command::Params, &[]).unwrap();
+        assert_eq!(same.task, base.task);
+    }
+
+    #[test]
+    fn an_override_is_validated_as_the_file_is() {
+        let cfg = repo("configs/paper/fig5bcd.toml");
+        let s = load_with(&cfg, Command::Simulate, &sets(&["forcing.omega=0.3255"])).unwrap();
+        let Task::Simulate { omega, .. } = s.task else {
+            panic!()
+        };
+        assert_eq!(omega, 0.3255);
+        let e = load_with(&cfg, Command::Simulate, &sets(&["forcing.omega=-1"])).unwrap_err();
+        assert_eq!(e.set.as_deref(), Some("forcing.omega=-1"));
+        assert!(e.to_string().contains("must be finite and > 0"), "{e}");
+        let e = load_with(&cfg, Command::Simulate, &sets(&["forcing.omga=1"])).unwrap_err();
+        assert!(e.to_string().contains("--set forcing.omga=1"), "{e}");
+        assert!(e.to_string().contains("unknown field `omga`"), "{e}");
+        let e = load_with(&cfg, Command::Simulate, &sets(&["integrator.method=rk5"])).unwrap_err();
+        assert!(e.to_string().contains("--set integrator.method=rk5"), "{e}");
+        assert!(e.to_string().contains("unknown variant `rk5`"), "{e}");
+    }
+}

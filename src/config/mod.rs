@@ -12,16 +12,17 @@ pub mod abkowitz;
 pub mod hbm;
 pub mod raw;
 pub mod sea_state;
+mod source;
 mod spec;
 pub mod sweep;
 
 pub use abkowitz::{CompareSpec, ShipData, TrialRudder, TrialSpec, TurnSpec};
 pub use hbm::HbmSpec;
+pub use source::{ConfigError, MAX_CONFIG_BYTES, Override, Source};
 pub use spec::{IntegratorSpec, ModelSpec, RunSpec, ShipModel, TimeSpec, WaveSource};
 pub use sweep::SweepSpec;
 
 use raw::RawConfig;
-use std::fmt;
 use std::path::{Path, PathBuf};
 
 /// The subcommand a config is loaded for: it decides which tables are read and required.
@@ -163,18 +164,22 @@ pub struct Spec {
 
 /// Reads and validates the config `path` for `command`, in one pass.
 pub fn load(path: &Path, command: Command) -> Result<Spec, ConfigError> {
-    validate(Source::read(path)?, command)
+    load_with(path, command, &[])
+}
+
+/// [`load`] with `--set KEY=VALUE` overrides applied to the file before it is validated;
+/// an error about an overridden key names the override instead of a line.
+pub fn load_with(
+    path: &Path,
+    command: Command,
+    overrides: &[Override],
+) -> Result<Spec, ConfigError> {
+    validate(Source::read(path)?.with_overrides(overrides)?, command)
 }
 
 /// [`load`] of a config given as text (`path` is used in messages and to resolve ship files).
 pub fn load_str(path: &Path, text: &str, command: Command) -> Result<Spec, ConfigError> {
-    validate(
-        Source {
-            path: path.to_path_buf(),
-            text: text.to_string(),
-        },
-        command,
-    )
+    validate(Source::new(path, text), command)
 }
 
 fn validate(src: Source, command: Command) -> Result<Spec, ConfigError> {
@@ -281,120 +286,6 @@ fn ship_task(
         }
         _ => Task::Turn { ship, turn },
     })
-}
-
-/// A config file's text and where it came from, for error positions.
-#[derive(Debug, Clone)]
-pub struct Source {
-    /// Path as given (used in messages).
-    pub path: PathBuf,
-    /// The file's text.
-    pub text: String,
-}
-
-/// A config error with its position. Displays as `file:line:col: message`.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub struct ConfigError {
-    /// The file.
-    pub path: PathBuf,
-    /// 1-based line and column, when known.
-    pub position: Option<(usize, usize)>,
-    /// The dotted key, when known.
-    pub key: Option<String>,
-    /// What is wrong and what is allowed.
-    pub message: String,
-}
-
-impl fmt::Display for ConfigError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}", self.path.display())?;
-        if let Some((l, c)) = self.position {
-            write!(f, ":{l}:{c}")?;
-        }
-        write!(f, ": ")?;
-        if let Some(k) = &self.key {
-            write!(f, "key `{k}`: ")?;
-        }
-        write!(f, "{}", self.message)
-    }
-}
-
-impl Source {
-    /// Reads a file.
-    pub fn read(path: &Path) -> Result<Self, ConfigError> {
-        let text = std::fs::read_to_string(path).map_err(|e| ConfigError {
-            path: path.to_path_buf(),
-            position: None,
-            key: None,
-            message: format!("cannot read the config file: {e}"),
-        })?;
-        Ok(Self {
-            path: path.to_path_buf(),
-            text,
-        })
-    }
-
-    /// The file name without its extension (`"run"` when there is none).
-    pub fn stem(&self) -> String {
-        self.path
-            .file_stem()
-            .map_or_else(|| "run".into(), |s| s.to_string_lossy().into_owned())
-    }
-
-    /// Parses the text into `T`, turning TOML and serde errors into positioned messages.
-    pub fn parse<T: serde::de::DeserializeOwned>(&self) -> Result<T, ConfigError> {
-        toml::from_str(&self.text).map_err(|e| ConfigError {
-            path: self.path.clone(),
-            position: e.span().map(|s| self.line_col(s.start)),
-            key: None,
-            message: e.message().trim().to_string(),
-        })
-    }
-
-    /// 1-based line and column of a byte offset.
-    pub fn line_col(&self, offset: usize) -> (usize, usize) {
-        let offset = offset.min(self.text.len());
-        let before = &self.text[..offset];
-        let line = before.matches('\n').count() + 1;
-        let col = before
-            .rfind('\n')
-            .map_or(before.chars().count(), |i| before[i + 1..].chars().count())
-            + 1;
-        (line, col)
-    }
-
-    /// Position of the value of a dotted key (`["integrator", "rtol"]`), or of the deepest
-    /// table on the path that exists.
-    pub fn locate(&self, key: &[&str]) -> Option<(usize, usize)> {
-        use toml::de::{DeTable, DeValue};
-        fn find<'a, 'i>(t: &'a DeTable<'i>, k: &str) -> Option<&'a toml::Spanned<DeValue<'i>>> {
-            t.iter()
-                .find(|(name, _)| name.get_ref().as_ref() == k)
-                .map(|(_, v)| v)
-        }
-        let root = DeTable::parse(&self.text).ok()?;
-        let mut table = root.get_ref();
-        let mut span = None;
-        for k in key {
-            let Some(v) = find(table, k) else { break };
-            span = Some(v.span());
-            match v.get_ref().as_table() {
-                Some(t) => table = t,
-                None => break,
-            }
-        }
-        span.map(|s| self.line_col(s.start))
-    }
-
-    /// An error about `key` (dotted path as a slice), positioned at its value.
-    pub fn error(&self, key: &[&str], message: impl Into<String>) -> ConfigError {
-        ConfigError {
-            path: self.path.clone(),
-            position: self.locate(key),
-            key: (!key.is_empty()).then(|| key.join(".")),
-            message: message.into(),
-        }
-    }
 }
 
 /// Range checks with messages that say what is allowed.

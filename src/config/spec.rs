@@ -446,16 +446,14 @@ pub(crate) fn resolve_ship(
             }
             let base = src.path.parent().unwrap_or(Path::new("."));
             let p = base.join(f);
-            let text = std::fs::read_to_string(&p).map_err(|e| {
-                src.error(
-                    &["ship", "file"],
-                    format!("cannot read ship file {}: {e}", p.display()),
-                )
-            })?;
-            let ship_src = Source {
-                path: p.clone(),
-                text,
-            };
+            let ship_src = Source::read(&p)
+                .map_err(|e| {
+                    src.error(
+                        &["ship", "file"],
+                        format!("cannot read ship file {}: {}", p.display(), e.message),
+                    )
+                })?
+                .with_overrides(&src.ship_file_overrides())?;
             let ship: Ship = ship_src.parse()?;
             check_ship(&ship_src, &ship, &[])?;
             (ship, Some(p))

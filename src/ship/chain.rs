@@ -225,6 +225,22 @@ pub enum ChainError {
         /// T2.
         t2: f64,
     },
+    /// A derived parameter overflowed or is undefined (inputs far outside their physical
+    /// range: a gain of 1e300, a coefficient of 1e300).
+    #[error(
+        "the derived parameter {name} = {value:e} is not a finite number (kp = {kp:e}, kd = \
+         {kd:e}); the inputs are far outside the range the chain can represent"
+    )]
+    NotFinite {
+        /// The parameter's name.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+        /// The autopilot's kp.
+        kp: f64,
+        /// The autopilot's kd.
+        kd: f64,
+    },
     /// A reduced coefficient is out of the range the rescaling needs.
     #[error("{what}")]
     Reduction {
@@ -375,6 +391,37 @@ impl Chain {
         let nomoto = Nomoto::from_ship(ship, opts.t3)?;
         let reduced = Reduced::new(&nomoto, ap, h)?;
         let duffing = DuffingChain::new(&reduced);
+        let (n, r, d) = (&nomoto, &reduced, &duffing);
+        for (name, value) in [
+            ("T1", n.T1),
+            ("T2", n.T2),
+            ("T3", n.T3),
+            ("K", n.K),
+            ("a11", r.a11),
+            ("a12", r.a12),
+            ("a13", r.a13),
+            ("a14", r.a14),
+            ("a15", r.a15),
+            ("a16", r.a16),
+            ("b11", r.b11),
+            ("b12", r.b12),
+            ("b13/f", r.b13_per_f),
+            ("gamma", d.gamma),
+            ("alpha1", d.alpha1),
+            ("alpha2", d.alpha2),
+            ("delta", d.delta),
+            ("F/f", d.F_per_f),
+            ("omega", d.omega),
+        ] {
+            if !value.is_finite() {
+                return Err(ChainError::NotFinite {
+                    name,
+                    value,
+                    kp: ap.kp,
+                    kd: ap.kd,
+                });
+            }
+        }
         Ok(Chain {
             nomoto,
             reduced,
@@ -398,6 +445,23 @@ impl Chain {
 mod tests {
     use super::*;
     use crate::ship::Coefficients;
+
+    #[test]
+    fn overflowing_inputs_are_errors_not_nan() {
+        let ship = crate::abkowitz::presets::container_paper();
+        let h = ManeuveringCurve::PAPER;
+        for kp in [f64::INFINITY, 1e308, f64::NAN] {
+            let ap = Autopilot {
+                kp,
+                kd: 0.1986,
+                law: PdLaw::Paper,
+            };
+            match Chain::new(&ship, &ap, &h, &ChainOptions::default()) {
+                Err(ChainError::NotFinite { .. } | ChainError::Reduction { .. }) => {}
+                other => panic!("kp = {kp}: {other:?}"),
+            }
+        }
+    }
 
     /// Table 1 as the paper used it (ERRATA 1).
     pub(crate) fn container_paper() -> Ship {
