@@ -264,3 +264,74 @@ mod overrides {
         assert!(e.to_string().contains("unknown variant `rk5`"), "{e}");
     }
 }
+
+// ---------------------------------------------------------------------------------------------
+// Errors found at load, not after the work.
+
+mod found_at_load {
+    use std::path::Path;
+    use yawdyn::config::{Command, load_str};
+
+    const DUFFING: &str =
+        "[duffing]\ngamma = 0.05\nalpha1 = 0.1\nalpha2 = 0.5\ndelta = 0.01\nF = 0.5\n";
+
+    fn err(text: &str, command: Command) -> String {
+        load_str(Path::new("t.toml"), text, command)
+            .unwrap_err()
+            .to_string()
+    }
+
+    #[test]
+    fn h_min_above_the_default_h_max() {
+        // T/10 at Omega = 2 is 0.314.
+        let e = err(
+            &format!("{DUFFING}[forcing]\nomega = 2.0\n[integrator]\nh_min = 0.5\n"),
+            Command::Simulate,
+        );
+        assert!(
+            e.contains("t.toml:") && e.contains("integrator.h_min"),
+            "{e}"
+        );
+        assert!(e.contains("a tenth of the forcing period"), "{e}");
+        // In an Omega sweep the highest Omega decides.
+        let e = err(
+            &format!(
+                "{DUFFING}[integrator]\nh_min = 0.5\n[sweep]\nrange = [0.2, 2.0]\npoints = 3\n"
+            ),
+            Command::Sweep,
+        );
+        assert!(e.contains("Omega = 2"), "{e}");
+        // Below it, fine.
+        load_str(
+            Path::new("t.toml"),
+            &format!("{DUFFING}[forcing]\nomega = 2.0\n[integrator]\nh_min = 0.1\n"),
+            Command::Simulate,
+        )
+        .unwrap();
+    }
+
+    #[test]
+    fn a_missing_overlay_file() {
+        let e = err(
+            &format!("{DUFFING}[hbm]\noverlay = \"no/such/summary.csv\"\n"),
+            Command::Hbm,
+        );
+        assert!(
+            e.contains("hbm.overlay") && e.contains("is not a file"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn turn_ds_max_below_ds_min() {
+        let ship = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/ships/container-paper.toml");
+        let e = err(
+            &format!(
+                "[ship]\nfile = \"{}\"\n[turn]\nds_max = 1e-9\n",
+                ship.display()
+            ),
+            Command::Turn,
+        );
+        assert!(e.contains("turn.ds_max") && e.contains(">= ds_min"), "{e}");
+    }
+}

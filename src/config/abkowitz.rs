@@ -190,6 +190,13 @@ pub(super) fn turn_spec(src: &Source, raw: &RawConfig) -> Result<TurnSpec, Confi
         100_000,
     )?;
     let ds_max = check::positive(src, &k("ds_max"), t.ds_max.unwrap_or(0.01))?;
+    let ds_min = crate::continuation::ContinuationOptions::default().ds_min;
+    if !(ds_max >= ds_min) {
+        return Err(src.error(
+            &k("ds_max"),
+            format!("{ds_max} is out of range: must be >= ds_min = {ds_min}"),
+        ));
+    }
     Ok(TurnSpec {
         rudder_min: lo.to_radians(),
         rudder_max: hi.to_radians(),

@@ -151,12 +151,26 @@ pub(super) fn hbm_spec(
             other => src.error(&["hbm"], other.to_string()),
         })?;
     }
-    let overlay = r.overlay.map(|f| {
-        src.path
-            .parent()
-            .unwrap_or(std::path::Path::new("."))
-            .join(f)
-    });
+    let overlay = match r.overlay {
+        Some(f) => {
+            let p = src
+                .path
+                .parent()
+                .unwrap_or(std::path::Path::new("."))
+                .join(f);
+            if !p.is_file() {
+                return Err(src.error(
+                    &k("overlay"),
+                    format!(
+                        "{} is not a file: give a sweep's summary.csv, relative to this config",
+                        p.display()
+                    ),
+                ));
+            }
+            Some(p)
+        }
+        None => None,
+    };
     Ok(HbmSpec {
         options: o,
         params,

@@ -128,6 +128,30 @@ pub struct RunSpec {
     pub equation: Equation,
 }
 
+/// The adaptive methods' `h_min` must be below the default `h_max` (a tenth of the forcing
+/// period) at forcing frequency `omega` (the highest of a sweep).
+pub(super) fn check_h_min(
+    src: &Source,
+    ig: &IntegratorSpec,
+    omega: f64,
+) -> Result<(), ConfigError> {
+    if ig.method == Method::Rk4 {
+        return Ok(());
+    }
+    let a = ig.adaptive_for_period(std::f64::consts::TAU / omega);
+    if !(a.h_min < a.h_max) {
+        return Err(src.error(
+            &["integrator", "h_min"],
+            format!(
+                "h_min = {} must be below h_max = {} (a tenth of the forcing period 2 pi/Omega \
+                 at Omega = {omega}, unless h_max is given)",
+                a.h_min, a.h_max
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// Ω of a run config, or an error naming `forcing.omega` when it has none.
 pub(super) fn require_omega(src: &Source, run: &RunSpec) -> Result<f64, ConfigError> {
     run.omega.ok_or_else(|| {
@@ -280,15 +304,19 @@ pub(super) fn run_spec(src: &Source, raw: &RawConfig) -> Result<RunSpec, ConfigE
     if equation != Equation::Eq17 && model.ship().is_none() {
         return Err(src.error(&["simulate", "equation"], "eq15 and eq10 are dimensional ship models: they need a ship-derived config ([ship]); use eq17 with [duffing]"));
     }
+    let integrator = IntegratorSpec {
+        method: ri.method,
+        steps_per_period,
+        adaptive,
+        drive,
+    };
+    if let Some(w) = omega {
+        check_h_min(src, &integrator, w)?;
+    }
     Ok(RunSpec {
         model,
         omega,
-        integrator: IntegratorSpec {
-            method: ri.method,
-            steps_per_period,
-            adaptive,
-            drive,
-        },
+        integrator,
         initial,
         time,
         equation,

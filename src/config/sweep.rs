@@ -187,6 +187,9 @@ pub(super) fn sweep_spec(
         (_, None) => Some(super::spec::require_omega(src, spec)?),
     };
 
+    if parameter == P::Omega {
+        super::spec::check_h_min(src, &spec.integrator, grid.bounds().1)?;
+    }
     let time = config.time.clone().unwrap_or_default();
     let periods = |key: &'static str,
                    sweep_v: Option<i64>,
