@@ -1,12 +1,29 @@
 //! Command-line arguments (clap derive).
 
-use clap::{Args, Parser, Subcommand};
+use clap::{Args, CommandFactory, FromArgMatches, Parser, Subcommand, ValueHint};
 use std::path::PathBuf;
+
+/// `yawdyn -V`: the version, and the git commit when built from a checkout (see `build.rs`).
+const VERSION: &str = env!("YAWDYN_VERSION");
+
+/// `yawdyn --version`: also the target, the licenses, the embedded font's notice and the paper.
+const LONG_VERSION: &str = concat!(
+    env!("YAWDYN_VERSION"),
+    "\ntarget: ",
+    env!("YAWDYN_TARGET"),
+    "\nlicense: ",
+    env!("CARGO_PKG_LICENSE"),
+    " (LICENSE-MIT, LICENSE-APACHE)",
+    "\nembedded font: DejaVu Sans, from the dejavu crate (Bitstream Vera license; DejaVu changes",
+    " public domain; notice in licenses/DejaVu-fonts-LICENSE.txt)",
+    "\ncite: CITATION.cff; implements P. N. Kambali and C. Nataraj, Nonlinear Dynamics of Yaw",
+    " Motion of Surface Vehicles (2022), doi:10.21203/rs.3.rs-1515787/v1",
+);
 
 /// Nonlinear yaw dynamics of ships: Abkowitz -> Nomoto -> Duffing-like yaw model, harmonic
 /// balance, time integration and bifurcation sweeps (Kambali & Nataraj 2022, corrected).
 #[derive(Debug, Parser)]
-#[command(name = "yawdyn", version, about, long_about = None)]
+#[command(name = "yawdyn", version = VERSION, long_version = LONG_VERSION, about, long_about = None)]
 pub struct Cli {
     /// The subcommand.
     #[command(subcommand)]
@@ -31,6 +48,49 @@ pub enum Command {
     Hbm(crate::cmd_hbm::HbmArgs),
     /// Sweep a parameter: bifurcation diagram, amplitude with forward/backward hysteresis.
     Sweep(crate::cmd_sweep::SweepArgs),
+    /// Print a shell completion script (bash, zsh, fish, powershell, elvish) on stdout.
+    Completions(crate::cmd_completions::CompletionsArgs),
+    /// Print the man page yawdyn.1 on stdout, or write all pages into a directory (--out).
+    Man(crate::cmd_man::ManArgs),
+}
+
+/// The command-line definition: the derive above plus the conventions every subcommand shares,
+/// applied here so that subcommands defined elsewhere follow them too:
+/// - `-o` is short for `--out` (and `--out` completes as a directory);
+/// - every option that takes a value accepts a negative number (`--kp -10`, not only
+///   `--kp=-10`); validation then judges the value. A float option takes any value after it,
+///   also `-1e-3` (which clap's negative-number rule, digits with one dot or exponent, misses);
+///   other options take only numbers that start with `-`, so `--out --quiet` stays an error.
+///
+/// Parsing, completions and man pages all use this definition.
+pub fn command() -> clap::Command {
+    Cli::command().mut_subcommands(shared_conventions)
+}
+
+fn shared_conventions(sub: clap::Command) -> clap::Command {
+    let float: clap::builder::ValueParser = clap::value_parser!(f64).into();
+    sub.mut_args(|a| {
+        let a = if !a.get_action().takes_values() {
+            a
+        } else if a.get_value_parser().type_id() == float.type_id() {
+            a.allow_hyphen_values(true)
+        } else {
+            a.allow_negative_numbers(true)
+        };
+        if a.get_id() == "out" && a.get_short().is_none() {
+            a.short('o').value_hint(ValueHint::DirPath)
+        } else {
+            a
+        }
+    })
+    .mut_subcommands(shared_conventions)
+}
+
+/// Parses the process's arguments with [`command`].
+pub fn parse() -> Result<Cli, clap::Error> {
+    let mut cmd = command();
+    let mut matches = cmd.try_get_matches_from_mut(std::env::args_os())?;
+    Cli::from_arg_matches_mut(&mut matches).map_err(|e| e.format(&mut cmd))
 }
 
 /// `yawdyn params`.
@@ -63,4 +123,81 @@ pub struct SimulateArgs {
     /// Print nothing but errors.
     #[arg(long, short)]
     pub quiet: bool,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::command;
+
+    #[test]
+    fn command_definition_is_consistent() {
+        command().debug_assert();
+    }
+
+    #[test]
+    fn every_out_has_short_o_and_every_value_takes_negative_numbers() {
+        let mut cmd = command();
+        cmd.build();
+        let mut outs = 0;
+        for sub in cmd.get_subcommands() {
+            for a in sub.get_arguments() {
+                if a.get_id() == "out" {
+                    outs += 1;
+                    assert_eq!(a.get_short(), Some('o'), "{} --out", sub.get_name());
+                }
+                if a.get_action().takes_values() {
+                    assert!(
+                        a.is_allow_negative_numbers_set() || a.is_allow_hyphen_values_set(),
+                        "{} {}",
+                        sub.get_name(),
+                        a.get_id()
+                    );
+                }
+            }
+        }
+        assert!(outs >= 6, "{outs} subcommands with --out");
+    }
+
+    #[test]
+    fn negative_kp_parses() {
+        use clap::FromArgMatches;
+        let m = command()
+            .try_get_matches_from([
+                "yawdyn",
+                "params",
+                "ship.toml",
+                "--kp",
+                "-10",
+                "--kd",
+                "-1e-3",
+            ])
+            .unwrap();
+        let cli = super::Cli::from_arg_matches(&m).unwrap();
+        match cli.command {
+            super::Command::Params(p) => {
+                assert_eq!(p.kp, Some(-10.0));
+                assert_eq!(p.kd, Some(-1e-3));
+            }
+            c => panic!("{c:?}"),
+        }
+        // A float option takes a following `--flag` as its value; the float parser rejects it.
+        let e = command()
+            .try_get_matches_from(["yawdyn", "params", "ship.toml", "--kp", "--json"])
+            .unwrap_err();
+        assert_eq!(e.kind(), clap::error::ErrorKind::ValueValidation);
+        // A path option does not: `--out --quiet` is a missing value, not a directory.
+        let e = command()
+            .try_get_matches_from(["yawdyn", "sweep", "c.toml", "--out", "--quiet"])
+            .unwrap_err();
+        assert_eq!(e.kind(), clap::error::ErrorKind::InvalidValue);
+        // Without the convention clap takes `-10` for a flag.
+        let plain = <super::Cli as clap::CommandFactory>::command().try_get_matches_from([
+            "yawdyn",
+            "params",
+            "ship.toml",
+            "--kp",
+            "-10",
+        ]);
+        assert!(plain.is_err());
+    }
 }

@@ -6,7 +6,9 @@
 
 mod args;
 mod cmd_compare;
+mod cmd_completions;
 mod cmd_hbm;
+mod cmd_man;
 mod cmd_params;
 mod cmd_simulate;
 mod cmd_sweep;
@@ -14,7 +16,6 @@ mod cmd_trial;
 mod cmd_turn;
 mod figures;
 
-use clap::Parser;
 use std::process::ExitCode;
 
 /// What went wrong, and which exit code it gets.
@@ -38,7 +39,7 @@ pub fn input<E: Into<anyhow::Error>>(e: E) -> Failure {
 }
 
 fn main() -> ExitCode {
-    let cli = match args::Cli::try_parse() {
+    let cli = match args::parse() {
         Ok(c) => c,
         Err(e) => {
             let code = if e.use_stderr() { 2 } else { 0 };
@@ -80,5 +81,7 @@ fn run(cli: args::Cli) -> Result<(), Failure> {
         args::Command::Compare(a) => cmd_compare::run(&a),
         args::Command::Hbm(a) => cmd_hbm::run(&a),
         args::Command::Sweep(a) => cmd_sweep::run(&a),
+        args::Command::Completions(a) => cmd_completions::run(&a),
+        args::Command::Man(a) => cmd_man::run(&a),
     }
 }

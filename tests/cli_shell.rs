@@ -1,0 +1,214 @@
+//! The shell around the engine: completions, man pages, `-o`, negative option values,
+//! `--version` (issue 17).
+
+use assert_cmd::Command;
+use std::path::{Path, PathBuf};
+
+fn yawdyn() -> Command {
+    Command::cargo_bin("yawdyn").unwrap()
+}
+
+fn repo(p: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
+}
+
+/// Every subcommand users run (the completions and the man pages must know them all).
+const SUBCOMMANDS: [&str; 9] = [
+    "params",
+    "simulate",
+    "turn",
+    "trial",
+    "compare",
+    "hbm",
+    "sweep",
+    "completions",
+    "man",
+];
+
+fn stdout_of(args: &[&str]) -> String {
+    let out = yawdyn().args(args).output().unwrap();
+    assert!(
+        out.status.success(),
+        "yawdyn {args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+#[test]
+fn completions_generate_for_every_shell_and_name_every_subcommand() {
+    for shell in ["bash", "zsh", "fish", "powershell", "elvish"] {
+        let script = stdout_of(&["completions", shell]);
+        assert!(script.len() > 1000, "{shell}: {} bytes", script.len());
+        for sub in SUBCOMMANDS {
+            assert!(script.contains(sub), "{shell} completions lack `{sub}`");
+        }
+        assert!(script.contains("--out"), "{shell} completions lack --out");
+    }
+}
+
+#[test]
+fn bash_completion_script_is_valid_bash() {
+    let script = stdout_of(&["completions", "bash"]);
+    let tmp = tempfile::tempdir().unwrap();
+    let path = tmp.path().join("yawdyn.bash");
+    std::fs::write(&path, &script).unwrap();
+    match std::process::Command::new("bash")
+        .arg("-n")
+        .arg(&path)
+        .output()
+    {
+        Ok(out) => assert!(
+            out.status.success(),
+            "bash -n: {}",
+            String::from_utf8_lossy(&out.stderr)
+        ),
+        Err(e) => eprintln!("bash not available ({e}); syntax check skipped"),
+    }
+}
+
+#[test]
+fn unknown_shell_is_a_usage_error() {
+    let out = yawdyn().args(["completions", "tcsh"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("possible values"));
+}
+
+#[test]
+fn man_page_on_stdout_lists_the_subcommands() {
+    let page = stdout_of(&["man"]);
+    assert!(
+        page.contains(".TH yawdyn 1"),
+        "{}",
+        &page[..200.min(page.len())]
+    );
+    assert!(page.contains(env!("CARGO_PKG_VERSION")));
+    for sub in SUBCOMMANDS {
+        assert!(page.contains(sub), "yawdyn.1 lacks `{sub}`");
+    }
+}
+
+#[test]
+fn man_pages_into_a_directory_with_short_o() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("man1");
+    yawdyn().args(["man", "-o"]).arg(&dir).assert().success();
+    let main = std::fs::read_to_string(dir.join("yawdyn.1")).unwrap();
+    assert!(main.contains(".TH yawdyn 1"));
+    for sub in SUBCOMMANDS {
+        let page = std::fs::read_to_string(dir.join(format!("yawdyn-{sub}.1")))
+            .unwrap_or_else(|e| panic!("yawdyn-{sub}.1: {e}"));
+        assert!(
+            page.contains(&format!(".TH yawdyn-{sub} 1")),
+            "yawdyn-{sub}.1"
+        );
+    }
+    let sweep = std::fs::read_to_string(dir.join("yawdyn-sweep.1")).unwrap();
+    assert!(sweep.contains("\\-o"), "yawdyn-sweep.1 lacks -o");
+    assert_eq!(
+        std::fs::read_dir(&dir).unwrap().count(),
+        SUBCOMMANDS.len() + 1
+    );
+}
+
+#[test]
+fn short_o_is_out_for_a_real_run() {
+    let tmp = tempfile::tempdir().unwrap();
+    let cfg = tmp.path().join("tiny.toml");
+    std::fs::write(
+        &cfg,
+        "[duffing]\ngamma = 0.1\nalpha1 = 1.0\nalpha2 = 0.5\nF = 0.2\n\
+         [forcing]\nomega = 1.2\n\
+         [time]\ntransient_periods = 5\nrecord_periods = 4\nsamples_per_period = 16\n\
+         [output]\npng = false\n",
+    )
+    .unwrap();
+    let out = tmp.path().join("short-o");
+    yawdyn()
+        .arg("simulate")
+        .arg(&cfg)
+        .args(["-q", "-o"])
+        .arg(&out)
+        .assert()
+        .success();
+    for f in ["timeseries.csv", "poincare.csv", "spectrum.csv", "run.toml"] {
+        assert!(out.join(f).is_file(), "{f} not written under -o");
+    }
+    assert!(!tmp.path().join("out").exists());
+}
+
+#[test]
+fn every_subcommand_with_out_takes_short_o() {
+    for sub in [
+        "simulate", "turn", "trial", "compare", "hbm", "sweep", "man",
+    ] {
+        let help = stdout_of(&[sub, "--help"]);
+        assert!(help.contains("-o, --out"), "{sub} --help:\n{help}");
+    }
+}
+
+#[test]
+fn negative_numbers_parse_as_option_values() {
+    let ship = repo("configs/ships/container-paper.toml");
+    for args in [["--kp", "-10"], ["--kp=-10", ""]] {
+        let out = yawdyn()
+            .arg("params")
+            .arg(&ship)
+            .args(args.iter().filter(|a| !a.is_empty()))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        // Parsed: the chain's validation judges kp = -10 (b11 < 0), not clap.
+        assert_eq!(out.status.code(), Some(2), "{err}");
+        assert!(err.contains("kp = -10"), "{err}");
+        assert!(!err.contains("unexpected argument"), "{err}");
+    }
+    // A negative value that the chain accepts runs through.
+    let v: serde_json::Value = serde_json::from_str(&stdout_of(&[
+        "params",
+        ship.to_str().unwrap(),
+        "--kd",
+        "-0.1",
+        "--json",
+    ]))
+    .unwrap();
+    assert!(v.is_object());
+}
+
+#[test]
+fn version_names_the_version_and_the_commit_of_a_checkout() {
+    let short = stdout_of(&["-V"]);
+    let expected = format!("yawdyn {}", env!("CARGO_PKG_VERSION"));
+    assert!(short.starts_with(&expected), "{short}");
+    assert_eq!(short.lines().count(), 1, "{short}");
+    let long = stdout_of(&["--version"]);
+    assert!(long.starts_with(short.trim_end()), "{long}");
+    for needle in ["MIT OR Apache-2.0", "DejaVu", "CITATION.cff", "Kambali"] {
+        assert!(long.contains(needle), "--version lacks {needle}:\n{long}");
+    }
+    for file in [
+        "LICENSE-MIT",
+        "LICENSE-APACHE",
+        "licenses/DejaVu-fonts-LICENSE.txt",
+        "CITATION.cff",
+    ] {
+        assert!(long.contains(file), "--version does not name {file}");
+        assert!(repo(file).is_file(), "{file} missing from the repository");
+    }
+    // Built from this checkout (not a tarball): the commit is named.
+    let git = |args: &[&str]| {
+        std::process::Command::new("git")
+            .args(args)
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .output()
+            .ok()
+            .filter(|o| o.status.success())
+            .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
+    };
+    let top = git(&["rev-parse", "--show-toplevel"]).map(PathBuf::from);
+    let ours = top.and_then(|t| t.canonicalize().ok()) == repo("").canonicalize().ok();
+    match git(&["rev-parse", "--short", "HEAD"]) {
+        Some(hash) if ours => assert!(short.contains(&format!("(git {hash}")), "{short}"),
+        _ => eprintln!("not a git checkout of this package; commit check skipped"),
+    }
+}
