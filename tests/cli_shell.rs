@@ -109,6 +109,48 @@ fn man_pages_into_a_directory_with_short_o() {
         std::fs::read_dir(&dir).unwrap().count(),
         SUBCOMMANDS.len() + 1
     );
+    // The pages are valid roff: groff renders them without a warning.
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let page = entry.unwrap().path();
+        let out = std::process::Command::new("groff")
+            .args(["-man", "-Tutf8", "-ww", "-z"])
+            .arg(&page)
+            .output();
+        match out {
+            Ok(o) => assert!(
+                o.status.success() && o.stderr.is_empty(),
+                "groff {}: {}",
+                page.display(),
+                String::from_utf8_lossy(&o.stderr)
+            ),
+            Err(e) => {
+                eprintln!("groff not available ({e}); roff check skipped");
+                break;
+            }
+        }
+    }
+}
+
+#[test]
+fn a_closed_pipe_is_not_an_error() {
+    use std::io::Read;
+    use std::process::Stdio;
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_yawdyn"))
+        .args(["completions", "zsh"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take()); // the reader goes away before yawdyn writes
+    let mut err = String::new();
+    child
+        .stderr
+        .take()
+        .unwrap()
+        .read_to_string(&mut err)
+        .unwrap();
+    assert!(child.wait().unwrap().success(), "{err}");
+    assert!(err.is_empty(), "{err}");
 }
 
 #[test]

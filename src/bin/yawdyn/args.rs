@@ -20,10 +20,18 @@ const LONG_VERSION: &str = concat!(
     " Motion of Surface Vehicles (2022), doi:10.21203/rs.3.rs-1515787/v1",
 );
 
+/// `yawdyn --help` (and the man page) end with the exit codes.
+const AFTER_LONG_HELP: &str = "\
+Exit status:
+  0  success
+  1  the run failed (divergence, step-size underflow, an output not written)
+  2  bad input (usage or config error, reported before any work; nothing written)";
+
 /// Nonlinear yaw dynamics of ships: Abkowitz -> Nomoto -> Duffing-like yaw model, harmonic
 /// balance, time integration and bifurcation sweeps (Kambali & Nataraj 2022, corrected).
 #[derive(Debug, Parser)]
 #[command(name = "yawdyn", version = VERSION, long_version = LONG_VERSION, about, long_about = None)]
+#[command(after_long_help = AFTER_LONG_HELP)]
 pub struct Cli {
     /// The subcommand.
     #[command(subcommand)]

@@ -3,7 +3,6 @@
 use crate::Failure;
 use clap::Args;
 use clap_complete::Shell;
-use std::io::Write;
 
 /// `yawdyn completions`.
 #[derive(Debug, Args)]
@@ -17,8 +16,5 @@ pub struct CompletionsArgs {
 pub fn run(a: &CompletionsArgs) -> Result<(), Failure> {
     let mut script = Vec::new();
     clap_complete::generate(a.shell, &mut crate::args::command(), "yawdyn", &mut script);
-    let mut out = std::io::stdout().lock();
-    out.write_all(&script)?;
-    out.flush()?;
-    Ok(())
+    crate::write_stdout(&script)
 }

@@ -5,7 +5,6 @@ use crate::Failure;
 use anyhow::Context;
 use clap::Args;
 use clap_mangen::Man;
-use std::io::Write;
 use std::path::PathBuf;
 
 /// `yawdyn man`.
@@ -21,9 +20,12 @@ pub struct ManArgs {
 pub fn pages() -> std::io::Result<Vec<(String, Vec<u8>)>> {
     let mut cmd = crate::args::command().disable_help_subcommand(true);
     cmd.build();
+    let source = format!("yawdyn {}", cmd.get_version().unwrap_or_default());
     let mut pages = Vec::new();
     for c in std::iter::once(&cmd).chain(cmd.get_subcommands().filter(|s| !s.is_hide_set())) {
-        let man = Man::new(c.clone());
+        let man = Man::new(c.clone())
+            .source(source.clone())
+            .manual("yawdyn manual");
         let mut text = Vec::new();
         man.render(&mut text)?;
         pages.push((man.get_filename(), text));
@@ -36,11 +38,7 @@ pub fn pages() -> std::io::Result<Vec<(String, Vec<u8>)>> {
 pub fn run(a: &ManArgs) -> Result<(), Failure> {
     let pages = pages()?;
     match &a.out {
-        None => {
-            let mut out = std::io::stdout().lock();
-            out.write_all(&pages[0].1)?;
-            out.flush()?;
-        }
+        None => crate::write_stdout(&pages[0].1)?,
         Some(dir) => {
             std::fs::create_dir_all(dir)
                 .with_context(|| format!("cannot create {}", dir.display()))?;
