@@ -29,3 +29,4 @@ pub mod ship;
 pub mod simd;
 pub mod simulate;
 pub mod sweep;
+pub mod waves;
