@@ -35,7 +35,7 @@
 //! bit for bit.
 
 use super::rng::Xoshiro256StarStar;
-use super::spectrum::{Encounter, Spectrum};
+use super::spectrum::{Encounter, Spectrum, ipow};
 use super::{WaveError, check_positive, check_range};
 use std::f64::consts::TAU;
 
@@ -156,13 +156,7 @@ impl Realisation {
     /// The regular wave `amplitude_m · cos(omega · t)`: one component with phase 0.
     /// `amplitude_m` finite and ≥ 0, `omega` finite and > 0 (in whatever unit the caller uses).
     pub fn regular(amplitude_m: f64, omega: f64) -> Result<Self, WaveError> {
-        let a = check_range(
-            "amplitude_m",
-            amplitude_m,
-            0.0,
-            f64::MAX,
-            "finite and >= 0",
-        )?;
+        let a = check_range("amplitude_m", amplitude_m, 0.0, f64::MAX, "finite and >= 0")?;
         let w = check_positive("omega", omega)?;
         Ok(Self {
             amplitude: vec![a],
@@ -193,7 +187,7 @@ impl Realisation {
         self.amplitude
             .iter()
             .zip(&self.omega)
-            .map(|(a, w)| 0.5 * a * a * w.powi(n as i32))
+            .map(|(a, &w)| 0.5 * a * a * ipow(w, n))
             .sum()
     }
 
@@ -284,7 +278,11 @@ impl WaveForcing {
                 allowed: "the same number of amplitudes, frequencies and phases",
             });
         }
-        for (name, v) in [("amplitude", &amplitude), ("omega", &omega), ("phase", &phase)] {
+        for (name, v) in [
+            ("amplitude", &amplitude),
+            ("omega", &omega),
+            ("phase", &phase),
+        ] {
             if let Some(&x) = v.iter().find(|x| !x.is_finite()) {
                 return Err(WaveError::InvalidParameter {
                     name,

@@ -148,7 +148,7 @@ impl Spectrum {
     pub fn pierson_moskowitz_wind(wind_speed_mps: f64) -> Result<Self, WaveError> {
         let u = check_positive("wind_speed_mps", wind_speed_mps)?;
         let a = PM_ALPHA * GRAVITY * GRAVITY;
-        let b = PM_BETA * (GRAVITY / u).powi(4);
+        let b = PM_BETA * pow4(GRAVITY / u);
         Ok(Self::shape(
             SpectrumKind::PiersonMoskowitz,
             (a / b).sqrt() * 2.0,
@@ -162,7 +162,7 @@ impl Spectrum {
     pub fn bretschneider(hs_m: f64, tp_s: f64) -> Result<Self, WaveError> {
         let hs = check_positive("hs_m", hs_m)?;
         let wp = TAU / check_positive("tp_s", tp_s)?;
-        let wp4 = wp.powi(4);
+        let wp4 = pow4(wp);
         let mut s = Self::shape(
             SpectrumKind::Bretschneider,
             hs,
@@ -195,8 +195,20 @@ impl Spectrum {
             JONSWAP_GAMMA_MAX,
             "1 <= gamma <= 10 (peak enhancement; 1 is Bretschneider, 3.3 the JONSWAP mean)",
         )?;
-        s.sigma_a = check_range("sigma_a", sigma_a, f64::MIN_POSITIVE, 1.0, "0 < sigma_a <= 1")?;
-        s.sigma_b = check_range("sigma_b", sigma_b, f64::MIN_POSITIVE, 1.0, "0 < sigma_b <= 1")?;
+        s.sigma_a = check_range(
+            "sigma_a",
+            sigma_a,
+            f64::MIN_POSITIVE,
+            1.0,
+            "0 < sigma_a <= 1",
+        )?;
+        s.sigma_b = check_range(
+            "sigma_b",
+            sigma_b,
+            f64::MIN_POSITIVE,
+            1.0,
+            "0 < sigma_b <= 1",
+        )?;
         s.norm = 1.0 - 0.287 * gamma.ln();
         Ok(s)
     }
@@ -247,7 +259,7 @@ impl Spectrum {
         if !(omega > 0.0) {
             return 0.0;
         }
-        let w4 = (omega * omega) * (omega * omega);
+        let w4 = pow4(omega);
         let s = self.a / (w4 * omega) * (-self.b / w4).exp();
         if self.kind != SpectrumKind::Jonswap || self.gamma == 1.0 {
             return s;
@@ -284,7 +296,7 @@ impl Spectrum {
         }
         let f = |x: f64| {
             let w = wp / x;
-            w.powi(n as i32) * self.density(w) * wp / (x * x)
+            ipow(w, n) * self.density(w) * wp / (x * x)
         };
         if x_lo < 1.0 && x_hi > 1.0 {
             gauss_legendre(&f, x_lo, 1.0, PANELS) + gauss_legendre(&f, 1.0, x_hi, PANELS)
@@ -302,6 +314,24 @@ impl Spectrum {
     pub fn fraction_in(&self, omega_lo: f64, omega_hi: f64) -> f64 {
         self.moment(0, omega_lo, omega_hi) / self.m0()
     }
+}
+
+/// `x⁴` as `(x x)(x x)`. Not `powi`: LLVM may constant-fold `powi` with a different rounding
+/// than the runtime routine, so the same spectrum could differ in the last bits between call
+/// sites.
+#[inline(always)]
+fn pow4(x: f64) -> f64 {
+    (x * x) * (x * x)
+}
+
+/// `xⁿ` by repeated multiplication, left to right (deterministic, see [`pow4`]).
+#[inline]
+pub(crate) fn ipow(x: f64, n: u32) -> f64 {
+    let mut p = 1.0;
+    for _ in 0..n {
+        p *= x;
+    }
+    p
 }
 
 /// Beyond `x = ωp/ω = 6` every spectrum here is below `exp(−1.25 · 6⁴) ≈ 10⁻⁷⁰⁰`.
@@ -547,7 +577,10 @@ mod tests {
                 assert!(s.density(wp * f) < p, "{:?} at {f}", s.kind());
             }
         }
-        assert_eq!(Spectrum::bretschneider(1.0, 5.0).unwrap().density(-1.0), 0.0);
+        assert_eq!(
+            Spectrum::bretschneider(1.0, 5.0).unwrap().density(-1.0),
+            0.0
+        );
     }
 
     #[test]
