@@ -13,7 +13,8 @@
 //!    frequencies and phases from a seeded [`rng::Xoshiro256StarStar`]; mapped to the yaw moment
 //!    with the regular wave's factor F/f and to the model's time unit as a [`WaveForcing`].
 //! 3. [`crate::models::IrregularDuffing`]: Eq 17 with `F cos Ωt` replaced by that forcing.
-//! 4. [`stats`]: mean, RMS, significant amplitude, zero-up-crossing period, exceedance of a
+//! 4. [`SeaSpec`]: a config's `[wave]` table as one value (spectrum, heading, realisation).
+//! 5. [`stats`]: mean, RMS, significant amplitude, zero-up-crossing period, exceedance of a
 //!    time series.
 //!
 //! Conventions (see `docs/waves.md`): angular frequencies in rad/s, heights in metres, time in
@@ -23,10 +24,12 @@
 
 pub mod realisation;
 pub mod rng;
+pub mod sea;
 pub mod spectrum;
 pub mod stats;
 
 pub use realisation::{Realisation, RealisationOptions, WaveForcing};
+pub use sea::SeaSpec;
 pub use spectrum::{
     Encounter, EncounterSpectrum, GRAVITY, Spectrum, SpectrumKind, significant_height_of_band,
 };
@@ -82,6 +85,24 @@ pub enum WaveError {
         omega_turn: f64,
         /// The upper cut-off asked for, rad/s.
         omega_max: f64,
+    },
+    /// A parameter the chosen spectrum needs is missing.
+    #[error("spectrum = \"{spectrum}\" needs {name}; allowed: {name} > 0")]
+    MissingParameter {
+        /// The missing key.
+        name: &'static str,
+        /// The spectrum.
+        spectrum: &'static str,
+    },
+    /// A parameter the chosen spectrum does not take.
+    #[error("{name} does not apply to spectrum = \"{spectrum}\"; allowed: {allowed}")]
+    NotApplicable {
+        /// The key given.
+        name: &'static str,
+        /// The spectrum.
+        spectrum: &'static str,
+        /// What to do instead.
+        allowed: &'static str,
     },
     /// A sea state whose band has no representative height (the open top band).
     #[error(
