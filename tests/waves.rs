@@ -8,7 +8,8 @@ use yawdyn::analysis::spectrum::{SpectrumOptions, power_spectrum};
 use yawdyn::integrate::{
     AdaptiveOptions, Dopri5, DriveOptions, OdeSystem, Rk4, Sampler, State, Stepper, integrate,
 };
-use yawdyn::models::{Duffing, DuffingParams, IrregularDuffing};
+use yawdyn::models::{Duffing, DuffingParams, IrregularDuffing, IrregularReducedYaw, ReducedYaw};
+use yawdyn::ship::{Autopilot, Chain, ChainOptions, ManeuveringCurve, PdLaw, Ship};
 use yawdyn::waves::{
     Encounter, EncounterSpectrum, GRAVITY, Realisation, RealisationOptions, Spectrum, WaveError,
     WaveForcing, response_stats, significant_height_of_band,
@@ -31,10 +32,32 @@ fn simpson(f: impl Fn(f64) -> f64, a: f64, b: f64, n: usize) -> f64 {
     s * h / 3.0
 }
 
-/// The samples `y(t_k)` of the first component of `sys` from rest, `t_k = t_first + k dt`.
+/// The states at `t_k = t_first + k dt`, `k < count`, of `sys` from rest at `t = 0`.
 fn trajectory<S: OdeSystem<2>, St: Stepper<2>>(
     sys: &S,
     stepper: &mut St,
+    t_first: f64,
+    dt: f64,
+    count: usize,
+) -> Vec<State<2>> {
+    sample(sys, stepper, State::<2>::zeros(), t_first, dt, count)
+}
+
+/// The states at `t_k = k dt`, `k < count`, of `sys` from `x0` at `t = 0`.
+fn trajectory_from<S: OdeSystem<2>, St: Stepper<2>>(
+    sys: &S,
+    stepper: &mut St,
+    x0: State<2>,
+    dt: f64,
+    count: usize,
+) -> Vec<State<2>> {
+    sample(sys, stepper, x0, 0.0, dt, count)
+}
+
+fn sample<S: OdeSystem<2>, St: Stepper<2>>(
+    sys: &S,
+    stepper: &mut St,
+    x0: State<2>,
     t_first: f64,
     dt: f64,
     count: usize,
@@ -45,7 +68,7 @@ fn trajectory<S: OdeSystem<2>, St: Stepper<2>>(
         sys,
         stepper,
         0.0,
-        &State::<2>::zeros(),
+        &x0,
         t_end,
         &mut obs,
         &DriveOptions::default(),
@@ -412,6 +435,127 @@ fn one_component_reproduces_regular_duffing() {
     assert!(a.iter().map(|x| x[0].abs()).fold(0.0, f64::max) > 0.01);
     let x = State::<2>::new(0.3, -0.1);
     assert_eq!(regular.jacobian(&x), irregular.jacobian(&x));
+}
+
+#[test]
+fn one_component_reproduces_regular_eq15() {
+    let regular = ReducedYaw {
+        a: [1.1, 0.45, 0.8, 0.05, 2.0, 0.01],
+        f: 0.5,
+        omega_bar: 0.9,
+    };
+    let wave = Realisation::regular(0.5, 0.9)
+        .unwrap()
+        .forcing(1.0, 1.0)
+        .unwrap();
+    let irregular = IrregularReducedYaw::new(&regular, wave);
+    let period = TAU / 0.9;
+    let a = trajectory(
+        &regular,
+        &mut Rk4::new(period / 64.0).unwrap(),
+        0.0,
+        period / 8.0,
+        401,
+    );
+    let b = trajectory(
+        &irregular,
+        &mut Rk4::new(period / 64.0).unwrap(),
+        0.0,
+        period / 8.0,
+        401,
+    );
+    let worst = a
+        .iter()
+        .zip(&b)
+        .map(|(a, b)| (a - b).amax())
+        .fold(0.0, f64::max);
+    assert!(worst <= 1e-12, "{worst}");
+    assert!(a.iter().map(|x| x[0].abs()).fold(0.0, f64::max) > 0.01);
+}
+
+/// The paper's container ship and autopilot (the chain of Tables 1-2).
+fn paper_chain() -> (Ship, Chain) {
+    let text = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/ships/container-paper.toml"),
+    )
+    .unwrap();
+    let ship: Ship = toml::from_str(&text).unwrap();
+    let ap = Autopilot {
+        kp: 1.9,
+        kd: 0.1986,
+        law: PdLaw::Paper,
+    };
+    let chain = Chain::new(
+        &ship,
+        &ap,
+        &ManeuveringCurve::PAPER,
+        &ChainOptions::default(),
+    )
+    .unwrap();
+    (ship, chain)
+}
+
+#[test]
+fn eq15_and_eq17_agree_under_the_same_irregular_sea() {
+    // One physical sea (JONSWAP, Hs = 3.2 m "rough", Tp = 10 s, head seas at the ship's
+    // 15 m/s), given to Eq 15 in the prime time t' = t_s U/L with factor 1 (its right side is
+    // the wave amplitude), and to Eq 17 in t = sqrt(b11) t' with factor F/f. Eq 17 is Eq 15
+    // rescaled exactly (r = y / a15^(1/3) - a14/(3 a15)), so r(t') = r_from_y(y(sqrt(b11) t')).
+    let (ship, chain) = paper_chain();
+    let sea = Spectrum::jonswap(3.2, 10.0, 3.3).unwrap();
+    let r = Realisation::from_spectrum(
+        &sea,
+        &RealisationOptions {
+            components: 50,
+            seed: 1,
+            ..Default::default()
+        },
+    )
+    .unwrap()
+    .encountered(&Encounter::new(ship.speed_mps, 180.0).unwrap());
+    let tu = ship.time_unit_s();
+    let w = chain.duffing.omega;
+    let red = &chain.reduced;
+    let eq15 =
+        IrregularReducedYaw::new(&ReducedYaw::new(red, 0.0, 1.0), r.forcing(1.0, tu).unwrap());
+    let eq17 = IrregularDuffing::new(
+        chain.duffing_params(0.0),
+        r.forcing(chain.duffing.F_per_f, tu / w).unwrap(),
+    );
+    let opts = AdaptiveOptions {
+        rtol: 1e-11,
+        atol: 1e-13,
+        ..Default::default()
+    };
+    // Both from the equilibrium-free start y = 0, y' = 0 <-> r = r_from_y(0), r' = 0.
+    let count = 201;
+    let dt_prime = 0.25; // 0.25 L/U = 2.9 s
+    let x0 = State::<2>::new(red.r_from_y(0.0), 0.0);
+    let a = trajectory_from(&eq15, &mut Dopri5::new(opts).unwrap(), x0, dt_prime, count);
+    let b = trajectory_from(
+        &eq17,
+        &mut Dopri5::new(opts).unwrap(),
+        State::<2>::zeros(),
+        dt_prime * w,
+        count,
+    );
+    let scale = a.iter().map(|x| x[0].abs()).fold(0.0, f64::max);
+    let worst = a
+        .iter()
+        .zip(&b)
+        .map(|(a, b)| (a[0] - red.r_from_y(b[0])).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        worst < 1e-9 * scale,
+        "max |r15 - r17| = {worst} (scale {scale})"
+    );
+    // The sea moves the ship: r varies by more than 1e-3 (prime units).
+    let (lo, hi) = a
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), x| {
+            (l.min(x[0]), h.max(x[0]))
+        });
+    assert!(hi - lo > 1e-3, "{lo} .. {hi}");
 }
 
 #[test]

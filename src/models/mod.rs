@@ -2,12 +2,13 @@
 //!
 //! - [`Duffing`]: the nondimensional Duffing-like yaw oscillator, Eq 17;
 //! - [`ReducedYaw`]: the dimensional reduced yaw-rate model in `r`, Eq 15;
-//! - [`IrregularDuffing`]: Eq 17 forced by an irregular sea ([`crate::waves`]);
+//! - [`IrregularDuffing`], [`IrregularReducedYaw`]: Eq 17 and Eq 15 forced by an irregular sea
+//!   ([`crate::waves`]);
 //! - [`NomotoPd`]: the linear Nomoto model under the PD autopilot, Eq 10 (in `r`, ERRATA 4),
 //!   with the same wave moment, for comparison.
 //!
 //! All are two-dimensional (`x = [y, y']` or `[r, r']`) and forced by `f cos(Ω t)`, except
-//! [`IrregularDuffing`], forced by a sum of such waves.
+//! the irregular models, forced by a sum of such waves.
 
 mod duffing;
 mod irregular;
@@ -15,7 +16,7 @@ mod nomoto_pd;
 mod reduced;
 
 pub use duffing::{Duffing, DuffingParams};
-pub use irregular::IrregularDuffing;
+pub use irregular::{IrregularDuffing, IrregularReducedYaw};
 pub use nomoto_pd::NomotoPd;
 pub use reduced::ReducedYaw;
 

@@ -82,9 +82,11 @@ pub struct Realisation {
     pub omega: Vec<f64>,
     /// Phases `φ_i`, rad.
     pub phase: Vec<f64>,
-    /// The cut-off range `[ω_min, ω_max]` used (the frequency itself for a regular wave).
+    /// The cut-off range `[ω_min, ω_max]` used (the frequency itself for a regular wave); after
+    /// [`Realisation::encountered`], the range of encounter frequencies it maps to.
     pub omega_range: (f64, f64),
-    /// The band width `Δω`, rad/s (0 for a regular wave).
+    /// The band width `Δω` in wave frequency, rad/s (0 for a regular wave; unchanged by
+    /// [`Realisation::encountered`]).
     pub d_omega: f64,
 }
 
@@ -212,9 +214,7 @@ impl Realisation {
                 *w = we;
             }
         }
-        let (lo, hi) = self.omega_range;
-        let (a, b) = (encounter.omega_e(lo).abs(), encounter.omega_e(hi).abs());
-        out.omega_range = (a.min(b), a.max(b));
+        out.omega_range = encounter_range(encounter, self.omega_range);
         out
     }
 
@@ -242,6 +242,22 @@ impl Realisation {
             phase: self.phase.clone(),
         })
     }
+}
+
+/// The range of `|ω_e(ω)|` over `ω ∈ [lo, hi]`: the ends, plus the turning point
+/// `ω* = g/(2U cos β)` (the maximum of `ω_e`) and the zero `ω = 2ω*` when inside.
+fn encounter_range(e: &Encounter, (lo, hi): (f64, f64)) -> (f64, f64) {
+    let (a, b) = (e.omega_e(lo).abs(), e.omega_e(hi).abs());
+    let (mut min, mut max) = (a.min(b), a.max(b));
+    if let Some(turn) = e.turning_frequency() {
+        if turn > lo && turn < hi {
+            max = max.max(e.omega_e(turn));
+        }
+        if 2.0 * turn > lo && 2.0 * turn < hi {
+            min = 0.0;
+        }
+    }
+    (min, max)
 }
 
 /// `Σ a_i cos(ω_i t + φ_i)` in index order, starting from 0.
@@ -314,6 +330,13 @@ impl WaveForcing {
         sum_of_cosines(&self.amplitude, &self.omega, &self.phase, t)
     }
 
+    /// The largest `|ω_i|`: a fixed-step method must resolve it (for RK4, `|R(i h ω)| =
+    /// 1 − (h ω)⁶/144`, so `h ω_max = 0.5` loses about 1.4·10⁻³ of the amplitude per period of
+    /// the fastest component).
+    pub fn max_omega(&self) -> f64 {
+        self.omega.iter().fold(0.0, |m, w| m.max(w.abs()))
+    }
+
     /// The one-sided forcing power `Σ F_i²/2` (its variance).
     pub fn variance(&self) -> f64 {
         self.amplitude.iter().map(|a| 0.5 * a * a).sum()
@@ -323,6 +346,7 @@ impl WaveForcing {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::waves::GRAVITY;
 
     #[test]
     fn frequencies_lie_one_per_band() {
@@ -356,5 +380,17 @@ mod tests {
         for t in [0.3, 2.0] {
             assert!((m.elevation(t) - (we * t).cos()).abs() < 1e-14);
         }
+        // Over [0.1, 3] rad/s the turning point 0.49 and the zero 0.98 are inside.
+        let (lo, hi) = encounter_range(&e, (0.1, 3.0));
+        assert_eq!(lo, 0.0);
+        assert_eq!(
+            hi,
+            e.omega_e(3.0).abs().max(e.omega_e(0.5 * GRAVITY / 10.0))
+        );
+        let head = Encounter::new(10.0, 180.0).unwrap();
+        assert_eq!(
+            encounter_range(&head, (0.1, 3.0)),
+            (head.omega_e(0.1), head.omega_e(3.0))
+        );
     }
 }
