@@ -26,8 +26,9 @@
 //!   `S_J(ω) = A_γ S_B(ω) γ^r`, `r = exp(−(ω − ωp)² / (2 σ² ωp²))`, `σ = σa` (default 0.07)
 //!   for `ω ≤ ωp` and `σb` (default 0.09) above, with `S_B` the Bretschneider spectrum of the
 //!   same `Hs`, `ωp` and the normalising factor `A_γ = 1 − 0.287 ln γ`. The normalisation is
-//!   approximate: `4 sqrt(m0)` is within about 1 % of `Hs` for `1 ≤ γ ≤ 7` (tested); `γ = 1`
-//!   is Bretschneider exactly; the JONSWAP mean is `γ = 3.3`.
+//!   approximate: `4 sqrt(m0)` is within about 1 % of `Hs` for `1 ≤ γ ≤ 7` (tested; 3.5 % low
+//!   at the largest accepted `γ = 10`); [`Spectrum::with_exact_hs`] rescales it so that
+//!   `4 sqrt(m0) = Hs`. `γ = 1` is Bretschneider exactly; the JONSWAP mean is `γ = 3.3`.
 //!
 //! # Moments
 //!
@@ -225,6 +226,17 @@ impl Spectrum {
         } else {
             1.0
         })
+    }
+
+    /// The same spectrum scaled by `Hs² / (16 m0)`, so that `4 sqrt(m0) = Hs` to quadrature
+    /// accuracy (a no-op up to rounding for Pierson–Moskowitz and Bretschneider; for JONSWAP
+    /// it replaces the approximate `A_γ`).
+    pub fn with_exact_hs(self) -> Self {
+        let scale = self.hs * self.hs / (16.0 * self.m0());
+        Self {
+            a: self.a * scale,
+            ..self
+        }
     }
 
     /// Which spectrum this is.
@@ -590,6 +602,19 @@ mod tests {
         for w in [0.3, 0.7, 0.785, 1.0, 2.0] {
             assert_eq!(j.density(w), b.density(w));
         }
+    }
+
+    #[test]
+    fn exact_hs_normalisation() {
+        let j = Spectrum::jonswap(2.5, 9.0, 10.0).unwrap();
+        let hs = 4.0 * j.m0().sqrt();
+        assert!(hs < 0.97 * 2.5, "{hs}");
+        let e = j.with_exact_hs();
+        assert!((4.0 * e.m0().sqrt() / 2.5 - 1.0).abs() < 1e-12);
+        // The shape is kept: the ratio of densities is constant.
+        let r = e.density(0.5) / j.density(0.5);
+        assert!((e.density(1.2) / j.density(1.2) / r - 1.0).abs() < 1e-12);
+        assert_eq!(e.peak_frequency(), j.peak_frequency());
     }
 
     #[test]
