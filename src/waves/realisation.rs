@@ -2,8 +2,8 @@
 //!
 //! # The realisation
 //!
-//! The elevation is the sum of `N` cosines (the random-phase model; e.g. Fossen 2021,
-//! Sec 10.2.4; Tucker et al. 1984):
+//! The elevation is the sum of `N` cosines (the deterministic-amplitude random-phase model;
+//! e.g. Fossen 2021, Sec 10.2):
 //!
 //! ```text
 //! η(t) = Σ_{i<N} a_i cos(ω_i t + φ_i),   a_i = sqrt(2 S(ω_i) Δω),   Δω = (ω_max − ω_min)/N
@@ -18,6 +18,12 @@
 //! [`Xoshiro256StarStar::seed_from_u64`]`(seed)`, drawn in the order `u_0, v_0, u_1, v_1, …`,
 //! so the frequencies and phases are bit-identical on every platform (the amplitudes go
 //! through `exp` and `powf`, which the platform's libm rounds; identical on one platform).
+//!
+//! The amplitudes are not random (only the phases and the positions within the bands are), so
+//! the variance `Σ a_i²/2` hardly varies between seeds; Tucker, Challenor & Carter ("Numerical simulation of a random sea: a
+//! common error and its effect upon wave group statistics", Appl. Ocean Res. 6(2), 1984) show
+//! that this under-represents the record-to-record scatter of wave-group statistics compared
+//! with Rayleigh-distributed amplitudes. Ensembles over seeds measure phase variability only.
 //!
 //! The default cut-off is `[0.5 ωp, 5 ωp]`, which holds more than 99.7 % of `m0` for every
 //! spectrum here (the `ω⁻⁵` tail above `5 ωp` holds `1 − exp(−1.25/625) ≈ 0.2 %` of the
@@ -358,6 +364,23 @@ mod tests {
             assert_eq!(band, i);
         }
         assert!(r.phase.iter().all(|p| (0.0..TAU).contains(p)));
+    }
+
+    #[test]
+    fn default_cutoff_holds_the_energy() {
+        for s in [
+            Spectrum::pierson_moskowitz(3.0).unwrap(),
+            Spectrum::bretschneider(3.0, 6.0).unwrap(),
+            Spectrum::jonswap(3.0, 12.0, 1.0).unwrap(),
+            Spectrum::jonswap(3.0, 12.0, 10.0).unwrap(),
+        ] {
+            let wp = s.peak_frequency();
+            let f = s.fraction_in(
+                DEFAULT_OMEGA_MIN_PER_PEAK * wp,
+                DEFAULT_OMEGA_MAX_PER_PEAK * wp,
+            );
+            assert!(f > 0.997 && f < 1.0, "{:?}: {f}", s.kind());
+        }
     }
 
     #[test]

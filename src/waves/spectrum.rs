@@ -12,7 +12,7 @@
 //!   at 19.5 m. One parameter: from the wind speed ([`Spectrum::pierson_moskowitz_wind`]), then
 //!   `Hs = 2 sqrt(α/β) U²/g ≈ 0.209 U²/g` and `ωp = (4β/5)^(1/4) g/U ≈ 0.877 g/U`; or from
 //!   `Hs` ([`Spectrum::pierson_moskowitz`]) with `B = 4A/Hs²` (≈ 3.11/Hs², Fossen 2021, Sec
-//!   10.2.1), so that `4 sqrt(m0) = Hs` exactly and `ωp = (4B/5)^(1/4)`.
+//!   10.2), so that `4 sqrt(m0) = Hs` exactly and `ωp = (4B/5)^(1/4)`.
 //! - **ITTC / Bretschneider** two-parameter spectrum (15th ITTC 1978; Bretschneider 1959), in
 //!   terms of `Hs` and the peak period `Tp = 2π/ωp` ([`Spectrum::bretschneider`]):
 //!   `A = (5/16) Hs² ωp⁴`, `B = (5/4) ωp⁴`. Then `m0 = A/(4B) = Hs²/16` exactly. (The ITTC's
@@ -21,7 +21,7 @@
 //! - **JONSWAP** (Hasselmann et al., "Measurements of wind-wave growth and swell decay during
 //!   the Joint North Sea Wave Project (JONSWAP)", Dtsch. Hydrogr. Z. A8(12), 1973), in the
 //!   `Hs`, `Tp` form of DNV-RP-C205 (2010, Sec 3.5.5) and Fossen, *Handbook of Marine Craft
-//!   Hydrodynamics and Motion Control*, 2nd ed. (2021), Sec 10.2.1
+//!   Hydrodynamics and Motion Control*, 2nd ed. (2021), Sec 10.2
 //!   ([`Spectrum::jonswap`]):
 //!   `S_J(ω) = A_γ S_B(ω) γ^r`, `r = exp(−(ω − ωp)² / (2 σ² ωp²))`, `σ = σa` (default 0.07)
 //!   for `ω ≤ ωp` and `σb` (default 0.09) above, with `S_B` the Bretschneider spectrum of the
@@ -42,7 +42,7 @@
 //! # Encounter frequency
 //!
 //! A ship at speed `U` on heading β relative to the waves meets a wave of frequency ω (deep
-//! water, wave number `k = ω²/g`) at `ω_e = ω − ω² U cos β / g` (Fossen 2021, Sec 10.2.3).
+//! water, wave number `k = ω²/g`) at `ω_e = ω − ω² U cos β / g` (Fossen 2021, Sec 10.2).
 //! β = 180° is **head seas** (waves from ahead, `ω_e > ω`), 0° **following seas**, 90° beam
 //! seas. `dω_e/dω = 1 − 2 ω U cos β / g`; energy is conserved, `S_e(ω_e) dω_e = S(ω) dω`, so
 //! `S_e(ω_e) = S(ω) / |1 − 2 ω U cos β / g|` ([`EncounterSpectrum`]).
