@@ -613,6 +613,52 @@ fn linear_oscillator_variance_matches_transfer_function() {
         rel(var, integral) < 2.0 * sigma + 0.03,
         "{var} vs {integral}"
     );
+
+    // The response spectrum against |H|² S_F, band by band. Each band is a run of the
+    // realisation's own bands [lo + j Δω, lo + (j+1) Δω), j in ja..jb, so that
+    // - the sampled power equals the realisation's own Σ |H(ω_j)|² a_j²/2 (the record resolves
+    //   every component: Hann leakage across a band edge needs a component within two bins of
+    //   it), and
+    // - that sum, Σ g(ω_j) Δω with g = |H|² S_F and ω_j uniform in band j, is an unbiased
+    //   estimate of ∫ g over the band with variance Σ Δω² Var_j(g): its sampling error.
+    // S_F is the encounter spectrum at rest in model units (F/f = 1, T = 1 s). (Found: sampled
+    // = own to 1e-5; own - target within 2 sigma. Over 400 seeds the sums are unbiased to
+    // 0.07 %.)
+    let t: Vec<f64> = (0..count).map(|k| 200.0 + k as f64 * dt).collect();
+    let sp = power_spectrum(&t, &y, 1.0, &SpectrumOptions::default()).unwrap();
+    let es = EncounterSpectrum::new(s, Encounter::at_rest(), hi).unwrap();
+    let g = |w: f64| h2(w) * es.forcing_density(w, 1.0, 1.0);
+    let dw = r.d_omega;
+    let edge = |j: usize| lo + j as f64 * dw;
+    for (ja, jb) in [(0, 17), (17, 26), (26, 32), (32, 40), (40, 70), (70, 200)] {
+        let (a, b) = (edge(ja), edge(jb));
+        let sampled: f64 = sp
+            .omega
+            .iter()
+            .zip(&sp.power)
+            .filter(|(w, _)| **w >= a && **w < b)
+            .map(|(_, p)| p)
+            .sum();
+        let own: f64 = (ja..jb)
+            .map(|j| 0.5 * r.amplitude[j] * r.amplitude[j] * h2(r.omega[j]))
+            .sum();
+        assert!(
+            rel(sampled, own) < 1e-3,
+            "band {a:.3}..{b:.3}: {sampled} vs {own}"
+        );
+        let (mut target, mut var) = (0.0, 0.0);
+        for j in ja..jb {
+            let mean = simpson(g, edge(j), edge(j + 1), 64) / dw;
+            let mean_sq = simpson(|w| g(w) * g(w), edge(j), edge(j + 1), 64) / dw;
+            target += mean * dw;
+            var += dw * dw * (mean_sq - mean * mean).max(0.0);
+        }
+        let sigma = var.sqrt();
+        assert!(
+            (own - target).abs() < 4.0 * sigma + 1e-6 * target,
+            "band {a:.3}..{b:.3}: {own} vs {target} +- {sigma}"
+        );
+    }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -760,4 +806,16 @@ fn bad_parameters_give_typed_errors() {
     );
     let r = Realisation::regular(1.0, 1.0).unwrap();
     assert_invalid(r.forcing(1.0, 0.0).unwrap_err(), "seconds_per_model_time");
+}
+
+#[test]
+fn forcing_density_scales_with_units() {
+    // ∫ S_F dω_m = k² m0 whatever the time unit T, and S_F(ω_m) = k² S(ω_m/T)/T.
+    let s = Spectrum::bretschneider(2.0, 8.0).unwrap();
+    let es = EncounterSpectrum::new(s, Encounter::at_rest(), 4.0).unwrap();
+    let m0 = s.moment(0, 0.0, 4.0);
+    for (k, t) in [(1.0, 1.0), (0.0716, 2.5), (3.0, 0.1)] {
+        let total = simpson(|w| es.forcing_density(w, k, t), 0.0, 4.0 * t, 20_000);
+        assert!(rel(total, k * k * m0) < 1e-6, "k {k} T {t}: {total}");
+    }
 }

@@ -506,6 +506,23 @@ impl EncounterSpectrum {
         self.encounter.omega_e(self.omega_max)
     }
 
+    /// The forcing spectrum a model sees, in its own units: with `k` the force per metre of
+    /// wave amplitude (F/f) and `T` the model's time unit in seconds, the model frequency
+    /// `ω_m = T ω_e` and `S_F(ω_m) = k² S_e(ω_m / T) / T`, so that `∫ S_F dω_m = k² ∫ S_e dω_e`
+    /// (the variance of [`crate::waves::WaveForcing`] in expectation). A linear model's response
+    /// spectrum is `|H(ω_m)|² S_F(ω_m)`; a sampled one is
+    /// [`crate::analysis::spectrum::Spectrum`]'s `power / d_omega`.
+    pub fn forcing_density(
+        &self,
+        omega_model: f64,
+        force_per_amplitude: f64,
+        seconds_per_model_time: f64,
+    ) -> f64 {
+        let k = force_per_amplitude;
+        let t = seconds_per_model_time;
+        k * k * self.density(omega_model / t) / t
+    }
+
     /// `S_e(ω_e)`, m² s/rad; 0 outside `(0, ω_e(omega_max)]`.
     pub fn density(&self, omega_e: f64) -> f64 {
         match self.encounter.omega_from_encounter(omega_e) {
