@@ -55,7 +55,7 @@ pub const DEFAULT_OMEGA_MIN_PER_PEAK: f64 = 0.5;
 pub const DEFAULT_OMEGA_MAX_PER_PEAK: f64 = 5.0;
 
 /// How a spectrum is realised.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct RealisationOptions {
     /// Number of components `N` (1 ..= 100 000). Default 200.
     pub components: usize,
@@ -80,7 +80,7 @@ impl Default for RealisationOptions {
 
 /// A realised sea: `N` components with amplitudes (m), frequencies (rad/s) and phases (rad),
 /// in flat vectors (the order of the sum is the order here).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Realisation {
     /// Amplitudes `a_i`, m.
     pub amplitude: Vec<f64>,
@@ -278,7 +278,7 @@ fn sum_of_cosines(a: &[f64], w: &[f64], p: &[f64], t: f64) -> f64 {
 
 /// An irregular forcing in a model's own units, `F(t) = Σ F_i cos(ω_i t + φ_i)`, in flat
 /// vectors owned by the model. Evaluating it costs `N` cosines (O(N)) and allocates nothing.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct WaveForcing {
     /// Amplitudes `F_i` (model force units).
     pub amplitude: Vec<f64>,

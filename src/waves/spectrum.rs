@@ -99,7 +99,10 @@ impl SpectrumKind {
     }
 }
 
-/// A validated wave spectrum; see the [module docs](self) for the formulas.
+/// A validated wave spectrum; see the [module docs](self) for the formulas. One struct for all
+/// three (they share the shape `A ω⁻⁵ exp(−B ω⁻⁴)`; [`SpectrumKind`] says which, and only
+/// JONSWAP multiplies by its peak enhancement), so that `density` is one branch-light function
+/// and the data — not a trait object — selects the spectrum.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Spectrum {
     kind: SpectrumKind,
@@ -263,6 +266,11 @@ impl Spectrum {
     /// JONSWAP's peak enhancement γ (1 for the others).
     pub fn gamma(&self) -> f64 {
         self.gamma
+    }
+
+    /// JONSWAP's widths `(σa, σb)` (the defaults for the others, where they are unused).
+    pub fn sigmas(&self) -> (f64, f64) {
+        (self.sigma_a, self.sigma_b)
     }
 
     /// The spectral density `S(ω)`, m² s/rad; 0 for `ω ≤ 0`.
@@ -632,6 +640,27 @@ mod tests {
         let r = e.density(0.5) / j.density(0.5);
         assert!((e.density(1.2) / j.density(1.2) / r - 1.0).abs() < 1e-12);
         assert_eq!(e.peak_frequency(), j.peak_frequency());
+    }
+
+    #[test]
+    fn kind_names_parse() {
+        #[derive(serde::Deserialize)]
+        struct W {
+            spectrum: SpectrumKind,
+        }
+        let parse =
+            |t: &str| toml::from_str::<W>(&format!("spectrum = \"{t}\"")).map(|w| w.spectrum);
+        for k in [
+            SpectrumKind::PiersonMoskowitz,
+            SpectrumKind::Bretschneider,
+            SpectrumKind::Jonswap,
+        ] {
+            assert_eq!(parse(k.name()).unwrap(), k);
+        }
+        assert_eq!(parse("ittc").unwrap(), SpectrumKind::Bretschneider);
+        assert_eq!(parse("pm").unwrap(), SpectrumKind::PiersonMoskowitz);
+        let e = parse("jonswop").unwrap_err().to_string();
+        assert!(e.contains("jonswap") && e.contains("bretschneider"), "{e}");
     }
 
     #[test]
