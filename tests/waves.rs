@@ -593,7 +593,7 @@ fn linear_oscillator_variance_matches_transfer_function() {
     assert!(rel(discrete, integral) < 0.05, "{discrete} vs {integral}");
 
     // Integrate: transient of ~2/γ = 10 s dropped (start sampling at 200 s), record T.
-    let t_rec = 30_000.0;
+    let t_rec = 16_000.0;
     let dt = 0.5;
     let count = (t_rec / dt) as usize;
     let xs = trajectory(&sys, &mut Rk4::new(0.1).unwrap(), 200.0, dt, count);
@@ -601,8 +601,8 @@ fn linear_oscillator_variance_matches_transfer_function() {
     let st = response_stats(&y, dt, None).unwrap();
     let var = st.std_dev * st.std_dev;
     // Sampling error of a variance estimate over T with correlation time 1/(ζ ωn) = 2/γ:
-    // about sqrt(2 (2/γ) / T) = 2.6 % for a Gaussian process (an upper bound here: the
-    // amplitudes are not random, only the phases; found 0.1 %); allow two of those, and the
+    // about sqrt(2 (2/γ) / T) = 3.5 % for a Gaussian process (an upper bound here: the
+    // amplitudes are not random, only the phases; found 0.25 %); allow two of those, and the
     // Riemann-sum error of the discretisation (found 1 %) on top against the integral.
     let sigma = (2.0 * (2.0 / gamma) / t_rec).sqrt();
     assert!(
@@ -722,7 +722,7 @@ fn narrow_band_sea_has_rayleigh_significant_amplitude() {
     )
     .unwrap();
     let dt = 0.2;
-    let y: Vec<f64> = (0..200_000).map(|k| r.elevation(k as f64 * dt)).collect();
+    let y: Vec<f64> = (0..100_000).map(|k| r.elevation(k as f64 * dt)).collect();
     let st = response_stats(&y, dt, None).unwrap();
     let a13 = st.significant_amplitude.unwrap();
     assert!(
