@@ -20,10 +20,11 @@
 //! through `exp` and `powf`, which the platform's libm rounds; identical on one platform).
 //!
 //! The amplitudes are not random (only the phases and the positions within the bands are), so
-//! the variance `Σ a_i²/2` hardly varies between seeds; Tucker, Challenor & Carter ("Numerical simulation of a random sea: a
-//! common error and its effect upon wave group statistics", Appl. Ocean Res. 6(2), 1984) show
-//! that this under-represents the record-to-record scatter of wave-group statistics compared
-//! with Rayleigh-distributed amplitudes. Ensembles over seeds measure phase variability only.
+//! the variance `Σ a_i²/2` hardly varies between seeds. Tucker, Challenor & Carter
+//! ("Numerical simulation of a random sea: a common error and its effect upon wave group
+//! statistics", Appl. Ocean Res. 6(2), 1984) show that this under-represents the
+//! record-to-record scatter of wave-group statistics compared with Rayleigh-distributed
+//! amplitudes: ensembles over seeds measure the phase variability only.
 //!
 //! The default cut-off is `[0.5 ωp, 5 ωp]`, which holds more than 99.7 % of `m0` for every
 //! spectrum here (the `ω⁻⁵` tail above `5 ωp` holds `1 − exp(−1.25/625) ≈ 0.2 %` of the
