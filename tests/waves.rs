@@ -819,3 +819,26 @@ fn forcing_density_scales_with_units() {
         assert!(rel(total, k * k * m0) < 1e-6, "k {k} T {t}: {total}");
     }
 }
+
+#[test]
+fn irregular_jacobian_matches_finite_differences() {
+    let s = Spectrum::jonswap(2.0, 8.0, 3.3).unwrap();
+    let r = Realisation::from_spectrum(&s, &RealisationOptions::default()).unwrap();
+    let sys = IrregularDuffing::new(paper_params(), r.forcing(0.0716, 1.0).unwrap());
+    for (t, y, v) in [(0.0, 0.1, -0.2), (13.7, 1.5, 0.4), (250.0, -2.0, 1.0)] {
+        let x = State::<2>::new(y, v);
+        let j = sys.jacobian(&x);
+        let h = 1e-6;
+        for c in 0..2 {
+            let mut dx = State::<2>::zeros();
+            dx[c] = h;
+            let fd = (sys.rhs(t, &(x + dx)) - sys.rhs(t, &(x - dx))) / (2.0 * h);
+            for row in 0..2 {
+                assert!(
+                    (fd[row] - j[(row, c)]).abs() < 1e-8,
+                    "({row}, {c}) at t = {t}"
+                );
+            }
+        }
+    }
+}
