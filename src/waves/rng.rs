@@ -7,6 +7,12 @@
 //! - [`Xoshiro256StarStar`] (Blackman & Vigna, "Scrambled linear pseudorandom number
 //!   generators", ACM TOMS 47(4), 2021): the generator itself, period 2^256 − 1.
 //!
+//! Why our own and not `rand` + `rand_chacha`: about 40 lines with published reference outputs
+//! (tested) against two new dependencies whose stream for a given seed is only stable within a
+//! major version (`rand`'s `seed_from_u64` and float conversion have changed before); a wave
+//! record must stay the same bytes across releases. Statistical quality is ample for phases
+//! (xoshiro256** passes BigCrush); nothing here needs a cryptographic generator.
+//!
 //! Both use only wrapping integer arithmetic, shifts and rotations, so a seed gives the same
 //! stream, bit for bit, on every platform. [`Xoshiro256StarStar::next_f64`] maps the top 53 bits
 //! to `[0, 1)` exactly (`(x >> 11) · 2^-53`), so the derived doubles are platform-independent
