@@ -32,3 +32,4 @@ pub mod run;
 pub mod ship;
 pub mod simd;
 pub mod sweep;
+pub mod waves;
