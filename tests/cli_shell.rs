@@ -254,3 +254,75 @@ fn version_names_the_version_and_the_commit_of_a_checkout() {
         _ => eprintln!("not a git checkout of this package; commit check skipped"),
     }
 }
+
+#[test]
+fn set_overrides_a_key_for_every_config_command() {
+    // A bad value: exit 2, the message naming --set, nothing written.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o");
+    for (cmd, cfg, set, needle) in [
+        (
+            "simulate",
+            "configs/paper/fig5bcd.toml",
+            "forcing.omega=-1",
+            "--set forcing.omega=-1: key `forcing.omega`: -1 is out of range",
+        ),
+        (
+            "sweep",
+            "configs/paper/fig6b.toml",
+            "sweep.pionts=3",
+            "--set sweep.pionts=3: key `sweep.pionts`: unknown field `pionts`",
+        ),
+        (
+            "hbm",
+            "configs/paper/fig3.toml",
+            "hbm.method=triple",
+            "--set hbm.method=triple",
+        ),
+        (
+            "turn",
+            "configs/abkowitz/turn-paper.toml",
+            "turn.rudder_max_deg=95",
+            "--set turn.rudder_max_deg=95",
+        ),
+        (
+            "params",
+            "configs/paper/table2.toml",
+            "omega",
+            "is not KEY=VALUE",
+        ),
+    ] {
+        let mut c = yawdyn();
+        c.args([cmd, repo(cfg).to_str().unwrap(), "--set", set]);
+        if cmd != "params" {
+            c.arg("-o").arg(&out);
+        }
+        let o = c.output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{cmd} --set {set}: {err}");
+        assert!(err.contains(needle), "{cmd} --set {set}: {err}");
+        assert!(!out.exists(), "{cmd} --set {set} wrote {}", out.display());
+    }
+    // A good value changes the run: the Eq 17 parameters of a ship-derived config follow
+    // ship.coefficients (into the ship file) and the wave.
+    let base = stdout_of(&[
+        "params",
+        repo("configs/paper/table2.toml").to_str().unwrap(),
+        "--json",
+    ]);
+    let set = stdout_of(&[
+        "params",
+        repo("configs/paper/table2.toml").to_str().unwrap(),
+        "--json",
+        "--set",
+        "ship.coefficients.N_r=-0.0025",
+        "--set",
+        "wave.sea_state=moderate",
+    ]);
+    let (b, s): (serde_json::Value, serde_json::Value) = (
+        serde_json::from_str(&base).unwrap(),
+        serde_json::from_str(&set).unwrap(),
+    );
+    assert_ne!(b["nomoto"]["T1"], s["nomoto"]["T1"], "{set}");
+    assert_ne!(b["duffing"]["F"], s["duffing"]["F"], "{set}");
+}

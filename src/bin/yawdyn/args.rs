@@ -33,6 +33,16 @@ Exit status:
 #[command(name = "yawdyn", version = VERSION, long_version = LONG_VERSION, about, long_about = None)]
 #[command(after_long_help = AFTER_LONG_HELP)]
 pub struct Cli {
+    /// Override a config key by its dotted path, validated as the file is (repeatable):
+    /// `--set forcing.omega=0.3255`, `--set sweep.points=200`, `--set integrator.method=rk4`,
+    /// `--set ship.coefficients.N_r=-0.0017` (into the ship file a [ship] table names).
+    #[arg(
+        long = "set",
+        value_name = "KEY=VALUE",
+        global = true,
+        allow_hyphen_values = true
+    )]
+    pub set: Vec<String>,
     /// The subcommand.
     #[command(subcommand)]
     pub command: Command,

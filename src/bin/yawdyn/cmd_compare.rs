@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use yawdyn::abkowitz::{
     Abkowitz, CompareError, CompareOptions, Comparison, SurgeMode, Units, compare, plot,
 };
-use yawdyn::config::{self, Command, Common, Task};
+use yawdyn::config::{Command, Common, Task};
 use yawdyn::integrate::Rk4;
 use yawdyn::output::record::Producer;
 use yawdyn::output::{self, csv_bytes, num, write_atomic};
@@ -38,7 +38,7 @@ fn t3_name(t: T3Convention) -> &'static str {
 }
 
 pub fn run(a: &CompareArgs) -> Result<(), Failure> {
-    let loaded = config::load(&a.config, Command::Compare).map_err(input)?;
+    let loaded = crate::load_config(&a.config, Command::Compare)?;
     let Task::Compare {
         run,
         omega: omega17,

@@ -10,7 +10,7 @@ use anyhow::Context;
 use clap::Args;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
-use yawdyn::config::{self, Command, Common, HbmSpec, Task};
+use yawdyn::config::{Command, Common, HbmSpec, Task};
 use yawdyn::continuation::{ContinuationStats, SpecialKind};
 use yawdyn::hbm::{
     HbmError, Method, PeriodIntegrator, Response, frequency_response, output as hout, plot,
@@ -41,7 +41,7 @@ enum Level {
 }
 
 pub fn run(a: &HbmArgs) -> Result<(), Failure> {
-    let loaded = config::load(&a.config, Command::Hbm).map_err(input)?;
+    let loaded = crate::load_config(&a.config, Command::Hbm)?;
     let Task::Hbm { hbm: hs, .. } = &loaded.task else {
         unreachable!("a config loaded for hbm has an hbm task")
     };

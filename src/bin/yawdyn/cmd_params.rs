@@ -3,7 +3,7 @@
 use crate::args::ParamsArgs;
 use crate::{Failure, input};
 use serde_json::json;
-use yawdyn::config::{self, Command, ModelSpec, ParamsInput, Task, WaveSource};
+use yawdyn::config::{Command, ModelSpec, ParamsInput, Task, WaveSource};
 use yawdyn::models::DuffingParams;
 use yawdyn::ship::{Autopilot, Chain, ChainOptions, ManeuveringCurve, PdLaw, Ship, T3Convention};
 
@@ -22,7 +22,7 @@ struct ShipRun {
 }
 
 pub fn run(a: &ParamsArgs) -> Result<(), Failure> {
-    let loaded = config::load(&a.config, Command::Params).map_err(input)?;
+    let loaded = crate::load_config(&a.config, Command::Params)?;
     let Task::Params(what) = &loaded.task else {
         unreachable!("a config loaded for params has a params task")
     };

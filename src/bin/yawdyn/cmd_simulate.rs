@@ -6,14 +6,14 @@ use anyhow::Context;
 use serde::Serialize;
 use std::path::Path;
 use yawdyn::analysis::spectrum::{Spectrum, SpectrumOptions, power_spectrum_uniform};
-use yawdyn::config::{self, Command, Common, RunSpec, Task};
+use yawdyn::config::{Command, Common, RunSpec, Task};
 use yawdyn::integrate::Method;
 use yawdyn::output::record::Producer;
 use yawdyn::output::{self, csv_bytes, num, write_atomic};
 use yawdyn::run::simulate::{self, SimulateError, Simulation, equation_name};
 
 pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
-    let loaded = config::load(&a.config, Command::Simulate).map_err(input)?;
+    let loaded = crate::load_config(&a.config, Command::Simulate)?;
     let Task::Simulate { run: spec, omega } = &loaded.task else {
         unreachable!("a config loaded for simulate has a simulate task")
     };

@@ -8,7 +8,7 @@ use serde::Serialize;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use yawdyn::analysis::period::Periodicity;
-use yawdyn::config::{self, Command, Common, RunSpec, SweepSpec, Task};
+use yawdyn::config::{Command, Common, RunSpec, SweepSpec, Task};
 use yawdyn::integrate::Method;
 use yawdyn::integrate::Stats;
 use yawdyn::output::record::Producer;
@@ -36,7 +36,7 @@ pub struct SweepArgs {
 
 pub fn run(a: &SweepArgs) -> Result<(), Failure> {
     // Everything that can be wrong with the input is checked before any work.
-    let loaded = config::load(&a.config, Command::Sweep).map_err(input)?;
+    let loaded = crate::load_config(&a.config, Command::Sweep)?;
     let Task::Sweep { run: spec, sweep } = &loaded.task else {
         unreachable!("a config loaded for sweep has a sweep task")
     };

@@ -10,7 +10,7 @@ use yawdyn::abkowitz::{
     FixedRudder, InstantRudder, ServoRudder, ShipSystem, TrackPoint, TrialError, TurningCircle,
     Units, ZigZagOutcome, plot, turning_circle, zigzag,
 };
-use yawdyn::config::{self, Command, Common, ShipData, Task, TrialRudder, TrialSpec, TurnSpec};
+use yawdyn::config::{Command, Common, ShipData, Task, TrialRudder, TrialSpec, TurnSpec};
 use yawdyn::integrate::{Rk4, Stats, Stepper};
 use yawdyn::output::record::Producer;
 use yawdyn::output::{self, csv_bytes, num, write_atomic};
@@ -97,7 +97,7 @@ fn deg(rad: f64) -> String {
 }
 
 pub fn run(a: &TrialArgs) -> Result<(), Failure> {
-    let loaded = config::load(&a.config, Command::Trial).map_err(input)?;
+    let loaded = crate::load_config(&a.config, Command::Trial)?;
     let Task::Trial { ship, turn, trial } = &loaded.task else {
         unreachable!("a config loaded for trial has its task")
     };

@@ -10,7 +10,7 @@ use yawdyn::abkowitz::{
     self, FitSampling, HFit, LinearLimit, ManeuveringFitError, Spiral, SteadyError, SteadyTurns,
     Units, maneuvering_fit, plot,
 };
-use yawdyn::config::{self, Command, Common, ShipData, Task, TurnSpec};
+use yawdyn::config::{Command, Common, ShipData, Task, TurnSpec};
 use yawdyn::continuation::ContinuationOptions;
 use yawdyn::output::record::Producer;
 use yawdyn::output::{self, csv_bytes, num, write_atomic};
@@ -57,7 +57,7 @@ fn nomoto_k(spec: &ShipView<'_>, plant: &abkowitz::Abkowitz) -> (Option<f64>, &'
 }
 
 pub fn run(a: &TurnArgs) -> Result<(), Failure> {
-    let loaded = config::load(&a.config, Command::Turn).map_err(input)?;
+    let loaded = crate::load_config(&a.config, Command::Turn)?;
     let Task::Turn { ship, turn } = &loaded.task else {
         unreachable!("a config loaded for turn has its task")
     };

@@ -82,7 +82,30 @@ fn chain(e: &anyhow::Error) -> String {
     s
 }
 
+/// The `--set` overrides of this process, parsed once in [`run`].
+static OVERRIDES: std::sync::OnceLock<Vec<yawdyn::config::Override>> = std::sync::OnceLock::new();
+
+/// Loads `path` for `command` with this process's `--set` overrides: the one way every
+/// subcommand reads its config.
+pub fn load_config(
+    path: &std::path::Path,
+    command: yawdyn::config::Command,
+) -> Result<yawdyn::config::Spec, Failure> {
+    let overrides = OVERRIDES.get().map_or(&[][..], Vec::as_slice);
+    yawdyn::config::load_with(path, command, overrides).map_err(input)
+}
+
 fn run(cli: args::Cli) -> Result<(), Failure> {
+    let overrides = cli
+        .set
+        .iter()
+        .map(|s| {
+            yawdyn::config::Override::parse(s).map_err(|e| input(anyhow::anyhow!("--set {e}")))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    OVERRIDES
+        .set(overrides)
+        .expect("the overrides are set once, before any config is loaded");
     match cli.command {
         args::Command::Params(a) => cmd_params::run(&a),
         args::Command::Simulate(a) => cmd_simulate::run(&a),
