@@ -8,9 +8,9 @@
 use std::f64::consts::TAU;
 use std::path::PathBuf;
 use yawdyn::analysis::spectrum::{SpectrumOptions, power_spectrum};
+use yawdyn::figures::chart::{self as plot, Figure, MarkerShape, Rgb, Series, Style};
 use yawdyn::integrate::{DriveOptions, Rk4, Sampler, State, integrate};
 use yawdyn::models::{Duffing, DuffingParams};
-use yawdyn::output::plot::{self, Figure, MarkerShape, Rgb, Series, Style};
 
 struct Run {
     omega: f64,

@@ -12,7 +12,8 @@
 //!    stroboscopic (Poincaré) points and samples.
 //! 4. [`analysis`]: Poincaré sections, power spectra.
 //! 5. [`config`]: TOML run configs, validated once into a [`config::Spec`].
-//! 6. [`simulate`]: one time integration with its outputs; [`output`]: CSV, PNG, `run.toml`.
+//! 6. [`simulate`]: one time integration; [`output`]: the CSV tables and `run.toml` of every
+//!    command; `figures` (feature `plot`, on by default): PNG and SVG figures.
 
 // NaN-rejecting range checks are written `!(x > 0.0)` on purpose.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
@@ -21,6 +22,8 @@ pub mod abkowitz;
 pub mod analysis;
 pub mod config;
 pub mod continuation;
+#[cfg(feature = "plot")]
+pub mod figures;
 pub mod hbm;
 pub mod integrate;
 pub mod models;

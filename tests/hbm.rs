@@ -5,13 +5,15 @@
 use nalgebra::DVector;
 use std::f64::consts::TAU;
 use yawdyn::continuation::{ContinuationOptions, EndReason, Problem, SpecialKind, newton};
+use yawdyn::figures::hbm as plot;
 use yawdyn::hbm::fourier::interpolate;
 use yawdyn::hbm::{
     HbmError, HbmOptions, Method, MultiHarmonic, Response, Shooting, SingleHarmonic,
-    frequency_response, output, plot,
+    frequency_response,
 };
 use yawdyn::integrate::{DriveOptions, Rk4, Sampler, integrate};
 use yawdyn::models::{Duffing, DuffingParams};
+use yawdyn::output::{branch as output, sweep::read_summary};
 
 fn fig3(forcing: f64, delta: f64) -> DuffingParams {
     DuffingParams {
@@ -485,13 +487,13 @@ fn outputs_tables_and_figures() {
     }
     csv.push_str("0.9,backward,,NaN,NaN,10,diverged\n");
     std::fs::write(&summary, csv).unwrap();
-    let sweep = output::read_sweep_summary(&summary).unwrap();
+    let sweep = read_summary(&summary).unwrap();
     assert_eq!(sweep.last().unwrap().status, "diverged");
     assert!(sweep.last().unwrap().period.is_nan());
     let fr = dir.path().join("frequency_response.png");
-    plot::frequency_response_png(&fr, &rs, Some(&sweep), "Fig 3(a)").unwrap();
+    plot::frequency_response(&fr, &rs, Some(&sweep), "Fig 3(a)").unwrap();
     let st = dir.path().join("stability.png");
-    plot::stability_png(&st, &rs, "Fig 3(b)").unwrap();
+    plot::stability(&st, &rs, "Fig 3(b)").unwrap();
     for f in [&fr, &st] {
         let b = std::fs::read(f).unwrap();
         assert_eq!(&b[..8], b"\x89PNG\r\n\x1a\n");
@@ -505,7 +507,7 @@ fn outputs_tables_and_figures() {
     assert!(left.is_empty(), "temporary files left: {left:?}");
     // A summary without the amplitude column is a clear error.
     std::fs::write(&summary, "param,direction\n1,forward\n").unwrap();
-    let e = output::read_sweep_summary(&summary).unwrap_err();
+    let e = read_summary(&summary).unwrap_err();
     assert!(e.to_string().contains("missing column `period`"), "{e}");
 }
 

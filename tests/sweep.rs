@@ -2,15 +2,21 @@
 //! Fig 6(b), determinism across thread counts, failure rows, output files.
 
 use yawdyn::analysis::period::Periodicity;
+use yawdyn::figures::sweep::{PlotOptions, amplitude, bifurcation};
 use yawdyn::models::DuffingParams;
-use yawdyn::sweep::output::{
-    POINCARE_FILE, POINCARE_HEADER, PartialWriter, SUMMARY_FILE, SUMMARY_HEADER, poincare_csv,
-    summary_csv, summary_row,
+use yawdyn::output::sweep::{
+    POINCARE_FILE, POINCARE_HEADER, PartialWriter, PoincareClock, SUMMARY_FILE, SUMMARY_HEADER,
+    poincare_csv, summary_csv, summary_row,
 };
-use yawdyn::sweep::plot::{PlotOptions, amplitude_png, bifurcation_png};
 use yawdyn::sweep::{
     Direction, ForcedRk4, Grid, Mode, PointSolver, SweepOptions, SweepParameter, SweepResult,
     rk4_aligned, run,
+};
+
+/// `n`, `t` of the Poincaré rows (the exact values do not matter to these tests).
+const CLOCK: PoincareClock = PoincareClock {
+    first_period: 0,
+    omega: Some(1.0),
 };
 
 /// Fig 5(a): the container ship in a slight sea state.
@@ -168,7 +174,11 @@ fn results_are_byte_identical_for_1_and_4_threads() {
         let one = in_pool(1, || sweep_omega(FIG6B, &grid, &fast, &o));
         let four = in_pool(4, || sweep_omega(FIG6B, &grid, &fast, &o));
         assert_eq!(summary_csv(&one), summary_csv(&four), "{mode}");
-        assert_eq!(poincare_csv(&one), poincare_csv(&four), "{mode}");
+        assert_eq!(
+            poincare_csv(&one, &CLOCK),
+            poincare_csv(&four, &CLOCK),
+            "{mode}"
+        );
         let expect = if mode == Mode::Both { 46 } else { 23 };
         assert_eq!(one.points.len(), expect);
         // Ordered by pass, then by grid index.
@@ -180,7 +190,7 @@ fn results_are_byte_identical_for_1_and_4_threads() {
     let one = in_pool(1, || sweep_omega(FIG6B, &grid, &generic, &o));
     let four = in_pool(4, || sweep_omega(FIG6B, &grid, &generic, &o));
     assert_eq!(summary_csv(&one), summary_csv(&four));
-    assert_eq!(poincare_csv(&one), poincare_csv(&four));
+    assert_eq!(poincare_csv(&one, &CLOCK), poincare_csv(&four, &CLOCK));
 }
 
 #[test]
@@ -207,7 +217,7 @@ fn a_diverging_point_becomes_a_failure_row_and_the_sweep_goes_on() {
         let rows: Vec<&str> = summary.lines().collect();
         assert_eq!(rows[0], SUMMARY_HEADER);
         assert_eq!(rows.len(), 4);
-        assert!(rows[1].starts_with("-5.000000000000e-1,"), "{}", rows[1]);
+        assert!(rows[1].starts_with("-0.5,"), "{}", rows[1]);
         assert!(rows[1].contains(",,NaN,NaN,"), "{}", rows[1]);
         assert!(
             rows[1].contains(",diverged,trajectory diverged at t = "),
@@ -216,9 +226,9 @@ fn a_diverging_point_becomes_a_failure_row_and_the_sweep_goes_on() {
         );
         assert!(rows[2].ends_with(",ok,"), "{}", rows[2]);
         // Poincaré rows only for the two good points.
-        let poincare = poincare_csv(&r);
+        let poincare = poincare_csv(&r, &CLOCK);
         assert_eq!(poincare.lines().count(), 1 + 2 * 20);
-        assert!(!poincare.contains("-5.000000000000e-1"));
+        assert!(!poincare.lines().any(|l| l.starts_with("-0.5,")));
     }
     // A model that cannot be built (Ω ≤ 0) is a failed row too.
     let make = SweepParameter::Omega.duffing_factory(FIG6B, 1.0).unwrap();
@@ -241,7 +251,11 @@ fn partial_rows_as_points_finish_then_complete_ordered_files() {
     let grid = Grid::range(0.4, 1.6, 9).unwrap();
     let o = options(Mode::Both, 40, 16);
     let make = SweepParameter::Omega.duffing_factory(FIG6B, 1.0).unwrap();
-    let writer = PartialWriter::create(dir.path()).unwrap();
+    let clock = PoincareClock {
+        first_period: 40,
+        omega: None,
+    };
+    let writer = PartialWriter::create(dir.path(), clock).unwrap();
     let partial_path = dir.path().join("summary.csv.partial");
     let r = run(&grid, &make, &ForcedRk4::new(40).unwrap(), &o, &|p| {
         writer.record(p);
@@ -264,7 +278,7 @@ fn partial_rows_as_points_finish_then_complete_ordered_files() {
     let summary = std::fs::read_to_string(dir.path().join(SUMMARY_FILE)).unwrap();
     assert_eq!(summary, summary_csv(&r));
     let poincare = std::fs::read_to_string(dir.path().join(POINCARE_FILE)).unwrap();
-    assert_eq!(poincare, poincare_csv(&r));
+    assert_eq!(poincare, poincare_csv(&r, &clock));
     // The same rows as the partial file, now in order.
     let mut a: Vec<&str> = partial.lines().collect();
     let mut b: Vec<&str> = summary.lines().collect();
@@ -289,7 +303,7 @@ fn partial_rows_as_points_finish_then_complete_ordered_files() {
 }
 
 #[test]
-fn figures_are_written_as_png() {
+fn figures_are_written_as_png_and_svg() {
     let dir = tempfile::tempdir().unwrap();
     let grid = Grid::range(0.5, 1.1, 13).unwrap();
     let r = sweep_omega(
@@ -306,8 +320,8 @@ fn figures_are_written_as_png() {
     };
     let b = dir.path().join("bifurcation.png");
     let a = dir.path().join("amplitude.png");
-    bifurcation_png(&b, &r, &opts).unwrap();
-    amplitude_png(&a, &r, &opts).unwrap();
+    bifurcation(&b, &r, &opts).unwrap();
+    amplitude(&a, &r, &opts).unwrap();
     for f in [&a, &b] {
         let bytes = std::fs::read(f).unwrap();
         assert!(bytes.len() > 1000);
@@ -320,8 +334,17 @@ fn figures_are_written_as_png() {
     );
     // A directory that does not exist is an error naming the file.
     let bad = dir.path().join("missing").join("bifurcation.png");
-    let e = bifurcation_png(&bad, &r, &opts).unwrap_err().to_string();
+    let e = bifurcation(&bad, &r, &opts).unwrap_err().to_string();
     assert!(e.contains("bifurcation.png"), "{e}");
+    // The same figure as SVG: the PNG's size, vector text, one element per dot.
+    let svg = dir.path().join("bifurcation.svg");
+    bifurcation(&svg, &r, &opts).unwrap();
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(text.starts_with("<svg") && text.trim_end().ends_with("</svg>"));
+    assert!(text.contains(r#"width="640""#) && text.contains(r#"height="400""#));
+    assert!(text.contains(">test</text>"), "the title is an SVG <text>");
+    assert!(text.matches("<text").count() > 10, "tick labels are text");
+    assert!(text.contains("<rect"), "dots are squares");
 }
 
 // ---------------------------------------------------------------------------------------------

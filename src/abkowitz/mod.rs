@@ -18,7 +18,6 @@
 pub mod compare;
 pub mod fit;
 pub mod model;
-pub mod plot;
 pub mod presets;
 pub mod steady;
 pub mod steering;

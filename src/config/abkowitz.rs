@@ -203,8 +203,8 @@ pub struct AbkowitzSpec {
     pub trial: TrialSpec,
     /// `[output] dir`.
     pub output_dir: Option<PathBuf>,
-    /// `[output] png`.
-    pub png: bool,
+    /// `[output] figures` (or `png`): the figure formats; empty for none.
+    pub figures: Vec<crate::output::FigureFormat>,
 }
 
 impl AbkowitzSpec {
@@ -295,8 +295,8 @@ fn load_source(src: Source) -> Result<AbkowitzSpec, ConfigError> {
         ship_file,
         turn,
         trial,
-        output_dir: out.dir.map(PathBuf::from),
-        png: out.png.unwrap_or(true),
+        output_dir: out.dir.as_ref().map(PathBuf::from),
+        figures: out.figure_formats(),
         source: src,
     };
     spec.plant()?;

@@ -269,6 +269,27 @@ pub struct RawSimulate {
 pub struct RawOutput {
     /// Output directory, relative to the working directory. Default `out/<config file stem>`.
     pub dir: Option<String>,
-    /// Whether to draw PNGs. Default true.
+    /// Whether to draw PNGs. Default true. Kept for old configs; `figures` supersedes it.
     pub png: Option<bool>,
+    /// The figure formats: `["png"]` (default), `["svg"]`, `["png", "svg"]`, or `[]` for none.
+    /// When given, `png` is ignored.
+    pub figures: Option<Vec<crate::output::FigureFormat>>,
+}
+
+impl RawOutput {
+    /// The figure formats: `figures` when given, else PNG unless `png = false`.
+    pub fn figure_formats(&self) -> Vec<crate::output::FigureFormat> {
+        let mut f = match (&self.figures, self.png) {
+            (Some(f), _) => f.clone(),
+            (None, Some(false)) => Vec::new(),
+            (None, _) => vec![crate::output::FigureFormat::Png],
+        };
+        let mut seen = Vec::new();
+        f.retain(|x| {
+            let new = !seen.contains(x);
+            seen.push(*x);
+            new
+        });
+        f
+    }
 }

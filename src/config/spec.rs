@@ -132,8 +132,8 @@ pub struct Spec {
     pub equation: Equation,
     /// Output directory from the config, if given.
     pub output_dir: Option<PathBuf>,
-    /// Whether to draw PNGs.
-    pub png: bool,
+    /// The figure formats to write (`[output] figures`, or `png`); empty for none.
+    pub figures: Vec<crate::output::FigureFormat>,
 }
 
 impl Spec {
@@ -339,8 +339,8 @@ fn validate(src: Source) -> Result<Spec, ConfigError> {
         initial,
         time,
         equation,
-        output_dir: out.dir.map(PathBuf::from),
-        png: out.png.unwrap_or(true),
+        output_dir: out.dir.as_ref().map(PathBuf::from),
+        figures: out.figure_formats(),
         raw,
         source: src,
     })

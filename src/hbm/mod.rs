@@ -11,15 +11,12 @@
 //!   period doublings.
 //!
 //! [`frequency_response`] runs one method over an Ω range and returns a plain-data
-//! [`Response`]; [`output`] writes `branch.csv` / `special_points.csv` and reads a sweep's
-//! `summary.csv`; [`plot`] (the edge: the only module here that imports plotters) draws
-//! `frequency_response.png` and `stability.png`.
+//! [`Response`]; [`crate::output::branch`] writes `branch.csv` / `special_points.csv`, and
+//! `crate::figures::hbm` (feature `plot`) draws `frequency_response` and `stability`.
 
 pub mod floquet;
 pub mod fourier;
 mod multi;
-pub mod output;
-pub mod plot;
 mod response;
 mod shooting;
 mod single;

@@ -10,8 +10,8 @@
 //!   [`crate::simd`] (what `yawdyn sweep` uses by default for rk4 and dopri5).
 //! - [`run()`]: independent points in parallel, or forward / backward / both continuation
 //!   passes; results in grid order whatever the thread count.
-//! - [`output`]: `summary.csv`, `poincare.csv` (rows flushed as points finish, final files
-//!   written atomically); [`plot`]: `bifurcation.png`, `amplitude.png`; [`progress`]: the bar.
+//! - The tables are written by [`crate::output::sweep`], the figures drawn by
+//!   `crate::figures::sweep` (feature `plot`).
 //!
 //! ```
 //! use yawdyn::models::DuffingParams;
@@ -31,11 +31,8 @@
 mod from_config;
 mod grid;
 pub mod kernel;
-pub mod output;
 mod param;
-pub mod plot;
 pub mod point;
-pub mod progress;
 mod run;
 
 pub use from_config::{ConfigRun, run_config, run_config_info};

@@ -3,10 +3,16 @@
 use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
 
+/// The exit codes, shown by `--help`.
+pub const EXIT_CODES: &str = "Exit codes:\n  0  success\n  1  the run failed (a diverging trajectory, a step-size underflow, a sweep in \
+which every point failed, an incomplete branch, an output that could not be written)\n  2  bad \
+input: usage or config error, or an output directory that is a file or not writable; \
+reported before any work";
+
 /// Nonlinear yaw dynamics of ships: Abkowitz -> Nomoto -> Duffing-like yaw model, harmonic
 /// balance, time integration and bifurcation sweeps (Kambali & Nataraj 2022, corrected).
 #[derive(Debug, Parser)]
-#[command(name = "yawdyn", version, about, long_about = None)]
+#[command(name = "yawdyn", version, about, long_about = None, after_help = EXIT_CODES)]
 pub struct Cli {
     /// The subcommand.
     #[command(subcommand)]
@@ -57,7 +63,7 @@ pub struct ParamsArgs {
 pub struct SimulateArgs {
     /// The run config.
     pub config: PathBuf,
-    /// Output directory (default: [output] dir, else out/<config name>).
+    /// Output directory (default: [output] dir, else out/<config name>; see README).
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Print nothing but errors.

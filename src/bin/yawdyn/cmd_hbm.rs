@@ -5,26 +5,26 @@
 //! A level whose branch does not finish (a stall, the point limit, no starting solution) is
 //! reported on stderr and in `run.toml`, its data are still written, and the exit code is 1.
 
+use crate::cmd_common::{figure_formats, out_dir};
 use crate::{Failure, input};
 use anyhow::Context;
 use clap::Args;
-use serde::Serialize;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
+use std::time::Instant;
 use yawdyn::config::hbm::{HbmSpec, hbm_spec};
-use yawdyn::config::{self, Spec};
-use yawdyn::continuation::{ContinuationStats, SpecialKind};
-use yawdyn::hbm::{
-    HbmError, Method, PeriodIntegrator, Response, frequency_response, output as hout, plot,
-};
-use yawdyn::output::record::Producer;
-use yawdyn::output::{self, write_atomic};
+use yawdyn::config::{self};
+use yawdyn::continuation::SpecialKind;
+use yawdyn::hbm::{HbmError, Method, PeriodIntegrator, Response, frequency_response};
+use yawdyn::output::branch::{self as bout, BranchRecord, Resolved, Results, omegas};
+use yawdyn::output::record::{ConfigText, Machine, Producer, RunRecord};
+use yawdyn::output::{Command, sweep::read_summary};
 
 /// `yawdyn hbm`.
 #[derive(Debug, Args)]
 pub struct HbmArgs {
     /// The run config (with [duffing] or [ship], and [hbm]).
     pub config: PathBuf,
-    /// Output directory (default: [output] dir, else out/<config name>).
+    /// Output directory (default: [output] dir, else out/<config name>; see README).
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// A sweep summary.csv whose amplitudes are drawn as red circles (overrides [hbm] overlay).
@@ -46,11 +46,18 @@ pub fn run(a: &HbmArgs) -> Result<(), Failure> {
     let hs = hbm_spec(&spec).map_err(input)?;
     let overlay = a.overlay.clone().or_else(|| hs.overlay.clone());
     let sweep = match &overlay {
-        Some(p) => Some(hout::read_sweep_summary(p).map_err(input)?),
+        Some(p) => Some(read_summary(p).map_err(input)?),
         None => None,
     };
-    let dir = spec.output_dir(a.out.as_deref());
-    output::create_dir(&dir).map_err(input)?;
+    let config_text = ConfigText::new(&spec.source.text, None).map_err(input)?;
+    let dir = out_dir(
+        a.out.as_deref(),
+        spec.output_dir.as_deref(),
+        &a.config,
+        &spec.source.text,
+        Command::Hbm,
+    )?;
+    let t0 = Instant::now();
     let o = &hs.options;
     if o.method == Method::Single && hs.params.delta != 0.0 && !a.quiet {
         eprintln!(
@@ -84,25 +91,44 @@ pub fn run(a: &HbmArgs) -> Result<(), Failure> {
         }
         // Tables as they arrive: a later failure still leaves the finished levels.
         let done = done(&levels);
-        hout::write_tables(&dir, &done).context("writing the branch tables")?;
+        bout::write_tables(&dir, &done).context("writing the branch tables")?;
     }
     let done = done(&levels);
-    if spec.png && !done.is_empty() {
+    #[cfg(feature = "plot")]
+    if !done.is_empty() {
         let title = format!("{} — {}", spec.title, method_label(&hs));
-        plot::frequency_response_png(
-            &dir.join("frequency_response.png"),
-            &done,
-            sweep.as_deref(),
-            &title,
-        )
-        .context("drawing frequency_response.png")?;
-        plot::stability_png(&dir.join("stability.png"), &done, &title)
-            .context("drawing stability.png")?;
+        for f in figure_formats(&spec.figures, a.quiet) {
+            let file = |stem: &str| dir.join(format!("{stem}.{}", f.extension()));
+            yawdyn::figures::hbm::frequency_response(
+                &file("frequency_response"),
+                &done,
+                sweep.as_deref(),
+                &title,
+            )?;
+            yawdyn::figures::hbm::stability(&file("stability"), &done, &title)?;
+        }
     }
-    write_atomic(
-        &dir.join("run.toml"),
-        record(&spec, &hs, &levels, overlay.as_deref(), &a.config)?.as_bytes(),
-    )?;
+    #[cfg(not(feature = "plot"))]
+    {
+        let _ = &sweep;
+        figure_formats(&spec.figures, a.quiet);
+    }
+    RunRecord {
+        producer: Producer::new("hbm", &a.config),
+        resolved: resolved(&spec.title, &hs, overlay.as_deref()),
+        results: Results {
+            branch: levels
+                .iter()
+                .map(|l| match l {
+                    Level::Done(r) => BranchRecord::of(r),
+                    Level::Failed { forcing, error } => BranchRecord::failed(*forcing, error),
+                })
+                .collect(),
+        },
+        config: config_text,
+        machine: Machine::here(t0.elapsed().as_secs_f64(), None),
+    }
+    .write(&dir)?;
     let bad: Vec<String> = levels
         .iter()
         .filter_map(|l| match l {
@@ -147,14 +173,6 @@ fn method_label(hs: &HbmSpec) -> String {
     }
 }
 
-fn omegas(r: &Response, kind: SpecialKind) -> Vec<f64> {
-    r.special
-        .iter()
-        .filter(|s| s.kind == kind)
-        .map(|s| s.omega)
-        .collect()
-}
-
 fn summary_line(r: &Response) -> String {
     let list = |v: Vec<f64>| {
         v.iter()
@@ -194,158 +212,42 @@ fn summary_line(r: &Response) -> String {
     s
 }
 
-#[derive(Serialize)]
-struct Record<'a> {
-    producer: Producer,
-    resolved: Resolved<'a>,
-    branch: Vec<BranchRecord>,
-    config: ConfigText,
-}
-
-#[derive(Serialize)]
-struct Resolved<'a> {
-    title: &'a str,
-    method: &'static str,
-    harmonics: usize,
-    gamma: f64,
-    alpha1: f64,
-    alpha2: f64,
-    delta: f64,
-    delta_used: bool,
-    forcing_levels: &'a [f64],
-    omega_min: f64,
-    omega_max: f64,
-    stability: bool,
-    integrator: &'static str,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    steps_per_period: Option<usize>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    rtol: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    atol: Option<f64>,
-    ds0: f64,
-    ds_min: f64,
-    ds_max: f64,
-    max_points: usize,
-    newton_tol: f64,
-    max_newton_iters: usize,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    overlay: Option<String>,
-}
-
-#[derive(Serialize)]
-struct BranchRecord {
-    forcing: f64,
-    complete: bool,
-    end: String,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    error: Option<String>,
-    points: usize,
-    folds: Vec<f64>,
-    period_doublings: Vec<f64>,
-    branch_points: Vec<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    peak_omega: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    peak_amplitude: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    max_relative_highest_harmonic: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    max_time_residual: Option<f64>,
-    stats: ContinuationStats,
-}
-
-#[derive(Serialize)]
-struct ConfigText {
-    text: String,
-}
-
-fn record(
-    spec: &Spec,
-    hs: &HbmSpec,
-    levels: &[Level],
-    overlay: Option<&Path>,
-    config_path: &Path,
-) -> Result<String, Failure> {
+fn resolved(title: &str, hs: &HbmSpec, overlay: Option<&std::path::Path>) -> Resolved {
     let o = &hs.options;
     let c = &o.continuation;
     let p = &hs.params;
     let adaptive = o.integrator != PeriodIntegrator::Rk4;
-    let branch = levels
-        .iter()
-        .map(|l| match l {
-            Level::Done(r) => BranchRecord {
-                forcing: r.params.forcing,
-                complete: r.end.is_complete(),
-                end: r.end.to_string(),
-                error: None,
-                points: r.points.len(),
-                folds: omegas(r, SpecialKind::Fold),
-                period_doublings: omegas(r, SpecialKind::PeriodDoubling),
-                branch_points: omegas(r, SpecialKind::BranchPoint),
-                peak_omega: r.peak.map(|p| p.omega),
-                peak_amplitude: r.peak.map(|p| p.amplitude),
-                max_relative_highest_harmonic: (r.method == Method::Multi)
-                    .then(|| r.max_relative_highest_harmonic()),
-                max_time_residual: (r.method != Method::Shooting).then(|| r.max_time_residual()),
-                stats: r.stats,
-            },
-            Level::Failed { forcing, error } => BranchRecord {
-                forcing: *forcing,
-                complete: false,
-                end: "failed".into(),
-                error: Some(error.clone()),
-                points: 0,
-                folds: vec![],
-                period_doublings: vec![],
-                branch_points: vec![],
-                peak_omega: None,
-                peak_amplitude: None,
-                max_relative_highest_harmonic: None,
-                max_time_residual: None,
-                stats: ContinuationStats::default(),
-            },
-        })
-        .collect();
-    let rec = Record {
-        producer: Producer::new("hbm", config_path),
-        resolved: Resolved {
-            title: &spec.title,
-            method: o.method.name(),
-            harmonics: if o.method == Method::Single {
-                1
-            } else {
-                o.harmonics
-            },
-            gamma: p.gamma,
-            alpha1: p.alpha1,
-            alpha2: p.alpha2,
-            delta: p.delta,
-            delta_used: o.method != Method::Single,
-            forcing_levels: &hs.forcing_levels,
-            omega_min: o.omega_min,
-            omega_max: o.omega_max,
-            stability: o.stability,
-            integrator: match o.integrator {
-                PeriodIntegrator::Rk4 => "rk4",
-                PeriodIntegrator::Dopri5 => "dopri5",
-                PeriodIntegrator::Dop853 => "dop853",
-            },
-            steps_per_period: (!adaptive).then_some(o.steps_per_period),
-            rtol: adaptive.then_some(o.adaptive.rtol),
-            atol: adaptive.then_some(o.adaptive.atol),
-            ds0: c.ds0,
-            ds_min: c.ds_min,
-            ds_max: c.ds_max,
-            max_points: c.max_points,
-            newton_tol: c.newton_tol,
-            max_newton_iters: c.max_newton_iters,
-            overlay: overlay.map(|p| p.display().to_string()),
+    Resolved {
+        title: title.to_string(),
+        method: o.method.name(),
+        harmonics: if o.method == Method::Single {
+            1
+        } else {
+            o.harmonics
         },
-        branch,
-        config: ConfigText {
-            text: spec.source.text.clone(),
+        gamma: p.gamma,
+        alpha1: p.alpha1,
+        alpha2: p.alpha2,
+        delta: p.delta,
+        delta_used: o.method != Method::Single,
+        forcing_levels: hs.forcing_levels.clone(),
+        omega_min: o.omega_min,
+        omega_max: o.omega_max,
+        stability: o.stability,
+        integrator: match o.integrator {
+            PeriodIntegrator::Rk4 => "rk4",
+            PeriodIntegrator::Dopri5 => "dopri5",
+            PeriodIntegrator::Dop853 => "dop853",
         },
-    };
-    Ok(yawdyn::output::record::to_toml(&rec).context("serializing run.toml")?)
+        steps_per_period: (!adaptive).then_some(o.steps_per_period),
+        rtol: adaptive.then_some(o.adaptive.rtol),
+        atol: adaptive.then_some(o.adaptive.atol),
+        ds0: c.ds0,
+        ds_min: c.ds_min,
+        ds_max: c.ds_max,
+        max_points: c.max_points,
+        newton_tol: c.newton_tol,
+        max_newton_iters: c.max_newton_iters,
+        overlay: overlay.map(|p| p.display().to_string()),
+    }
 }

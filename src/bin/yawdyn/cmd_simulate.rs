@@ -1,21 +1,30 @@
-//! `yawdyn simulate`: one time integration and its CSVs, PNGs and `run.toml`.
+//! `yawdyn simulate`: one time integration and its CSVs, figures and `run.toml`.
 
 use crate::args::SimulateArgs;
+use crate::cmd_common::{figure_formats, out_dir};
 use crate::{Failure, input};
 use anyhow::Context;
-use serde::Serialize;
-use std::path::Path;
-use yawdyn::analysis::spectrum::{Spectrum, SpectrumOptions, power_spectrum_uniform};
-use yawdyn::config::{self, Spec, raw::Method};
-use yawdyn::output::record::Producer;
-use yawdyn::output::{self, csv_bytes, num, write_atomic};
-use yawdyn::simulate::{self, SimulateError, Simulation, equation_name};
+use std::time::Instant;
+use yawdyn::analysis::spectrum::{SpectrumOptions, power_spectrum_uniform};
+use yawdyn::config::{self, raw::Method};
+use yawdyn::output::Command;
+use yawdyn::output::record::{ConfigText, Machine, Producer, RunRecord};
+use yawdyn::output::simulate::{Dimensional, Resolved, Results, write_tables};
+use yawdyn::simulate::{self, SimulateError, equation_name};
 
 pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
     let spec = config::load(&a.config).map_err(input)?;
     spec.require_omega().map_err(input)?;
-    let dir = spec.output_dir(a.out.as_deref());
-    output::create_dir(&dir).map_err(input)?;
+    let ship_file = spec.model.ship().and_then(|s| s.ship_file.clone());
+    let config_text = ConfigText::new(&spec.source.text, ship_file.as_deref()).map_err(input)?;
+    let dir = out_dir(
+        a.out.as_deref(),
+        spec.output_dir.as_deref(),
+        &a.config,
+        &spec.source.text,
+        Command::Simulate,
+    )?;
+    let t0 = Instant::now();
     let sim = simulate::run(&spec).map_err(|e| match e {
         SimulateError::Config(c) => input(c),
         other => Failure::Run(other.into()),
@@ -26,155 +35,41 @@ pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
     let dt = sim.period / spec.time.samples_per_period as f64;
     let spectrum = power_spectrum_uniform(&y, dt, sim.omega, &SpectrumOptions::default())
         .context("power spectrum of the recorded window")?;
-    write_all(&spec, &sim, &spectrum, &dir, &a.config)?;
-    if !a.quiet {
-        eprintln!(
-            "simulate: {} with {} at Omega = {}: {} ({} Poincare points) -> {}",
-            equation_name(sim.equation),
-            sim.method,
-            sim.omega,
-            sim.stats,
-            sim.poincare.len(),
-            dir.display()
-        );
-    }
-    Ok(())
-}
 
-/// Dimensional columns of a ship-derived run: (seconds per unit t, r' from y).
-struct Dimensional<'a> {
-    seconds_per_t: f64,
-    time_unit_s: f64,
-    reduced: &'a yawdyn::ship::Reduced,
-}
-
-impl Dimensional<'_> {
-    fn r_rad_s(&self, y: f64) -> f64 {
-        self.reduced.r_from_y(y) / self.time_unit_s
-    }
-}
-
-fn write_all(
-    spec: &Spec,
-    sim: &Simulation,
-    spectrum: &Spectrum,
-    dir: &Path,
-    config_path: &Path,
-) -> Result<(), Failure> {
     let dim = spec.model.ship().map(|s| Dimensional {
         seconds_per_t: s.ship.time_unit_s() / s.chain.duffing.omega,
         time_unit_s: s.ship.time_unit_s(),
         reduced: &s.chain.reduced,
     });
-    let mut header = vec!["t", "y", "ydot"];
-    if dim.is_some() {
-        header.extend(["t_s", "r_rad_s", "r_deg_s"]);
-    }
-    let rows = sim.samples.iter().map(|(t, x)| {
-        let mut r = vec![num(*t), num(x[0]), num(x[1])];
-        if let Some(d) = &dim {
-            let rr = d.r_rad_s(x[0]);
-            r.extend([num(t * d.seconds_per_t), num(rr), num(rr.to_degrees())]);
-        }
-        r
-    });
-    write_atomic(&dir.join("timeseries.csv"), &csv_bytes(&header, rows))?;
-
-    let mut header = vec!["n", "t", "y", "ydot"];
-    if dim.is_some() {
-        header.extend(["t_s", "r_rad_s", "r_deg_s"]);
-    }
-    let n0 = spec.time.transient_periods;
-    let rows = sim.poincare.iter().enumerate().map(|(k, (t, x))| {
-        let mut r = vec![(n0 + k as u64).to_string(), num(*t), num(x[0]), num(x[1])];
-        if let Some(d) = &dim {
-            let rr = d.r_rad_s(x[0]);
-            r.extend([num(t * d.seconds_per_t), num(rr), num(rr.to_degrees())]);
-        }
-        r
-    });
-    write_atomic(&dir.join("poincare.csv"), &csv_bytes(&header, rows))?;
-
-    let rows = (0..spectrum.len()).map(|i| {
-        vec![
-            num(spectrum.omega[i]),
-            num(spectrum.ratio[i]),
-            num(spectrum.power[i]),
-        ]
-    });
-    write_atomic(
-        &dir.join("spectrum.csv"),
-        &csv_bytes(&["omega", "omega_over_Omega", "power"], rows),
+    write_tables(
+        &dir,
+        sim.omega,
+        spec.time.transient_periods,
+        &sim.samples,
+        &sim.poincare,
+        &spectrum,
+        dim.as_ref(),
     )?;
-
-    write_atomic(
-        &dir.join("run.toml"),
-        run_record(spec, sim, config_path)?.as_bytes(),
+    #[cfg(feature = "plot")]
+    yawdyn::figures::simulate::simulate(
+        &dir,
+        &figure_formats(&spec.figures, a.quiet),
+        &spec.title,
+        sim.omega,
+        &sim.samples,
+        &sim.poincare,
+        &spectrum,
     )?;
-    if spec.png {
-        crate::figures::simulate(spec, sim, spectrum, dir)?;
-    }
-    Ok(())
-}
+    #[cfg(not(feature = "plot"))]
+    figure_formats(&spec.figures, a.quiet);
 
-#[derive(Serialize)]
-struct Record<'a> {
-    producer: Producer,
-    resolved: Resolved<'a>,
-    stats: yawdyn::integrate::Stats,
-    config: ConfigText,
-}
-
-#[derive(Serialize)]
-struct Resolved<'a> {
-    title: &'a str,
-    equation: &'static str,
-    model: &'static str,
-    gamma: f64,
-    alpha1: f64,
-    alpha2: f64,
-    delta: f64,
-    #[serde(rename = "F")]
-    forcing: f64,
-    omega: f64,
-    method: &'static str,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    steps_per_period: Option<u64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    rtol: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    atol: Option<f64>,
-    initial: [f64; 2],
-    transient_periods: u64,
-    record_periods: u64,
-    samples_per_period: u64,
-    poincare_points: usize,
-}
-
-#[derive(Serialize)]
-struct ConfigText {
-    text: String,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    ship_file: Option<String>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    ship_text: Option<String>,
-}
-
-fn run_record(spec: &Spec, sim: &Simulation, config_path: &Path) -> Result<String, Failure> {
     let p = spec.model.duffing();
     let ig = &spec.integrator;
     let adaptive = ig.method != Method::Rk4;
-    let ship_file = spec.model.ship().and_then(|s| s.ship_file.clone());
-    let ship_text = match &ship_file {
-        Some(f) => Some(
-            std::fs::read_to_string(f).with_context(|| format!("re-reading {}", f.display()))?,
-        ),
-        None => None,
-    };
-    let rec = Record {
-        producer: Producer::new("simulate", config_path),
+    RunRecord {
+        producer: Producer::new("simulate", &a.config),
         resolved: Resolved {
-            title: &spec.title,
+            title: spec.title.clone(),
             equation: equation_name(sim.equation),
             model: if spec.model.ship().is_some() {
                 "ship"
@@ -197,12 +92,21 @@ fn run_record(spec: &Spec, sim: &Simulation, config_path: &Path) -> Result<Strin
             samples_per_period: spec.time.samples_per_period,
             poincare_points: sim.poincare.len(),
         },
-        stats: sim.stats,
-        config: ConfigText {
-            text: spec.source.text.clone(),
-            ship_file: ship_file.map(|f| f.display().to_string()),
-            ship_text,
-        },
-    };
-    Ok(yawdyn::output::record::to_toml(&rec).context("serializing run.toml")?)
+        results: Results { stats: sim.stats },
+        config: config_text,
+        machine: Machine::here(t0.elapsed().as_secs_f64(), None),
+    }
+    .write(&dir)?;
+    if !a.quiet {
+        eprintln!(
+            "simulate: {} with {} at Omega = {}: {} ({} Poincare points) -> {}",
+            equation_name(sim.equation),
+            sim.method,
+            sim.omega,
+            sim.stats,
+            sim.poincare.len(),
+            dir.display()
+        );
+    }
+    Ok(())
 }

@@ -1,26 +1,29 @@
 //! `yawdyn trial`: IMO maneuvering trials of the Abkowitz model — the turning circle and
-//! zig-zags — with their measures (`trials.toml`), tracks and time histories (CSV, PNG).
+//! zig-zags — with their measures (`run.toml`), tracks and time histories (CSV, figures).
 
+use crate::cmd_common::{figure_formats, out_dir};
 use crate::{Failure, input};
-use anyhow::Context;
 use clap::Args;
-use serde::Serialize;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
+use std::time::Instant;
 use yawdyn::abkowitz::{
     FixedRudder, InstantRudder, ServoRudder, ShipSystem, TrackPoint, TrialError, TurningCircle,
-    Units, ZigZagOutcome, plot, turning_circle, zigzag,
+    Units, ZigZagOutcome, turning_circle, zigzag,
 };
 use yawdyn::config::abkowitz::{self as abk_config, AbkowitzSpec, TrialRudder};
 use yawdyn::integrate::{Rk4, Stats, Stepper};
-use yawdyn::output::record::Producer;
-use yawdyn::output::{self, csv_bytes, num, write_atomic};
+use yawdyn::output::Command;
+use yawdyn::output::abkowitz::{
+    TrialResolved, TrialResults, TurningRecord, ZigZagRecord, write_track,
+};
+use yawdyn::output::record::{ConfigText, Machine, Producer, RunRecord};
 
 /// `yawdyn trial`.
 #[derive(Debug, Args)]
 pub struct TrialArgs {
     /// A run config with [ship] (and optionally [trial]) or a ship file (configs/ships/*.toml).
     pub config: PathBuf,
-    /// Output directory (default: [output] dir, else out/<config name>).
+    /// Output directory (default: [output] dir, else out/<config name>; see README).
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Print nothing but errors.
@@ -99,6 +102,16 @@ fn deg(rad: f64) -> String {
 pub fn run(a: &TrialArgs) -> Result<(), Failure> {
     let spec = abk_config::load(&a.config).map_err(input)?;
     let plant = spec.plant().map_err(input)?;
+    let config_text =
+        ConfigText::new(&spec.source.text, spec.ship_file.as_deref()).map_err(input)?;
+    let dir = out_dir(
+        a.out.as_deref(),
+        spec.output_dir.as_deref(),
+        &a.config,
+        &spec.source.text,
+        Command::Trial,
+    )?;
+    let t0 = Instant::now();
     let h = spec.trial.step;
     // The rudder model is matched once here; everything below is generic.
     let res = match spec.trial.rudder {
@@ -120,16 +133,13 @@ pub fn run(a: &TrialArgs) -> Result<(), Failure> {
         zigzags: zz,
         stats,
     } = res;
-    let dir = spec.output_dir(a.out.as_deref());
-    output::create_dir(&dir).map_err(input)?;
     let units = Units::of(&plant);
     for r in &runs {
         write_track(&dir.join(format!("{}.csv", r.name)), &r.track, &units)?;
     }
-    let record = record(&spec, &a.config, &turning, &zz, &units, stats);
-    let text = yawdyn::output::record::to_toml(&record).context("serializing trials.toml")?;
-    write_atomic(&dir.join("trials.toml"), text.as_bytes())?;
-    if spec.png {
+    #[cfg(feature = "plot")]
+    for f in figure_formats(&spec.figures, a.quiet) {
+        let ext = f.extension();
         for r in &runs {
             let what = if r.name == "turning" {
                 format!(
@@ -143,26 +153,47 @@ pub fn run(a: &TrialArgs) -> Result<(), Failure> {
                 )
             };
             let title = format!("{what} — {}", spec.title);
-            let track_png = if r.name == "turning" {
-                "track.png".to_string()
+            let (track, hist) = if r.name == "turning" {
+                (format!("track.{ext}"), format!("turning_history.{ext}"))
             } else {
-                format!("{}_track.png", r.name)
+                (
+                    format!("{}_track.{ext}", r.name),
+                    format!("{}.{ext}", r.name),
+                )
             };
-            plot::track_png(
-                &dir.join(track_png),
+            yawdyn::figures::abkowitz::track(
+                &dir.join(track),
                 &r.track,
                 &units,
                 spec.trial.outline_every_s,
                 &title,
             )?;
-            let hist = if r.name == "turning" {
-                "turning_history.png".to_string()
-            } else {
-                format!("{}.png", r.name)
-            };
-            plot::time_history_png(&dir.join(hist), &r.track, &units, &r.levels_deg, &title)?;
+            yawdyn::figures::abkowitz::time_history(
+                &dir.join(hist),
+                &r.track,
+                &units,
+                &r.levels_deg,
+                &title,
+            )?;
         }
     }
+    #[cfg(not(feature = "plot"))]
+    figure_formats(&spec.figures, a.quiet);
+    RunRecord {
+        producer: Producer::new("trial", &a.config),
+        resolved: resolved(&spec, &units),
+        results: TrialResults {
+            turning_circle: TurningRecord::of(spec.trial.turning.delta, &turning, &units),
+            zigzag: zz
+                .iter()
+                .map(|(name, out)| ZigZagRecord::of(name, out, &units))
+                .collect(),
+            stats,
+        },
+        config: config_text,
+        machine: Machine::here(t0.elapsed().as_secs_f64(), None),
+    }
+    .write(&dir)?;
     if !a.quiet {
         let l = units.length_m;
         let show = |v: Option<f64>| {
@@ -214,88 +245,8 @@ pub fn run(a: &TrialArgs) -> Result<(), Failure> {
     Ok(())
 }
 
-fn write_track(path: &Path, track: &[TrackPoint], u: &Units) -> Result<(), Failure> {
-    let header = [
-        "t_s",
-        "x_m",
-        "y_m",
-        "psi_deg",
-        "u_mps",
-        "v_mps",
-        "r_deg_s",
-        "delta_deg",
-    ];
-    let rows = track.iter().map(|p| {
-        vec![
-            num(u.seconds(p.t)),
-            num(u.metres(p.x)),
-            num(u.metres(p.y)),
-            num(p.psi.to_degrees()),
-            num(u.mps(p.u)),
-            num(u.mps(p.v)),
-            num(u.deg_per_s(p.r)),
-            num(p.delta.to_degrees()),
-        ]
-    });
-    write_atomic(path, &csv_bytes(&header, rows))?;
-    Ok(())
-}
-
-#[derive(Serialize)]
-struct Record {
-    producer: Producer,
-    ship: String,
-    length_m: f64,
-    speed_mps: f64,
-    rudder: String,
-    turning_circle: TurningRecord,
-    zigzag: Vec<ZigZagRecord>,
-    stats: Stats,
-    config: Text,
-}
-
-#[derive(Serialize)]
-struct TurningRecord {
-    rudder_deg: f64,
-    advance_m: Option<f64>,
-    transfer_m: Option<f64>,
-    tactical_diameter_m: Option<f64>,
-    steady_diameter_m: Option<f64>,
-    advance_per_length: Option<f64>,
-    tactical_diameter_per_length: Option<f64>,
-    steady_speed_mps: Option<f64>,
-    steady_yaw_rate_deg_s: Option<f64>,
-    steady_drift_deg: Option<f64>,
-    max_heading_change_deg: f64,
-}
-
-#[derive(Serialize)]
-struct ZigZagRecord {
-    name: String,
-    outcome: &'static str,
-    overshoots_deg: Vec<f64>,
-    reversal_times_s: Vec<f64>,
-    time_to_check_s: Option<f64>,
-    period_s: Option<f64>,
-    max_heading_change_deg: f64,
-}
-
-#[derive(Serialize)]
-struct Text {
-    text: String,
-}
-
-fn record(
-    spec: &AbkowitzSpec,
-    config: &Path,
-    t: &TurningCircle,
-    zz: &[(String, ZigZagOutcome)],
-    u: &Units,
-    stats: Stats,
-) -> Record {
-    let m = |v: Option<f64>| v.map(|x| u.metres(x));
-    Record {
-        producer: Producer::new("trial", config),
+fn resolved(spec: &AbkowitzSpec, u: &Units) -> TrialResolved {
+    TrialResolved {
         ship: spec.ship.name.clone(),
         length_m: u.length_m,
         speed_mps: u.speed_mps,
@@ -309,48 +260,6 @@ fn record(
                 (r.max_rate / u.time_s()).to_degrees(),
                 u.seconds(r.time_constant)
             ),
-        },
-        turning_circle: TurningRecord {
-            rudder_deg: spec.trial.turning.delta.to_degrees(),
-            advance_m: m(t.advance),
-            transfer_m: m(t.transfer),
-            tactical_diameter_m: m(t.tactical_diameter),
-            steady_diameter_m: m(t.steady_diameter),
-            advance_per_length: t.advance,
-            tactical_diameter_per_length: t.tactical_diameter,
-            steady_speed_mps: t.steady_speed.map(|v| u.mps(v)),
-            steady_yaw_rate_deg_s: t.steady_yaw_rate.map(|r| u.deg_per_s(r)),
-            steady_drift_deg: t.steady_drift.map(f64::to_degrees),
-            max_heading_change_deg: t.max_heading_change.to_degrees(),
-        },
-        zigzag: zz
-            .iter()
-            .map(|(name, out)| match out {
-                ZigZagOutcome::Completed(z) => ZigZagRecord {
-                    name: name.clone(),
-                    outcome: "completed",
-                    overshoots_deg: z.overshoots.iter().map(|o| o.to_degrees()).collect(),
-                    reversal_times_s: z.reversal_times.iter().map(|&t| u.seconds(t)).collect(),
-                    time_to_check_s: z.time_to_check.map(|t| u.seconds(t)),
-                    period_s: z.period.map(|p| u.seconds(p)),
-                    max_heading_change_deg: z.max_heading_change.to_degrees(),
-                },
-                ZigZagOutcome::NeverReachedCheck {
-                    max_heading_change, ..
-                } => ZigZagRecord {
-                    name: name.clone(),
-                    outcome: "never-reached-checking-heading",
-                    overshoots_deg: vec![],
-                    reversal_times_s: vec![],
-                    time_to_check_s: None,
-                    period_s: None,
-                    max_heading_change_deg: max_heading_change.to_degrees(),
-                },
-            })
-            .collect(),
-        stats,
-        config: Text {
-            text: spec.source.text.clone(),
         },
     }
 }

@@ -1,19 +1,21 @@
 //! `yawdyn turn`: the steady-turn (spiral) curve of the Abkowitz model, its stability and folds,
 //! and the H(r) fit — `spiral.csv`, `folds.csv`, `fit_points.csv`, `spiral.png`, `run.toml`.
 
+use crate::cmd_common::{figure_formats, out_dir};
 use crate::{Failure, input};
-use anyhow::Context;
 use clap::Args;
-use serde::Serialize;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
+use std::time::Instant;
 use yawdyn::abkowitz::{
-    self, FitSampling, HFit, LinearLimit, ManeuveringFitError, Spiral, SteadyError, SteadyTurns,
-    Units, maneuvering_fit, plot,
+    self, FitSampling, ManeuveringFitError, SteadyError, SteadyTurns, Units, maneuvering_fit,
 };
 use yawdyn::config::abkowitz::{self as abk_config, AbkowitzSpec};
 use yawdyn::continuation::ContinuationOptions;
-use yawdyn::output::record::Producer;
-use yawdyn::output::{self, csv_bytes, num, write_atomic};
+use yawdyn::output::Command;
+use yawdyn::output::abkowitz::{
+    FitRecord, FoldRecord, TurnResolved, TurnResults, write_fit_points, write_spiral,
+};
+use yawdyn::output::record::{ConfigText, Machine, Producer, RunRecord};
 use yawdyn::ship::{Nomoto, T3Convention};
 
 /// `yawdyn turn`.
@@ -21,7 +23,7 @@ use yawdyn::ship::{Nomoto, T3Convention};
 pub struct TurnArgs {
     /// A run config with [ship] (and optionally [turn]) or a ship file (configs/ships/*.toml).
     pub config: PathBuf,
-    /// Output directory (default: [output] dir, else out/<config name>).
+    /// Output directory (default: [output] dir, else out/<config name>; see README).
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Print nothing but errors.
@@ -59,6 +61,16 @@ fn nomoto_k(spec: &AbkowitzSpec, plant: &abkowitz::Abkowitz) -> (Option<f64>, &'
 pub fn run(a: &TurnArgs) -> Result<(), Failure> {
     let spec = abk_config::load(&a.config).map_err(input)?;
     let plant = spec.plant().map_err(input)?;
+    let config_text =
+        ConfigText::new(&spec.source.text, spec.ship_file.as_deref()).map_err(input)?;
+    let dir = out_dir(
+        a.out.as_deref(),
+        spec.output_dir.as_deref(),
+        &a.config,
+        &spec.source.text,
+        Command::Turn,
+    )?;
+    let t0 = Instant::now();
     let t = &spec.turn;
     let st = SteadyTurns::new(plant);
     let opts = ContinuationOptions {
@@ -72,16 +84,60 @@ pub fn run(a: &TurnArgs) -> Result<(), Failure> {
     let (fit, fit_pts) = maneuvering_fit(&plant, &t.fit).map_err(fit_failure)?;
     let (k, k_source) = nomoto_k(&spec, &plant);
     let limit = k.map(|k| fit.linear_limit(k));
-    let dir = spec.output_dir(a.out.as_deref());
-    output::create_dir(&dir).map_err(input)?;
     let units = Units::of(&plant);
     write_spiral(&dir, &spiral, &units)?;
     write_fit_points(&dir, &fit, &fit_pts)?;
-    write_record(&dir, &spec, &a.config, &spiral, &fit, limit, k_source)?;
-    if spec.png {
+    #[cfg(feature = "plot")]
+    for f in figure_formats(&spec.figures, a.quiet) {
         let title = format!("Steady turns — {}", spec.title);
-        plot::spiral_png(&dir.join("spiral.png"), &spiral, Some(&fit), &title)?;
+        let path = dir.join(format!("spiral.{}", f.extension()));
+        yawdyn::figures::abkowitz::spiral(&path, &spiral, Some(&fit), &title)?;
     }
+    #[cfg(not(feature = "plot"))]
+    figure_formats(&spec.figures, a.quiet);
+    RunRecord {
+        producer: Producer::new("turn", &a.config),
+        resolved: TurnResolved {
+            title: spec.title.clone(),
+            ship: spec.ship.name.clone(),
+            surge: match t.surge {
+                abkowitz::SurgeMode::Frozen => "frozen",
+                abkowitz::SurgeMode::Dynamic => "dynamic",
+            },
+            rudder_min_deg: t.rudder_min.to_degrees(),
+            rudder_max_deg: t.rudder_max.to_degrees(),
+            points: spiral.points.len(),
+            complete: spiral.complete,
+            end: spiral.end.clone(),
+        },
+        results: TurnResults {
+            fit: FitRecord {
+                a: fit.a,
+                b: fit.b,
+                c: fit.c,
+                d: fit.d,
+                units: "delta in rad = a r + b r^2 + c r^3 + d, r = r L/U (prime)",
+                max_rudder_deg: t.fit.max_rudder.to_degrees(),
+                sampling: match t.fit.sampling {
+                    FitSampling::Rudder => "rudder",
+                    FitSampling::YawRate => "yaw-rate",
+                },
+                n_points: fit.n_points,
+                r_min: fit.r_min,
+                r_max: fit.r_max,
+                rms_residual_rad: fit.rms_residual,
+                max_residual_rad: fit.max_residual,
+                slope_at_zero: limit.map(|l| l.slope_at_zero),
+                inverse_k: limit.map(|l| l.inverse_k),
+                a_times_k_minus_1: limit.map(|l| l.relative_error),
+                k_source,
+            },
+            folds: FoldRecord::of(&spiral),
+        },
+        config: config_text,
+        machine: Machine::here(t0.elapsed().as_secs_f64(), None),
+    }
+    .write(&dir)?;
     if !a.quiet {
         let folds = if spiral.folds.is_empty() {
             "no folds".to_string()
@@ -125,187 +181,5 @@ pub fn run(a: &TurnArgs) -> Result<(), Failure> {
             dir.join("spiral.csv").display()
         )));
     }
-    Ok(())
-}
-
-fn write_spiral(dir: &Path, s: &Spiral, units: &Units) -> Result<(), Failure> {
-    let header = [
-        "delta_deg",
-        "r",
-        "v",
-        "u",
-        "stable",
-        "n_unstable",
-        "r_deg_s",
-        "max_real_eigenvalue",
-    ];
-    let rows = s.points.iter().map(|p| {
-        let max_re = p
-            .eigenvalues
-            .iter()
-            .map(|e| e[0])
-            .fold(f64::NEG_INFINITY, f64::max);
-        vec![
-            num(p.delta.to_degrees()),
-            num(p.r),
-            num(p.v),
-            num(1.0 + p.du),
-            p.stable.to_string(),
-            p.n_unstable.to_string(),
-            num(units.deg_per_s(p.r)),
-            num(max_re),
-        ]
-    });
-    write_atomic(&dir.join("spiral.csv"), &csv_bytes(&header, rows))?;
-    let rows = s.folds.iter().map(|f| {
-        vec![
-            num(f.delta.to_degrees()),
-            num(f.r),
-            num(f.v),
-            num(1.0 + f.du),
-            num(units.deg_per_s(f.r)),
-        ]
-    });
-    write_atomic(
-        &dir.join("folds.csv"),
-        &csv_bytes(&["delta_deg", "r", "v", "u", "r_deg_s"], rows),
-    )?;
-    Ok(())
-}
-
-fn write_fit_points(dir: &Path, fit: &HFit, pts: &[(f64, f64)]) -> Result<(), Failure> {
-    let c = fit.curve();
-    let rows = pts.iter().map(|&(r, d)| {
-        vec![
-            num(r),
-            num(d.to_degrees()),
-            num(c.eval(r).to_degrees()),
-            num((d - c.eval(r)).to_degrees()),
-        ]
-    });
-    write_atomic(
-        &dir.join("fit_points.csv"),
-        &csv_bytes(&["r", "delta_deg", "fit_delta_deg", "residual_deg"], rows),
-    )?;
-    Ok(())
-}
-
-#[derive(Serialize)]
-struct Record<'a> {
-    producer: Producer,
-    resolved: Resolved<'a>,
-    fit: FitRecord,
-    folds: Vec<FoldRecord>,
-    config: Text,
-}
-
-#[derive(Serialize)]
-struct Resolved<'a> {
-    title: &'a str,
-    ship: &'a str,
-    surge: &'static str,
-    rudder_min_deg: f64,
-    rudder_max_deg: f64,
-    points: usize,
-    complete: bool,
-    end: &'a str,
-}
-
-#[derive(Serialize)]
-struct FitRecord {
-    a: f64,
-    b: f64,
-    c: f64,
-    d: f64,
-    units: &'static str,
-    max_rudder_deg: f64,
-    sampling: &'static str,
-    n_points: usize,
-    r_min: f64,
-    r_max: f64,
-    rms_residual_rad: f64,
-    max_residual_rad: f64,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    slope_at_zero: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    inverse_k: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    a_times_k_minus_1: Option<f64>,
-    k_source: &'static str,
-}
-
-#[derive(Serialize)]
-struct FoldRecord {
-    delta_deg: f64,
-    r: f64,
-    v: f64,
-}
-
-#[derive(Serialize)]
-struct Text {
-    text: String,
-}
-
-fn write_record(
-    dir: &Path,
-    spec: &AbkowitzSpec,
-    config_path: &Path,
-    s: &Spiral,
-    fit: &HFit,
-    limit: Option<LinearLimit>,
-    k_source: &'static str,
-) -> Result<(), Failure> {
-    let t = &spec.turn;
-    let rec = Record {
-        producer: Producer::new("turn", config_path),
-        resolved: Resolved {
-            title: &spec.title,
-            ship: &spec.ship.name,
-            surge: match t.surge {
-                abkowitz::SurgeMode::Frozen => "frozen",
-                abkowitz::SurgeMode::Dynamic => "dynamic",
-            },
-            rudder_min_deg: t.rudder_min.to_degrees(),
-            rudder_max_deg: t.rudder_max.to_degrees(),
-            points: s.points.len(),
-            complete: s.complete,
-            end: &s.end,
-        },
-        fit: FitRecord {
-            a: fit.a,
-            b: fit.b,
-            c: fit.c,
-            d: fit.d,
-            units: "delta in rad = a r + b r^2 + c r^3 + d, r = r L/U (prime)",
-            max_rudder_deg: t.fit.max_rudder.to_degrees(),
-            sampling: match t.fit.sampling {
-                FitSampling::Rudder => "rudder",
-                FitSampling::YawRate => "yaw-rate",
-            },
-            n_points: fit.n_points,
-            r_min: fit.r_min,
-            r_max: fit.r_max,
-            rms_residual_rad: fit.rms_residual,
-            max_residual_rad: fit.max_residual,
-            slope_at_zero: limit.map(|l| l.slope_at_zero),
-            inverse_k: limit.map(|l| l.inverse_k),
-            a_times_k_minus_1: limit.map(|l| l.relative_error),
-            k_source,
-        },
-        folds: s
-            .folds
-            .iter()
-            .map(|f| FoldRecord {
-                delta_deg: f.delta.to_degrees(),
-                r: f.r,
-                v: f.v,
-            })
-            .collect(),
-        config: Text {
-            text: spec.source.text.clone(),
-        },
-    };
-    let text = yawdyn::output::record::to_toml(&rec).context("serializing run.toml")?;
-    write_atomic(&dir.join("run.toml"), text.as_bytes())?;
     Ok(())
 }

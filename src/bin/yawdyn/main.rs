@@ -1,10 +1,12 @@
 //! The `yawdyn` command line: a thin layer over the library.
 //!
-//! Exit codes: 0 success; 1 a run that failed (divergence, step-size underflow, I/O while
-//! writing results); 2 bad input (usage, config errors), reported before any work starts and
-//! before anything is written.
+//! Exit codes (also in `--help`): 0 success; 1 a run that failed (divergence, step-size
+//! underflow, a sweep in which every point failed, an incomplete branch, I/O while writing
+//! results); 2 bad input (usage, config errors, an output directory that is a file or cannot
+//! be written), reported before any work starts.
 
 mod args;
+mod cmd_common;
 mod cmd_compare;
 mod cmd_hbm;
 mod cmd_params;
@@ -12,7 +14,7 @@ mod cmd_simulate;
 mod cmd_sweep;
 mod cmd_trial;
 mod cmd_turn;
-mod figures;
+mod progress;
 
 use clap::Parser;
 use std::process::ExitCode;

@@ -1,17 +1,22 @@
-//! PNG figures: a small figure API on plotters' bitmap backend, and the three figures of a
-//! time integration in the style of the paper's Figs 8-10 (time history, phase plane with
-//! Poincaré points, power spectrum).
+//! Figures as PNG or SVG: a small figure API on plotters' bitmap and SVG backends, and the three
+//! figures of a time integration in the style of the paper's Figs 8-10 (time history, phase
+//! plane with Poincaré points, power spectrum).
 //!
 //! A figure is plain data: a [`Figure`] (title, axis labels, optional ranges, log y, size,
 //! legend corner) and a slice of [`Series`] (x, y, [`Style`], optional label). [`draw`] renders
-//! one figure, [`draw_panels`] a grid of them into one PNG. The `*_figure` functions build the
+//! one figure, [`draw_panels`] a grid of them into one file; the file's extension picks the
+//! format (`.svg`: SVG, anything else: PNG). The `*_figure` functions build the
 //! standard figures so that callers can adjust them (title, ranges) or combine them into panels;
 //! the `draw_*` functions render them directly.
 //!
 //! Rendering rules:
 //! - Text is set with ab_glyph straight from the embedded DejaVu Sans (the bytes
-//!   [`crate::output::font::ensure_font`] registers with plotters, which is also called), so the
+//!   [`super::font::ensure_font`] registers with plotters, which is also called), so the
 //!   output does not depend on system fonts and is byte-identical across runs and machines.
+//!   In an SVG the same layout is kept, and each string is a real `<text>` element placed at the
+//!   baseline origin the PNG uses (font `DejaVu Sans`, sized to the same em).
+//! - An SVG has the PNG's layout: the same pixel coordinates, lines as polylines of the PNG's
+//!   width, dots as squares, one element per distinct pixel centre.
 //!   plotters draws only pixels, lines and circles here; the axes, ticks and labels are laid out
 //!   by this module (plotters 0.3.7's own text drops each glyph's left bearing).
 //! - Points with a non-finite x or y are skipped; a line is broken there. A series without any
@@ -20,17 +25,17 @@
 //!   [`LOG_FLOOR_REL`] times the largest positive value), including zeros and negative
 //!   values, are drawn at the floor.
 //! - Lines are clipped to the axes rectangle (not pinned to its border) when ranges are given.
-//! - Each PNG is written to a temporary file in the same directory and renamed into place, so
-//!   an error never leaves a half-written PNG under the final name.
+//! - Each file is written by [`crate::output::write_atomic`] (temporary sibling, fsync,
+//!   rename), so an error never leaves a half-written figure under the final name.
 
 use crate::analysis::spectrum::Spectrum;
 use ab_glyph::{Font, FontRef, GlyphId, PxScale, ScaleFont, point};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::borrow::Cow;
+use std::cell::RefCell;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
-use std::sync::atomic::{AtomicU64, Ordering};
 
 /// On a log y axis without an explicit range, the floor is this times the largest value.
 pub const LOG_FLOOR_REL: f64 = 1e-12;
@@ -368,8 +373,16 @@ pub enum PlotError {
         /// Panels given.
         panels: usize,
     },
+    /// Nothing to draw (no point of any series).
+    #[error("{}: {message}", path.display())]
+    NoData {
+        /// The file.
+        path: PathBuf,
+        /// What is missing.
+        message: String,
+    },
     /// The file could not be created or renamed into place.
-    #[error("{}: cannot write the PNG", path.display())]
+    #[error("{}: cannot write the figure", path.display())]
     Io {
         /// The file.
         path: PathBuf,
@@ -394,7 +407,8 @@ fn panel_prefix(panel: Option<usize>) -> String {
     }
 }
 
-/// Renders one figure into the PNG file `path` (written atomically, see the module docs).
+/// Renders one figure into the file `path`, PNG or SVG by its extension (written atomically, see
+/// the module docs).
 pub fn draw(
     path: impl AsRef<Path>,
     figure: &Figure,
@@ -403,13 +417,11 @@ pub fn draw(
     let path = path.as_ref();
     check_size(path, figure.size)?;
     let prepared = prepare(path, None, figure, series, figure.size)?;
-    write_png(path, figure.size, |root| {
-        render(path, root, figure, &prepared)
-    })
+    write_figure(path, figure.size, None, &[(figure, &prepared)])
 }
 
 /// Renders a `rows × cols` grid of figures (row-major; fewer panels than cells leave the last
-/// cells blank) into the PNG file `path`. Every cell is as large as the largest
+/// cells blank) into the file `path` (PNG or SVG by its extension). Every cell is as large as the largest
 /// [`Figure::size`] among the panels, so the image is `cols · w × rows · h` pixels.
 pub fn draw_panels(
     path: impl AsRef<Path>,
@@ -446,13 +458,8 @@ pub fn draw_panels(
         .enumerate()
         .map(|(i, (f, s))| prepare(path, Some(i), f, s, cell))
         .collect::<Result<Vec<_>, _>>()?;
-    write_png(path, total, |root| {
-        let areas = root.split_evenly((rows, cols));
-        for ((area, (figure, _)), prep) in areas.iter().zip(panels).zip(&prepared) {
-            render(path, area, figure, prep)?;
-        }
-        Ok(())
-    })
+    let cells: Vec<(&Figure, &Prepared)> = panels.iter().map(|(f, _)| f).zip(&prepared).collect();
+    write_figure(path, total, Some((rows, cols)), &cells)
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -1066,26 +1073,72 @@ fn power_of_ten(k: i64) -> String {
 // ---------------------------------------------------------------------------------------------
 // Rendering.
 
-type Area<'b> = DrawingArea<BitMapBackend<'b>, Shift>;
+/// How the primitives are drawn: pixels (PNG), or vector elements with the text collected as
+/// `<text>` elements (SVG).
+enum Mode {
+    Raster,
+    Vector(RefCell<Vec<String>>),
+}
 
-static TMP_COUNTER: AtomicU64 = AtomicU64::new(0);
+impl Mode {
+    fn is_vector(&self) -> bool {
+        matches!(self, Mode::Vector(_))
+    }
+}
 
-/// Renders with `f` into a temporary PNG next to `path`, then renames it to `path`.
-fn write_png<F>(path: &Path, size: (u32, u32), f: F) -> Result<(), PlotError>
-where
-    F: FnOnce(&Area<'_>) -> Result<(), PlotError>,
-{
-    crate::output::font::ensure_font();
+/// Whether `path` names an SVG file.
+fn is_svg(path: &Path) -> bool {
+    path.extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("svg"))
+}
+
+/// Fills `root` white and renders the panels (one panel on the whole area, or a grid).
+fn paint<DB: DrawingBackend>(
+    path: &Path,
+    root: &DrawingArea<DB, Shift>,
+    mode: &Mode,
+    grid: Option<(usize, usize)>,
+    panels: &[(&Figure, &Prepared)],
+) -> Result<(), PlotError> {
+    let render_err = |e: &dyn std::fmt::Display| PlotError::Render {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    };
+    root.fill(&WHITE).map_err(|e| render_err(&e))?;
+    match grid {
+        None => {
+            for (figure, prep) in panels {
+                render(path, root, mode, figure, prep)?;
+            }
+        }
+        Some(g) => {
+            let areas = root.split_evenly(g);
+            for (area, (figure, prep)) in areas.iter().zip(panels) {
+                render(path, area, mode, figure, prep)?;
+            }
+        }
+    }
+    root.present().map_err(|e| render_err(&e))
+}
+
+/// Renders into `path` (PNG, or SVG for a `.svg` path) through [`crate::output::write_atomic`].
+fn write_figure(
+    path: &Path,
+    size: (u32, u32),
+    grid: Option<(usize, usize)>,
+    panels: &[(&Figure, &Prepared)],
+) -> Result<(), PlotError> {
+    super::font::ensure_font();
     let io_err = |source| PlotError::Io {
         path: path.to_path_buf(),
         source,
     };
-    let name = path.file_name().ok_or_else(|| {
-        io_err(std::io::Error::new(
+    if path.file_name().is_none() {
+        return Err(io_err(std::io::Error::new(
             std::io::ErrorKind::InvalidInput,
             "the path has no file name",
-        ))
-    })?;
+        )));
+    }
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
@@ -1096,31 +1149,41 @@ where
             format!("directory {} does not exist", dir.display()),
         )));
     }
-    // The ".png" ending tells the encoder the format, whatever `path` ends in.
-    let tmp = dir.join(format!(
-        ".{}.{}-{}.tmp.png",
-        name.to_string_lossy(),
-        std::process::id(),
-        TMP_COUNTER.fetch_add(1, Ordering::Relaxed)
-    ));
-    let render_err = |e: &dyn std::fmt::Display| PlotError::Render {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    };
-    let result = {
-        let root = BitMapBackend::new(&tmp, size).into_drawing_area();
-        root.fill(&WHITE)
-            .map_err(|e| render_err(&e))
-            .and_then(|()| f(&root))
-            .and_then(|()| root.present().map_err(|e| render_err(&e)))
-        // `root` is dropped here; on error its drop may still save the partial image to `tmp`.
-    };
-    match result.and_then(|()| std::fs::rename(&tmp, path).map_err(io_err)) {
-        Ok(()) => Ok(()),
-        Err(e) => {
-            let _ = std::fs::remove_file(&tmp);
-            Err(e)
+    let mut failure = None;
+    let written = if is_svg(path) {
+        let mut svg = String::new();
+        let mode = Mode::Vector(RefCell::new(Vec::new()));
+        {
+            let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
+            failure = paint(path, &root, &mode, grid, panels).err();
         }
+        if failure.is_some() {
+            return Err(failure.unwrap_or_else(|| unreachable!()));
+        }
+        if let Mode::Vector(texts) = mode {
+            let texts = texts.into_inner().concat();
+            let end = svg.rfind("</svg>").unwrap_or(svg.len());
+            svg.insert_str(end, &texts);
+        }
+        crate::output::write_atomic(path, svg.as_bytes())
+    } else {
+        crate::output::write_atomic_with(path, |tmp| {
+            // The temporary name ends in ".png", which tells the encoder the format.
+            let root = BitMapBackend::new(tmp, size).into_drawing_area();
+            failure = paint(path, &root, &Mode::Raster, grid, panels).err();
+            // On an error, the drop may still save a partial image to `tmp`: it is removed.
+            drop(root);
+            match failure {
+                Some(_) => Err(std::io::Error::other("drawing failed")),
+                None => Ok(()),
+            }
+        })
+    };
+    match (failure, written) {
+        (Some(e), _) => Err(e),
+        (None, Err(crate::output::OutputError::Io { source, .. })) => Err(io_err(source)),
+        (None, Err(other)) => Err(io_err(std::io::Error::other(other.to_string()))),
+        (None, Ok(())) => Ok(()),
     }
 }
 
@@ -1175,14 +1238,15 @@ enum VAlign {
 /// One font size of the embedded typeface. Glyphs are placed at their advance plus kerning
 /// with their own bearings, and anti-aliased by ab_glyph. (plotters 0.3.7's ab_glyph text drops
 /// each glyph's left bearing, which spaces letters unevenly: "tra jectory".)
-struct Typesetter {
+struct Typesetter<'m> {
     face: &'static FontRef<'static>,
     px: f32,
+    mode: &'m Mode,
 }
 
-impl Typesetter {
-    fn new(face: &'static FontRef<'static>, px: f32) -> Self {
-        Self { face, px }
+impl<'m> Typesetter<'m> {
+    fn new(face: &'static FontRef<'static>, px: f32, mode: &'m Mode) -> Self {
+        Self { face, px, mode }
     }
 
     /// `(glyph, x)` of each character, and the advance width of the whole string.
@@ -1205,6 +1269,13 @@ impl Typesetter {
 
     fn width(&self, text: &str) -> f64 {
         self.layout(text).1 as f64
+    }
+
+    /// The em size (CSS `font-size`) in pixels of this size: ab_glyph scales the line height
+    /// (ascent − descent) to `px`.
+    fn em_px(&self) -> f64 {
+        let upem = self.face.units_per_em().unwrap_or(2048.0) as f64;
+        self.px as f64 * upem / self.face.height_unscaled() as f64
     }
 
     /// Height of the digits (their ink above the baseline).
@@ -1249,6 +1320,17 @@ impl Typesetter {
         // Origin of the baseline in the text's frame, rounded so glyphs sit on whole pixels.
         let (ox, oy) = (dx.round() as i32, dy.round() as i32);
         let (ax, ay) = (at.0.round() as i32, at.1.round() as i32);
+        if let Mode::Vector(texts) = self.mode {
+            let (bx, by) = area.get_base_pixel();
+            texts.borrow_mut().push(svg_text(
+                text,
+                self.em_px(),
+                (bx + ax, by + ay),
+                (ox, oy),
+                upright,
+            ));
+            return Ok(());
+        }
         let c = RGBColor(0, 0, 0);
         let mut result = Ok(());
         for (id, x) in glyphs {
@@ -1278,10 +1360,29 @@ impl Typesetter {
     }
 }
 
+/// One SVG `<text>` element: the baseline origin at `anchor + origin` (in the text's frame,
+/// turned 90° counter-clockwise about `anchor` when `upright`), like the PNG's glyphs.
+fn svg_text(text: &str, em: f64, anchor: (i32, i32), origin: (i32, i32), upright: bool) -> String {
+    let escaped = text
+        .replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;");
+    let (x, y) = (anchor.0 + origin.0, anchor.1 + origin.1);
+    let turn = if upright {
+        format!(r#" transform="rotate(-90 {} {})""#, anchor.0, anchor.1)
+    } else {
+        String::new()
+    };
+    format!(
+        r##"<text x="{x}" y="{y}" font-family="DejaVu Sans, Verdana, sans-serif" font-size="{em:.2}" fill="#000000"{turn}>{escaped}</text>
+"##
+    )
+}
+
 /// A tick label: plain text, or `10^n` set as `10` with a raised, smaller exponent.
 struct TickLabel<'t> {
-    base: &'t Typesetter,
-    sup: &'t Typesetter,
+    base: &'t Typesetter<'t>,
+    sup: &'t Typesetter<'t>,
 }
 
 impl TickLabel<'_> {
@@ -1385,7 +1486,13 @@ fn rightward_runs(px: &[(i32, i32)]) -> Vec<Vec<(i32, i32)>> {
     out
 }
 
-fn render(path: &Path, area: &Area<'_>, figure: &Figure, p: &Prepared) -> Result<(), PlotError> {
+fn render<DB: DrawingBackend>(
+    path: &Path,
+    area: &DrawingArea<DB, Shift>,
+    mode: &Mode,
+    figure: &Figure,
+    p: &Prepared,
+) -> Result<(), PlotError> {
     let err = |e: &dyn std::fmt::Display| PlotError::Render {
         path: path.to_path_buf(),
         message: e.to_string(),
@@ -1394,23 +1501,24 @@ fn render(path: &Path, area: &Area<'_>, figure: &Figure, p: &Prepared) -> Result
     let m = Metrics::new(p.scale);
     let (w, h) = area.dim_in_pixel();
     let (w, h) = (w as f64, h as f64);
-    let tick_base = Typesetter::new(face, m.tick);
-    let tick_sup = Typesetter::new(face, (0.72 * m.tick).round());
+    let tick_base = Typesetter::new(face, m.tick, mode);
+    let tick_sup = Typesetter::new(face, (0.72 * m.tick).round(), mode);
     let tick_label = TickLabel {
         base: &tick_base,
         sup: &tick_sup,
     };
     let tick = &tick_base;
-    let desc = Typesetter::new(face, m.desc);
+    let desc = Typesetter::new(face, m.desc, mode);
     // A title wider than the panel is set smaller (down to the tick-label size), then clipped.
     let title = {
-        let full = Typesetter::new(face, m.title);
+        let full = Typesetter::new(face, m.title, mode);
         let room = w - 2.0 * m.margin;
         let wide = full.width(&figure.title);
         if wide > room {
             Typesetter::new(
                 face,
                 (m.title as f64 * room / wide).max(m.tick as f64) as f32,
+                mode,
             )
         } else {
             full
@@ -1518,7 +1626,7 @@ fn render(path: &Path, area: &Area<'_>, figure: &Figure, p: &Prepared) -> Result
                     }
                     match *style {
                         Style::Line { color, width } => {
-                            stroke(area, &px, color, width).map_err(|e| err(&e))?;
+                            stroke(area, mode, &px, color, width).map_err(|e| err(&e))?;
                         }
                         Style::Dashed {
                             color,
@@ -1527,7 +1635,7 @@ fn render(path: &Path, area: &Area<'_>, figure: &Figure, p: &Prepared) -> Result
                             gap,
                         } => {
                             for piece in dashes(&px, dash.max(1) as f64, gap as f64) {
-                                stroke(area, &piece, color, width).map_err(|e| err(&e))?;
+                                stroke(area, mode, &piece, color, width).map_err(|e| err(&e))?;
                             }
                         }
                         _ => {}
@@ -1536,11 +1644,11 @@ fn render(path: &Path, area: &Area<'_>, figure: &Figure, p: &Prepared) -> Result
             }
             Geometry::Points(points) => {
                 if let Style::Dots { color, size } = *style {
-                    dots(area, points.iter().map(|&q| to_px(q)), color, size)
+                    dots(area, mode, points.iter().map(|&q| to_px(q)), color, size)
                         .map_err(|e| err(&e))?;
                 } else {
                     for &q in points {
-                        marker(area, to_px(q), style).map_err(|e| err(&e))?;
+                        marker(area, mode, to_px(q), style).map_err(|e| err(&e))?;
                     }
                 }
             }
@@ -1657,7 +1765,7 @@ fn render(path: &Path, area: &Area<'_>, figure: &Figure, p: &Prepared) -> Result
     }
 
     // Notes, over the data, under the legend.
-    let note = Typesetter::new(face, m.legend);
+    let note = Typesetter::new(face, m.legend, mode);
     let off = 0.3 * m.legend as f64;
     for (q, text) in &p.notes {
         let (x, y) = (px_x(q.0) + off, px_y(q.1) - off - note.digit_height());
@@ -1665,7 +1773,7 @@ fn render(path: &Path, area: &Area<'_>, figure: &Figure, p: &Prepared) -> Result
             .map_err(|e| err(&e))?;
     }
 
-    draw_legend(area, figure.legend, p, &m, face, (l, r, t, b)).map_err(|e| err(&e))?;
+    draw_legend(area, mode, figure.legend, p, &m, face, (l, r, t, b)).map_err(|e| err(&e))?;
     Ok(())
 }
 
@@ -1673,6 +1781,7 @@ fn render(path: &Path, area: &Area<'_>, figure: &Figure, p: &Prepared) -> Result
 /// (a coverage mask of the drawing area), in a fixed order so the output is deterministic.
 fn dots<E: std::error::Error + Send + Sync>(
     area: &DrawingArea<impl DrawingBackend<ErrorType = E>, Shift>,
+    mode: &Mode,
     centres: impl Iterator<Item = (i32, i32)>,
     color: Rgb,
     size: u32,
@@ -1681,6 +1790,22 @@ fn dots<E: std::error::Error + Send + Sync>(
     let (w, h) = (w as i32, h as i32);
     let s = size.clamp(1, 64) as i32;
     let lo = -(s - 1) / 2;
+    if mode.is_vector() {
+        // One square per distinct centre, in a fixed order.
+        let mut c: Vec<(i32, i32)> = centres
+            .filter(|&(x, y)| x + lo + s > 0 && x + lo < w && y + lo + s > 0 && y + lo < h)
+            .collect();
+        c.sort_unstable();
+        c.dedup();
+        let fill = color.to_plotters().filled();
+        for (x, y) in c {
+            area.draw(&Rectangle::new(
+                [(x + lo, y + lo), (x + lo + s, y + lo + s)],
+                fill,
+            ))?;
+        }
+        return Ok(());
+    }
     let mut mask = vec![false; (w.max(0) as usize) * (h.max(0) as usize)];
     for (cx, cy) in centres {
         for dy in lo..lo + s {
@@ -1734,12 +1859,17 @@ fn brush(width: u32) -> Vec<(i32, i32)> {
 /// polygon, which leaves holes where a curve crosses itself, as phase-plane curves do.)
 fn stroke<E: std::error::Error + Send + Sync>(
     area: &DrawingArea<impl DrawingBackend<ErrorType = E>, Shift>,
+    mode: &Mode,
     px: &[(i32, i32)],
     color: Rgb,
     width: u32,
 ) -> Result<(), DrawingAreaErrorKind<E>> {
     if px.len() < 2 {
         return Ok(());
+    }
+    if mode.is_vector() {
+        let style = color.to_plotters().stroke_width(width.max(1));
+        return area.draw(&PathElement::new(px.to_vec(), style));
     }
     let style = color.to_plotters().stroke_width(1);
     let runs = rightward_runs(px);
@@ -1793,6 +1923,7 @@ fn dashes(px: &[(i32, i32)], dash: f64, gap: f64) -> Vec<Vec<(i32, i32)>> {
 /// Draws one marker (or dot) of `style` centred on pixel `c`.
 fn marker<E: std::error::Error + Send + Sync>(
     area: &DrawingArea<impl DrawingBackend<ErrorType = E>, Shift>,
+    mode: &Mode,
     c: (i32, i32),
     style: &Style,
 ) -> Result<(), DrawingAreaErrorKind<E>> {
@@ -1841,7 +1972,7 @@ fn marker<E: std::error::Error + Send + Sync>(
                         })
                         .collect();
                     px.push(px[0]);
-                    stroke(area, &px, color, width)?;
+                    stroke(area, mode, &px, color, width)?;
                     &[]
                 }
             };
@@ -1850,6 +1981,7 @@ fn marker<E: std::error::Error + Send + Sync>(
                 let (dx, dy) = ((r * co).round() as i32, (r * s).round() as i32);
                 stroke(
                     area,
+                    mode,
                     &[(c.0 - dx, c.1 - dy), (c.0 + dx, c.1 + dy)],
                     color,
                     width,
@@ -1863,6 +1995,7 @@ fn marker<E: std::error::Error + Send + Sync>(
 
 fn draw_legend<E: std::error::Error + Send + Sync>(
     area: &DrawingArea<impl DrawingBackend<ErrorType = E>, Shift>,
+    mode: &Mode,
     position: LegendPosition,
     p: &Prepared,
     m: &Metrics,
@@ -1877,7 +2010,7 @@ fn draw_legend<E: std::error::Error + Send + Sync>(
     if entries.is_empty() || position == LegendPosition::Hidden {
         return Ok(());
     }
-    let text = Typesetter::new(face, m.legend);
+    let text = Typesetter::new(face, m.legend, mode);
     let text_w = entries
         .iter()
         .map(|(_, l)| text.width(l))
@@ -1917,7 +2050,7 @@ fn draw_legend<E: std::error::Error + Send + Sync>(
         let (x0, x1) = (left + pad, left + pad + sample);
         match **style {
             Style::Line { color, width } => {
-                stroke(area, &[(x0, cy), (x1, cy)], color, width.max(2))?
+                stroke(area, mode, &[(x0, cy), (x1, cy)], color, width.max(2))?
             }
             Style::Dashed {
                 color,
@@ -1926,11 +2059,11 @@ fn draw_legend<E: std::error::Error + Send + Sync>(
                 gap,
             } => {
                 for piece in dashes(&[(x0, cy), (x1, cy)], dash.max(1) as f64, gap as f64) {
-                    stroke(area, &piece, color, width)?;
+                    stroke(area, mode, &piece, color, width)?;
                 }
             }
             Style::Points { .. } | Style::Markers { .. } | Style::Dots { .. } => {
-                marker(area, ((x0 + x1) / 2, cy), style)?
+                marker(area, mode, ((x0 + x1) / 2, cy), style)?
             }
         }
         text.draw(
@@ -2034,7 +2167,7 @@ mod tests {
 
     /// Renders into an RGB buffer through the same path as [`draw`].
     fn render_rgb(figure: &Figure, series: &[Series<'_>]) -> Result<Vec<u8>, PlotError> {
-        crate::output::font::ensure_font();
+        super::super::font::ensure_font();
         let path = Path::new("buffer.png");
         check_size(path, figure.size)?;
         let prepared = prepare(path, None, figure, series, figure.size)?;
@@ -2043,7 +2176,7 @@ mod tests {
         {
             let root = BitMapBackend::with_buffer(&mut buf, figure.size).into_drawing_area();
             root.fill(&WHITE).unwrap();
-            render(path, &root, figure, &prepared)?;
+            render(path, &root, &Mode::Raster, figure, &prepared)?;
             root.present().unwrap();
         }
         Ok(buf)
@@ -2157,7 +2290,7 @@ mod tests {
         {
             let root = BitMapBackend::with_buffer(&mut buf, (400, 100)).into_drawing_area();
             let face = typeface().expect("the embedded font parses");
-            Typesetter::new(face, 30.0)
+            Typesetter::new(face, 30.0, &Mode::Raster)
                 .draw(
                     &root,
                     "Poincaré ω/Ω",

@@ -1,4 +1,4 @@
-//! Figures of the Abkowitz results in the house figure style ([`crate::output::plot`]): the
+//! Figures of the Abkowitz results in the house figure style ([`super::chart`]): the
 //! spiral curve with the H(r) fit (paper
 //! Fig 2), the x–y track with ship outlines, time histories, and the reduced-vs-full overlay.
 //!
@@ -6,32 +6,13 @@
 //! to a temporary file next to its target and renamed into place ([`plot::draw`]), so a failed
 //! run never leaves a half-written PNG.
 
-use super::Units;
-use super::compare::Comparison;
-use super::fit::HFit;
-use super::steady::Spiral;
-use super::steering::TrackPoint;
-use crate::output::plot::{self, Figure, LegendPosition, MarkerShape, Note, Rgb, Series, Style};
+use super::chart::{
+    self as plot, Figure, LegendPosition, MarkerShape, Note, PlotError, Rgb, Series, Style,
+};
+use crate::abkowitz::{Comparison, HFit, Spiral, TrackPoint, Units};
 use std::path::Path;
 
-/// A figure could not be drawn or written.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("figure {path}: {what}")]
-pub struct PlotError {
-    /// The target file.
-    pub path: String,
-    /// What failed.
-    pub what: String,
-}
-
 const GREEN: Rgb = Rgb(20, 140, 60);
-
-fn err(path: &Path) -> impl Fn(plot::PlotError) -> PlotError + '_ {
-    move |e| PlotError {
-        path: path.display().to_string(),
-        what: e.to_string(),
-    }
-}
 
 fn range(vals: impl Iterator<Item = f64>, pad: f64) -> (f64, f64) {
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
@@ -79,7 +60,7 @@ fn dashed(color: Rgb, width: u32) -> Style {
 /// The spiral curve: rudder angle (deg) against yaw rate (prime), stable branches solid blue,
 /// unstable dashed red, folds marked, and the fit `δ = H(r)` overlaid when given. When the
 /// curve has folds a second panel zooms into the hysteresis loop.
-pub fn spiral_png(
+pub fn spiral(
     path: &Path,
     spiral: &Spiral,
     fit: Option<&HFit>,
@@ -108,7 +89,7 @@ pub fn spiral_png(
         }
     }
     let n = panels.len();
-    plot::draw_panels(path, 1, n, &panels).map_err(err(path))
+    plot::draw_panels(path, 1, n, &panels)
 }
 
 fn spiral_panel(
@@ -232,7 +213,7 @@ fn outline(north: f64, east: f64, psi: f64, l: f64) -> Vec<(f64, f64)> {
 /// outline every `outline_every` seconds; an outline that would overlap one already drawn
 /// (less than 3/4 of a ship length between their centres, as on the second lap of a turning circle)
 /// is left out.
-pub fn track_png(
+pub fn track(
     path: &Path,
     track: &[TrackPoint],
     units: &Units,
@@ -284,7 +265,7 @@ pub fn track_png(
             s
         });
     }
-    plot::draw(path, &figure, &series).map_err(err(path))
+    plot::draw(path, &figure, &series)
 }
 
 /// A short decimal: integers without a fraction, otherwise 3 significant digits.
@@ -298,7 +279,7 @@ fn fmt_g(v: f64) -> String {
 
 /// Time histories of heading, rudder angle and yaw rate (degrees, deg/s, seconds); `levels`
 /// draws horizontal reference lines (deg) in the heading panel (e.g. the zig-zag checks).
-pub fn time_history_png(
+pub fn time_history(
     path: &Path,
     track: &[TrackPoint],
     units: &Units,
@@ -336,13 +317,13 @@ pub fn time_history_png(
         series.push(Series::new(t.clone(), vals, line(color, 2)));
         panels.push((figure, series));
     }
-    plot::draw_panels(path, 3, 1, &panels).map_err(err(path))
+    plot::draw_panels(path, 3, 1, &panels)
 }
 
 /// The reduced-vs-full overlay: yaw rates (deg/s) of both models at amplitude index `which` over
 /// the last `periods` wave periods (top), and the relative RMS and peak differences against the
 /// wave amplitude (bottom, both axes logarithmic).
-pub fn compare_png(
+pub fn compare(
     path: &Path,
     cmp: &Comparison,
     which: usize,
@@ -350,9 +331,9 @@ pub fn compare_png(
     units: &Units,
     title: &str,
 ) -> Result<(), PlotError> {
-    let sr = cmp.series.get(which).ok_or_else(|| PlotError {
-        path: path.display().to_string(),
-        what: format!("no series {which} (have {})", cmp.series.len()),
+    let sr = cmp.series.get(which).ok_or_else(|| PlotError::NoData {
+        path: path.to_path_buf(),
+        message: format!("no series {which} (have {})", cmp.series.len()),
     })?;
     let t_last = sr.t.last().copied().unwrap_or(0.0);
     let from = t_last - periods * std::f64::consts::TAU / cmp.omega;
@@ -455,5 +436,5 @@ pub fn compare_png(
         }
     }
     let n = panels.len();
-    plot::draw_panels(path, n, 1, &panels).map_err(err(path))
+    plot::draw_panels(path, n, 1, &panels)
 }

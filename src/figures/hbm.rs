@@ -1,5 +1,5 @@
 //! `frequency_response.png` and `stability.png` (the paper's Figs 3(a), 3(b), 4), drawn in the
-//! house figure style ([`crate::output::plot`]) from the same [`Response`] values the CSV
+//! house figure style ([`super::chart`]) from the same [`Response`] values the CSV
 //! writers read.
 //!
 //! Stable parts are blue solid lines, unstable parts red dashed lines (the paper's colours),
@@ -7,10 +7,12 @@
 //! green triangles, branch points magenta squares; a sweep's amplitudes are red open circles.
 //! Each curve is labelled with its forcing F at its peak.
 
-use super::output::{OutputError, SweepPoint};
-use super::{Response, ResponsePoint};
+use super::chart::{
+    self as plot, Figure, LegendPosition, MarkerShape, Note, PlotError, Rgb, Series, Style,
+};
 use crate::continuation::{SpecialKind, StabilityKind};
-use crate::output::plot::{self, Figure, LegendPosition, MarkerShape, Note, Rgb, Series, Style};
+use crate::hbm::{Response, ResponsePoint};
+use crate::output::sweep::SummaryRow as SweepPoint;
 use std::path::Path;
 
 const UNKNOWN: Rgb = Rgb(110, 110, 110);
@@ -115,13 +117,6 @@ fn class_series(runs: &[Run], series: &mut Vec<Series<'static>>, labelled: &mut 
     }
 }
 
-fn plot_err(path: &Path, e: plot::PlotError) -> OutputError {
-    OutputError::Plot {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    }
-}
-
 fn range_of(vals: impl Iterator<Item = f64>) -> (f64, f64) {
     let (lo, hi) = vals
         .filter(|v| v.is_finite())
@@ -139,12 +134,12 @@ fn range_of(vals: impl Iterator<Item = f64>) -> (f64, f64) {
 
 /// Draws the amplitude–frequency curves of all `responses` (one per forcing level) in one
 /// figure, with an optional sweep overlay (points with status `ok`).
-pub fn frequency_response_png(
+pub fn frequency_response(
     path: &Path,
     responses: &[Response],
     sweep: Option<&[SweepPoint]>,
     title: &str,
-) -> Result<(), OutputError> {
+) -> Result<(), PlotError> {
     let sweep_ok: Vec<&SweepPoint> = sweep
         .unwrap_or(&[])
         .iter()
@@ -248,18 +243,18 @@ pub fn frequency_response_png(
         );
     }
     if series.is_empty() {
-        return Err(OutputError::Plot {
+        return Err(PlotError::NoData {
             path: path.to_path_buf(),
             message: "nothing to plot: no response point and no sweep point".into(),
         });
     }
-    plot::draw(path, &figure, &series).map_err(|e| plot_err(path, e))
+    plot::draw(path, &figure, &series)
 }
 
 /// Draws the stability of each response against Ω (one panel per forcing level): the real
 /// parts of the slow-flow eigenvalues (line Re λ = 0) or the multipliers' moduli (line
 /// |μ| = 1), blue solid where the solution is stable and red dashed where it is not.
-pub fn stability_png(path: &Path, responses: &[Response], title: &str) -> Result<(), OutputError> {
+pub fn stability(path: &Path, responses: &[Response], title: &str) -> Result<(), PlotError> {
     let mut panels: Vec<(Figure, Vec<Series<'static>>)> = Vec::new();
     for r in responses {
         let kind = r.stability_kind();
@@ -329,13 +324,13 @@ pub fn stability_png(path: &Path, responses: &[Response], title: &str) -> Result
         panels.push((figure, series));
     }
     if panels.is_empty() {
-        return Err(OutputError::Plot {
+        return Err(PlotError::NoData {
             path: path.to_path_buf(),
             message: "no response to plot".into(),
         });
     }
     let n = panels.len();
-    plot::draw_panels(path, n, 1, &panels).map_err(|e| plot_err(path, e))
+    plot::draw_panels(path, n, 1, &panels)
 }
 
 #[cfg(test)]

@@ -1,4 +1,4 @@
-//! The sweep's figures, drawn with the house figure style ([`crate::output::plot`]) from the
+//! The sweep's figures, drawn with the house figure style ([`super::chart`]) from the
 //! same [`SweepResult`] the CSV writers read:
 //! - `bifurcation.png`: the Poincaré points `y(t_n)` against the parameter (the paper's Fig 6
 //!   and 11 style) as small opaque squares ([`Style::Dots`]), 5, 3, 2 or 1 pixels wide as the
@@ -11,14 +11,16 @@
 //!
 //! Failed points are left out of both (they are rows of `summary.csv`).
 
-use super::run::{Direction, SweepResult};
-use crate::output::plot::{self, Figure, LegendPosition, MarkerShape, Rgb, Series, Style};
-use std::path::{Path, PathBuf};
+use super::chart::{
+    self as plot, Figure, LegendPosition, MarkerShape, PlotError, Rgb, Series, Style,
+};
+use crate::sweep::{Direction, SweepResult};
+use std::path::Path;
 
-/// File name of the bifurcation diagram.
-pub const BIFURCATION_FILE: &str = "bifurcation.png";
-/// File name of the amplitude plot.
-pub const AMPLITUDE_FILE: &str = "amplitude.png";
+/// File stem of the bifurcation diagram (`.png`, `.svg`).
+pub const BIFURCATION_FILE: &str = "bifurcation";
+/// File stem of the amplitude plot (`.png`, `.svg`).
+pub const AMPLITUDE_FILE: &str = "amplitude";
 
 /// The dot side in pixels for `distinct` occupied pixels: big dots for a few periodic
 /// branches, small ones for dense (chaotic) clouds so that their structure stays visible.
@@ -55,16 +57,6 @@ fn distinct_cells(
 /// One pass and its `(parameter, value)` columns.
 type Pass = (Direction, (Vec<f64>, Vec<f64>));
 
-/// A figure that could not be drawn or written.
-#[derive(Debug, thiserror::Error)]
-#[error("cannot draw {}: {message}", path.display())]
-pub struct PlotError {
-    /// The file.
-    pub path: PathBuf,
-    /// What went wrong.
-    pub message: String,
-}
-
 /// Size and labels of the figures.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlotOptions {
@@ -94,13 +86,6 @@ fn colour(d: Direction) -> Rgb {
     match d {
         Direction::Independent | Direction::Forward => Rgb::BLUE,
         Direction::Backward => Rgb::RED,
-    }
-}
-
-fn wrap(path: &Path, e: plot::PlotError) -> PlotError {
-    PlotError {
-        path: path.to_path_buf(),
-        message: e.to_string(),
     }
 }
 
@@ -155,7 +140,7 @@ fn draw_or_empty(
             },
         ));
     }
-    plot::draw(path, &figure, &series).map_err(|e| wrap(path, e))
+    plot::draw(path, &figure, &series)
 }
 
 /// The `(parameter, y)` Poincaré points of pass `d` (successful points only).
@@ -169,11 +154,7 @@ fn poincare(result: &SweepResult, d: Direction) -> (Vec<f64>, Vec<f64>) {
 }
 
 /// Draws `bifurcation.png` (see the module docs) to `path`.
-pub fn bifurcation_png(
-    path: &Path,
-    result: &SweepResult,
-    opts: &PlotOptions,
-) -> Result<(), PlotError> {
+pub fn bifurcation(path: &Path, result: &SweepResult, opts: &PlotOptions) -> Result<(), PlotError> {
     let dirs = result.mode.directions();
     let passes: Vec<Pass> = dirs.iter().map(|&d| (d, poincare(result, d))).collect();
     let x_range = padded_range(result.points.iter().map(|p| p.param));
@@ -220,11 +201,7 @@ pub fn bifurcation_png(
 }
 
 /// Draws `amplitude.png` (see the module docs) to `path`.
-pub fn amplitude_png(
-    path: &Path,
-    result: &SweepResult,
-    opts: &PlotOptions,
-) -> Result<(), PlotError> {
+pub fn amplitude(path: &Path, result: &SweepResult, opts: &PlotOptions) -> Result<(), PlotError> {
     let amp = |d: Direction| -> (Vec<f64>, Vec<f64>) {
         result
             .pass(d)

@@ -1,0 +1,36 @@
+//! What every command does the same way: its output directory (resolved, created and checked
+//! before any work) and whether it draws figures.
+
+use crate::{Failure, input};
+use std::path::{Path, PathBuf};
+use yawdyn::output::{self, Command, FigureFormat};
+
+/// The output directory: `--out`, else `[output] dir`, else the command's default
+/// ([`output::default_dir`]); created and checked writable now, so that a bad one is refused
+/// (exit 2) before any work.
+pub fn out_dir(
+    flag: Option<&Path>,
+    configured: Option<&Path>,
+    config_path: &Path,
+    config_text: &str,
+    command: Command,
+) -> Result<PathBuf, Failure> {
+    let dir = flag
+        .or(configured)
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| output::default_dir(config_path, config_text, command));
+    output::prepare_dir(&dir).map_err(input)?;
+    Ok(dir)
+}
+
+/// The figure formats this build can write: `formats`, or none (with a note unless `quiet`)
+/// when the binary was built without the `plot` feature.
+pub fn figure_formats(formats: &[FigureFormat], quiet: bool) -> Vec<FigureFormat> {
+    if cfg!(feature = "plot") || formats.is_empty() {
+        return formats.to_vec();
+    }
+    if !quiet {
+        eprintln!("note: this yawdyn was built without the `plot` feature: no figures are written");
+    }
+    Vec::new()
+}

@@ -1,0 +1,462 @@
+//! The sweep's tables: `summary.csv` (one row per point) and `poincare.csv` (one row per
+//! Poincaré point); and the reader of a `summary.csv` (the `hbm` overlay).
+//!
+//! The CSV files are a contract (every column is documented in `docs/outputs.md`):
+//! - `summary.csv`: `param,direction,period,amplitude,mean,rhs_evals,status,reason`;
+//! - `poincare.csv`: `param,direction,n,y,ydot` — the schema `simulate` writes too (there
+//!   `param` is Ω and `direction` is `single`).
+//!
+//! `param` is the swept parameter's value (its name and unit are in `run.toml`; Eq 17's
+//! parameters and `y`, `ẏ` are nondimensional); `direction` is `independent`, `forward` or
+//! `backward`; `n` numbers the forcing period of the Poincaré point (`t_n = 2πn/Ω`), counted
+//! from the start of the recorded window; `period` is `p` for a period-`p` point, `0` for "not
+//! periodic" and empty for a failed point; `amplitude` is `(max y − min y)/2` and `mean` the time
+//! average of `y` over the recorded window (`NaN` for a failed point); `rhs_evals` counts
+//! right-hand-side evaluations; `status` is `ok`, `diverged` or `failed`, with the reason in
+//! `reason` (empty when ok). Floats are written by [`crate::output::num`] (shortest round trip).
+//!
+//! While a sweep runs, [`PartialWriter`] appends every finished point to
+//! `summary.csv.partial` and `poincare.csv.partial` ([`RowSink`]s), so an interrupted run
+//! leaves every completed point on disk (in completion order). [`PartialWriter::finish`] then
+//! writes the complete, ordered files atomically and removes the partial files.
+
+use super::{OutputError, RowSink, csv_field, push_num};
+use crate::analysis::period::Periodicity;
+use crate::integrate::Stats;
+use crate::sweep::{SweepPoint, SweepResult};
+use serde::Serialize;
+use std::path::Path;
+use std::sync::Mutex;
+
+/// Header of `summary.csv`.
+pub const SUMMARY_HEADER: &str = "param,direction,period,amplitude,mean,rhs_evals,status,reason";
+/// Header of `poincare.csv` (of a sweep, and the first columns of `simulate`'s).
+pub const POINCARE_HEADER: &str = "param,direction,n,t,y,ydot";
+/// File name of the summary table.
+pub const SUMMARY_FILE: &str = "summary.csv";
+/// File name of the Poincaré table.
+pub const POINCARE_FILE: &str = "poincare.csv";
+
+/// What the `n` and `t` columns of a sweep's `poincare.csv` need: the index of the first
+/// recorded forcing period, and Ω when it is not the swept parameter.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PoincareClock {
+    /// `n` of the first recorded point: the transient periods (`N_tr`).
+    pub first_period: u32,
+    /// The fixed Ω of a sweep over another parameter; `None` when Ω is the swept parameter.
+    pub omega: Option<f64>,
+}
+
+impl PoincareClock {
+    /// Ω at point `p`.
+    fn omega(&self, p: &SweepPoint) -> f64 {
+        self.omega.unwrap_or(p.param)
+    }
+}
+
+/// Appends the `summary.csv` row of `p` (with its line break).
+pub fn summary_row(out: &mut String, p: &SweepPoint) {
+    use std::fmt::Write as _;
+    let r = &p.result;
+    let (period, amp, mean, reason) = match &r.outcome {
+        Ok(resp) => (
+            resp.periodicity.period().unwrap_or(0).to_string(),
+            resp.amplitude,
+            resp.mean,
+            String::new(),
+        ),
+        Err(e) => (String::new(), f64::NAN, f64::NAN, e.to_string()),
+    };
+    push_num(out, p.param);
+    out.push(',');
+    out.push_str(p.direction.name());
+    out.push(',');
+    out.push_str(&period);
+    out.push(',');
+    push_num(out, amp);
+    out.push(',');
+    push_num(out, mean);
+    let _ = writeln!(
+        out,
+        ",{},{},{}",
+        r.stats.rhs_evals,
+        r.status(),
+        csv_field(&reason)
+    );
+}
+
+/// Appends one row of the shared `poincare.csv` schema: `param,direction,n,t,y,ydot` (without
+/// a line break, so that callers can add columns).
+pub fn poincare_row(out: &mut String, param: f64, direction: &str, n: u64, t: f64, x: [f64; 2]) {
+    use std::fmt::Write as _;
+    push_num(out, param);
+    out.push(',');
+    out.push_str(direction);
+    let _ = write!(out, ",{n},");
+    push_num(out, t);
+    out.push(',');
+    push_num(out, x[0]);
+    out.push(',');
+    push_num(out, x[1]);
+}
+
+/// Appends the `poincare.csv` rows of `p` (none for a failed point).
+pub fn poincare_rows(out: &mut String, p: &SweepPoint, clock: &PoincareClock) {
+    if let Ok(resp) = &p.result.outcome {
+        let omega = clock.omega(p);
+        let dir = p.direction.name();
+        for (k, q) in resp.poincare.iter().enumerate() {
+            let n = clock.first_period as u64 + k as u64;
+            let t = std::f64::consts::TAU * n as f64 / omega;
+            poincare_row(out, p.param, dir, n, t, *q);
+            out.push('\n');
+        }
+    }
+}
+
+/// The whole `summary.csv` of a sweep.
+pub fn summary_csv(result: &SweepResult) -> String {
+    let mut s = String::with_capacity(128 * (result.points.len() + 1));
+    s.push_str(SUMMARY_HEADER);
+    s.push('\n');
+    for p in &result.points {
+        summary_row(&mut s, p);
+    }
+    s
+}
+
+/// The whole `poincare.csv` of a sweep.
+pub fn poincare_csv(result: &SweepResult, clock: &PoincareClock) -> String {
+    let n: usize = result
+        .points
+        .iter()
+        .map(|p| p.result.outcome.as_ref().map_or(0, |r| r.poincare.len()))
+        .sum();
+    let mut s = String::with_capacity(96 * (n + 1));
+    s.push_str(POINCARE_HEADER);
+    s.push('\n');
+    for p in &result.points {
+        poincare_rows(&mut s, p, clock);
+    }
+    s
+}
+
+struct PartialFiles {
+    summary: RowSink,
+    poincare: RowSink,
+    buf: String,
+}
+
+/// Appends finished points to the `.partial` files; see the module docs. Safe to call from
+/// the sweep's worker threads.
+pub struct PartialWriter {
+    dir: std::path::PathBuf,
+    clock: PoincareClock,
+    files: Mutex<PartialFiles>,
+}
+
+impl PartialWriter {
+    /// Creates (truncates) `summary.csv.partial` and `poincare.csv.partial` in `dir` with their
+    /// headers.
+    pub fn create(dir: &Path, clock: PoincareClock) -> Result<Self, OutputError> {
+        Ok(Self {
+            dir: dir.to_path_buf(),
+            clock,
+            files: Mutex::new(PartialFiles {
+                summary: RowSink::create(&dir.join(SUMMARY_FILE), SUMMARY_HEADER)?,
+                poincare: RowSink::create(&dir.join(POINCARE_FILE), POINCARE_HEADER)?,
+                buf: String::new(),
+            }),
+        })
+    }
+
+    /// Appends the rows of `p` and flushes both files. The first error is kept (and reported by
+    /// [`PartialWriter::finish`]); later points are then not written.
+    pub fn record(&self, p: &SweepPoint) {
+        let mut guard = self.files.lock().unwrap_or_else(|e| e.into_inner());
+        let f = &mut *guard;
+        if f.poincare.failed() || f.summary.failed() {
+            return;
+        }
+        f.buf.clear();
+        poincare_rows(&mut f.buf, p, &self.clock);
+        f.poincare.append(&f.buf);
+        f.buf.clear();
+        summary_row(&mut f.buf, p);
+        f.summary.append(&f.buf);
+    }
+
+    /// Writes the final `summary.csv` and `poincare.csv` of `result` atomically and removes the
+    /// partial files. Fails with the first error of [`PartialWriter::record`], if any.
+    pub fn finish(self, result: &SweepResult) -> Result<(), OutputError> {
+        let files = self.files.into_inner().unwrap_or_else(|e| e.into_inner());
+        files
+            .poincare
+            .finish(poincare_csv(result, &self.clock).as_bytes())?;
+        files.summary.finish(summary_csv(result).as_bytes())?;
+        let _ = &self.dir;
+        Ok(())
+    }
+}
+
+/// Writes `summary.csv` and `poincare.csv` of `result` into `dir`, each atomically.
+pub fn write_final(
+    dir: &Path,
+    result: &SweepResult,
+    clock: &PoincareClock,
+) -> Result<(), OutputError> {
+    super::write_atomic(
+        &dir.join(POINCARE_FILE),
+        poincare_csv(result, clock).as_bytes(),
+    )?;
+    super::write_atomic(&dir.join(SUMMARY_FILE), summary_csv(result).as_bytes())
+}
+
+/// `[totals]` of a sweep's `run.toml`: counts over all points.
+#[derive(Debug, Clone, Serialize)]
+pub struct Totals {
+    /// Points (rows of `summary.csv`).
+    pub points: usize,
+    /// Points with a detected period.
+    pub periodic: usize,
+    /// Points without one (`period = 0`).
+    pub not_periodic: usize,
+    /// Points whose trajectory diverged.
+    pub diverged: usize,
+    /// Points that failed otherwise.
+    pub failed: usize,
+    /// Rows of `poincare.csv`.
+    pub poincare_points: usize,
+    /// Work of all points.
+    #[serde(flatten)]
+    pub work: Stats,
+}
+
+impl Totals {
+    /// The totals of `r`.
+    pub fn of(r: &SweepResult) -> Self {
+        let mut t = Totals {
+            points: r.points.len(),
+            periodic: 0,
+            not_periodic: 0,
+            diverged: 0,
+            failed: 0,
+            poincare_points: 0,
+            work: r.totals(),
+        };
+        for p in &r.points {
+            match &p.result.outcome {
+                Ok(resp) => {
+                    t.poincare_points += resp.poincare.len();
+                    match resp.periodicity {
+                        Periodicity::Periodic(_) => t.periodic += 1,
+                        Periodicity::NotPeriodic => t.not_periodic += 1,
+                    }
+                }
+                Err(e) if e.status() == "diverged" => t.diverged += 1,
+                Err(_) => t.failed += 1,
+            }
+        }
+        t
+    }
+
+    /// Whether every point failed (the sweep then exits with code 1).
+    pub fn all_failed(&self) -> bool {
+        self.points > 0 && self.diverged + self.failed == self.points
+    }
+}
+
+/// The results part of a sweep's `run.toml`: `[totals]`.
+#[derive(Debug, Clone, Serialize)]
+pub struct Results {
+    /// Counts over all points.
+    pub totals: Totals,
+}
+
+/// `[resolved]` of a sweep's `run.toml`.
+#[derive(Debug, Clone, Serialize)]
+pub struct Resolved {
+    /// Config title.
+    pub title: String,
+    /// Always `eq17`.
+    pub equation: &'static str,
+    /// `duffing` or `ship`.
+    pub model: &'static str,
+    /// The swept parameter's name (the `param` column).
+    pub parameter: &'static str,
+    /// Its label with unit.
+    pub parameter_label: &'static str,
+    /// `independent`, `forward`, `backward` or `both`.
+    pub mode: &'static str,
+    /// Grid ends.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub range: Option<[f64; 2]>,
+    /// Grid points.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub points: Option<usize>,
+    /// Listed values.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub values: Option<Vec<f64>>,
+    /// γ.
+    pub gamma: f64,
+    /// α1.
+    pub alpha1: f64,
+    /// α2.
+    pub alpha2: f64,
+    /// Δ.
+    pub delta: f64,
+    /// F.
+    #[serde(rename = "F")]
+    pub forcing: f64,
+    /// The fixed Ω of a sweep over another parameter.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub omega: Option<f64>,
+    /// Integration method.
+    pub method: &'static str,
+    /// The kernel that ran: a SIMD kernel's name (e.g. "avx512x8") or "scalar".
+    pub kernel: &'static str,
+    /// RK4 steps per forcing period.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub steps_per_period: Option<u64>,
+    /// Relative tolerance of an adaptive method.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rtol: Option<f64>,
+    /// Absolute tolerance of an adaptive method.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub atol: Option<f64>,
+    /// `[y(0), y'(0)]`.
+    pub initial: [f64; 2],
+    /// Forcing periods discarded per point.
+    pub transient_periods: u32,
+    /// Forcing periods recorded per point.
+    pub record_periods: u32,
+    /// Largest period detected.
+    pub p_max: usize,
+    /// Relative clustering tolerance of the period detection.
+    pub tolerance: f64,
+    /// |x| bound beyond which a point has diverged.
+    pub divergence_bound: f64,
+    /// Step limit per point.
+    pub max_steps: u64,
+}
+
+/// One row of a sweep's `summary.csv`, as read back for an overlay.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SummaryRow {
+    /// The swept parameter (Ω for a frequency sweep).
+    pub param: f64,
+    /// `forward`, `backward`, `independent`, ...
+    pub direction: String,
+    /// The detected period (may be empty in the file: NaN).
+    pub period: f64,
+    /// `(max y − min y)/2`.
+    pub amplitude: f64,
+    /// Mean of y.
+    pub mean: f64,
+    /// `ok`, `diverged`, `failed`, ...
+    pub status: String,
+}
+
+/// Reads a sweep `summary.csv` (columns `param, direction, period, amplitude, mean, status`, in
+/// any order; other columns are ignored).
+pub fn read_summary(path: &Path) -> Result<Vec<SummaryRow>, OutputError> {
+    let fmt = |message: String| OutputError::Format {
+        path: path.to_path_buf(),
+        message,
+    };
+    let mut rd = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_path(path)
+        .map_err(|e| match e.into_kind() {
+            csv::ErrorKind::Io(source) => OutputError::io(path, source),
+            other => fmt(format!("{other:?}")),
+        })?;
+    let headers = rd.headers().map_err(|e| fmt(e.to_string()))?.clone();
+    let col = |name: &str| {
+        headers
+            .iter()
+            .position(|h| h == name)
+            .ok_or_else(|| fmt(format!("missing column `{name}` (found: {headers:?})")))
+    };
+    let (ip, id, ipe, ia, im, is) = (
+        col("param")?,
+        col("direction")?,
+        col("period")?,
+        col("amplitude")?,
+        col("mean")?,
+        col("status")?,
+    );
+    let mut out = Vec::new();
+    for (line, rec) in rd.records().enumerate() {
+        let rec = rec.map_err(|e| fmt(e.to_string()))?;
+        let f = |i: usize| -> Result<f64, OutputError> {
+            let s = rec.get(i).unwrap_or("");
+            if s.is_empty() || s.eq_ignore_ascii_case("nan") {
+                return Ok(f64::NAN);
+            }
+            s.parse::<f64>()
+                .map_err(|_| fmt(format!("row {}: `{s}` is not a number", line + 2)))
+        };
+        out.push(SummaryRow {
+            param: f(ip)?,
+            direction: rec.get(id).unwrap_or("").to_string(),
+            period: f(ipe)?,
+            amplitude: f(ia)?,
+            mean: f(im)?,
+            status: rec.get(is).unwrap_or("").to_string(),
+        });
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sweep::Direction;
+    use crate::sweep::point::{PointResult, Response};
+
+    fn point(param: f64, poincare: Vec<[f64; 2]>) -> SweepPoint {
+        SweepPoint {
+            index: 0,
+            param,
+            direction: Direction::Independent,
+            x0: Default::default(),
+            result: PointResult {
+                outcome: Ok(Response {
+                    poincare,
+                    amplitude: 1.0,
+                    mean: 0.0,
+                    periodicity: Periodicity::Periodic(1),
+                    final_state: Default::default(),
+                }),
+                stats: Stats::default(),
+            },
+        }
+    }
+
+    #[test]
+    fn poincare_rows_carry_the_period_index_and_time() {
+        let p = point(0.5, vec![[1.0, -0.25], [2.0, 0.5]]);
+        let mut s = String::new();
+        let clock = PoincareClock {
+            first_period: 3,
+            omega: None,
+        };
+        poincare_rows(&mut s, &p, &clock);
+        let t3 = std::f64::consts::TAU * 3.0 / 0.5;
+        let t4 = std::f64::consts::TAU * 4.0 / 0.5;
+        assert_eq!(
+            s,
+            format!(
+                "0.5,independent,3,{},1.0,-0.25\n0.5,independent,4,{},2.0,0.5\n",
+                num(t3),
+                num(t4)
+            )
+        );
+        let mut s = String::new();
+        summary_row(&mut s, &p);
+        assert_eq!(s, "0.5,independent,1,1.0,0.0,0,ok,\n");
+    }
+
+    use crate::output::num;
+}
