@@ -508,11 +508,11 @@ mod cli {
                 "zigzag_10_10.csv",
                 "zigzag_10_10.png",
                 "zigzag_20_20_track.png",
-                "trials.toml",
+                "run.toml",
             ] {
                 assert!(out.join(f).exists(), "{name}: {f}");
             }
-            let rec = toml_of(&out.join("trials.toml"));
+            let rec = toml_of(&out.join("run.toml"));
             let tc = rec["turning_circle"].as_table().unwrap();
             let td = tc["tactical_diameter_m"].as_float().unwrap();
             let sd = tc["steady_diameter_m"].as_float().unwrap();
@@ -546,7 +546,7 @@ mod cli {
             .arg(&out)
             .assert()
             .success();
-        let rec = toml_of(&out.join("trials.toml"));
+        let rec = toml_of(&out.join("run.toml"));
         let z = &rec["zigzag"].as_array().unwrap()[0];
         assert_eq!(
             z["outcome"].as_str(),

@@ -150,9 +150,15 @@ fn simulate_fig5_writes_csv_png_and_record() {
     // Period 1: every stroboscopic point is the same.
     let text = std::fs::read_to_string(out.join("poincare.csv")).unwrap();
     let mut rdr = csv::Reader::from_reader(text.as_bytes());
+    let iy = rdr
+        .headers()
+        .unwrap()
+        .iter()
+        .position(|h| h == "y")
+        .unwrap();
     let ys: Vec<f64> = rdr
         .records()
-        .map(|r| r.unwrap()[2].parse().unwrap())
+        .map(|r| r.unwrap()[iy].parse().unwrap())
         .collect();
     assert_eq!(ys.len(), 41);
     let spread =
@@ -172,13 +178,25 @@ fn simulate_fig5_writes_csv_png_and_record() {
         .arg(&out2)
         .assert()
         .success();
-    for f in ["timeseries.csv", "poincare.csv", "spectrum.csv", "run.toml"] {
+    for f in ["timeseries.csv", "poincare.csv", "spectrum.csv"] {
         assert_eq!(
             std::fs::read(out.join(f)).unwrap(),
             std::fs::read(out2.join(f)).unwrap(),
             "{f}"
         );
     }
+    // run.toml too, but for [machine] (wall time, threads).
+    assert_eq!(record_without_machine(&out), record_without_machine(&out2));
+}
+
+/// `DIR/run.toml` without its `[machine]` table.
+fn record_without_machine(dir: &Path) -> toml::Table {
+    let mut t: toml::Table = std::fs::read_to_string(dir.join("run.toml"))
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(t.remove("machine").is_some(), "run.toml has [machine]");
+    t
 }
 
 #[test]

@@ -426,6 +426,18 @@ p_max = 8
         assert_eq!(a.replace(int_a, ""), b.replace(int_b, ""));
     }
 
+    /// The bytes of an output file; of `run.toml` without its last table, `[machine]` (wall
+    /// time and thread count differ between runs).
+    fn comparable(p: &std::path::Path) -> Vec<u8> {
+        let mut bytes = std::fs::read(p).unwrap();
+        if p.ends_with("run.toml") {
+            let text = String::from_utf8(bytes).unwrap();
+            let cut = text.find("\n[machine]").expect("run.toml has [machine]");
+            bytes = text[..cut].as_bytes().to_vec();
+        }
+        bytes
+    }
+
     #[test]
     fn one_and_two_threads_write_identical_files() {
         let dir = tempfile::tempdir().unwrap();
@@ -453,8 +465,8 @@ p_max = 8
             "amplitude.png",
         ];
         for f in files {
-            let a = std::fs::read(outs[0].join(f)).unwrap();
-            let b = std::fs::read(outs[1].join(f)).unwrap();
+            let a = comparable(&outs[0].join(f));
+            let b = comparable(&outs[1].join(f));
             assert!(!a.is_empty(), "{f}");
             assert!(a == b, "{f} differs between 1 and 2 threads");
         }
@@ -511,8 +523,8 @@ p_max = 8
                 outs.push(out);
             }
             for f in ["summary.csv", "poincare.csv", "run.toml", "bifurcation.png"] {
-                let a = std::fs::read(outs[0].join(f)).unwrap();
-                let b = std::fs::read(outs[1].join(f)).unwrap();
+                let a = comparable(&outs[0].join(f));
+                let b = comparable(&outs[1].join(f));
                 assert!(a == b, "{name}: {f} differs between 1 and 2 threads");
             }
             let record = std::fs::read_to_string(outs[0].join("run.toml")).unwrap();

@@ -168,18 +168,33 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
 
 /// Creates the output directory (and its parents) and checks that files can be created in it,
 /// so that every command can refuse a bad `--out` before any work: a path that is a file, or a
-/// directory that cannot be created or written.
-pub fn prepare_dir(dir: &Path) -> Result<(), OutputError> {
+/// directory that cannot be created or written. Returns whether the directory was created now
+/// (see [`remove_if_new_and_empty`]).
+pub fn prepare_dir(dir: &Path) -> Result<bool, OutputError> {
     if dir.exists() && !dir.is_dir() {
         return Err(OutputError::NotADirectory {
             path: dir.to_path_buf(),
         });
     }
+    let created = !dir.exists();
     fs::create_dir_all(dir).map_err(|e| OutputError::io(dir, e))?;
     let probe = temp_path(&dir.join("probe"));
-    File::create(&probe).map_err(|e| OutputError::io(dir, e))?;
+    if let Err(e) = File::create(&probe) {
+        if created {
+            let _ = fs::remove_dir(dir);
+        }
+        return Err(OutputError::io(dir, e));
+    }
     let _ = fs::remove_file(probe);
-    Ok(())
+    Ok(created)
+}
+
+/// Removes `dir` if it is empty: for a directory [`prepare_dir`] created when the run then
+/// stopped on bad input found during the work, so that bad input leaves nothing behind.
+pub fn remove_if_new_and_empty(dir: &Path) {
+    if fs::read_dir(dir).is_ok_and(|mut d| d.next().is_none()) {
+        let _ = fs::remove_dir(dir);
+    }
 }
 
 /// Appends `x` in the CSV float format (see the module docs): shortest round trip, with a
@@ -306,8 +321,12 @@ mod tests {
     fn output_dirs_are_created_and_checked() {
         let dir = tempfile::tempdir().unwrap();
         let sub = dir.path().join("a").join("b");
-        prepare_dir(&sub).unwrap();
+        assert!(prepare_dir(&sub).unwrap());
         assert!(sub.is_dir());
+        assert!(!prepare_dir(&sub).unwrap(), "exists already");
+        remove_if_new_and_empty(&sub);
+        assert!(!sub.exists());
+        prepare_dir(&sub).unwrap();
         assert_eq!(
             fs::read_dir(&sub).unwrap().count(),
             0,

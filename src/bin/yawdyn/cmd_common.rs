@@ -3,6 +3,10 @@
 
 use crate::{Failure, input};
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+/// The output directory this run created, if it did (removed again on bad input, when empty).
+static CREATED: Mutex<Option<PathBuf>> = Mutex::new(None);
 use yawdyn::output::{self, Command, FigureFormat};
 
 /// The output directory: `--out`, else `[output] dir`, else the command's default
@@ -19,8 +23,18 @@ pub fn out_dir(
         .or(configured)
         .map(Path::to_path_buf)
         .unwrap_or_else(|| output::default_dir(config_path, config_text, command));
-    output::prepare_dir(&dir).map_err(input)?;
+    if output::prepare_dir(&dir).map_err(input)? {
+        *CREATED.lock().unwrap_or_else(|e| e.into_inner()) = Some(dir.clone());
+    }
     Ok(dir)
+}
+
+/// After bad input found during the work: removes the output directory this run created, if
+/// nothing was written into it.
+pub fn forget_created_dir() {
+    if let Some(d) = CREATED.lock().unwrap_or_else(|e| e.into_inner()).take() {
+        output::remove_if_new_and_empty(&d);
+    }
 }
 
 /// The figure formats this build can write: `formats`, or none (with a note unless `quiet`)

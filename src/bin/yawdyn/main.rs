@@ -51,6 +51,7 @@ fn main() -> ExitCode {
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(Failure::Input(e)) => {
+            cmd_common::forget_created_dir();
             eprintln!("error: {}", chain(&e));
             ExitCode::from(2)
         }
