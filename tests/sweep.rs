@@ -433,7 +433,7 @@ p_max = 8
         if p.ends_with("run.toml") {
             let text = String::from_utf8(bytes).unwrap();
             let cut = text.find("\n[machine]").expect("run.toml has [machine]");
-            bytes = text[..cut].as_bytes().to_vec();
+            bytes = text.as_bytes()[..cut].to_vec();
         }
         bytes
     }

@@ -110,7 +110,7 @@ pub fn run(a: &HbmArgs) -> Result<(), Failure> {
     }
     #[cfg(not(feature = "plot"))]
     {
-        let _ = &sweep;
+        let _ = (&sweep, &done);
         figure_formats(&spec.figures, a.quiet);
     }
     RunRecord {
@@ -165,6 +165,7 @@ fn done(levels: &[Level]) -> Vec<Response> {
         .collect()
 }
 
+#[cfg_attr(not(feature = "plot"), allow(dead_code))]
 fn method_label(hs: &HbmSpec) -> String {
     match hs.options.method {
         Method::Single => "one-harmonic balance (Eqs 18-25)".into(),

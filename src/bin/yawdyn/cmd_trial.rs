@@ -42,6 +42,7 @@ fn trial_failure(e: TrialError) -> Failure {
 struct Run {
     name: String,
     track: Vec<TrackPoint>,
+    #[cfg_attr(not(feature = "plot"), allow(dead_code))]
     levels_deg: Vec<f64>,
 }
 
