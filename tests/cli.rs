@@ -379,3 +379,167 @@ fn unknown_subcommand_and_missing_file() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("no/such/file.toml"));
 }
+
+/// A small Ω sweep of Eq 17 (with `extra` appended).
+fn small_sweep(extra: &str) -> String {
+    format!(
+        "[duffing]\ngamma = 0.05\nalpha1 = 0.1\nalpha2 = 0.5\ndelta = 0.01\nF = 0.5\n\
+         [integrator]\nmethod = \"rk4\"\nsteps_per_period = 50\n{extra}\
+         [sweep]\nparameter = \"omega\"\nrange = [1.6, 2.0]\npoints = 3\n\
+         transient_periods = 20\nrecord_periods = 8\np_max = 4\n"
+    )
+}
+
+#[test]
+fn help_lists_the_exit_codes() {
+    let out = yawdyn().arg("--help").output().unwrap();
+    assert!(out.status.success());
+    let s = String::from_utf8_lossy(&out.stdout);
+    for needle in [
+        "Exit codes:",
+        "0  success",
+        "1  the run failed",
+        "2  bad input",
+    ] {
+        assert!(s.contains(needle), "missing {needle:?} in\n{s}");
+    }
+}
+
+/// Every command refuses an `--out` that is a file, or below a file, with exit code 2 and
+/// before any work (a fraction of a second even for the slow configs).
+#[test]
+fn an_out_that_is_a_file_is_refused_before_any_work() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("a-file");
+    std::fs::write(&file, b"keep").unwrap();
+    for (cmd, cfg) in [
+        ("simulate", "configs/paper/fig5bcd.toml"),
+        ("sweep", "configs/paper/fig6b.toml"),
+        ("hbm", "configs/paper/fig3.toml"),
+        ("turn", "configs/abkowitz/turn-paper.toml"),
+        ("trial", "configs/abkowitz/trial-paper.toml"),
+        ("compare", "configs/abkowitz/compare-paper.toml"),
+    ] {
+        for (out, needle) in [
+            (file.clone(), "is not a directory"),
+            (file.join("below"), "cannot write"),
+        ] {
+            let t0 = std::time::Instant::now();
+            let o = yawdyn()
+                .arg(cmd)
+                .arg(repo(cfg))
+                .arg("--quiet")
+                .arg("--out")
+                .arg(&out)
+                .output()
+                .unwrap();
+            let err = String::from_utf8_lossy(&o.stderr);
+            assert_eq!(
+                o.status.code(),
+                Some(2),
+                "{cmd} --out {}: {err}",
+                out.display()
+            );
+            assert!(err.contains(needle), "{cmd}: {err}");
+            assert!(err.contains("a-file"), "{cmd}: names the path: {err}");
+            assert!(
+                t0.elapsed().as_secs_f64() < 5.0,
+                "{cmd}: refused only after {:?}",
+                t0.elapsed()
+            );
+        }
+    }
+    assert_eq!(std::fs::read(&file).unwrap(), b"keep");
+}
+
+/// Two commands on one config write two default folders: `hbm` on a sweep config no longer
+/// overwrites the sweep's `run.toml`.
+#[test]
+fn two_commands_on_one_config_keep_their_own_default_folders() {
+    let tmp = tempfile::tempdir().unwrap();
+    std::fs::write(tmp.path().join("c.toml"), small_sweep("")).unwrap();
+    for cmd in ["sweep", "hbm", "simulate"] {
+        let mut c = yawdyn();
+        c.current_dir(tmp.path()).args([cmd, "c.toml", "--quiet"]);
+        if cmd == "simulate" {
+            // The sweep config has no [forcing] omega: simulate refuses it (before any work,
+            // leaving no folder behind).
+            c.assert().code(2);
+            assert!(!tmp.path().join("out/c-simulate").exists());
+        } else {
+            c.assert().success();
+        }
+    }
+    let record = |d: &str| -> toml::Table {
+        std::fs::read_to_string(tmp.path().join("out").join(d).join("run.toml"))
+            .unwrap()
+            .parse()
+            .unwrap()
+    };
+    assert_eq!(record("c")["producer"]["command"].as_str(), Some("sweep"));
+    assert_eq!(record("c-hbm")["producer"]["command"].as_str(), Some("hbm"));
+    assert!(tmp.path().join("out/c/summary.csv").exists());
+    assert!(tmp.path().join("out/c-hbm/branch.csv").exists());
+    assert!(!tmp.path().join("out/c/branch.csv").exists());
+}
+
+/// A sweep in which every point fails writes its rows (with the reasons) and exits with 1.
+#[test]
+fn a_sweep_in_which_every_point_fails_exits_1() {
+    let tmp = tempfile::tempdir().unwrap();
+    let cfg = tmp.path().join("div.toml");
+    std::fs::write(&cfg, small_sweep("divergence_bound = 1e-3\n")).unwrap();
+    let out = tmp.path().join("o");
+    let o = yawdyn()
+        .arg("sweep")
+        .arg(&cfg)
+        .arg("--quiet")
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("every point of the sweep failed"), "{err}");
+    let summary = std::fs::read_to_string(out.join("summary.csv")).unwrap();
+    assert_eq!(summary.lines().count(), 4);
+    assert!(
+        summary.lines().skip(1).all(|l| l.contains(",diverged,")),
+        "{summary}"
+    );
+    let rec: toml::Table = std::fs::read_to_string(out.join("run.toml"))
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert_eq!(rec["totals"]["diverged"].as_integer(), Some(3));
+}
+
+/// The CSV float format: every float field parses back and has a '.' or an exponent (pandas
+/// and polars then type the column as float); `summary.csv` of a sweep is no exception.
+#[test]
+fn csv_floats_always_read_as_floats() {
+    let tmp = tempfile::tempdir().unwrap();
+    let cfg = tmp.path().join("s.toml");
+    std::fs::write(&cfg, small_sweep("")).unwrap();
+    let out = tmp.path().join("o");
+    yawdyn()
+        .arg("sweep")
+        .arg(&cfg)
+        .args(["--quiet", "--out"])
+        .arg(&out)
+        .assert()
+        .success();
+    let text = std::fs::read_to_string(out.join("summary.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    for l in lines {
+        for (h, v) in header.iter().zip(l.split(',')) {
+            if ["param", "amplitude", "mean"].contains(h) {
+                assert!(v.contains(['.', 'e']) || v == "NaN", "{h} = {v}");
+                v.parse::<f64>().unwrap();
+            }
+        }
+    }
+    // 1.6, 1.8, 2.0 exactly: the grid value, shortest form.
+    assert!(text.contains("\n1.6,") && text.contains("\n2.0,"), "{text}");
+}
