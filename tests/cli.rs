@@ -543,3 +543,57 @@ fn csv_floats_always_read_as_floats() {
     // 1.6, 1.8, 2.0 exactly: the grid value, shortest form.
     assert!(text.contains("\n1.6,") && text.contains("\n2.0,"), "{text}");
 }
+
+/// `[output] figures` picks the formats; the older `png = false` still means none; an unknown
+/// format is a config error naming the key.
+#[test]
+fn output_figures_choose_png_svg_or_none() {
+    let base = "[duffing]\ngamma = 0.05\nalpha1 = 0.1\nalpha2 = 0.5\nF = 0.5\n[forcing]\n\
+                omega = 1.8\n[time]\ntransient_periods = 4\nrecord_periods = 4\n[output]\n";
+    let tmp = tempfile::tempdir().unwrap();
+    for (name, output, png, svg) in [
+        ("svg", "figures = [\"svg\"]\n", false, true),
+        (
+            "both",
+            "figures = [\"png\", \"svg\"]\npng = false\n",
+            true,
+            true,
+        ),
+        ("none", "png = false\n", false, false),
+        ("empty", "figures = []\n", false, false),
+        ("default", "", true, false),
+    ] {
+        let cfg = tmp.path().join(format!("{name}.toml"));
+        std::fs::write(&cfg, format!("{base}{output}")).unwrap();
+        let out = tmp.path().join(name);
+        yawdyn()
+            .arg("simulate")
+            .arg(&cfg)
+            .args(["--quiet", "--out"])
+            .arg(&out)
+            .assert()
+            .success();
+        for stem in ["time_history", "phase_plane", "spectrum", "overview"] {
+            assert_eq!(
+                out.join(format!("{stem}.png")).exists(),
+                png,
+                "{name}: {stem}.png"
+            );
+            assert_eq!(
+                out.join(format!("{stem}.svg")).exists(),
+                svg,
+                "{name}: {stem}.svg"
+            );
+        }
+        if svg {
+            let text = std::fs::read_to_string(out.join("overview.svg")).unwrap();
+            assert!(text.contains("<text") && text.contains("(a) time history</text>"));
+        }
+    }
+    let cfg = tmp.path().join("jpg.toml");
+    std::fs::write(&cfg, format!("{base}figures = [\"jpg\"]\n")).unwrap();
+    let o = yawdyn().arg("simulate").arg(&cfg).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("jpg.toml:12:") && err.contains("jpg"), "{err}");
+}

@@ -110,7 +110,7 @@ pub fn write_compare_table(
 ) -> Result<(), OutputError> {
     let header = [
         "t3",
-        "f",
+        "f_m",
         "wave_moment",
         "rms_diff_deg_s",
         "peak_diff_deg_s",

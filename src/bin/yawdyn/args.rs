@@ -23,19 +23,26 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Print the parameter chain: Nomoto constants, reduced model, Eq 17 parameters.
+    #[command(after_help = EXIT_CODES)]
     Params(ParamsArgs),
     /// Integrate one run: time history, phase plane with Poincare points, power spectrum.
+    #[command(after_help = EXIT_CODES)]
     Simulate(SimulateArgs),
     /// Steady turns of the Abkowitz 3-DOF model (the spiral curve, Fig 2) and the H(r) fit.
+    #[command(after_help = EXIT_CODES)]
     Turn(crate::cmd_turn::TurnArgs),
     /// IMO maneuvering trials of the Abkowitz model: turning circle and zig-zags.
+    #[command(after_help = EXIT_CODES)]
     Trial(crate::cmd_trial::TrialArgs),
     /// The reduced yaw model (Eq 15) against the Abkowitz model: same autopilot, same wave.
+    #[command(after_help = EXIT_CODES)]
     Compare(crate::cmd_compare::CompareArgs),
     /// Frequency-response curves by harmonic balance or shooting: folds, stability, Floquet
     /// multipliers (paper Figs 3-4).
+    #[command(after_help = EXIT_CODES)]
     Hbm(crate::cmd_hbm::HbmArgs),
     /// Sweep a parameter: bifurcation diagram, amplitude with forward/backward hysteresis.
+    #[command(after_help = EXIT_CODES)]
     Sweep(crate::cmd_sweep::SweepArgs),
 }
 
