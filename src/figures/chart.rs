@@ -10,9 +10,9 @@
 //! the `draw_*` functions render them directly.
 //!
 //! Rendering rules:
-//! - Text is set with ab_glyph straight from the embedded DejaVu Sans (the bytes
-//!   [`super::font::ensure_font`] registers with plotters, which is also called), so the
-//!   output does not depend on system fonts and is byte-identical across runs and machines.
+//! - Text is set with ab_glyph straight from the embedded DejaVu Sans ([`super::font::sans`]),
+//!   so the output does not depend on system fonts and is byte-identical across runs and
+//!   machines.
 //!   In an SVG the same layout is kept, and each string is a real `<text>` element placed at the
 //!   baseline origin the PNG uses (font `DejaVu Sans`, sized to the same em).
 //! - An SVG has the PNG's layout: the same pixel coordinates, lines as polylines of the PNG's
@@ -1128,7 +1128,6 @@ fn write_figure(
     grid: Option<(usize, usize)>,
     panels: &[(&Figure, &Prepared)],
 ) -> Result<(), PlotError> {
-    super::font::ensure_font();
     let io_err = |source| PlotError::Io {
         path: path.to_path_buf(),
         source,
@@ -1216,7 +1215,7 @@ impl Metrics {
 /// The embedded DejaVu Sans, parsed once.
 fn typeface() -> Option<&'static FontRef<'static>> {
     static FACE: OnceLock<Option<FontRef<'static>>> = OnceLock::new();
-    FACE.get_or_init(|| FontRef::try_from_slice(dejavu::sans::regular()).ok())
+    FACE.get_or_init(|| FontRef::try_from_slice(super::font::sans()).ok())
         .as_ref()
 }
 
@@ -2167,7 +2166,6 @@ mod tests {
 
     /// Renders into an RGB buffer through the same path as [`draw`].
     fn render_rgb(figure: &Figure, series: &[Series<'_>]) -> Result<Vec<u8>, PlotError> {
-        super::super::font::ensure_font();
         let path = Path::new("buffer.png");
         check_size(path, figure.size)?;
         let prepared = prepare(path, None, figure, series, figure.size)?;

@@ -1,19 +1,20 @@
-//! The embedded font for PNG/SVG text: DejaVu Sans (Bitstream Vera license; DejaVu changes
+//! The embedded font for PNG and SVG text: DejaVu Sans (Bitstream Vera license; DejaVu changes
 //! public domain), from the `dejavu` crate, so that figures render identically on machines
-//! without any system fonts.
+//! without any system fonts. [`super::chart`] sets every string itself with ab_glyph from these
+//! bytes (plotters draws no text, so it needs none of its font features); an SVG names the same
+//! family in its `<text>` elements.
 
-use std::sync::Once;
+/// The bytes of DejaVu Sans (regular).
+pub fn sans() -> &'static [u8] {
+    dejavu::sans::regular()
+}
 
-static REGISTER: Once = Once::new();
-
-/// Registers DejaVu Sans as plotters' `"sans-serif"` family (normal and bold). Idempotent; call
-/// before drawing the first chart.
-pub fn ensure_font() {
-    REGISTER.call_once(|| {
-        use plotters::style::{FontStyle, register_font};
-        // Registration can only fail for invalid font data, which the tests exercise.
-        let _ = register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular());
-        let _ = register_font("sans-serif", FontStyle::Bold, dejavu::sans::bold());
-        let _ = register_font("sans-serif", FontStyle::Italic, dejavu::sans::oblique());
-    });
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_embedded_font_parses() {
+        use ab_glyph::Font;
+        let f = ab_glyph::FontRef::try_from_slice(super::sans()).unwrap();
+        assert!(f.glyph_id('Ω').0 != 0, "Ω has a glyph");
+    }
 }
