@@ -15,7 +15,8 @@
 //!    solvers, observers); [`hbm`], [`continuation`]: frequency-response branches.
 //! 6. [`config`]: TOML run configs, validated once into a [`config::Spec`] per command;
 //!    [`run`]: the thin layer that turns a spec into library calls (the only library module
-//!    that reads `config`); [`output`]: CSV, PNG, `run.toml`.
+//!    that reads `config`); [`output`]: the CSV tables and `run.toml` of every command;
+//!    `figures` (feature `plot`, on by default): PNG and SVG figures.
 
 // NaN-rejecting range checks are written `!(x > 0.0)` on purpose.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
@@ -24,6 +25,8 @@ pub mod abkowitz;
 pub mod analysis;
 pub mod config;
 pub mod continuation;
+#[cfg(feature = "plot")]
+pub mod figures;
 pub mod hbm;
 pub mod integrate;
 pub mod models;

@@ -73,8 +73,8 @@ pub struct Common {
     pub title: String,
     /// `[output] dir`, if given.
     pub output_dir: Option<PathBuf>,
-    /// `[output] png`: whether to draw figures. Default true.
-    pub png: bool,
+    /// `[output] figures` (or `png`): the figure formats; empty for none.
+    pub figures: Vec<crate::output::FigureFormat>,
 }
 
 impl Common {
@@ -203,7 +203,7 @@ fn validate(src: Source, command: Command) -> Result<Spec, ConfigError> {
                 title,
                 command,
                 output_dir: None,
-                png: true,
+                figures: raw::RawOutput::default().figure_formats(),
                 source: src,
             },
             task,
@@ -260,8 +260,8 @@ fn validate(src: Source, command: Command) -> Result<Spec, ConfigError> {
         common: Common {
             title: title.unwrap_or_else(|| src.stem()),
             command,
-            output_dir: out.dir.map(PathBuf::from),
-            png: out.png.unwrap_or(true),
+            output_dir: out.dir.as_ref().map(PathBuf::from),
+            figures: out.figure_formats(),
             source: src,
         },
         task,

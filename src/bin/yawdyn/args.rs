@@ -20,18 +20,17 @@ const LONG_VERSION: &str = concat!(
     " Motion of Surface Vehicles (2022), doi:10.21203/rs.3.rs-1515787/v1",
 );
 
-/// `yawdyn --help` (and the man page) end with the exit codes.
-const AFTER_LONG_HELP: &str = "\
-Exit status:
-  0  success
-  1  the run failed (divergence, step-size underflow, an output not written)
-  2  bad input (usage or config error, reported before any work; nothing written)";
+/// The exit codes, shown by `--help`.
+pub const EXIT_CODES: &str = "Exit codes:\n  0  success\n  1  the run failed (a diverging trajectory, a step-size underflow, a sweep in \
+which every point failed, an incomplete branch, an output that could not be written)\n  2  bad \
+input: usage or config error, or an output directory that is a file or not writable; \
+reported before any work";
 
 /// Nonlinear yaw dynamics of ships: Abkowitz -> Nomoto -> Duffing-like yaw model, harmonic
 /// balance, time integration and bifurcation sweeps (Kambali & Nataraj 2022, corrected).
 #[derive(Debug, Parser)]
 #[command(name = "yawdyn", version = VERSION, long_version = LONG_VERSION, about, long_about = None)]
-#[command(after_long_help = AFTER_LONG_HELP)]
+#[command(after_help = EXIT_CODES)]
 pub struct Cli {
     /// Override a config key by its dotted path, validated as the file is (repeatable):
     /// `--set forcing.omega=0.3255`, `--set sweep.points=200`, `--set integrator.method=rk4`,
@@ -52,19 +51,26 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Print the parameter chain: Nomoto constants, reduced model, Eq 17 parameters.
+    #[command(after_help = EXIT_CODES)]
     Params(ParamsArgs),
     /// Integrate one run: time history, phase plane with Poincare points, power spectrum.
+    #[command(after_help = EXIT_CODES)]
     Simulate(SimulateArgs),
     /// Steady turns of the Abkowitz 3-DOF model (the spiral curve, Fig 2) and the H(r) fit.
+    #[command(after_help = EXIT_CODES)]
     Turn(crate::cmd_turn::TurnArgs),
     /// IMO maneuvering trials of the Abkowitz model: turning circle and zig-zags.
+    #[command(after_help = EXIT_CODES)]
     Trial(crate::cmd_trial::TrialArgs),
     /// The reduced yaw model (Eq 15) against the Abkowitz model: same autopilot, same wave.
+    #[command(after_help = EXIT_CODES)]
     Compare(crate::cmd_compare::CompareArgs),
     /// Frequency-response curves by harmonic balance or shooting: folds, stability, Floquet
     /// multipliers (paper Figs 3-4).
+    #[command(after_help = EXIT_CODES)]
     Hbm(crate::cmd_hbm::HbmArgs),
     /// Sweep a parameter: bifurcation diagram, amplitude with forward/backward hysteresis.
+    #[command(after_help = EXIT_CODES)]
     Sweep(crate::cmd_sweep::SweepArgs),
     /// Print a shell completion script (bash, zsh, fish, powershell, elvish) on stdout.
     Completions(crate::cmd_completions::CompletionsArgs),
@@ -135,7 +141,7 @@ pub struct ParamsArgs {
 pub struct SimulateArgs {
     /// The run config.
     pub config: PathBuf,
-    /// Output directory (default: [output] dir, else out/<config name>).
+    /// Output directory (default: [output] dir, else out/<config name>; see README).
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Print nothing but errors.
