@@ -98,7 +98,7 @@ pub fn run(a: &HbmArgs) -> Result<(), Failure> {
     let done = done(&levels);
     #[cfg(feature = "plot")]
     if !done.is_empty() {
-        let title = format!("{} — {}", common.title, method_label(&hs));
+        let title = format!("{} — {}", common.title, method_label(hs));
         for f in figure_formats(&common.figures, a.quiet) {
             let file = |stem: &str| dir.join(format!("{stem}.{}", f.extension()));
             yawdyn::figures::hbm::frequency_response(
@@ -117,7 +117,7 @@ pub fn run(a: &HbmArgs) -> Result<(), Failure> {
     }
     RunRecord {
         producer: Producer::new("hbm", &a.config),
-        resolved: resolved(&common.title, &hs, overlay.as_deref()),
+        resolved: resolved(&common.title, hs, overlay.as_deref()),
         results: Results {
             branch: levels
                 .iter()
