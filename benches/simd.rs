@@ -7,7 +7,8 @@ use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_m
 use std::hint::black_box;
 use std::time::Duration;
 use yawdyn::models::{Duffing, DuffingParams};
-use yawdyn::simd::{Dp5Options, Kernel, PointResult, Rk4Options, sweep_dp5_with, sweep_rk4_with};
+use yawdyn::simd::{Dp5Options, Kernel, Rk4Options, sweep_dp5_with, sweep_rk4_with};
+use yawdyn::sweep::PointResult;
 
 fn points(n: usize) -> Vec<Duffing> {
     let p = DuffingParams {

@@ -8,7 +8,7 @@
 //!   driver and observers); the throughput is an estimate fixed in the code (the accepted steps
 //!   of these two points, counted once before timing), so "elem/s" is again steps per second.
 //! - `point/*`: one point (Ω = 1.1): the fast path on a single lane, a batch of
-//!   `ForcedRk4::LANES` points, and the same RK4 through the generic `integrate` driver.
+//!   `ReferenceRk4::LANES` points, and the same RK4 through the generic `integrate` driver.
 //!
 //! The full N = 1000 variant B: `cargo run --release --example sweep_bif -- 1000` (run it
 //! under `time` for CPU seconds).
@@ -18,8 +18,8 @@ use std::hint::black_box;
 use yawdyn::integrate::{AdaptiveOptions, Dopri5, State};
 use yawdyn::models::{Duffing, DuffingParams};
 use yawdyn::sweep::{
-    ForcedRk4, Grid, Mode, PointOptions, PointSolver, StepperSolver, SweepOptions, SweepParameter,
-    rk4_aligned, run,
+    BatchSolver, Grid, Mode, PointOptions, ReferenceRk4, StepperSolver, SweepOptions,
+    SweepParameter, rk4_aligned, run,
 };
 
 const BIF: DuffingParams = DuffingParams {
@@ -39,7 +39,7 @@ fn bif_b(c: &mut Criterion) {
     g.throughput(Throughput::Elements(n as u64 * PERIODS * STEPS as u64));
     let grid = Grid::range(0.2, 2.0, n).unwrap();
     let make = SweepParameter::Omega.duffing_factory(BIF, 1.0).unwrap();
-    let solver = ForcedRk4::new(STEPS).unwrap();
+    let solver = ReferenceRk4::new(STEPS).unwrap();
     let opts = SweepOptions {
         mode: Mode::Independent,
         ..SweepOptions::default()
@@ -80,23 +80,23 @@ fn point(c: &mut Criterion) {
     let opts = PointOptions::default();
     let x0 = State::<2>::zeros();
     let m = Duffing::new(BIF, 1.1);
-    let fast = ForcedRk4::new(STEPS).unwrap();
+    let fast = ReferenceRk4::new(STEPS).unwrap();
     let steps = PERIODS * STEPS as u64;
     g.throughput(Throughput::Elements(steps));
     g.bench_function("forced_rk4_1_lane", |b| {
-        b.iter(|| black_box(fast.solve(black_box(&m), &x0, &opts)))
+        b.iter(|| black_box(fast.solve_point(black_box(&m), &x0, &opts)))
     });
-    let models: Vec<Duffing> = (0..ForcedRk4::LANES)
+    let models: Vec<Duffing> = (0..ReferenceRk4::LANES)
         .map(|i| Duffing::new(BIF, 1.1 + 0.01 * i as f64))
         .collect();
     g.throughput(Throughput::Elements(steps * models.len() as u64));
     g.bench_function("forced_rk4_batch", |b| {
-        b.iter(|| black_box(fast.solve_batch(black_box(&models), &x0, &opts)))
+        b.iter(|| black_box(fast.solve(black_box(&models), &x0, &opts)))
     });
     let generic = rk4_aligned::<Duffing>(STEPS);
     g.throughput(Throughput::Elements(steps));
     g.bench_function("rk4_generic_driver", |b| {
-        b.iter(|| black_box(generic.solve(black_box(&m), &x0, &opts)))
+        b.iter(|| black_box(generic.solve_point(black_box(&m), &x0, &opts)))
     });
     g.finish();
 }

@@ -16,9 +16,8 @@
 
 use std::time::Instant;
 use yawdyn::models::{Duffing, DuffingParams};
-use yawdyn::simd::{
-    Dp5Options, Kernel, PointResult, PointStatus, Rk4Options, sweep_dp5_with, sweep_rk4_with,
-};
+use yawdyn::simd::{Dp5Options, Kernel, Rk4Options, sweep_dp5_with, sweep_rk4_with};
+use yawdyn::sweep::PointResult;
 
 fn usage() -> ! {
     eprintln!(
@@ -142,10 +141,7 @@ fn main() {
         .map(|r| r.stats.accepted + r.stats.rejected)
         .sum();
     let rhs: u64 = out.iter().map(|r| r.stats.rhs_evals).sum();
-    let failed = out
-        .iter()
-        .filter(|r| !matches!(r.status, PointStatus::Done))
-        .count();
+    let failed = out.iter().filter(|r| r.outcome.is_err()).count();
     println!(
         "RESULT tool=yawdyn variant={variant} kernel={name} range={track_range} n={n} threads={} \
          steps={steps_total} attempts={attempts} rhs={rhs} failed={failed} cpu_s={cpu:.4} \
@@ -161,8 +157,11 @@ fn main() {
                 da.total_cmp(&db)
             })
             .unwrap();
-        let text: String = out[i]
-            .poincare
+        let samples = match &out[i].outcome {
+            Ok(resp) => resp.poincare.as_slice(),
+            Err(_) => &[],
+        };
+        let text: String = samples
             .iter()
             .map(|x| format!("{:.17e} {:.17e}\n", x[0], x[1]))
             .collect();

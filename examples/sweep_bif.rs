@@ -2,7 +2,7 @@
 //! in [0.2, 2.0], from rest, 500 transient + 200 recorded periods, independent points.
 //!
 //! - variant B (default): RK4 with 200 steps per forcing period, the lane-batched fast path
-//!   ([`ForcedRk4`]);
+//!   ([`ReferenceRk4`]);
 //! - variant A: Dormand–Prince 5(4), rtol = atol = 1e-9, through the generic driver.
 //!
 //! `cargo run --release --example sweep_bif -- [N] [b|a]`; prints wall time, steps and
@@ -13,7 +13,7 @@ use std::time::Instant;
 use yawdyn::integrate::{AdaptiveOptions, Dopri5};
 use yawdyn::models::{Duffing, DuffingParams};
 use yawdyn::sweep::{
-    ForcedRk4, Grid, Mode, PointSolver, StepperSolver, SweepOptions, SweepParameter, run,
+    BatchSolver, Grid, Mode, ReferenceRk4, StepperSolver, SweepOptions, SweepParameter, run,
 };
 
 fn main() {
@@ -32,7 +32,7 @@ fn main() {
             n,
             "B (rk4, 200 steps/period)",
             p,
-            &ForcedRk4::new(200).expect("steps"),
+            &ReferenceRk4::new(200).expect("steps"),
         ),
         "a" => {
             let opts = AdaptiveOptions {
@@ -47,7 +47,7 @@ fn main() {
     }
 }
 
-fn bif<P: PointSolver<Duffing>>(n: usize, name: &str, p: DuffingParams, solver: &P) {
+fn bif<P: BatchSolver<Duffing>>(n: usize, name: &str, p: DuffingParams, solver: &P) {
     let make = SweepParameter::Omega
         .duffing_factory(p, 1.0)
         .expect("Eq 17 parameter");

@@ -7,6 +7,65 @@ use yawdyn::integrate::{
 };
 use yawdyn::models::{Duffing, DuffingParams};
 use yawdyn::simd::*;
+use yawdyn::sweep::{PointError, PointResult};
+
+/// How a kernel point ended, as the tests read it.
+#[derive(Debug, Clone, PartialEq)]
+enum PointStatus {
+    /// Not touched by the kernel.
+    Pending,
+    Done,
+    Failed(IntegrationError),
+}
+
+/// The fields of a kernel's [`PointResult`] the tests read.
+#[derive(Debug, Clone)]
+struct View {
+    poincare: Vec<[f64; 2]>,
+    /// The end state (NaN for a failed point).
+    final_state: [f64; 2],
+    /// The failure time (NaN for a point that is not a failure with a time).
+    t_fail: f64,
+    stats: yawdyn::integrate::Stats,
+    amplitude: f64,
+    y_mean: f64,
+    max_abs_ydot: f64,
+    status: PointStatus,
+}
+
+fn view(r: &PointResult) -> View {
+    let mut v = View {
+        poincare: Vec::new(),
+        final_state: [f64::NAN; 2],
+        t_fail: f64::NAN,
+        stats: r.stats,
+        amplitude: f64::NAN,
+        y_mean: f64::NAN,
+        max_abs_ydot: f64::NAN,
+        status: PointStatus::Done,
+    };
+    match &r.outcome {
+        Ok(resp) => {
+            v.poincare = resp.poincare.clone();
+            v.final_state = [resp.final_state[0], resp.final_state[1]];
+            v.amplitude = resp.amplitude;
+            v.y_mean = resp.mean;
+            v.max_abs_ydot = resp.max_abs_ydot;
+        }
+        Err(PointError::NotRun) => v.status = PointStatus::Pending,
+        Err(PointError::Integration(e)) => {
+            v.t_fail = match e {
+                IntegrationError::Diverged { t, .. }
+                | IntegrationError::StepSizeUnderflow { t, .. }
+                | IntegrationError::MaxStepsExceeded { t, .. } => *t,
+                _ => f64::NAN,
+            };
+            v.status = PointStatus::Failed(e.clone());
+        }
+        Err(e) => panic!("a kernel result has no model error: {e}"),
+    }
+    v
+}
 
 /// Workload BIF of the sweep issue.
 const BIF: DuffingParams = DuffingParams {
@@ -52,17 +111,17 @@ fn dp5_opts(tol: f64, transient: u32, record: u32) -> Dp5Options {
     o
 }
 
-fn run_rk4(k: Kernel, pts: &[Duffing], o: &Rk4Options) -> Vec<PointResult> {
+fn run_rk4(k: Kernel, pts: &[Duffing], o: &Rk4Options) -> Vec<View> {
     let mut out = vec![PointResult::default(); pts.len()];
     let info = sweep_rk4_with(k, pts, [0.0, 0.0], o, &mut out).unwrap();
     assert_eq!(info.kernel, k.resolve());
-    out
+    out.iter().map(view).collect()
 }
 
-fn run_dp5(k: Kernel, pts: &[Duffing], o: &Dp5Options) -> Vec<PointResult> {
+fn run_dp5(k: Kernel, pts: &[Duffing], o: &Dp5Options) -> Vec<View> {
     let mut out = vec![PointResult::default(); pts.len()];
     sweep_dp5_with(k, pts, [0.0, 0.0], o, &mut out).unwrap();
-    out
+    out.iter().map(view).collect()
 }
 
 /// The scalar path: `Rk4` with `h = T/steps` driving Eq 17, a `Sampler` at the period.
@@ -92,8 +151,8 @@ fn max_diff(a: &[[f64; 2]], b: &[[f64; 2]]) -> f64 {
 }
 
 /// Bitwise equality of two result sets (NaN-safe).
-fn same_bits(a: &[PointResult], b: &[PointResult]) -> bool {
-    let bits = |r: &PointResult| {
+fn same_bits(a: &[View], b: &[View]) -> bool {
+    let bits = |r: &View| {
         let mut v: Vec<u64> = r
             .poincare
             .iter()
@@ -102,14 +161,14 @@ fn same_bits(a: &[PointResult], b: &[PointResult]) -> bool {
         v.extend([
             r.final_state[0].to_bits(),
             r.final_state[1].to_bits(),
-            r.t_final.to_bits(),
+            r.t_fail.to_bits(),
             r.stats.rhs_evals,
             r.stats.accepted,
             r.stats.rejected,
+            r.amplitude.to_bits(),
+            r.y_mean.to_bits(),
+            r.max_abs_ydot.to_bits(),
         ]);
-        if let Some([lo, hi]) = r.y_range {
-            v.extend([lo.to_bits(), hi.to_bits()]);
-        }
         (v, format!("{:?}", r.status))
     };
     a.len() == b.len() && a.iter().zip(b).all(|(x, y)| bits(x) == bits(y))
@@ -412,7 +471,7 @@ fn dp5_agrees_with_a_tight_rk4_on_the_bif_workload() {
     for i in 0..pts.len() {
         let d = max_diff(&d5[i].poincare, &r4[i].poincare);
         assert!(d < 2e-8, "Ω = {}: {d:e}", pts[i].omega);
-        let (a, b) = (d5[i].amplitude().unwrap(), r4[i].amplitude().unwrap());
+        let (a, b) = (d5[i].amplitude, r4[i].amplitude);
         assert!(
             (a - b).abs() < 1e-8,
             "Ω = {}: amplitude {a} vs {b}",
@@ -433,10 +492,15 @@ fn range_comes_from_located_extrema() {
         run_rk4(Kernel::Auto, &[p], &rk4_opts(2000, 40, 5)).remove(0),
         run_dp5(Kernel::Auto, &[p], &dp5_opts(1e-10, 40, 5)).remove(0),
     ] {
-        let [lo, hi] = r.y_range.unwrap();
-        assert!((hi - (mid + amp)).abs() < 1e-8, "max {hi} vs {}", mid + amp);
-        assert!((lo - (mid - amp)).abs() < 1e-8, "min {lo} vs {}", mid - amp);
-        assert!((r.amplitude().unwrap() - amp).abs() < 1e-8);
+        assert!((r.amplitude - amp).abs() < 1e-8, "{} vs {amp}", r.amplitude);
+        assert!((r.y_mean - mid).abs() < 1e-8, "{} vs {mid}", r.y_mean);
+        // y' = −A Ω sin(Ω t − φ): its peak is A Ω.
+        let peak = amp * om;
+        assert!(
+            (r.max_abs_ydot - peak).abs() < 1e-8,
+            "{} vs {peak}",
+            r.max_abs_ydot
+        );
     }
     // Nonlinear: the located extrema equal a brute-force search of the same quintic Hermite
     // interpolants (from y, y', y'' at the step ends, as the scalar sweep path) built from the
@@ -458,21 +522,33 @@ fn range_comes_from_located_extrema() {
         &DriveOptions::default(),
     )
     .unwrap();
-    let (mut lo, mut hi) = (f64::MAX, f64::MIN);
+    let (mut lo, mut hi, mut vpeak) = (f64::MAX, f64::MIN, 0.0f64);
     for w in s.samples.windows(2) {
         let (y0, v0, y1, v1) = (w[0].1[0], w[0].1[1], w[1].1[0], w[1].1[1]);
         let a0 = p.rhs(w[0].0, &w[0].1)[1];
         let a1 = p.rhs(w[1].0, &w[1].1)[1];
         for i in 0..=2000 {
             let u = i as f64 / 2000.0;
-            let y = yawdyn::sweep::point::hermite5(h, y0, v0, a0, y1, v1, a1, u);
+            let y = yawdyn::sweep::hermite5(h, y0, v0, a0, y1, v1, a1, u);
             lo = lo.min(y);
             hi = hi.max(y);
+            let v = yawdyn::sweep::observe::hermite5_slope(h, y0, v0, a0, y1, v1, a1, u);
+            vpeak = vpeak.max(v.abs());
         }
     }
-    let [klo, khi] = r.y_range.unwrap();
-    assert!((khi - hi).abs() < 1e-11, "{khi} vs {hi}");
-    assert!((klo - lo).abs() < 1e-11, "{klo} vs {lo}");
+    let amp = 0.5 * (hi - lo);
+    assert!(
+        (r.amplitude - amp).abs() < 1e-11,
+        "{} vs {amp}",
+        r.amplitude
+    );
+    // The peak of |y'| is located (from the cubic Hermite interpolant of y') as the extrema of
+    // y are, on the same quintic: a brute-force search of its slope agrees.
+    let d = r.max_abs_ydot - vpeak;
+    assert!(d.abs() < 1e-10, "{} vs {vpeak}: {d:e}", r.max_abs_ydot);
+    // It is no sample maximum: the step ends alone fall short.
+    let ends = s.samples.iter().map(|x| x.1[1].abs()).fold(0.0, f64::max);
+    assert!(r.max_abs_ydot - ends > 1e-7, "{} vs {ends}", r.max_abs_ydot);
 }
 
 /// Softening cubic stiffness with strong forcing: the trajectory escapes.
@@ -517,7 +593,7 @@ fn a_diverging_lane_fails_at_its_step_and_the_others_go_on() {
             panic!("{e:?}")
         };
         assert!((t - ts).abs() < 1e-9, "{t} vs {ts}");
-        assert_eq!(out[7].t_final, t);
+        assert_eq!(out[7].t_fail, t);
         let steps = (t / (period / 100.0)).round() as u64;
         assert_eq!(out[7].stats.accepted, steps);
         // Everyone else is unaffected (bit for bit the same as without the bad point).
@@ -608,7 +684,7 @@ fn bad_options_are_errors_before_any_work() {
     assert!(sweep_dp5(&pts, [0.0, 0.0], &o5, &mut out).is_err());
     let e = sweep_rk4(&pts, [0.0, 0.0], &Rk4Options::default(), &mut out[..2]).unwrap_err();
     assert_eq!(e, KernelError::OutputLength { points: 3, out: 2 });
-    assert!(out.iter().all(|r| r.status == PointStatus::Pending));
+    assert!(out.iter().all(|r| view(r).status == PointStatus::Pending));
 }
 
 #[test]

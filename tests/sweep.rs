@@ -9,7 +9,7 @@ use yawdyn::sweep::output::{
 };
 use yawdyn::sweep::plot::{PlotOptions, amplitude_png, bifurcation_png};
 use yawdyn::sweep::{
-    Direction, ForcedRk4, Grid, Mode, PointSolver, SweepOptions, SweepParameter, SweepResult,
+    BatchSolver, Direction, Grid, Mode, ReferenceRk4, SweepOptions, SweepParameter, SweepResult,
     rk4_aligned, run,
 };
 
@@ -42,7 +42,7 @@ fn options(mode: Mode, transient: u32, record: u32) -> SweepOptions {
     o
 }
 
-fn sweep_omega<P: PointSolver<yawdyn::models::Duffing>>(
+fn sweep_omega<P: BatchSolver<yawdyn::models::Duffing>>(
     p: DuffingParams,
     grid: &Grid,
     solver: &P,
@@ -64,7 +64,7 @@ fn fig5a_forward_and_backward_sweeps_jump_at_different_omega() {
     let r = sweep_omega(
         FIG5A,
         &grid,
-        &ForcedRk4::new(100).unwrap(),
+        &ReferenceRk4::new(100).unwrap(),
         &options(Mode::Both, 300, 40),
     );
     assert_eq!(r.failures(), 0);
@@ -131,7 +131,7 @@ fn fig6b_periodicities_named_in_the_paper() {
     let r = sweep_omega(
         FIG6B,
         &grid,
-        &ForcedRk4::new(200).unwrap(),
+        &ReferenceRk4::new(200).unwrap(),
         &options(Mode::Independent, 500, 200),
     );
     let got: Vec<Periodicity> = r
@@ -161,7 +161,7 @@ fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
 #[test]
 fn results_are_byte_identical_for_1_and_4_threads() {
     let grid = Grid::range(0.2, 2.0, 23).unwrap();
-    let fast = ForcedRk4::new(40).unwrap();
+    let fast = ReferenceRk4::new(40).unwrap();
     let generic = rk4_aligned(40);
     for mode in [Mode::Independent, Mode::Both, Mode::Backward] {
         let o = options(mode, 60, 20);
@@ -194,7 +194,7 @@ fn a_diverging_point_becomes_a_failure_row_and_the_sweep_goes_on() {
     let make = SweepParameter::Alpha2.duffing_factory(base, 1.0).unwrap();
     for mode in [Mode::Independent, Mode::Forward] {
         let o = options(mode, 50, 20);
-        let r = run(&grid, &make, &ForcedRk4::new(50).unwrap(), &o, &|_| {});
+        let r = run(&grid, &make, &ReferenceRk4::new(50).unwrap(), &o, &|_| {});
         assert_eq!(r.points.len(), 3);
         assert_eq!(r.failures(), 1);
         assert_eq!(r.points[0].result.status(), "diverged");
@@ -226,7 +226,7 @@ fn a_diverging_point_becomes_a_failure_row_and_the_sweep_goes_on() {
     let r = run(
         &grid,
         &make,
-        &ForcedRk4::new(50).unwrap(),
+        &ReferenceRk4::new(50).unwrap(),
         &options(Mode::Independent, 50, 20),
         &|_| {},
     );
@@ -243,7 +243,7 @@ fn partial_rows_as_points_finish_then_complete_ordered_files() {
     let make = SweepParameter::Omega.duffing_factory(FIG6B, 1.0).unwrap();
     let writer = PartialWriter::create(dir.path()).unwrap();
     let partial_path = dir.path().join("summary.csv.partial");
-    let r = run(&grid, &make, &ForcedRk4::new(40).unwrap(), &o, &|p| {
+    let r = run(&grid, &make, &ReferenceRk4::new(40).unwrap(), &o, &|p| {
         writer.record(p);
         // The finished point is on disk as soon as it is recorded.
         let mut row = String::new();
@@ -295,7 +295,7 @@ fn figures_are_written_as_png() {
     let r = sweep_omega(
         FIG5A,
         &grid,
-        &ForcedRk4::new(50).unwrap(),
+        &ReferenceRk4::new(50).unwrap(),
         &options(Mode::Both, 100, 20),
     );
     let opts = PlotOptions {

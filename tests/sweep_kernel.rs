@@ -5,14 +5,39 @@
 use assert_cmd::Command;
 use std::path::Path;
 use yawdyn::analysis::period::Periodicity;
-use yawdyn::integrate::{AdaptiveOptions, Dopri5};
+use yawdyn::integrate::{AdaptiveOptions, Dopri5, IntegrationError};
 use yawdyn::models::{Duffing, DuffingParams, Forced};
 use yawdyn::simd::Kernel;
-use yawdyn::sweep::kernel::{run_dp5, run_rk4};
 use yawdyn::sweep::{
-    ForcedRk4, Grid, Mode, StepperSolver, SweepOptions, SweepParameter, SweepPoint, SweepResult,
-    run,
+    Dp5Kernel, Grid, Mode, ReferenceRk4, Rk4Kernel, StepperSolver, SweepOptions, SweepParameter,
+    SweepPoint, SweepResult, run,
 };
+
+type Make<'a> = &'a (dyn Fn(f64) -> Result<Duffing, String> + Sync);
+
+/// An independent sweep on the RK4 kernel `k` through the one driver.
+fn run_rk4(
+    k: Kernel,
+    grid: &Grid,
+    make: Make<'_>,
+    steps: u64,
+    o: &SweepOptions,
+    on: &(dyn Fn(&SweepPoint) + Sync),
+) -> Result<SweepResult, IntegrationError> {
+    Ok(run(grid, make, &Rk4Kernel::new(k, steps)?, o, on))
+}
+
+/// An independent sweep on the DP5 kernel `k` through the one driver.
+fn run_dp5(
+    k: Kernel,
+    grid: &Grid,
+    make: Make<'_>,
+    tol: AdaptiveOptions,
+    o: &SweepOptions,
+    on: &(dyn Fn(&SweepPoint) + Sync),
+) -> Result<SweepResult, IntegrationError> {
+    Ok(run(grid, make, &Dp5Kernel::new(k, tol)?, o, on))
+}
 
 const BIF: DuffingParams = DuffingParams {
     gamma: 0.05,
@@ -61,7 +86,7 @@ fn rk4_kernels_match_the_scalar_sweep_to_1e9() {
     let make = SweepParameter::Omega.duffing_factory(BIF, 1.0).unwrap();
     let grid = Grid::range(0.3, 2.0, 37).unwrap();
     let o = opts(200, 20);
-    let scalar = run(&grid, &make, &ForcedRk4::new(100).unwrap(), &o, &|_| {});
+    let scalar = run(&grid, &make, &ReferenceRk4::new(100).unwrap(), &o, &|_| {});
     assert_eq!(scalar.failures(), 0);
     let periodic = scalar
         .points
@@ -83,7 +108,7 @@ fn rk4_kernels_match_the_scalar_sweep_to_1e9() {
         );
         // The bound for RK4: the kernel is the scalar path to within 1e-12.
         assert!(d.iter().all(|&x| x <= 1e-12), "{}: {d:?}", k.name());
-        // The work counters follow ForcedRk4.
+        // The work counters follow ReferenceRk4.
         for (p, q) in scalar.points.iter().zip(&r.points) {
             assert_eq!(p.result.stats, q.result.stats);
         }
@@ -167,7 +192,7 @@ fn dp5_kernel_takes_the_per_point_h_max_of_a_tenth_period() {
     let o = opts(10, 4);
     let r = run_dp5(Kernel::Auto.resolve(), &grid, &make, tol(1e-2), &o, &|_| {}).unwrap();
     let models: Vec<Duffing> = [0.5, 1.0, 2.0].map(|w| Duffing::new(BIF, w)).to_vec();
-    let mut raw = vec![yawdyn::simd::PointResult::default(); 3];
+    let mut raw = vec![yawdyn::sweep::PointResult::default(); 3];
     let ko = yawdyn::simd::Dp5Options {
         tol: tol(1e-2),
         transient: 10,
@@ -302,19 +327,19 @@ fn max_csv_diff(a: &str, b: &str) -> f64 {
 }
 
 #[test]
-fn cli_kernel_and_scalar_write_the_same_csvs_and_name_the_kernel() {
+fn cli_kernel_and_reference_write_the_same_csvs_and_name_the_kernel() {
     let dir = tempfile::tempdir().unwrap();
     let auto = Kernel::Auto.resolve().name();
-    let (s1, p1, r1) = sweep_cli(dir.path(), "rk4", "scalar");
+    let (s1, p1, r1) = sweep_cli(dir.path(), "rk4", "reference");
     let (s2, p2, r2) = sweep_cli(dir.path(), "rk4", "auto");
-    assert!(r1.contains("kernel = \"scalar\""), "{r1}");
+    assert!(r1.contains("kernel = \"reference\""), "{r1}");
     assert!(r2.contains(&format!("kernel = \"{auto}\"")), "{r2}");
     // rhs_evals are equal too; every numeric column within 1e-9.
     assert!(max_csv_diff(&s1, &s2) <= 1e-9);
     assert!(max_csv_diff(&p1, &p2) <= 1e-9);
-    let (s3, p3, r3) = sweep_cli(dir.path(), "dopri5", "scalar");
+    let (s3, p3, r3) = sweep_cli(dir.path(), "dopri5", "reference");
     let (s4, p4, r4) = sweep_cli(dir.path(), "dopri5", "auto");
-    assert!(r3.contains("kernel = \"scalar\""));
+    assert!(r3.contains("kernel = \"reference\""));
     assert!(r4.contains(&format!("kernel = \"{auto}\"")));
     // Same rows and periods; values to the tolerance (chaotic points excepted: compare the
     // header and row count only there), so check the summary's text columns and row count.
@@ -323,8 +348,8 @@ fn cli_kernel_and_scalar_write_the_same_csvs_and_name_the_kernel() {
     for (x, y) in s3.lines().zip(s4.lines()) {
         let (a, b): (Vec<&str>, Vec<&str>) = (x.split(',').collect(), y.split(',').collect());
         assert_eq!(
-            (a[0], a[1], a[6]),
-            (b[0], b[1], b[6]),
+            (a[0], a[1], a[7]),
+            (b[0], b[1], b[7]),
             "param, direction, status"
         );
     }

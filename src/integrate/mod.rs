@@ -25,6 +25,31 @@ pub use dopri5::Dopri5;
 pub use observers::Sampler;
 pub use rk4::Rk4;
 
+/// The integration method of `[integrator] method` (one enum for the config layer, the sweep
+/// drivers and the reports).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Method {
+    /// Classic RK4, fixed step `T / steps_per_period`.
+    Rk4,
+    /// Dormand–Prince 5(4) with dense output (default).
+    #[default]
+    Dopri5,
+    /// Dormand–Prince 8(5,3).
+    Dop853,
+}
+
+impl Method {
+    /// The name used in configs and reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Rk4 => "rk4",
+            Method::Dopri5 => "dopri5",
+            Method::Dop853 => "dop853",
+        }
+    }
+}
+
 use nalgebra::SVector;
 use std::fmt;
 use std::ops::ControlFlow;

@@ -23,10 +23,11 @@
 
 use super::lanes::Lanes;
 use super::math::{cos, exp2, log2};
-use super::rk4::{MAX_LANES, hermite_root, next_valid_point};
-use super::{Dp5Options, PointResult, PointStatus};
+use super::rk4::{MAX_LANES, hermite_root, next_valid_point, ydot_extremum};
+use super::{Dp5Options, PointResult, fail_point, finish_point, push_sample};
 use crate::integrate::{IntegrationError, State, Stats, initial_step};
 use crate::models::Duffing;
+use crate::sweep::observe::WindowSummary;
 
 const EMPTY: usize = usize::MAX;
 
@@ -116,6 +117,8 @@ struct Slots {
     active: [f64; MAX_LANES],
     ymin: [f64; MAX_LANES],
     ymax: [f64; MAX_LANES],
+    /// `max |y'|` over the recorded window so far.
+    vmax: [f64; MAX_LANES],
     /// `∫ y dt` over the part of the recorded window integrated so far.
     isum: [f64; MAX_LANES],
     evals0: [u64; MAX_LANES],
@@ -148,6 +151,7 @@ impl Slots {
             active: z,
             ymin: z,
             ymax: z,
+            vmax: z,
             isum: z,
             evals0: [0; MAX_LANES],
             point: [EMPTY; MAX_LANES],
@@ -223,6 +227,7 @@ impl Slots {
         self.active[lane] = 1.0;
         self.ymin[lane] = x0[0];
         self.ymax[lane] = x0[0];
+        self.vmax[lane] = x0[1].abs();
         self.isum[lane] = 0.0;
         self.evals0[lane] = evals;
         self.point[lane] = i;
@@ -417,6 +422,7 @@ fn attempt<L: Lanes>(s: &mut Slots, at: usize, k: &Consts<L>) -> Events {
 
     let mut ymin = ld!(s.ymin);
     let mut ymax = ld!(s.ymax);
+    let mut vmax = ld!(s.vmax);
     let mut isum = ld!(s.isum);
     if k.track {
         // Steps of the recorded window [transient T, (transient + record) T]; no step straddles
@@ -436,9 +442,17 @@ fn attempt<L: Lanes>(s: &mut Slots, at: usize, k: &Consts<L>) -> Events {
         let start = L::m_and(cross, eq(n, k.transient_m1));
         ymin = L::select(start, yn, ymin);
         ymax = L::select(start, yn, ymax);
+        vmax = L::select(start, vn.abs(), vmax);
         let end = L::m_and(cross, eq(n, k.last));
         ymin = L::select(end, ymin.min(yn), ymin);
         ymax = L::select(end, ymax.max(yn), ymax);
+        vmax = L::select(end, vmax.max(vn.abs()), vmax);
+        // The extrema of y' where y'' (the FSAL stages) changes sign, as in the RK4 kernel.
+        let bend = L::m_and(in_win, L::lt(k1v.mul(k7v), zero));
+        if L::m_any(bend) {
+            let d = ydot_extremum(y, v, k1v, yn, vn, k7v, h).abs();
+            vmax = L::select(bend, vmax.max(d), vmax);
+        }
         let turn = L::m_and(in_win, L::le(v.mul(vn), zero));
         if L::m_any(turn) {
             let ydiff = yn.sub(y);
@@ -485,6 +499,7 @@ fn attempt<L: Lanes>(s: &mut Slots, at: usize, k: &Consts<L>) -> Events {
     st!(nrej, s.rej);
     st!(ymin, s.ymin);
     st!(ymax, s.ymax);
+    st!(vmax, s.vmax);
     st!(isum, s.isum);
     Events {
         cross: L::m_bits(cross) << at,
@@ -556,7 +571,6 @@ pub(crate) fn run<L: Lanes, const V: usize>(job: Dp5Job<'_>) {
                     &mut s,
                     lane,
                     r,
-                    t,
                     IntegrationError::Diverged {
                         t,
                         norm: super::math::max_abs(y, v),
@@ -568,17 +582,16 @@ pub(crate) fn run<L: Lanes, const V: usize>(job: Dp5Job<'_>) {
             if ev.cross & b != 0 {
                 let n = s.n[lane] as u32;
                 if n > opts.transient {
-                    r.poincare.push([s.y[lane], s.v[lane]]);
+                    push_sample(r, s.y[lane], s.v[lane]);
                 }
                 if n == total {
-                    r.final_state = [s.y[lane], s.v[lane]];
-                    r.t_final = n as f64 * s.period[lane];
-                    r.stats = s.stats(lane);
-                    if opts.track_range {
-                        r.y_range = Some([s.ymin[lane], s.ymax[lane]]);
-                        r.y_mean = Some(s.isum[lane] / (opts.record as f64 * s.period[lane]));
-                    }
-                    r.status = PointStatus::Done;
+                    let window = opts.track_range.then(|| WindowSummary {
+                        amplitude: 0.5 * (s.ymax[lane] - s.ymin[lane]),
+                        mean: s.isum[lane] / (opts.record as f64 * s.period[lane]),
+                        max_abs_ydot: s.vmax[lane],
+                    });
+                    let end = [s.y[lane], s.v[lane]];
+                    finish_point(r, end, window, s.stats(lane), &opts.period);
                     s.point[lane] = EMPTY;
                     s.active[lane] = 0.0;
                     continue;
@@ -590,7 +603,6 @@ pub(crate) fn run<L: Lanes, const V: usize>(job: Dp5Job<'_>) {
                     &mut s,
                     lane,
                     r,
-                    t,
                     IntegrationError::StepSizeUnderflow { t, h },
                 );
             } else if ev.max_steps & b != 0 {
@@ -599,7 +611,6 @@ pub(crate) fn run<L: Lanes, const V: usize>(job: Dp5Job<'_>) {
                     &mut s,
                     lane,
                     r,
-                    t,
                     IntegrationError::MaxStepsExceeded {
                         t,
                         h,
@@ -611,11 +622,8 @@ pub(crate) fn run<L: Lanes, const V: usize>(job: Dp5Job<'_>) {
     }
 }
 
-fn fail(s: &mut Slots, lane: usize, r: &mut PointResult, t: f64, e: IntegrationError) {
-    r.final_state = [s.y[lane], s.v[lane]];
-    r.t_final = t;
-    r.stats = s.stats(lane);
-    r.status = PointStatus::Failed(e);
+fn fail(s: &mut Slots, lane: usize, r: &mut PointResult, e: IntegrationError) {
+    fail_point(r, e, s.stats(lane));
     s.point[lane] = EMPTY;
     s.active[lane] = 0.0;
 }

@@ -87,8 +87,11 @@ mod lanes;
 mod math;
 mod rk4;
 
-use crate::integrate::{AdaptiveOptions, IntegrationError, Stats};
+use crate::analysis::period::{PeriodOptions, Periodicity};
+use crate::integrate::{AdaptiveOptions, IntegrationError, State, Stats};
 use crate::models::Duffing;
+use crate::sweep::observe::{self, WindowSummary};
+use crate::sweep::{PointError, PointResult, Response};
 use rayon::prelude::*;
 
 /// One point of a sweep: Eq 17 with its forcing frequency.
@@ -105,8 +108,11 @@ pub struct Rk4Options {
     pub record: u32,
     /// A point fails when `|y|` or `|y'|` exceeds this (or is not finite). Default 1e8.
     pub divergence_bound: f64,
-    /// Track `[min, max]` of `y` over the recorded window from located extrema. Default true.
+    /// Run the window observers (extrema and mean of `y`, peak of `|y'|`); without them the
+    /// response's amplitude, mean and `max_abs_ydot` are NaN. Default true.
     pub track_range: bool,
+    /// The period classification of the Poincaré samples. Default p_max 16, rtol 1e-6.
+    pub period: PeriodOptions,
     /// Points per parallel chunk; 0 picks a multiple of the kernel's lane count. Default 0.
     pub chunk: usize,
 }
@@ -119,6 +125,7 @@ impl Default for Rk4Options {
             record: 200,
             divergence_bound: 1e8,
             track_range: true,
+            period: PeriodOptions::default(),
             chunk: 0,
         }
     }
@@ -159,8 +166,11 @@ pub struct Dp5Options {
     pub record: u32,
     /// A point fails when `|y|` or `|y'|` exceeds this (or is not finite). Default 1e8.
     pub divergence_bound: f64,
-    /// Track `[min, max]` of `y` over the recorded window from located extrema. Default true.
+    /// Run the window observers (extrema and mean of `y`, peak of `|y'|`); without them the
+    /// response's amplitude, mean and `max_abs_ydot` are NaN. Default true.
     pub track_range: bool,
+    /// The period classification of the Poincaré samples. Default p_max 16, rtol 1e-6.
+    pub period: PeriodOptions,
     /// Points per parallel chunk; 0 picks a multiple of the kernel's lane count. Default 0.
     pub chunk: usize,
 }
@@ -175,6 +185,7 @@ impl Default for Dp5Options {
             record: 200,
             divergence_bound: 1e8,
             track_range: true,
+            period: PeriodOptions::default(),
             chunk: 0,
         }
     }
@@ -215,56 +226,59 @@ fn check_bound(b: f64) -> Result<(), KernelError> {
     Ok(())
 }
 
-/// How a point ended.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub enum PointStatus {
-    /// Not integrated yet (the state of a fresh [`PointResult`]).
-    #[default]
-    Pending,
-    /// The end time was reached; all Poincaré points are recorded.
-    Done,
-    /// The point failed; the fields of the result hold the state where it stopped.
-    Failed(IntegrationError),
+/// A fresh result for a point about to run: an empty response (capacity for `record`
+/// Poincaré samples) that the kernel fills as the point goes on.
+fn start_point(r: &mut PointResult, record: usize, x0: [f64; 2]) {
+    r.stats = Stats::default();
+    r.outcome = Ok(Response {
+        poincare: Vec::with_capacity(record),
+        amplitude: f64::NAN,
+        mean: f64::NAN,
+        max_abs_ydot: f64::NAN,
+        periodicity: Periodicity::NotPeriodic,
+        final_state: State::<2>::new(x0[0], x0[1]),
+    });
 }
 
-/// The result of one point.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct PointResult {
-    /// Poincaré points `[y, y']` at `t_n`, `n = transient + 1 ..` (all `record` of them when
-    /// done, those reached before a failure otherwise).
-    pub poincare: Vec<[f64; 2]>,
-    /// The state at `t_final`.
-    pub final_state: [f64; 2],
-    /// `(transient + record) T` when done; the end of the failing step otherwise.
-    pub t_final: f64,
-    /// Work counters (RHS evaluations, accepted and rejected steps).
-    pub stats: Stats,
-    /// `[min, max]` of `y` over the recorded window (when tracked and done).
-    pub y_range: Option<[f64; 2]>,
-    /// The time average of `y` over the recorded window (when tracked and done), from the
-    /// quintic Hermite quadrature of each step.
-    pub y_mean: Option<f64>,
-    /// How the point ended.
-    pub status: PointStatus,
+/// The Poincaré observer: one sample `(y, y')(t_n)`.
+#[inline]
+fn push_sample(r: &mut PointResult, y: f64, v: f64) {
+    if let Ok(resp) = &mut r.outcome {
+        resp.poincare.push([y, v]);
+    }
 }
 
-impl PointResult {
-    /// The response amplitude `(max − min)/2` of `y` over the recorded window, when tracked.
-    pub fn amplitude(&self) -> Option<f64> {
-        self.y_range.map(|[lo, hi]| 0.5 * (hi - lo))
-    }
+/// A point that reached its end time: the window observers' summary (all NaN when the window
+/// was not tracked) and the period classification, through [`observe::response`].
+fn finish_point(
+    r: &mut PointResult,
+    end: [f64; 2],
+    window: Option<WindowSummary>,
+    stats: Stats,
+    period: &PeriodOptions,
+) {
+    let poincare = match &mut r.outcome {
+        Ok(resp) => std::mem::take(&mut resp.poincare),
+        Err(_) => Vec::new(),
+    };
+    let window = window.unwrap_or(WindowSummary {
+        amplitude: f64::NAN,
+        mean: f64::NAN,
+        max_abs_ydot: f64::NAN,
+    });
+    r.stats = stats;
+    r.outcome = Ok(observe::response(
+        poincare,
+        window,
+        State::<2>::new(end[0], end[1]),
+        period,
+    ));
+}
 
-    /// Clears the result for a new run, keeping the Poincaré buffer (capacity `record`).
-    fn reset(&mut self, record: usize) {
-        self.poincare.clear();
-        self.poincare.reserve_exact(record);
-        self.final_state = [f64::NAN; 2];
-        self.t_final = 0.0;
-        self.stats = Stats::default();
-        self.y_range = None;
-        self.y_mean = None;
-        self.status = PointStatus::Pending;
-    }
+/// A point that failed, with the work up to the failure.
+fn fail_point(r: &mut PointResult, e: IntegrationError, stats: Stats) {
+    r.stats = stats;
+    r.outcome = Err(PointError::Integration(e));
 }
 
 /// Which kernel to run.

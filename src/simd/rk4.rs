@@ -19,9 +19,10 @@
 //! its saved start state with a check after every step (same arithmetic, so the same values).
 
 use super::lanes::Lanes;
-use super::{PointResult, PointStatus, Rk4Options};
+use super::{PointResult, Rk4Options, fail_point, finish_point, push_sample, start_point};
 use crate::integrate::{IntegrationError, Stats};
 use crate::models::Duffing;
+use crate::sweep::observe::WindowSummary;
 
 /// The most lanes one group (vectors × lanes per vector) may have.
 pub(crate) const MAX_LANES: usize = 64;
@@ -94,6 +95,8 @@ struct Slots {
     hh6: [f64; MAX_LANES],
     ymin: [f64; MAX_LANES],
     ymax: [f64; MAX_LANES],
+    /// `max |y'|` over the located extrema of `y'` in the recorded window so far.
+    vmax: [f64; MAX_LANES],
     /// Sums over the recorded window's steps of `y` and `y''` at each step start (the mean).
     sum_y: [f64; MAX_LANES],
     sum_a: [f64; MAX_LANES],
@@ -125,6 +128,7 @@ impl Slots {
             hh6: [0.0; MAX_LANES],
             ymin: [0.0; MAX_LANES],
             ymax: [0.0; MAX_LANES],
+            vmax: [0.0; MAX_LANES],
             sum_y: [0.0; MAX_LANES],
             sum_a: [0.0; MAX_LANES],
             y_win: [0.0; MAX_LANES],
@@ -246,13 +250,10 @@ pub(crate) fn next_valid_point(
     while *next < points.len() {
         let i = *next;
         *next += 1;
-        out[i].reset(record as usize);
+        start_point(&mut out[i], record as usize, x0);
         match check_point(&points[i]) {
             Ok(()) => return Some(i),
-            Err(e) => {
-                out[i].final_state = x0;
-                out[i].status = PointStatus::Failed(e);
-            }
+            Err(e) => fail_point(&mut out[i], e, Stats::default()),
         }
     }
     None
@@ -318,12 +319,21 @@ impl SharedForcing {
 /// and the end of the step.
 #[inline(always)]
 fn rk4_step<L: Lanes>(y: L, v: L, p: &Prm<L>, g0: L, gh: L, g1: L) -> (L, L, L) {
+    let k1 = accel(y, v, g0, p);
+    let (y1, v1) = rk4_step_from(y, v, k1, p, gh, g1);
+    (y1, v1, k1)
+}
+
+/// [`rk4_step`] with its first stage `k1 = y''(t0)` given (the window observers carry the
+/// acceleration at the step end into the next step, where it is that step's `k1`, bit for bit:
+/// same state, same forcing entry). Returns the new `(y, y')`.
+#[inline(always)]
+fn rk4_step_from<L: Lanes>(y: L, v: L, k1: L, p: &Prm<L>, gh: L, g1: L) -> (L, L) {
     // v + (k1 + 2 k2 + 2 k3 + k4) h/6, the sum accumulated as the stages go so that each stage
     // value dies at its last use (no register copies in the 3-operand FMA forms). For y' = v
     // the y sum telescopes onto the last stage: y4 = y + h v + (h²/2) k2, so
     // y + (v + 2 v2 + 2 v3 + v4) h/6 = y4 + (k1 + k3 − 2 k2) h²/6: 29 operations, not 30.
     let two = L::splat(2.0);
-    let k1 = accel(y, v, g0, p);
     let y2 = v.mul_add(p.hh, y);
     let v2 = k1.mul_add(p.hh, v);
     let k2 = accel(y2, v2, gh, p);
@@ -337,7 +347,7 @@ fn rk4_step<L: Lanes>(y: L, v: L, p: &Prm<L>, g0: L, gh: L, g1: L) -> (L, L, L) 
     let dy = two.neg_mul_add(k2, k1.add(k3));
     let k4 = accel(y4, v4, g1, p);
     let sv = sv.add(k4);
-    (dy.mul_add(p.hh6, y4), sv.mul_add(p.h6, v), k1)
+    (dy.mul_add(p.hh6, y4), sv.mul_add(p.h6, v))
 }
 
 /// The root `s ∈ [0, 1]` of the derivative of the cubic Hermite interpolant through
@@ -437,6 +447,35 @@ pub(crate) fn quintic_extremum<L: Lanes>(y0: L, v0: L, a0: L, y1: L, v1: L, a1: 
         .add(y1.mul(q5))
 }
 
+/// The extremum of `y'` inside a step where `y''` changes sign, from the end data `y, y', y''`
+/// at both ends, as [`crate::sweep::observe::locate_ydot_extremum`]: the turn of the cubic
+/// Hermite interpolant of `y'` in closed form ([`hermite_root`] on `(y', y'')`) and `y'` there
+/// from the quintic Hermite interpolant of `y` (its derivative over `h`).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn ydot_extremum<L: Lanes>(y0: L, v0: L, a0: L, y1: L, v1: L, a1: L, h: L) -> L {
+    let s = hermite_root(v0, a0, v1, a1, h);
+    let s2 = s.mul(s);
+    let s3 = s2.mul(s);
+    let s4 = s3.mul(s);
+    let c = |a: f64, b: f64, cc: f64| {
+        L::splat(a)
+            .mul(s2)
+            .add(L::splat(b).mul(s3))
+            .add(L::splat(cc).mul(s4))
+    };
+    let half = L::splat(0.5);
+    let d1 = L::splat(1.0).add(c(-18.0, 32.0, -15.0));
+    let d2 = half.mul(L::splat(2.0).mul(s).add(c(-9.0, 12.0, -5.0)));
+    let d3 = half.mul(c(3.0, -8.0, 5.0));
+    let d4 = c(-12.0, 28.0, -15.0);
+    let d5 = c(30.0, -60.0, 30.0);
+    v0.mul(d1)
+        .add(v1.mul(d4))
+        .add(h.mul(a0.mul(d2).add(a1.mul(d3))))
+        .add(y1.sub(y0).mul(d5).div(h))
+}
+
 /// Runs `steps` steps of one period for all `V` vectors of the group; with `SHARED`, the
 /// forcing comes from `shared` (all lanes have the same `F` and `Δ`).
 #[inline(always)]
@@ -462,8 +501,11 @@ fn run_period<L: Lanes, const V: usize, const TRACK: bool, const SHARED: bool>(
     }; V];
     let mut ymin = [zero; V];
     let mut ymax = [zero; V];
+    let mut vmax = [zero; V];
     let mut sum_y = [zero; V];
     let mut sum_a = [zero; V];
+    // With TRACK, `y''` at the current step start (that step's k1).
+    let mut acc = [zero; V];
     for i in 0..V {
         y[i] = L::load(&s.y[i * w..]);
         v[i] = L::load(&s.v[i * w..]);
@@ -471,8 +513,15 @@ fn run_period<L: Lanes, const V: usize, const TRACK: bool, const SHARED: bool>(
         if TRACK {
             ymin[i] = L::load(&s.ymin[i * w..]);
             ymax[i] = L::load(&s.ymax[i * w..]);
+            vmax[i] = L::load(&s.vmax[i * w..]);
             sum_y[i] = L::load(&s.sum_y[i * w..]);
             sum_a[i] = L::load(&s.sum_a[i * w..]);
+            let g0 = if SHARED {
+                L::splat(shared.full[0])
+            } else {
+                forcing(&p[i], tab, 0).0
+            };
+            acc[i] = accel(y[i], v[i], g0, &p[i]);
         }
     }
     for j in 0..tab.half.len() {
@@ -487,22 +536,32 @@ fn run_period<L: Lanes, const V: usize, const TRACK: bool, const SHARED: bool>(
         };
         for i in 0..V {
             let (g0, gh, g1) = if SHARED { g } else { forcing(&p[i], tab, j) };
-            let (y1, v1, a0) = rk4_step(y[i], v[i], &p[i], g0, gh, g1);
             if TRACK {
                 // Every lane accumulates (a lane still in its transient restarts its sums and
-                // range at its window start; idle lanes never turn).
+                // range at its window start; idle lanes never turn: y' = 1 and, with zero
+                // coefficients, y'' = 0 or the shared forcing, which only turns twice a period).
+                let a0 = acc[i];
+                let (y1, v1) = rk4_step_from(y[i], v[i], a0, &p[i], gh, g1);
+                let a1 = accel(y1, v1, g1, &p[i]);
                 sum_y[i] = sum_y[i].add(y[i]);
                 sum_a[i] = sum_a[i].add(a0);
                 let turn = L::le(v[i].mul(v1), zero);
-                if L::m_any(turn) {
-                    let a1 = accel(y1, v1, g1, &p[i]);
+                let bend = L::lt(a0.mul(a1), zero);
+                if L::m_bits(turn) | L::m_bits(bend) != 0 {
                     let e = quintic_extremum(y[i], v[i], a0, y1, v1, a1, p[i].h);
                     ymax[i] = L::select(turn, ymax[i].max(e), ymax[i]);
                     ymin[i] = L::select(turn, ymin[i].min(e), ymin[i]);
+                    let d = ydot_extremum(y[i], v[i], a0, y1, v1, a1, p[i].h).abs();
+                    vmax[i] = L::select(bend, vmax[i].max(d), vmax[i]);
                 }
+                acc[i] = a1;
+                y[i] = y1;
+                v[i] = v1;
+            } else {
+                let (y1, v1, _) = rk4_step(y[i], v[i], &p[i], g0, gh, g1);
+                y[i] = y1;
+                v[i] = v1;
             }
-            y[i] = y1;
-            v[i] = v1;
         }
     }
     for i in 0..V {
@@ -511,6 +570,7 @@ fn run_period<L: Lanes, const V: usize, const TRACK: bool, const SHARED: bool>(
         if TRACK {
             ymin[i].store(&mut s.ymin[i * w..]);
             ymax[i].store(&mut s.ymax[i * w..]);
+            vmax[i].store(&mut s.vmax[i * w..]);
             sum_y[i].store(&mut s.sum_y[i * w..]);
             sum_a[i].store(&mut s.sum_a[i * w..]);
         }
@@ -582,6 +642,7 @@ pub(crate) fn run<L: Lanes, const V: usize>(job: Rk4Job<'_>) {
             if s.n[lane] == opts.transient {
                 s.ymin[lane] = s.y[lane];
                 s.ymax[lane] = s.y[lane];
+                s.vmax[lane] = s.v[lane].abs();
                 s.sum_y[lane] = 0.0;
                 s.sum_a[lane] = 0.0;
                 s.y_win[lane] = s.y[lane];
@@ -622,31 +683,28 @@ pub(crate) fn run<L: Lanes, const V: usize>(job: Rk4Job<'_>) {
                 let (j, yf, vf) = locate_failure::<L>(&s, lane, table, bound);
                 let done = n as u64 * steps as u64 + j as u64 + 1;
                 let t = n as f64 * s.period[lane] + (j + 1) as f64 * s.h[lane];
-                r.final_state = [yf, vf];
-                r.t_final = t;
-                r.stats = rk4_stats(done);
-                r.status = PointStatus::Failed(IntegrationError::Diverged {
+                let e = IntegrationError::Diverged {
                     t,
                     norm: super::math::max_abs(yf, vf),
                     bound,
-                });
+                };
+                fail_point(r, e, rk4_stats(done));
                 s.point[lane] = EMPTY;
                 continue;
             }
             let n = n + 1;
             s.n[lane] = n;
             if n > opts.transient {
-                r.poincare.push([y, v]);
+                push_sample(r, y, v);
             }
             if n == total {
-                r.final_state = [y, v];
-                r.t_final = n as f64 * s.period[lane];
-                r.stats = rk4_stats(n as u64 * steps as u64);
-                if opts.track_range {
-                    r.y_range = Some([s.ymin[lane].min(y), s.ymax[lane].max(y)]);
-                    r.y_mean = Some(window_mean(&s, lane, &points[i], opts.record));
-                }
-                r.status = PointStatus::Done;
+                let window = opts.track_range.then(|| WindowSummary {
+                    amplitude: 0.5 * (s.ymax[lane].max(y) - s.ymin[lane].min(y)),
+                    mean: window_mean(&s, lane, &points[i], opts.record),
+                    max_abs_ydot: s.vmax[lane].max(v.abs()),
+                });
+                let stats = rk4_stats(n as u64 * steps as u64);
+                finish_point(r, [y, v], window, stats, &opts.period);
                 s.point[lane] = EMPTY;
             }
         }
@@ -669,9 +727,11 @@ fn window_mean(s: &Slots, lane: usize, p: &Duffing, record: u32) -> f64 {
     integral / (record as f64 * s.period[lane])
 }
 
+/// The work of `steps` steps, counted as the reference RK4 counts it (one evaluation of
+/// `f(0, x0)` and four per step).
 fn rk4_stats(steps: u64) -> Stats {
     Stats {
-        rhs_evals: 4 * steps,
+        rhs_evals: 1 + 4 * steps,
         accepted: steps,
         rejected: 0,
     }

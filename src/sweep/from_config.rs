@@ -1,13 +1,12 @@
 //! A sweep from a validated run config: the method and the kernel are matched once here, the
 //! sweep itself is generic.
 
-use super::kernel;
-use super::point::{ForcedRk4, StepperSolver};
-use super::run::{SweepPoint, SweepResult, run};
+use super::kernel::{Dp5Kernel, Rk4Kernel};
+use super::point::{ReferenceRk4, StepperSolver};
+use super::run::{BatchSolver, SweepPoint, SweepResult, run};
 use crate::config::Spec;
-use crate::config::raw::Method;
 use crate::config::sweep::SweepSpec;
-use crate::integrate::{Dop853, Dopri5, IntegrationError};
+use crate::integrate::{Dop853, Dopri5, IntegrationError, Method};
 use crate::models::{Duffing, Forced};
 
 /// A sweep's result and how it was computed.
@@ -15,17 +14,18 @@ use crate::models::{Duffing, Forced};
 pub struct ConfigRun {
     /// The points.
     pub result: SweepResult,
-    /// The kernel that ran: a [`crate::simd::Kernel::name`] (`"avx512x8"`, ...) or `"scalar"`.
+    /// The kernel that ran: a [`crate::simd::Kernel::name`] (`"avx512x8"`, ...) or
+    /// `"reference"`.
     pub kernel: &'static str,
 }
 
 /// Runs the sweep `sweep` of the config `spec` (Eq 17; ship-derived models through their
-/// parameter chain), with `[integrator]`'s method: RK4 through [`ForcedRk4`], Dormand–Prince
+/// parameter chain), with `[integrator]`'s method: RK4 through [`ReferenceRk4`], Dormand–Prince
 /// through [`StepperSolver`] with the adaptive options of `[integrator]` (a missing `h_max` is a
 /// tenth of each point's forcing period). `on_point` sees every point as it finishes.
 ///
 /// Independent sweeps with rk4 or dopri5 run on the lane-batched SIMD kernels
-/// ([`super::kernel`]) unless `[sweep] kernel = "scalar"`; see [`run_config_info`] for which
+/// ([`super::kernel`]) unless `[sweep] kernel = "reference"`; see [`run_config_info`] for which
 /// kernel ran.
 pub fn run_config<CB>(
     spec: &Spec,
@@ -56,62 +56,40 @@ where
     };
     opts.point.drive = spec.integrator.drive;
     let ig = spec.integrator;
-    let kerr = |e: crate::simd::KernelError| IntegrationError::InvalidOption(e.to_string());
     let simd = sweep.kernel.kernel_for(sweep.mode, ig.method);
-    // The RK4 kernel has no step limit: a sweep that would hit it takes the scalar path, which
-    // reports MaxStepsExceeded per point.
+    // The RK4 kernel has no step limit: a sweep that would hit it takes the reference path,
+    // which reports MaxStepsExceeded per point.
     let rk4_steps = (opts.point.transient_periods as u64 + opts.point.record_periods as u64)
         .saturating_mul(ig.steps_per_period);
-    let scalar = "scalar";
+    let grid = &sweep.grid;
+    let result = |result: SweepResult, kernel| ConfigRun { result, kernel };
     Ok(match (ig.method, simd) {
         (Method::Rk4, Some(k)) if rk4_steps <= opts.point.drive.max_steps => {
-            // Same check (and error) as the scalar path.
-            ForcedRk4::new(ig.steps_per_period as usize)?;
-            let steps = u32::try_from(ig.steps_per_period).map_err(|_| {
-                IntegrationError::InvalidOption(format!(
-                    "steps per forcing period = {} is too large",
-                    ig.steps_per_period
-                ))
-            })?;
-            let result =
-                kernel::run_rk4(k, &sweep.grid, &make, steps, &opts, on_point).map_err(kerr)?;
-            ConfigRun {
-                result,
-                kernel: k.name(),
-            }
+            let solver = Rk4Kernel::new(k, ig.steps_per_period)?;
+            result(run(grid, &make, &solver, &opts, on_point), solver.kernel())
         }
         (Method::Rk4, _) => {
-            let solver = ForcedRk4::new(ig.steps_per_period as usize)?;
-            ConfigRun {
-                result: run(&sweep.grid, &make, &solver, &opts, on_point),
-                kernel: scalar,
-            }
+            let solver = ReferenceRk4::new(ig.steps_per_period as usize)?;
+            let r = run(grid, &make, &solver, &opts, on_point);
+            result(r, BatchSolver::<Duffing>::kernel(&solver))
         }
         (Method::Dopri5, Some(k)) => {
-            let result = kernel::run_dp5(k, &sweep.grid, &make, ig.adaptive, &opts, on_point)
-                .map_err(kerr)?;
-            ConfigRun {
-                result,
-                kernel: k.name(),
-            }
+            let solver = Dp5Kernel::new(k, ig.adaptive)?;
+            result(run(grid, &make, &solver, &opts, on_point), solver.kernel())
         }
         (Method::Dopri5, None) => {
             let solver = StepperSolver::new("dopri5", move |m: &Duffing| {
                 Dopri5::new(ig.adaptive_for_period(m.forcing_period()))
             });
-            ConfigRun {
-                result: run(&sweep.grid, &make, &solver, &opts, on_point),
-                kernel: scalar,
-            }
+            let r = run(grid, &make, &solver, &opts, on_point);
+            result(r, BatchSolver::<Duffing>::kernel(&solver))
         }
         (Method::Dop853, _) => {
             let solver = StepperSolver::new("dop853", move |m: &Duffing| {
                 Dop853::new(ig.adaptive_for_period(m.forcing_period()))
             });
-            ConfigRun {
-                result: run(&sweep.grid, &make, &solver, &opts, on_point),
-                kernel: scalar,
-            }
+            let r = run(grid, &make, &solver, &opts, on_point);
+            result(r, BatchSolver::<Duffing>::kernel(&solver))
         }
     })
 }

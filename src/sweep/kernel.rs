@@ -1,51 +1,40 @@
-//! Independent sweeps of Eq 17 on the lane-batched kernels of [`crate::simd`].
+//! The SIMD kernels of [`crate::simd`] as batch solvers of the one driver ([`super::run()`]),
+//! and the `[sweep] kernel` choice.
 //!
-//! [`run_rk4`] and [`run_dp5`] compute what [`super::run()`] computes in
-//! [`super::Mode::Independent`] with [`super::ForcedRk4`] or a Dormand–Prince
-//! [`super::StepperSolver`], point for point, and return the same [`SweepResult`]:
-//! - the grid is cut into fixed chunks of consecutive points (a multiple of the kernel's lanes in
-//!   flight), the chunks run in parallel (rayon), and each chunk's points are handed to
-//!   `on_point` in grid order as soon as the chunk is done; the result is in grid order. Every
-//!   point is a pure function of (parameters, initial state, options), so nothing depends on the
-//!   chunking or the thread count;
-//! - Poincaré points, amplitude (from `y_range`, located extrema with the quintic Hermite
-//!   interpolant as in [`super::point::locate_extremum`]) and mean (`y_mean`, the quintic Hermite
-//!   quadrature for RK4) come from the kernel; the period from
-//!   [`crate::analysis::period::detect_period`] as in the scalar path;
-//! - a point whose model cannot be built is a [`PointError::Model`] row; a kernel failure (a
-//!   diverging point, a step limit) is a [`PointError::Integration`] row with its reason;
-//! - RK4 work counters follow [`super::ForcedRk4`] (`1 + 4` per step: the scalar `Rk4` also
-//!   evaluates `f(0, x0)`).
+//! [`Rk4Kernel`] and [`Dp5Kernel`] compute, chunk by chunk, what the reference batch solvers
+//! ([`super::ReferenceRk4`], a Dormand–Prince [`super::StepperSolver`]) compute point for point,
+//! and fill the same [`PointResult`]s: the kernels run the same observers lane by lane
+//! (Poincaré samples, extrema and mean of `y`, peak of `|y'|`, see [`super::observe`]) and end
+//! each point in [`super::observe::response`]. A kernel failure (a diverging point, a step
+//! limit) is a [`PointError::Integration`] row with its reason. RK4 work counters follow the
+//! reference RK4 (`1 + 4` per step: it also evaluates `f(0, x0)`).
 //!
-//! Differences from the scalar path, all far below the comparison tolerances (tests in
+//! Differences from the reference path, all far below the comparison tolerances (tests in
 //! `tests/sweep_kernel.rs`): RK4 agrees to rounding (≤ 1e-12 on Poincaré points, amplitude and
 //! mean, tested); a diverging RK4 point reports the step where the bound was first exceeded (the
-//! scalar path reports the end of that forcing period). Both Dormand–Prince paths end a step at
-//! every period boundary, but the scalar path restarts its integration (initial step, controller
-//! memory) at the start of the recorded window where the kernel goes on, so the two take
-//! different steps and agree to the tolerance; `h_max` is each point's `T/10`
-//! unless `[integrator] h_max` is given, as in [`crate::config::IntegratorSpec::adaptive_for_period`]
-//! (both paths also cap the step at `T`).
+//! reference path reports the end of that forcing period). Both Dormand–Prince paths end a step
+//! at every period boundary, but the reference path restarts its integration (initial step,
+//! controller memory) at the start of the recorded window where the kernel goes on, so the two
+//! take different steps and agree to the tolerance; `h_max` is each point's `T/10` unless
+//! `[integrator] h_max` is given (both paths also cap the step at `T`).
 
-use super::grid::Grid;
-use super::point::{PointError, PointOptions, PointResult, Response};
-use super::run::{Direction, Mode, SweepOptions, SweepPoint, SweepResult};
-use crate::analysis::period::detect_period;
-use crate::config::raw::Method;
-use crate::integrate::{AdaptiveOptions, State};
+use super::point::{PointError, PointOptions, PointResult};
+use super::run::{BatchSolver, Mode};
+use crate::integrate::{AdaptiveOptions, IntegrationError, Method, State};
 use crate::models::Duffing;
-use crate::simd::{self, Dp5Options, Kernel, PointStatus, Rk4Options};
-use rayon::prelude::*;
+use crate::simd::{self, Dp5Options, Kernel, Rk4Options};
 use std::str::FromStr;
 
 /// How `yawdyn sweep` integrates its points (`[sweep] kernel`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum KernelChoice {
-    /// A SIMD kernel (the widest this CPU has) where the sweep allows it, else the scalar path.
+    /// A SIMD kernel (the widest this CPU has) where the sweep allows it, else the reference
+    /// path.
     #[default]
     Auto,
-    /// Always the scalar path ([`super::ForcedRk4`], [`super::StepperSolver`]).
-    Scalar,
+    /// Always the reference path ([`super::ReferenceRk4`], [`super::StepperSolver`]): the
+    /// oracle the kernels are tested against.
+    Reference,
     /// This SIMD kernel (an error if the CPU lacks it or the sweep cannot use a kernel).
     Simd(Kernel),
 }
@@ -55,14 +44,21 @@ impl FromStr for KernelChoice {
     fn from_str(s: &str) -> Result<Self, String> {
         Ok(match s {
             "auto" => KernelChoice::Auto,
-            "scalar" => KernelChoice::Scalar,
+            "reference" => KernelChoice::Reference,
+            "scalar" => {
+                return Err(
+                    "kernel `scalar` is now called `reference` (the generic integrators, \
+                     the oracle of the SIMD kernels); use kernel = \"reference\""
+                        .to_string(),
+                );
+            }
             "avx512" => KernelChoice::Simd(Kernel::Avx512),
             "avx2" => KernelChoice::Simd(Kernel::Avx2),
             "sse2" => KernelChoice::Simd(Kernel::Sse2),
             "portable" => KernelChoice::Simd(Kernel::Portable),
             _ => {
                 return Err(format!(
-                    "unknown kernel `{s}`: use auto, scalar, avx512, avx2, sse2 or portable"
+                    "unknown kernel `{s}`: use auto, reference, avx512, avx2, sse2 or portable"
                 ));
             }
         })
@@ -83,7 +79,7 @@ impl KernelChoice {
                 .collect();
             return Err(format!(
                 "kernel {} needs an instruction set this CPU lacks (available here: {}; or use \
-                 auto, scalar, portable)",
+                 auto, reference, portable)",
                 k.name(),
                 if have.is_empty() {
                     "none".to_string()
@@ -95,13 +91,13 @@ impl KernelChoice {
         if mode != Mode::Independent {
             return Err(format!(
                 "the SIMD kernels run independent sweeps only (mode = \"{mode}\"); use kernel = \
-                 \"auto\" or \"scalar\""
+                 \"auto\" or \"reference\""
             ));
         }
         if !matches!(method, Method::Rk4 | Method::Dopri5) {
             return Err(format!(
                 "the SIMD kernels integrate with rk4 or dopri5, not {}; use kernel = \"auto\" or \
-                 \"scalar\"",
+                 \"reference\"",
                 method.name()
             ));
         }
@@ -109,221 +105,147 @@ impl KernelChoice {
     }
 
     /// The SIMD kernel this choice runs for a sweep of `mode` with `method`, or `None` for the
-    /// scalar path.
+    /// reference path.
     pub fn kernel_for(self, mode: Mode, method: Method) -> Option<Kernel> {
         if mode != Mode::Independent || !matches!(method, Method::Rk4 | Method::Dopri5) {
             return None;
         }
         match self {
             KernelChoice::Auto => Some(Kernel::Auto.resolve()),
-            KernelChoice::Scalar => None,
+            KernelChoice::Reference => None,
             KernelChoice::Simd(k) => Some(k),
         }
     }
 }
 
-/// Consecutive grid points per parallel task: a multiple of the lanes in flight.
+/// Consecutive grid points per chunk on a kernel: a multiple of the lanes in flight.
 fn chunk_len(batch: usize) -> usize {
     (batch * 2).max(16)
 }
 
-/// The chunked driver: `solve(models, out)` integrates the buildable models of one chunk.
-fn chunked<MF, S, CB>(
-    grid: &Grid,
-    make: &MF,
-    opts: &SweepOptions,
-    batch: usize,
-    solve: &S,
-    on_point: &CB,
-) -> SweepResult
-where
-    MF: Fn(f64) -> Result<Duffing, String> + Sync,
-    S: Fn(&[Duffing], &mut [simd::PointResult]) + Sync,
-    CB: Fn(&SweepPoint) + Sync,
-{
-    let n = grid.len();
-    let c = chunk_len(batch);
-    let starts: Vec<usize> = (0..n).step_by(c).collect();
-    let chunks: Vec<Vec<SweepPoint>> = starts
-        .par_iter()
-        .map(|&i0| {
-            let range = i0..(i0 + c).min(n);
-            let mut models = Vec::with_capacity(range.len());
-            let built: Vec<Result<(), String>> = range
-                .clone()
-                .map(|i| make(grid.value(i)).map(|m| models.push(m)))
-                .collect();
-            let mut out = vec![simd::PointResult::default(); models.len()];
-            solve(&models, &mut out);
-            let mut solved = out.into_iter();
-            range
-                .zip(built)
-                .map(|(i, b)| {
-                    let result = match b {
-                        Ok(()) => convert(
-                            solved.next().expect("one kernel result per model"),
-                            &opts.point,
-                        ),
-                        Err(e) => PointResult::failed(PointError::Model(e)),
-                    };
-                    let p = SweepPoint {
-                        index: i,
-                        param: grid.value(i),
-                        direction: Direction::Independent,
-                        x0: opts.x0,
-                        result,
-                    };
-                    on_point(&p);
-                    p
-                })
-                .collect()
+/// Every point of a chunk the kernel could not start, with the reason (the options were
+/// checked before the sweep; this keeps a bad option a row, never a panic).
+fn all_failed(n: usize, e: &simd::KernelError) -> Vec<PointResult> {
+    (0..n)
+        .map(|_| {
+            PointResult::failed(PointError::Integration(IntegrationError::InvalidOption(
+                e.to_string(),
+            )))
         })
-        .collect();
-    SweepResult {
-        mode: Mode::Independent,
-        points: chunks.into_iter().flatten().collect(),
-    }
+        .collect()
 }
 
-/// A kernel result as a sweep point result.
-pub fn convert(r: simd::PointResult, opts: &PointOptions) -> PointResult {
-    let stats = r.stats;
-    match r.status {
-        PointStatus::Done => {
-            let (Some(amplitude), Some(mean)) = (r.amplitude(), r.y_mean) else {
-                return PointResult {
-                    stats,
-                    outcome: Err(PointError::Model(
-                        "the kernel ran without tracking the range and mean".into(),
-                    )),
-                };
-            };
-            let periodicity = detect_period(&r.poincare, &opts.period);
-            PointResult {
-                stats,
-                outcome: Ok(Response {
-                    poincare: r.poincare,
-                    amplitude,
-                    mean,
-                    periodicity,
-                    final_state: State::<2>::new(r.final_state[0], r.final_state[1]),
-                }),
-            }
-        }
-        PointStatus::Failed(e) => PointResult {
-            stats,
-            outcome: Err(PointError::Integration(e)),
-        },
-        PointStatus::Pending => PointResult {
-            stats,
-            outcome: Err(PointError::Model(
-                "the kernel did not run this point".into(),
-            )),
-        },
-    }
-}
-
-/// An independent RK4 sweep (`steps` steps per forcing period) on `kernel`: what
-/// [`super::run()`] gives with [`super::ForcedRk4::new`]`(steps)`, to rounding.
-pub fn run_rk4<MF, CB>(
+/// The SIMD RK4 kernel as a batch solver: `steps` steps per forcing period on `kernel`; what
+/// [`super::ReferenceRk4`] computes, to rounding (tests in `tests/sweep_kernel.rs`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Rk4Kernel {
     kernel: Kernel,
-    grid: &Grid,
-    make: &MF,
     steps: u32,
-    opts: &SweepOptions,
-    on_point: &CB,
-) -> Result<SweepResult, simd::KernelError>
-where
-    MF: Fn(f64) -> Result<Duffing, String> + Sync,
-    CB: Fn(&SweepPoint) + Sync,
-{
-    let ko = Rk4Options {
-        steps_per_period: steps,
-        transient: opts.point.transient_periods,
-        record: opts.point.record_periods,
-        divergence_bound: opts.point.drive.divergence_bound,
-        track_range: true,
-        chunk: usize::MAX,
-    };
-    ko.validate()?;
-    check_kernel(kernel)?;
-    let x0 = [opts.x0[0], opts.x0[1]];
-    let solve = |m: &[Duffing], out: &mut [simd::PointResult]| {
-        if m.is_empty() {
-            return;
-        }
+}
+
+impl Rk4Kernel {
+    /// RK4 with `steps_per_period` steps per forcing period (at least 4, as
+    /// [`super::ReferenceRk4::new`]) on `kernel` (resolved; an error if this CPU lacks it).
+    pub fn new(kernel: Kernel, steps_per_period: u64) -> Result<Self, IntegrationError> {
+        super::ReferenceRk4::new(steps_per_period as usize)?;
+        let steps = u32::try_from(steps_per_period).map_err(|_| {
+            IntegrationError::InvalidOption(format!(
+                "steps per forcing period = {steps_per_period} is too large"
+            ))
+        })?;
+        Ok(Self {
+            kernel: supported(kernel)?,
+            steps,
+        })
+    }
+}
+
+impl BatchSolver<Duffing> for Rk4Kernel {
+    fn kernel(&self) -> &'static str {
+        self.kernel.name()
+    }
+
+    fn chunk_len(&self) -> usize {
+        chunk_len(self.kernel.rk4_batch())
+    }
+
+    fn solve(&self, models: &[Duffing], x0: &State<2>, opts: &PointOptions) -> Vec<PointResult> {
         let ko = Rk4Options {
-            chunk: m.len(),
-            ..ko
+            steps_per_period: self.steps,
+            transient: opts.transient_periods,
+            record: opts.record_periods,
+            divergence_bound: opts.drive.divergence_bound,
+            track_range: true,
+            period: opts.period,
+            chunk: models.len().max(1),
         };
-        simd::sweep_rk4_with(kernel, m, x0, &ko, out).expect("options and kernel were checked");
-        for r in out.iter_mut() {
-            // The scalar `Rk4` also evaluates f(0, x0).
-            r.stats.rhs_evals += 1;
+        let mut out = vec![PointResult::default(); models.len()];
+        match simd::sweep_rk4_with(self.kernel, models, [x0[0], x0[1]], &ko, &mut out) {
+            Ok(_) => out,
+            Err(e) => all_failed(models.len(), &e),
         }
-    };
-    Ok(chunked(
-        grid,
-        make,
-        opts,
-        kernel.rk4_batch(),
-        &solve,
-        on_point,
-    ))
+    }
 }
 
-/// An independent Dormand–Prince 5(4) sweep with the tolerances `tol` on `kernel`; an infinite
-/// `tol.h_max` means a tenth of each point's forcing period (as the scalar sweep path).
-pub fn run_dp5<MF, CB>(
+/// The SIMD Dormand–Prince 5(4) kernel as a batch solver, with the tolerances `tol` on
+/// `kernel`; an infinite `tol.h_max` means a tenth of each point's forcing period (as the
+/// reference path).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Dp5Kernel {
     kernel: Kernel,
-    grid: &Grid,
-    make: &MF,
     tol: AdaptiveOptions,
-    opts: &SweepOptions,
-    on_point: &CB,
-) -> Result<SweepResult, simd::KernelError>
-where
-    MF: Fn(f64) -> Result<Duffing, String> + Sync,
-    CB: Fn(&SweepPoint) + Sync,
-{
-    let ko = Dp5Options {
-        tol,
-        h_max_fraction: 0.1,
-        max_steps: opts.point.drive.max_steps,
-        transient: opts.point.transient_periods,
-        record: opts.point.record_periods,
-        divergence_bound: opts.point.drive.divergence_bound,
-        track_range: true,
-        chunk: usize::MAX,
-    };
-    ko.validate()?;
-    check_kernel(kernel)?;
-    let x0 = [opts.x0[0], opts.x0[1]];
-    let solve = |m: &[Duffing], out: &mut [simd::PointResult]| {
-        if m.is_empty() {
-            return;
-        }
-        let ko = Dp5Options {
-            chunk: m.len(),
-            ..ko
-        };
-        simd::sweep_dp5_with(kernel, m, x0, &ko, out).expect("options and kernel were checked");
-    };
-    Ok(chunked(
-        grid,
-        make,
-        opts,
-        kernel.dp5_batch(),
-        &solve,
-        on_point,
-    ))
 }
 
-fn check_kernel(k: Kernel) -> Result<(), simd::KernelError> {
-    if k.resolve().is_supported() {
-        Ok(())
+impl Dp5Kernel {
+    /// Dormand–Prince 5(4) with `tol` on `kernel` (resolved; an error if this CPU lacks it or
+    /// the tolerances are invalid).
+    pub fn new(kernel: Kernel, tol: AdaptiveOptions) -> Result<Self, IntegrationError> {
+        tol.validate()?;
+        Ok(Self {
+            kernel: supported(kernel)?,
+            tol,
+        })
+    }
+}
+
+impl BatchSolver<Duffing> for Dp5Kernel {
+    fn kernel(&self) -> &'static str {
+        self.kernel.name()
+    }
+
+    fn chunk_len(&self) -> usize {
+        chunk_len(self.kernel.dp5_batch())
+    }
+
+    fn solve(&self, models: &[Duffing], x0: &State<2>, opts: &PointOptions) -> Vec<PointResult> {
+        let ko = Dp5Options {
+            tol: self.tol,
+            h_max_fraction: 0.1,
+            max_steps: opts.drive.max_steps,
+            transient: opts.transient_periods,
+            record: opts.record_periods,
+            divergence_bound: opts.drive.divergence_bound,
+            track_range: true,
+            period: opts.period,
+            chunk: models.len().max(1),
+        };
+        let mut out = vec![PointResult::default(); models.len()];
+        match simd::sweep_dp5_with(self.kernel, models, [x0[0], x0[1]], &ko, &mut out) {
+            Ok(_) => out,
+            Err(e) => all_failed(models.len(), &e),
+        }
+    }
+}
+
+/// `k` resolved, if this CPU runs it.
+fn supported(k: Kernel) -> Result<Kernel, IntegrationError> {
+    let r = k.resolve();
+    if r.is_supported() {
+        Ok(r)
     } else {
-        Err(simd::KernelError::Unsupported(k))
+        Err(IntegrationError::InvalidOption(
+            simd::KernelError::Unsupported(r).to_string(),
+        ))
     }
 }
 
@@ -334,10 +256,13 @@ mod tests {
     #[test]
     fn names_parse_and_unknown_names_are_errors() {
         assert_eq!("auto".parse(), Ok(KernelChoice::Auto));
-        assert_eq!("scalar".parse(), Ok(KernelChoice::Scalar));
+        assert_eq!("reference".parse(), Ok(KernelChoice::Reference));
         assert_eq!("avx2".parse(), Ok(KernelChoice::Simd(Kernel::Avx2)));
         let e = "avx9".parse::<KernelChoice>().unwrap_err();
-        assert!(e.contains("avx9") && e.contains("scalar"), "{e}");
+        assert!(e.contains("avx9") && e.contains("reference"), "{e}");
+        // The old name of the reference path is refused with the new one.
+        let e = "scalar".parse::<KernelChoice>().unwrap_err();
+        assert!(e.contains("use kernel = \"reference\""), "{e}");
     }
 
     #[test]
@@ -363,7 +288,7 @@ mod tests {
             None
         );
         assert_eq!(
-            KernelChoice::Scalar.kernel_for(Mode::Independent, Method::Rk4),
+            KernelChoice::Reference.kernel_for(Mode::Independent, Method::Rk4),
             None
         );
         assert_eq!(

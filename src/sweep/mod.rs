@@ -2,20 +2,25 @@
 //! hysteresis (the paper's Figs 5(a), 6 and 11).
 //!
 //! - [`Grid`]: the parameter values, by index or listed; [`SweepParameter`]: which one.
-//! - [`point`]: one point, a pure function of (model, initial state, options) — Poincaré points
-//!   at `t_n = 2πn/Ω`, amplitude from located extrema, mean, period, work counters. Solvers:
-//!   [`ForcedRk4`] (RK4 aligned to the forcing period with the forcing tabulated: the fast path)
-//!   and [`StepperSolver`] (any [`crate::integrate::Stepper`], e.g. Dormand–Prince).
-//! - [`kernel`]: independent sweeps of Eq 17 on the lane-batched SIMD kernels of
-//!   [`crate::simd`] (what `yawdyn sweep` uses by default for rk4 and dopri5).
-//! - [`run()`]: independent points in parallel, or forward / backward / both continuation
-//!   passes; results in grid order whatever the thread count.
+//! - [`run()`]: the one ensemble driver — the grid's points from an initial state, in fixed
+//!   chunks handed to a [`BatchSolver`], or carried along the grid one point at a time in
+//!   forward / backward / both continuation passes; points streamed to a sink in grid order,
+//!   failures as rows; results independent of the thread count.
+//! - [`point`]: one point, a pure function of (model, initial state, options), and the
+//!   reference batch solvers: [`ReferenceRk4`] (RK4 aligned to the forcing period with the
+//!   forcing tabulated) and [`StepperSolver`] (any [`crate::integrate::Stepper`], e.g.
+//!   Dormand–Prince, DOP853).
+//! - [`kernel`]: the lane-batched SIMD kernels of [`crate::simd`] as batch solvers
+//!   ([`Rk4Kernel`], [`Dp5Kernel`]; what `yawdyn sweep` uses by default for rk4 and dopri5) and
+//!   the `[sweep] kernel` choice.
+//! - [`observe`]: the per-point observers (Poincaré samples, extrema and mean of `y`, peak of
+//!   `|y'|`, period) that every batch solver runs, and the one place a [`Response`] is built.
 //! - [`output`]: `summary.csv`, `poincare.csv` (rows flushed as points finish, final files
 //!   written atomically); [`plot`]: `bifurcation.png`, `amplitude.png`; [`progress`]: the bar.
 //!
 //! ```
 //! use yawdyn::models::DuffingParams;
-//! use yawdyn::sweep::{ForcedRk4, Grid, Mode, SweepOptions, SweepParameter, run};
+//! use yawdyn::sweep::{Grid, ReferenceRk4, Mode, SweepOptions, SweepParameter, run};
 //!
 //! let p = DuffingParams { gamma: 0.05, alpha1: 0.1, alpha2: 0.5, delta: 0.01, forcing: 0.5 };
 //! let make = SweepParameter::Omega.duffing_factory(p, 1.0).unwrap();
@@ -23,7 +28,7 @@
 //! let mut opts = SweepOptions { mode: Mode::Independent, ..SweepOptions::default() };
 //! opts.point.transient_periods = 100;
 //! opts.point.record_periods = 40;
-//! let result = run(&grid, &make, &ForcedRk4::new(100).unwrap(), &opts, &|_| {});
+//! let result = run(&grid, &make, &ReferenceRk4::new(100).unwrap(), &opts, &|_| {});
 //! assert_eq!(result.points.len(), 3);
 //! assert_eq!(result.failures(), 0);
 //! ```
@@ -31,6 +36,7 @@
 mod from_config;
 mod grid;
 pub mod kernel;
+pub mod observe;
 pub mod output;
 mod param;
 pub mod plot;
@@ -40,10 +46,12 @@ mod run;
 
 pub use from_config::{ConfigRun, run_config, run_config_info};
 pub use grid::{Grid, GridError};
-pub use kernel::KernelChoice;
+pub use kernel::{Dp5Kernel, KernelChoice, Rk4Kernel};
+pub use observe::{WindowSummary, locate_ydot_extremum};
+pub use observe::{hermite5, hermite5_integral, locate_extremum};
 pub use param::{NotAnEq17Parameter, SweepParameter, UnknownParameter};
 pub use point::{
-    ForcedRk4, PointError, PointOptions, PointOptionsError, PointResult, PointSolver, Response,
+    PointError, PointOptions, PointOptionsError, PointResult, ReferenceRk4, Response,
     StepperSolver, rk4_aligned,
 };
-pub use run::{Direction, Mode, SweepOptions, SweepPoint, SweepResult, run};
+pub use run::{BatchSolver, Direction, Mode, SweepOptions, SweepPoint, SweepResult, run};

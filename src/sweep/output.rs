@@ -2,14 +2,15 @@
 //! Poincaré point).
 //!
 //! The CSV files are a contract:
-//! - `summary.csv`: `param,direction,period,amplitude,mean,rhs_evals,status,reason`;
+//! - `summary.csv`: `param,direction,period,amplitude,mean,max_abs_ydot,rhs_evals,status,reason`;
 //! - `poincare.csv`: `param,direction,y,ydot`.
 //!
 //! `param` is the swept parameter's value (its name and unit are in `run.toml`; Eq 17's
 //! parameters and `y`, `ẏ` are nondimensional); `direction` is `independent`, `forward` or
 //! `backward`; `period` is `p` for a period-`p` point, `0` for "not periodic" and empty for a
 //! failed point; `amplitude` is `(max y − min y)/2` and `mean` the time average of `y` over the
-//! recorded window (`NaN` for a failed point); `rhs_evals` counts right-hand-side evaluations;
+//! recorded window and `max_abs_ydot` the largest `|ẏ|` there (`NaN` for a failed point);
+//! `rhs_evals` counts right-hand-side evaluations;
 //! `status` is `ok`, `diverged` or `failed`, with the reason in `reason` (empty when ok).
 //! Floats are written as `{:.12e}` (13 significant digits), so equal results give equal bytes.
 //!
@@ -26,7 +27,8 @@ use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
 /// Header of `summary.csv`.
-pub const SUMMARY_HEADER: &str = "param,direction,period,amplitude,mean,rhs_evals,status,reason";
+pub const SUMMARY_HEADER: &str =
+    "param,direction,period,amplitude,mean,max_abs_ydot,rhs_evals,status,reason";
 /// Header of `poincare.csv`.
 pub const POINCARE_HEADER: &str = "param,direction,y,ydot";
 /// File name of the summary table.
@@ -74,23 +76,25 @@ fn csv_field(s: &str) -> String {
 pub fn summary_row(out: &mut String, p: &SweepPoint) {
     use std::fmt::Write as _;
     let r = &p.result;
-    let (period, amp, mean, reason) = match &r.outcome {
+    let (period, amp, mean, ydot, reason) = match &r.outcome {
         Ok(resp) => (
             resp.periodicity.period().unwrap_or(0).to_string(),
             resp.amplitude,
             resp.mean,
+            resp.max_abs_ydot,
             String::new(),
         ),
-        Err(e) => (String::new(), f64::NAN, f64::NAN, e.to_string()),
+        Err(e) => (String::new(), f64::NAN, f64::NAN, f64::NAN, e.to_string()),
     };
     let _ = writeln!(
         out,
-        "{},{},{},{},{},{},{},{}",
+        "{},{},{},{},{},{},{},{},{}",
         fmt_float(p.param),
         p.direction.name(),
         period,
         fmt_float(amp),
         fmt_float(mean),
+        fmt_float(ydot),
         r.stats.rhs_evals,
         r.status(),
         csv_field(&reason)

@@ -14,7 +14,9 @@
 //!   interpolant (see [`hermite5_integral`]);
 //! - the period comes from [`crate::analysis::period::detect_period`] on the Poincaré points.
 
-use crate::analysis::period::{PeriodOptions, Periodicity, detect_period};
+use super::observe::{Window, response};
+use super::run::BatchSolver;
+use crate::analysis::period::{PeriodOptions, Periodicity};
 use crate::integrate::{
     DriveOptions, IntegrationError, NoObserver, Observer, OdeSystem, Rk4, Sampler, State, Stats,
     Stepper, integrate,
@@ -125,6 +127,9 @@ pub struct Response {
     pub amplitude: f64,
     /// Time average of `y` over the recorded window.
     pub mean: f64,
+    /// `max |y'|` over the recorded window: the window's end values and the extrema of `y'`
+    /// located inside the steps where `y''` changes sign (see [`locate_ydot_extremum`]).
+    pub max_abs_ydot: f64,
     /// Detected period of the Poincaré points.
     pub periodicity: Periodicity,
     /// The state at the end of the window (phase 0 of the forcing); the next point of a
@@ -141,6 +146,9 @@ pub enum PointError {
     /// The integration failed or diverged.
     #[error(transparent)]
     Integration(#[from] IntegrationError),
+    /// No batch solver has run the point (the state of a [`PointResult::default`]).
+    #[error("the point was not computed")]
+    NotRun,
 }
 
 impl PointError {
@@ -164,6 +172,13 @@ pub struct PointResult {
     pub outcome: Result<Response, PointError>,
 }
 
+impl Default for PointResult {
+    /// A point not computed yet ([`PointError::NotRun`]).
+    fn default() -> Self {
+        Self::failed(PointError::NotRun)
+    }
+}
+
 impl PointResult {
     /// A failure before any work.
     pub fn failed(err: PointError) -> Self {
@@ -182,159 +197,10 @@ impl PointResult {
     }
 }
 
-/// Integrates one sweep point. Implementations are configuration only (a step count, a stepper
-/// factory) and must be deterministic.
-pub trait PointSolver<M>: Sync {
-    /// The point for `model`, from `x0` at `t = 0` (forcing phase 0).
-    fn solve(&self, model: &M, x0: &State<2>, opts: &PointOptions) -> PointResult;
-    /// The integration method's name (`"rk4"`, `"dopri5"`, ...).
-    fn method(&self) -> &'static str;
-
-    /// How many points [`PointSolver::solve_batch`] prefers per call (1: no batching).
-    fn batch(&self) -> usize {
-        1
-    }
-
-    /// The points for several models from the same `x0`, in order. Must give exactly what
-    /// [`PointSolver::solve`] gives for each model; the default calls it in turn.
-    fn solve_batch(&self, models: &[M], x0: &State<2>, opts: &PointOptions) -> Vec<PointResult> {
-        models.iter().map(|m| self.solve(m, x0, opts)).collect()
-    }
-}
-
-// ---------------------------------------------------------------------------------------------
-// Interpolation on one step from its end data.
-
-/// The quintic Hermite interpolant of `y` on a step of length `h` from `y`, `y'`, `y''` at both
-/// ends, at `s ∈ [0, 1]` (`t = t0 + s h`). Exact for polynomials of degree 5.
-#[inline]
-#[allow(clippy::too_many_arguments)]
-pub fn hermite5(h: f64, y0: f64, v0: f64, a0: f64, y1: f64, v1: f64, a1: f64, s: f64) -> f64 {
-    let (d0, d1) = (h * v0, h * v1);
-    let (e0, e1) = (h * h * a0, h * h * a1);
-    let s2 = s * s;
-    let s3 = s2 * s;
-    let s4 = s3 * s;
-    let s5 = s4 * s;
-    let h0 = 1.0 - 10.0 * s3 + 15.0 * s4 - 6.0 * s5;
-    let h1 = s - 6.0 * s3 + 8.0 * s4 - 3.0 * s5;
-    let h2 = 0.5 * (s2 - 3.0 * s3 + 3.0 * s4 - s5);
-    let h3 = 0.5 * (s3 - 2.0 * s4 + s5);
-    let h4 = -4.0 * s3 + 7.0 * s4 - 3.0 * s5;
-    let h5 = 10.0 * s3 - 15.0 * s4 + 6.0 * s5;
-    y0 * h0 + d0 * h1 + e0 * h2 + e1 * h3 + d1 * h4 + y1 * h5
-}
-
-/// `∫ y dt` over a step of length `h` by the quintic Hermite interpolant of [`hermite5`]:
-/// `h [ (y0 + y1)/2 + h (v0 − v1)/10 + h² (a0 + a1)/120 ]`.
-#[inline(always)]
-pub fn hermite5_integral(h: f64, y0: f64, v0: f64, a0: f64, y1: f64, v1: f64, a1: f64) -> f64 {
-    h * (0.5 * (y0 + y1) + h * (0.1 * (v0 - v1) + h * ((a0 + a1) * (1.0 / 120.0))))
-}
-
-/// The extremum of `y` inside a step where `y'` changes sign (`v0 · v1 < 0`): the root `s*` of
-/// the cubic Hermite interpolant of `y'` (from `y'`, `y''` at both ends; this is RK4's dense
-/// output of `y'`), found by safeguarded Newton iteration, and `y(s*)` from the quintic Hermite
-/// interpolant of `y`. Returns `(s*, y(s*))`.
-///
-/// The value's error is that of the quintic, `O(h⁶)`; an error `δs` in the root only enters as
-/// `O(δs²)` because `y'` vanishes there.
-#[inline(never)]
-pub fn locate_extremum(h: f64, y0: f64, v0: f64, a0: f64, y1: f64, v1: f64, a1: f64) -> (f64, f64) {
-    // v(s) = v0 H00 + h a0 H10 + v1 H01 + h a1 H11.
-    let (m0, m1) = (h * a0, h * a1);
-    let v = |s: f64| {
-        let s2 = s * s;
-        let s3 = s2 * s;
-        v0 * (2.0 * s3 - 3.0 * s2 + 1.0)
-            + m0 * (s3 - 2.0 * s2 + s)
-            + v1 * (3.0 * s2 - 2.0 * s3)
-            + m1 * (s3 - s2)
-    };
-    let dv = |s: f64| {
-        let s2 = s * s;
-        v0 * (6.0 * s2 - 6.0 * s)
-            + m0 * (3.0 * s2 - 4.0 * s + 1.0)
-            + v1 * (6.0 * s - 6.0 * s2)
-            + m1 * (3.0 * s2 - 2.0 * s)
-    };
-    // Bracket [lo, hi] with v(lo) of the sign of v0.
-    let (mut lo, mut hi) = (0.0f64, 1.0f64);
-    let mut s = v0 / (v0 - v1);
-    for _ in 0..40 {
-        let fs = v(s);
-        if fs == 0.0 {
-            break;
-        }
-        if (fs > 0.0) == (v0 > 0.0) {
-            lo = s;
-        } else {
-            hi = s;
-        }
-        let d = dv(s);
-        let mut next = s - fs / d;
-        if !(next > lo && next < hi) {
-            next = 0.5 * (lo + hi);
-        }
-        let done = (next - s).abs() <= 1e-14;
-        s = next;
-        if done || hi - lo <= 1e-15 {
-            break;
-        }
-    }
-    (s, hermite5(h, y0, v0, a0, y1, v1, a1, s))
-}
-
-/// Running statistics of `y` over the recorded window.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct Window {
-    y_min: f64,
-    y_max: f64,
-    integral: f64,
-    duration: f64,
-}
-
-impl Window {
-    pub(crate) fn new(y_start: f64) -> Self {
-        Self {
-            y_min: y_start,
-            y_max: y_start,
-            integral: 0.0,
-            duration: 0.0,
-        }
-    }
-
-    /// One step of length `h` with end data `(y, y', y'')` at both ends.
-    #[inline(always)]
-    #[allow(clippy::too_many_arguments)]
-    pub(crate) fn step(&mut self, h: f64, y0: f64, v0: f64, a0: f64, y1: f64, v1: f64, a1: f64) {
-        self.integral += hermite5_integral(h, y0, v0, a0, y1, v1, a1);
-        if v0 * v1 < 0.0 {
-            let (_, y) = locate_extremum(h, y0, v0, a0, y1, v1, a1);
-            self.y_min = self.y_min.min(y);
-            self.y_max = self.y_max.max(y);
-        } else if v1 == 0.0 {
-            self.y_min = self.y_min.min(y1);
-            self.y_max = self.y_max.max(y1);
-        }
-    }
-
-    /// `(amplitude, mean)` with the window's end value `y_end` and total length `duration`.
-    pub(crate) fn finish(mut self, y_end: f64, duration: f64) -> (f64, f64) {
-        self.y_min = self.y_min.min(y_end);
-        self.y_max = self.y_max.max(y_end);
-        self.duration = duration;
-        (
-            0.5 * (self.y_max - self.y_min),
-            self.integral / self.duration,
-        )
-    }
-}
-
 // ---------------------------------------------------------------------------------------------
 // The generic path: any Stepper, through the integrate driver and observers.
 
-/// A [`PointSolver`] for any [`Stepper`] made by a factory from the model (so that, e.g., an
+/// The reference [`BatchSolver`] for any [`Stepper`] made by a factory from the model (so that, e.g., an
 /// RK4 step can be aligned to the model's forcing period).
 ///
 /// The transient and the record are two runs of [`integrate`]; the second starts exactly at
@@ -359,7 +225,7 @@ impl<F, St> StepperSolver<F, St> {
 }
 
 /// RK4 with `steps` steps per forcing period of the model (`h = T/steps`), through the generic
-/// driver. [`ForcedRk4`] computes the same thing faster.
+/// driver. [`ReferenceRk4`] computes the same thing faster.
 pub fn rk4_aligned<M: Forced>(
     steps: usize,
 ) -> StepperSolver<impl Fn(&M) -> Result<Rk4<2>, IntegrationError> + Sync, Rk4<2>> {
@@ -390,17 +256,38 @@ impl Observer<2> for RecordObserver {
     }
 }
 
-impl<M, St, F> PointSolver<M> for StepperSolver<F, St>
+impl<M, St, F> BatchSolver<M> for StepperSolver<F, St>
 where
-    M: OdeSystem<2> + Forced,
+    M: OdeSystem<2> + Forced + Sync,
     St: Stepper<2>,
     F: Fn(&M) -> Result<St, IntegrationError> + Sync,
 {
-    fn method(&self) -> &'static str {
+    fn kernel(&self) -> &'static str {
+        "reference"
+    }
+
+    fn chunk_len(&self) -> usize {
+        1
+    }
+
+    fn solve(&self, models: &[M], x0: &State<2>, opts: &PointOptions) -> Vec<PointResult> {
+        models.iter().map(|m| self.point(m, x0, opts)).collect()
+    }
+}
+
+impl<F, St> StepperSolver<F, St> {
+    /// The integration method's name (`"rk4"`, `"dopri5"`, ...).
+    pub fn method(&self) -> &'static str {
         self.name
     }
 
-    fn solve(&self, model: &M, x0: &State<2>, opts: &PointOptions) -> PointResult {
+    /// One point.
+    fn point<M>(&self, model: &M, x0: &State<2>, opts: &PointOptions) -> PointResult
+    where
+        M: OdeSystem<2> + Forced,
+        St: Stepper<2>,
+        F: Fn(&M) -> Result<St, IntegrationError>,
+    {
         let mut st = match (self.make)(model) {
             Ok(s) => s,
             Err(e) => return PointResult::failed(PointError::Model(e.to_string())),
@@ -420,7 +307,7 @@ where
         let x_rec = *st.x();
         let mut obs = RecordObserver {
             sampler: Sampler::new(t_rec + period, period, n_rec as usize),
-            window: Window::new(x_rec[0]),
+            window: Window::new(x_rec[0], x_rec[1]),
         };
         // The window ends at the last sample time exactly (not at a separately rounded
         // (N_tr + N_rec) T, which could leave a step of size 1e-13 after the last sample).
@@ -444,17 +331,12 @@ where
             .iter()
             .map(|(_, x)| [x[0], x[1]])
             .collect();
-        let (amplitude, mean) = obs.window.finish(final_state[0], t_end - t_rec);
-        let periodicity = detect_period(&poincare, &opts.period);
+        let window = obs
+            .window
+            .finish(final_state[0], final_state[1], t_end - t_rec);
         PointResult {
             stats,
-            outcome: Ok(Response {
-                poincare,
-                amplitude,
-                mean,
-                periodicity,
-                final_state,
-            }),
+            outcome: Ok(response(poincare, window, final_state, &opts.period)),
         }
     }
 }
@@ -462,8 +344,9 @@ where
 // ---------------------------------------------------------------------------------------------
 // The fast path: RK4 aligned to the forcing period with the forcing tabulated.
 
-/// Classic RK4 with `steps` steps per forcing period for models that take the forcing value
-/// from the caller ([`Forced::rhs_with_cos`]).
+/// The reference RK4 batch solver: classic RK4 with `steps` steps per forcing period for models
+/// that take the forcing value from the caller ([`Forced::rhs_with_cos`]); the path of RK4
+/// continuation passes, of `kernel = "reference"`, and of models without a SIMD kernel.
 ///
 /// With `h = T/steps` the stage times of step `k` within a period are `k h`, `k h + h/2` and
 /// `(k+1) h`, so `cos(Ω t)` only takes the `2·steps` values `cos(π j / steps)`, the same for
@@ -471,7 +354,7 @@ where
 /// function, and the forcing phase never drifts (time is counted in whole periods and step
 /// indices, not accumulated). The result equals [`rk4_aligned`]'s to rounding.
 ///
-/// [`PointSolver::solve_batch`] integrates [`ForcedRk4::LANES`] points in lockstep, each lane
+/// [`BatchSolver::solve`] integrates [`ReferenceRk4::LANES`] points in lockstep, each lane
 /// with its own model and step, in plain scalar code: one RK4 step is a chain of four dependent
 /// right-hand sides, so a single point leaves most of the core idle, and independent lanes fill
 /// it. Every lane does exactly the operations of a single-point run, so a point's result does
@@ -479,13 +362,13 @@ where
 ///
 /// Divergence is checked once per forcing period (a NaN or infinity persists until then).
 #[derive(Debug, Clone)]
-pub struct ForcedRk4 {
+pub struct ReferenceRk4 {
     steps: usize,
     /// `cos(π j / steps)` for `j = 0 ..= 2 steps` (the last entry is exactly 1).
     table: Vec<f64>,
 }
 
-/// Per-lane state of [`ForcedRk4`]'s kernel.
+/// Per-lane state of [`ReferenceRk4`]'s kernel.
 struct Lanes<'a, M, const L: usize> {
     m: [&'a M; L],
     h: [f64; L],
@@ -494,8 +377,8 @@ struct Lanes<'a, M, const L: usize> {
     window: [Window; L],
 }
 
-impl ForcedRk4 {
-    /// Points integrated together by [`PointSolver::solve_batch`].
+impl ReferenceRk4 {
+    /// Points integrated together by [`BatchSolver::solve`].
     pub const LANES: usize = 4;
 
     /// `steps` RK4 steps per forcing period (at least 4).
@@ -627,7 +510,7 @@ impl ForcedRk4 {
             h,
             x: [*x0; L],
             f: std::array::from_fn(|l| m[l].rhs_with_cos(x0, 1.0)),
-            window: [Window::new(0.0); L],
+            window: [Window::new(0.0, 0.0); L],
         };
         // A failed lane is parked at the rest state (its arithmetic stays finite and cheap);
         // its result is already in `done`.
@@ -660,7 +543,7 @@ impl ForcedRk4 {
             check(n, &mut s, &mut done);
         }
         for l in 0..L {
-            s.window[l] = Window::new(s.x[l][0]);
+            s.window[l] = Window::new(s.x[l][0], s.x[l][1]);
         }
         let mut poincare: [Vec<[f64; 2]>; L] = std::array::from_fn(|l| {
             Vec::with_capacity(if done[l].is_some() { 0 } else { n_rec as usize })
@@ -679,17 +562,10 @@ impl ForcedRk4 {
                 return r;
             }
             let poincare = std::mem::take(&mut poincare[l]);
-            let (amplitude, mean) = s.window[l].finish(s.x[l][0], n_rec as f64 * period[l]);
-            let periodicity = detect_period(&poincare, &opts.period);
+            let window = s.window[l].finish(s.x[l][0], s.x[l][1], n_rec as f64 * period[l]);
             PointResult {
                 stats: stats_after(n_tr + n_rec),
-                outcome: Ok(Response {
-                    poincare,
-                    amplitude,
-                    mean,
-                    periodicity,
-                    final_state: s.x[l],
-                }),
+                outcome: Ok(response(poincare, window, s.x[l], &opts.period)),
             }
         })
     }
@@ -705,26 +581,22 @@ fn max_norm(x: &State<2>) -> f64 {
     }
 }
 
-impl<M: Forced + Sync> PointSolver<M> for ForcedRk4 {
-    fn method(&self) -> &'static str {
-        "rk4"
+impl<M: Forced + Sync> BatchSolver<M> for ReferenceRk4 {
+    fn kernel(&self) -> &'static str {
+        "reference"
     }
 
-    fn solve(&self, model: &M, x0: &State<2>, opts: &PointOptions) -> PointResult {
-        let [r] = self.solve_lanes::<M, 1>([model], x0, opts);
-        r
-    }
-
-    fn batch(&self) -> usize {
+    fn chunk_len(&self) -> usize {
         Self::LANES
     }
 
-    fn solve_batch(&self, models: &[M], x0: &State<2>, opts: &PointOptions) -> Vec<PointResult> {
-        const L: usize = ForcedRk4::LANES;
+    fn solve(&self, models: &[M], x0: &State<2>, opts: &PointOptions) -> Vec<PointResult> {
+        const L: usize = ReferenceRk4::LANES;
         let mut out = Vec::with_capacity(models.len());
         for chunk in models.chunks(L) {
             if chunk.len() == 1 {
-                out.push(self.solve(&chunk[0], x0, opts));
+                let [r] = self.solve_lanes::<M, 1>([&chunk[0]], x0, opts);
+                out.push(r);
                 continue;
             }
             // Pad a short chunk with its first model and drop the copies.
@@ -740,61 +612,6 @@ impl<M: Forced + Sync> PointSolver<M> for ForcedRk4 {
 mod tests {
     use super::*;
     use crate::models::{Duffing, DuffingParams};
-
-    #[test]
-    fn hermite5_is_exact_for_quintics() {
-        // y = 1 - 2t + 0.5t^2 + 3t^3 - t^4 + 0.7t^5 on [0.3, 1.1].
-        let c = [1.0, -2.0, 0.5, 3.0, -1.0, 0.7];
-        let y = |t: f64| c.iter().rev().fold(0.0, |acc, &k| acc * t + k);
-        let v = |t: f64| {
-            c.iter()
-                .enumerate()
-                .skip(1)
-                .map(|(i, &k)| i as f64 * k * t.powi(i as i32 - 1))
-                .sum::<f64>()
-        };
-        let a = |t: f64| {
-            c.iter()
-                .enumerate()
-                .skip(2)
-                .map(|(i, &k)| (i * (i - 1)) as f64 * k * t.powi(i as i32 - 2))
-                .sum::<f64>()
-        };
-        let big_y = |t: f64| {
-            c.iter()
-                .enumerate()
-                .map(|(i, &k)| k * t.powi(i as i32 + 1) / (i + 1) as f64)
-                .sum::<f64>()
-        };
-        let (t0, t1) = (0.3, 1.1);
-        let h = t1 - t0;
-        for s in [0.0, 0.1, 0.37, 0.5, 0.9, 1.0] {
-            let got = hermite5(h, y(t0), v(t0), a(t0), y(t1), v(t1), a(t1), s);
-            assert!((got - y(t0 + s * h)).abs() < 1e-13, "s = {s}");
-        }
-        let got = hermite5_integral(h, y(t0), v(t0), a(t0), y(t1), v(t1), a(t1));
-        assert!((got - (big_y(t1) - big_y(t0))).abs() < 1e-13);
-    }
-
-    #[test]
-    fn extremum_of_a_sine_is_located_between_samples() {
-        // y = sin t has its maximum 1 at t = π/2, inside the step [1.5, 1.7].
-        let (t0, t1) = (1.5f64, 1.7f64);
-        let (s, y) = locate_extremum(
-            t1 - t0,
-            t0.sin(),
-            t0.cos(),
-            -t0.sin(),
-            t1.sin(),
-            t1.cos(),
-            -t1.sin(),
-        );
-        assert!((t0 + s * (t1 - t0) - std::f64::consts::FRAC_PI_2).abs() < 1e-6);
-        // The quintic's error bound here is h⁶/(720 · 64) ≈ 1.4e-9 (the cubic's: h⁴/384 ≈ 4e-6).
-        assert!((y - 1.0).abs() < 1.5e-9, "{}", y - 1.0);
-        // A step end value would be 1 - cos(0.07) ≈ 2.4e-3 off.
-        assert!(t1.sin() < 0.998);
-    }
 
     const LINEAR: DuffingParams = DuffingParams {
         gamma: 0.2,
@@ -838,13 +655,15 @@ mod tests {
                 for (name, r) in [
                     (
                         "fast",
-                        ForcedRk4::new(steps)
-                            .unwrap()
-                            .solve(&m, &State::zeros(), &short_opts()),
+                        ReferenceRk4::new(steps).unwrap().solve_point(
+                            &m,
+                            &State::zeros(),
+                            &short_opts(),
+                        ),
                     ),
                     (
                         "generic",
-                        rk4_aligned(steps).solve(&m, &State::zeros(), &short_opts()),
+                        rk4_aligned(steps).solve_point(&m, &State::zeros(), &short_opts()),
                     ),
                 ] {
                     let resp = r.outcome.unwrap();
@@ -899,8 +718,10 @@ mod tests {
         };
         let m = Duffing::new(p, 1.8);
         let x0 = State::<2>::new(0.1, -0.2);
-        let a = ForcedRk4::new(100).unwrap().solve(&m, &x0, &short_opts());
-        let b = rk4_aligned(100).solve(&m, &x0, &short_opts());
+        let a = ReferenceRk4::new(100)
+            .unwrap()
+            .solve_point(&m, &x0, &short_opts());
+        let b = rk4_aligned(100).solve_point(&m, &x0, &short_opts());
         assert_eq!(a.stats.accepted, b.stats.accepted);
         assert_eq!(a.stats.rhs_evals + 1, b.stats.rhs_evals);
         let (a, b) = (a.outcome.unwrap(), b.outcome.unwrap());
@@ -925,10 +746,10 @@ mod tests {
         };
         let m = Duffing::new(p, 1.0);
         for r in [
-            ForcedRk4::new(100)
+            ReferenceRk4::new(100)
                 .unwrap()
-                .solve(&m, &State::zeros(), &short_opts()),
-            rk4_aligned(100).solve(&m, &State::zeros(), &short_opts()),
+                .solve_point(&m, &State::zeros(), &short_opts()),
+            rk4_aligned(100).solve_point(&m, &State::zeros(), &short_opts()),
         ] {
             assert_eq!(r.status(), "diverged", "{:?}", r.outcome);
             match r.outcome {
@@ -957,13 +778,13 @@ mod tests {
             .collect();
         models[2].p.alpha2 = -0.5;
         models[2].p.forcing = 5.0;
-        let solver = ForcedRk4::new(50).unwrap();
+        let solver = ReferenceRk4::new(50).unwrap();
         let x0 = State::<2>::new(0.05, 0.0);
-        let batch = solver.solve_batch(&models, &x0, &short_opts());
+        let batch = solver.solve(&models, &x0, &short_opts());
         assert_eq!(batch.len(), 6);
         for (m, b) in models.iter().zip(&batch) {
             // Debug strings, so that a NaN norm compares equal to itself.
-            let single = solver.solve(m, &x0, &short_opts());
+            let single = solver.solve_point(m, &x0, &short_opts());
             assert_eq!(format!("{single:?}"), format!("{b:?}"), "Ω = {}", m.omega);
         }
         assert_eq!(batch[2].status(), "diverged");
@@ -993,6 +814,6 @@ mod tests {
             o(10, 10, 8).validate(),
             Err(PointOptionsError::RecordShorterThanPmax { need: 16, .. })
         ));
-        assert!(ForcedRk4::new(3).is_err());
+        assert!(ReferenceRk4::new(3).is_err());
     }
 }

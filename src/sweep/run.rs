@@ -1,10 +1,55 @@
-//! The sweep driver: independent points in parallel, or forward/backward continuation.
+//! The one ensemble driver: a batch of forced initial-value problems (the grid's parameter
+//! points, by index, from an initial state) cut into fixed chunks, each chunk integrated by a
+//! [`BatchSolver`], finished points streamed in grid order to a sink, failures kept as rows.
+//!
+//! - **Independent** points: the grid is cut into chunks of [`BatchSolver::chunk_len`]
+//!   consecutive points (a property of the solver, never of the thread count); the chunks run
+//!   in parallel (rayon); each chunk's models are built one by one (a point whose model cannot
+//!   be built is a [`PointError::Model`] row) and the buildable ones go to the solver as one
+//!   batch from `x0`.
+//! - **Forward / backward** passes: a chunk of one point carried along the grid; each point
+//!   starts from the previous point's final state (from `x0` again after a failed point).
+//!   [`Mode::Both`] runs the two passes concurrently.
+//!
+//! The sink sees each pass's points in its grid order (increasing index, decreasing for a
+//! backward pass) as soon as they and all points before them are done; the result holds them in
+//! [`Mode::directions`] order. Every point is a pure function of (model, initial state,
+//! options), so neither the chunking nor the thread count changes a bit of the result.
+//!
+//! Batch solvers: the SIMD kernels ([`super::kernel::Rk4Kernel`], [`super::kernel::Dp5Kernel`],
+//! Eq 17 only), the reference RK4 ([`super::ReferenceRk4`]) and the reference path for any
+//! [`crate::integrate::Stepper`] ([`super::StepperSolver`]: Dormand–Prince, DOP853, RK4).
 
 use super::grid::Grid;
-use super::point::{PointError, PointOptions, PointResult, PointSolver};
+use super::point::{PointError, PointOptions, PointResult};
 use crate::integrate::{State, Stats};
 use rayon::prelude::*;
+use std::collections::BTreeMap;
 use std::fmt;
+use std::sync::Mutex;
+
+/// Integrates a chunk of sweep points: configuration only (a step count, a stepper factory, a
+/// kernel), deterministic, and each point's result a pure function of its model, `x0` and the
+/// options, whatever else is in the chunk.
+pub trait BatchSolver<M>: Sync {
+    /// The name `run.toml` reports: a SIMD kernel's ([`crate::simd::Kernel::name`]) or
+    /// `"reference"`.
+    fn kernel(&self) -> &'static str;
+
+    /// Points per chunk in independent sweeps (fixed, at least 1).
+    fn chunk_len(&self) -> usize;
+
+    /// The points for `models`, in order, each from `x0` at `t = 0` (forcing phase 0): one
+    /// result per model.
+    fn solve(&self, models: &[M], x0: &State<2>, opts: &PointOptions) -> Vec<PointResult>;
+
+    /// One point (a chunk of one).
+    fn solve_point(&self, model: &M, x0: &State<2>, opts: &PointOptions) -> PointResult {
+        self.solve(std::slice::from_ref(model), x0, opts)
+            .pop()
+            .unwrap_or_default()
+    }
+}
 
 /// How the points of a sweep are started.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -148,37 +193,54 @@ impl SweepResult {
     }
 }
 
-fn one_point<M, MF, P>(
-    make: &MF,
-    solver: &P,
-    param: f64,
-    x0: &State<2>,
-    opts: &PointOptions,
-) -> PointResult
-where
-    MF: Fn(f64) -> Result<M, String> + Sync,
-    P: PointSolver<M>,
-{
-    match make(param) {
-        Ok(m) => solver.solve(&m, x0, opts),
-        Err(e) => PointResult::failed(PointError::Model(e)),
+/// Hands the points of one pass to the sink in pass order: chunks may finish in any order; a
+/// chunk's points are released once every earlier chunk's are.
+struct Ordered<'a, CB: ?Sized> {
+    sink: &'a CB,
+    state: Mutex<(usize, BTreeMap<usize, Vec<SweepPoint>>, Vec<SweepPoint>)>,
+}
+
+impl<'a, CB: Fn(&SweepPoint) + Sync + ?Sized> Ordered<'a, CB> {
+    fn new(sink: &'a CB, n: usize) -> Self {
+        Self {
+            sink,
+            state: Mutex::new((0, BTreeMap::new(), Vec::with_capacity(n))),
+        }
+    }
+
+    /// Chunk number `k` (counted from 0 in pass order) is done.
+    fn done(&self, k: usize, points: Vec<SweepPoint>) {
+        let mut g = self.state.lock().unwrap_or_else(|e| e.into_inner());
+        let (next, pending, out) = &mut *g;
+        pending.insert(k, points);
+        while let Some(chunk) = pending.remove(next) {
+            for p in &chunk {
+                (self.sink)(p);
+            }
+            out.extend(chunk);
+            *next += 1;
+        }
+    }
+
+    fn into_points(self) -> Vec<SweepPoint> {
+        let (_, pending, out) = self.state.into_inner().unwrap_or_else(|e| e.into_inner());
+        debug_assert!(pending.is_empty(), "every chunk was released");
+        out
     }
 }
 
 /// The independent points `range`: models built one by one, the buildable ones solved as one
 /// batch.
-fn independent_batch<M, MF, P, CB>(
+fn independent_chunk<M, MF, P>(
     grid: &Grid,
     range: std::ops::Range<usize>,
     make: &MF,
     solver: &P,
     opts: &SweepOptions,
-    on_point: &CB,
 ) -> Vec<SweepPoint>
 where
-    MF: Fn(f64) -> Result<M, String> + Sync,
-    P: PointSolver<M>,
-    CB: Fn(&SweepPoint) + Sync,
+    MF: Fn(f64) -> Result<M, String> + Sync + ?Sized,
+    P: BatchSolver<M>,
 {
     let mut models = Vec::with_capacity(range.len());
     let mut built = Vec::with_capacity(range.len());
@@ -191,33 +253,30 @@ where
             Err(e) => built.push(Err(e)),
         }
     }
-    let mut solved = solver
-        .solve_batch(&models, &opts.x0, &opts.point)
-        .into_iter();
+    let mut solved = if models.is_empty() {
+        Vec::new()
+    } else {
+        solver.solve(&models, &opts.x0, &opts.point)
+    }
+    .into_iter();
     range
         .zip(built)
-        .map(|(i, b)| {
-            let result = match b {
-                Ok(()) => solved
-                    .next()
-                    .expect("solve_batch returns one result per model"),
+        .map(|(i, b)| SweepPoint {
+            index: i,
+            param: grid.value(i),
+            direction: Direction::Independent,
+            x0: opts.x0,
+            result: match b {
+                Ok(()) => solved.next().unwrap_or_default(),
                 Err(e) => PointResult::failed(PointError::Model(e)),
-            };
-            let p = SweepPoint {
-                index: i,
-                param: grid.value(i),
-                direction: Direction::Independent,
-                x0: opts.x0,
-                result,
-            };
-            on_point(&p);
-            p
+            },
         })
         .collect()
 }
 
-/// A continuation pass over `order` (grid indices): each point starts from the previous
-/// point's final state; a failed point is followed by a restart from `opts.x0`.
+/// A continuation pass over `order` (grid indices): a chunk of one point carried along the
+/// grid, each point from the previous point's final state; a failed point is followed by a
+/// restart from `opts.x0`.
 fn follow<M, MF, P, CB>(
     grid: &Grid,
     order: impl Iterator<Item = usize>,
@@ -225,18 +284,21 @@ fn follow<M, MF, P, CB>(
     make: &MF,
     solver: &P,
     opts: &SweepOptions,
-    on_point: &CB,
+    sink: &CB,
 ) -> Vec<SweepPoint>
 where
-    MF: Fn(f64) -> Result<M, String> + Sync,
-    P: PointSolver<M>,
-    CB: Fn(&SweepPoint) + Sync,
+    MF: Fn(f64) -> Result<M, String> + Sync + ?Sized,
+    P: BatchSolver<M>,
+    CB: Fn(&SweepPoint) + Sync + ?Sized,
 {
-    let mut out = Vec::with_capacity(grid.len());
+    let out = Ordered::new(sink, grid.len());
     let mut x = opts.x0;
-    for i in order {
+    for (k, i) in order.enumerate() {
         let param = grid.value(i);
-        let result = one_point(make, solver, param, &x, &opts.point);
+        let result = match make(param) {
+            Ok(m) => solver.solve_point(&m, &x, &opts.point),
+            Err(e) => PointResult::failed(PointError::Model(e)),
+        };
         let next = match &result.outcome {
             Ok(r) => r.final_state,
             Err(_) => opts.x0,
@@ -248,22 +310,20 @@ where
             x0: x,
             result,
         };
-        on_point(&p);
-        out.push(p);
+        out.done(k, vec![p]);
         x = next;
     }
-    out
+    out.into_points()
 }
 
 /// Runs a sweep over `grid`: for each value `v`, the model `make(v)` is integrated by `solver`
-/// with `opts.point`; `on_point` sees every point as soon as it is done (from the worker
-/// thread; use it for progress and partial files).
+/// with `opts.point`; `on_point` sees every point, in its pass's grid order, as soon as it and
+/// the points before it are done (use it for progress and partial files; it is called from the
+/// worker threads, one call at a time per pass).
 ///
-/// Independent points run in parallel on the current rayon pool; a forward or backward pass is
-/// sequential, and [`Mode::Both`] runs the two passes concurrently (`rayon::join`). A point
-/// whose model cannot be built, or whose integration fails or diverges, is a result with that
-/// error and the sweep goes on. Each point is a pure function of its model, initial state and
-/// options, and the result is in a fixed order, so it does not depend on the thread count.
+/// A point whose model cannot be built, or whose integration fails or diverges, is a result
+/// with that error and the sweep goes on. See the module documentation for the chunking and
+/// the determinism.
 pub fn run<M, MF, P, CB>(
     grid: &Grid,
     make: &MF,
@@ -272,55 +332,39 @@ pub fn run<M, MF, P, CB>(
     on_point: &CB,
 ) -> SweepResult
 where
-    MF: Fn(f64) -> Result<M, String> + Sync,
-    P: PointSolver<M>,
-    CB: Fn(&SweepPoint) + Sync,
+    MF: Fn(f64) -> Result<M, String> + Sync + ?Sized,
+    P: BatchSolver<M>,
+    CB: Fn(&SweepPoint) + Sync + ?Sized,
 {
     let n = grid.len();
+    let forward = || follow(grid, 0..n, Direction::Forward, make, solver, opts, on_point);
+    let backward = || {
+        let mut v = follow(
+            grid,
+            (0..n).rev(),
+            Direction::Backward,
+            make,
+            solver,
+            opts,
+            on_point,
+        );
+        v.reverse();
+        v
+    };
     let points = match opts.mode {
         Mode::Independent => {
-            // Fixed batches of consecutive grid points (the solver's preferred size), so that
-            // the grouping, like everything else, is independent of the thread count.
-            let b = solver.batch().max(1);
-            let starts: Vec<usize> = (0..n).step_by(b).collect();
-            let chunks: Vec<Vec<SweepPoint>> = starts
-                .par_iter()
-                .map(|&i0| {
-                    independent_batch(grid, i0..(i0 + b).min(n), make, solver, opts, on_point)
-                })
-                .collect();
-            chunks.into_iter().flatten().collect()
+            let c = solver.chunk_len().max(1);
+            let out = Ordered::new(on_point, n);
+            (0..n.div_ceil(c)).into_par_iter().for_each(|k| {
+                let range = k * c..((k + 1) * c).min(n);
+                out.done(k, independent_chunk(grid, range, make, solver, opts));
+            });
+            out.into_points()
         }
-        Mode::Forward => follow(grid, 0..n, Direction::Forward, make, solver, opts, on_point),
-        Mode::Backward => {
-            let mut v = follow(
-                grid,
-                (0..n).rev(),
-                Direction::Backward,
-                make,
-                solver,
-                opts,
-                on_point,
-            );
-            v.reverse();
-            v
-        }
+        Mode::Forward => forward(),
+        Mode::Backward => backward(),
         Mode::Both => {
-            let (mut f, mut b) = rayon::join(
-                || follow(grid, 0..n, Direction::Forward, make, solver, opts, on_point),
-                || {
-                    follow(
-                        grid,
-                        (0..n).rev(),
-                        Direction::Backward,
-                        make,
-                        solver,
-                        opts,
-                        on_point,
-                    )
-                },
-            );
-            b.reverse();
+            let (mut f, mut b) = rayon::join(forward, backward);
             f.append(&mut b);
             f
         }

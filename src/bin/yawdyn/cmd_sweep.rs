@@ -17,7 +17,7 @@ use yawdyn::sweep::plot::{
     AMPLITUDE_FILE, BIFURCATION_FILE, PlotOptions, amplitude_png, bifurcation_png,
 };
 use yawdyn::sweep::progress::progress_bar;
-use yawdyn::sweep::{ForcedRk4, Grid, SweepResult, run_config_info};
+use yawdyn::sweep::{Grid, ReferenceRk4, SweepResult, run_config_info};
 
 /// `yawdyn sweep`.
 #[derive(Debug, Args)]
@@ -39,7 +39,7 @@ pub fn run(a: &SweepArgs) -> Result<(), Failure> {
     let ig = &spec.integrator;
     match ig.method {
         Method::Rk4 => {
-            ForcedRk4::new(ig.steps_per_period as usize).map_err(input)?;
+            ReferenceRk4::new(ig.steps_per_period as usize).map_err(input)?;
         }
         Method::Dopri5 | Method::Dop853 => {
             // The per-point h_max is a tenth of the period when not given; any positive period
