@@ -9,8 +9,8 @@ use yawdyn::sweep::output::{
 };
 use yawdyn::sweep::plot::{PlotOptions, amplitude_png, bifurcation_png};
 use yawdyn::sweep::{
-    BatchSolver, Direction, Grid, Mode, ReferenceRk4, SweepOptions, SweepParameter, SweepResult,
-    rk4_aligned, run,
+    BatchSolver, Direction, Grid, Mode, ReferenceRk4, Rk4Kernel, SweepOptions, SweepParameter,
+    SweepResult, rk4_aligned, run,
 };
 
 /// Fig 5(a): the container ship in a slight sea state.
@@ -181,6 +181,58 @@ fn results_are_byte_identical_for_1_and_4_threads() {
     let four = in_pool(4, || sweep_omega(FIG6B, &grid, &generic, &o));
     assert_eq!(summary_csv(&one), summary_csv(&four));
     assert_eq!(poincare_csv(&one), poincare_csv(&four));
+}
+
+/// The points `run` hands to its sink, as `(direction, index)`, in call order.
+fn sink_order<P: BatchSolver<yawdyn::models::Duffing>>(
+    grid: &Grid,
+    solver: &P,
+    o: &SweepOptions,
+) -> Vec<(Direction, usize)> {
+    let make = SweepParameter::Omega.duffing_factory(FIG6B, 1.0).unwrap();
+    let seen = std::sync::Mutex::new(Vec::new());
+    let r = run(grid, &make, solver, o, &|p| {
+        seen.lock().unwrap().push((p.direction, p.index))
+    });
+    let seen = seen.into_inner().unwrap();
+    // The sink saw exactly the result's points.
+    let mut got = seen.clone();
+    got.sort();
+    let mut want: Vec<_> = r.points.iter().map(|p| (p.direction, p.index)).collect();
+    want.sort();
+    assert_eq!(got, want);
+    seen
+}
+
+#[test]
+fn the_driver_streams_points_in_grid_order_on_every_batch_solver() {
+    // 37 points: many chunks on every solver (1, 4, and the kernels' 16 or more points), in
+    // parallel on 3 threads; each pass reaches the sink in its own grid order.
+    let grid = Grid::range(0.2, 2.0, 37).unwrap();
+    let o = options(Mode::Independent, 20, 8);
+    let reference = ReferenceRk4::new(40).unwrap();
+    let kernel = Rk4Kernel::new(yawdyn::simd::Kernel::Auto, 40).unwrap();
+    let generic = rk4_aligned(40);
+    let increasing: Vec<_> = (0..37).map(|i| (Direction::Independent, i)).collect();
+    in_pool(3, || {
+        assert_eq!(sink_order(&grid, &reference, &o), increasing);
+        assert_eq!(sink_order(&grid, &kernel, &o), increasing);
+        assert_eq!(sink_order(&grid, &generic, &o), increasing);
+        let o = options(Mode::Backward, 20, 8);
+        let decreasing: Vec<_> = (0..37).rev().map(|i| (Direction::Backward, i)).collect();
+        assert_eq!(sink_order(&grid, &reference, &o), decreasing);
+        // Both passes run concurrently: each in its own order.
+        let o = options(Mode::Both, 20, 8);
+        let seen = sink_order(&grid, &reference, &o);
+        let pass = |d| {
+            seen.iter()
+                .filter(|p| p.0 == d)
+                .map(|p| p.1)
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(pass(Direction::Forward), (0..37).collect::<Vec<_>>());
+        assert_eq!(pass(Direction::Backward), (0..37).rev().collect::<Vec<_>>());
+    });
 }
 
 #[test]

@@ -58,11 +58,11 @@ fn opts(transient: u32, record: u32) -> SweepOptions {
     o
 }
 
-/// The largest differences (Poincaré, amplitude, mean) between two sweeps, after checking that
-/// they have the same points, statuses and periods.
-fn compare(a: &SweepResult, b: &SweepResult) -> [f64; 3] {
+/// The largest differences (Poincaré, amplitude, mean, max |y'|) between two sweeps, after
+/// checking that they have the same points, statuses and periods.
+fn compare(a: &SweepResult, b: &SweepResult) -> [f64; 4] {
     assert_eq!(a.points.len(), b.points.len());
-    let mut d = [0.0f64; 3];
+    let mut d = [0.0f64; 4];
     for (p, q) in a.points.iter().zip(&b.points) {
         assert_eq!((p.index, p.param), (q.index, q.param));
         assert_eq!(p.result.status(), q.result.status(), "at {}", p.param);
@@ -76,6 +76,7 @@ fn compare(a: &SweepResult, b: &SweepResult) -> [f64; 3] {
         }
         d[1] = d[1].max((r.amplitude - s.amplitude).abs());
         d[2] = d[2].max((r.mean - s.mean).abs());
+        d[3] = d[3].max((r.max_abs_ydot - s.max_abs_ydot).abs());
     }
     d
 }
@@ -100,14 +101,18 @@ fn rk4_kernels_match_the_scalar_sweep_to_1e9() {
         let r = run_rk4(k, &grid, &make, 100, &o, &|_| {}).unwrap();
         let d = compare(&scalar, &r);
         eprintln!(
-            "rk4 {}: max |Δ| poincare {:.1e}, amplitude {:.1e}, mean {:.1e}",
+            "rk4 {}: max |Δ| poincare {:.1e}, amplitude {:.1e}, mean {:.1e}, max|y'| {:.1e}",
             k.name(),
             d[0],
             d[1],
-            d[2]
+            d[2],
+            d[3]
         );
-        // The bound for RK4: the kernel is the scalar path to within 1e-12.
-        assert!(d.iter().all(|&x| x <= 1e-12), "{}: {d:?}", k.name());
+        // The bound for RK4: the kernel is the scalar path to within 1e-12; the peak of
+        // |y'| to 1e-11 (the kernel's two Newton steps on its turn against the reference's
+        // iteration to convergence).
+        assert!(d[..3].iter().all(|&x| x <= 1e-12), "{}: {d:?}", k.name());
+        assert!(d[3] <= 1e-11, "{}: {d:?}", k.name());
         // The work counters follow ReferenceRk4.
         for (p, q) in scalar.points.iter().zip(&r.points) {
             assert_eq!(p.result.stats, q.result.stats);
@@ -172,11 +177,12 @@ fn dp5_kernels_match_the_scalar_dopri5_sweep_to_the_tolerance() {
         let r = run_dp5(k, &grid, &make, t, &o, &|_| {}).unwrap();
         let d = compare(&scalar, &r);
         eprintln!(
-            "dp5 {}: max |Δ| poincare {:.1e}, amplitude {:.1e}, mean {:.1e}",
+            "dp5 {}: max |Δ| poincare {:.1e}, amplitude {:.1e}, mean {:.1e}, max|y'| {:.1e}",
             k.name(),
             d[0],
             d[1],
-            d[2]
+            d[2],
+            d[3]
         );
         assert!(d.iter().all(|&x| x <= 1e-7), "{}: {d:?}", k.name());
     }

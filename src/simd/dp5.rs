@@ -422,7 +422,6 @@ fn attempt<L: Lanes>(s: &mut Slots, at: usize, k: &Consts<L>) -> Events {
 
     let mut ymin = ld!(s.ymin);
     let mut ymax = ld!(s.ymax);
-    let mut vmax = ld!(s.vmax);
     let mut isum = ld!(s.isum);
     if k.track {
         // Steps of the recorded window [transient T, (transient + record) T]; no step straddles
@@ -442,16 +441,16 @@ fn attempt<L: Lanes>(s: &mut Slots, at: usize, k: &Consts<L>) -> Events {
         let start = L::m_and(cross, eq(n, k.transient_m1));
         ymin = L::select(start, yn, ymin);
         ymax = L::select(start, yn, ymax);
-        vmax = L::select(start, vn.abs(), vmax);
         let end = L::m_and(cross, eq(n, k.last));
         ymin = L::select(end, ymin.min(yn), ymin);
         ymax = L::select(end, ymax.max(yn), ymax);
-        vmax = L::select(end, vmax.max(vn.abs()), vmax);
+        // (The peak of |y'| takes the window's end values in `run`, at the period crossings.)
         // The extrema of y' where y'' (the FSAL stages) changes sign, as in the RK4 kernel.
         let bend = L::m_and(in_win, L::lt(k1v.mul(k7v), zero));
         if L::m_any(bend) {
+            let vmax = ld!(s.vmax);
             let d = ydot_extremum(y, v, k1v, yn, vn, k7v, h).abs();
-            vmax = L::select(bend, vmax.max(d), vmax);
+            st!(L::select(bend, vmax.max(d), vmax), s.vmax);
         }
         let turn = L::m_and(in_win, L::le(v.mul(vn), zero));
         if L::m_any(turn) {
@@ -499,7 +498,6 @@ fn attempt<L: Lanes>(s: &mut Slots, at: usize, k: &Consts<L>) -> Events {
     st!(nrej, s.rej);
     st!(ymin, s.ymin);
     st!(ymax, s.ymax);
-    st!(vmax, s.vmax);
     st!(isum, s.isum);
     Events {
         cross: L::m_bits(cross) << at,
@@ -581,6 +579,10 @@ pub(crate) fn run<L: Lanes, const V: usize>(job: Dp5Job<'_>) {
             }
             if ev.cross & b != 0 {
                 let n = s.n[lane] as u32;
+                if n == opts.transient {
+                    // The window starts: the peak of |y'| from its start value.
+                    s.vmax[lane] = s.v[lane].abs();
+                }
                 if n > opts.transient {
                     push_sample(r, s.y[lane], s.v[lane]);
                 }
@@ -588,7 +590,7 @@ pub(crate) fn run<L: Lanes, const V: usize>(job: Dp5Job<'_>) {
                     let window = opts.track_range.then(|| WindowSummary {
                         amplitude: 0.5 * (s.ymax[lane] - s.ymin[lane]),
                         mean: s.isum[lane] / (opts.record as f64 * s.period[lane]),
-                        max_abs_ydot: s.vmax[lane],
+                        max_abs_ydot: s.vmax[lane].max(s.v[lane].abs()),
                     });
                     let end = [s.y[lane], s.v[lane]];
                     finish_point(r, end, window, s.stats(lane), &opts.period);

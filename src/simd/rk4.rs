@@ -162,7 +162,9 @@ impl Slots {
     }
 
     /// Makes `lane` idle: zero coefficients and step, so it keeps `y = 0`, `y' = 1` (finite,
-    /// and never an extremum: `y'` keeps its sign).
+    /// and never an extremum: `y'` keeps its sign), and `Δ = −1`, so that its own `y'' = 1`
+    /// keeps its sign too (with a shared forcing it takes the other lanes', which turns twice
+    /// a period).
     fn clear(&mut self, lane: usize) {
         self.v[lane] = 1.0;
         for a in [
@@ -179,6 +181,7 @@ impl Slots {
         ] {
             a[lane] = 0.0;
         }
+        self.delta[lane] = -1.0;
         self.point[lane] = EMPTY;
     }
 
@@ -448,13 +451,38 @@ pub(crate) fn quintic_extremum<L: Lanes>(y0: L, v0: L, a0: L, y1: L, v1: L, a1: 
 }
 
 /// The extremum of `y'` inside a step where `y''` changes sign, from the end data `y, y', y''`
-/// at both ends, as [`crate::sweep::observe::locate_ydot_extremum`]: the turn of the cubic
-/// Hermite interpolant of `y'` in closed form ([`hermite_root`] on `(y', y'')`) and `y'` there
-/// from the quintic Hermite interpolant of `y` (its derivative over `h`).
+/// at both ends, located as [`quintic_extremum`] locates those of `y` (and as
+/// [`crate::sweep::observe::locate_ydot_extremum`], which iterates to convergence): the turn of
+/// the cubic Hermite interpolant of `y'` (start: the root of the linear interpolant of `y''`,
+/// then two Newton steps, kept in `[0, 1]`), and `y'` there from the quintic Hermite
+/// interpolant of `y` (its derivative over `h`). A turn error `δs` only enters the value as
+/// `O(δs²)`: after two steps both paths agree to ~1e-12 (tested; one step left 2e-8).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn ydot_extremum<L: Lanes>(y0: L, v0: L, a0: L, y1: L, v1: L, a1: L, h: L) -> L {
-    let s = hermite_root(v0, a0, v1, a1, h);
+    let zero = L::splat(0.0);
+    let one = L::splat(1.0);
+    let (two, three, four, six) = (L::splat(2.0), L::splat(3.0), L::splat(4.0), L::splat(6.0));
+    let (m0, m1) = (h.mul(a0), h.mul(a1));
+    let dv = v1.sub(v0);
+    let mut s = a0.div(a0.sub(a1)).min(one).max(zero);
+    for _ in 0..2 {
+        // p'(s) = 6 s (1 − s) Δv + m0 (3s² − 4s + 1) + m1 (3s² − 2s), p'' its derivative.
+        let s2 = s.mul(s);
+        let f = six
+            .mul(s.sub(s2))
+            .mul(dv)
+            .add(m0.mul(three.mul_sub(s2, four.mul(s)).add(one)))
+            .add(m1.mul(three.mul_sub(s2, two.mul(s))));
+        let d = six
+            .neg_mul_add(two.mul(s), six)
+            .mul(dv)
+            .add(m0.mul(six.mul_sub(s, four)))
+            .add(m1.mul(six.mul_sub(s, two)));
+        let next = s.sub(f.div(d));
+        let ok = L::m_and(L::le(zero, next), L::le(next, one));
+        s = L::select(ok, next, s);
+    }
     let s2 = s.mul(s);
     let s3 = s2.mul(s);
     let s4 = s3.mul(s);
@@ -465,8 +493,8 @@ pub(crate) fn ydot_extremum<L: Lanes>(y0: L, v0: L, a0: L, y1: L, v1: L, a1: L, 
             .add(L::splat(cc).mul(s4))
     };
     let half = L::splat(0.5);
-    let d1 = L::splat(1.0).add(c(-18.0, 32.0, -15.0));
-    let d2 = half.mul(L::splat(2.0).mul(s).add(c(-9.0, 12.0, -5.0)));
+    let d1 = one.add(c(-18.0, 32.0, -15.0));
+    let d2 = half.mul(two.mul(s).add(c(-9.0, 12.0, -5.0)));
     let d3 = half.mul(c(3.0, -8.0, 5.0));
     let d4 = c(-12.0, 28.0, -15.0);
     let d5 = c(30.0, -60.0, 30.0);
@@ -545,14 +573,20 @@ fn run_period<L: Lanes, const V: usize, const TRACK: bool, const SHARED: bool>(
                 let a1 = accel(y1, v1, g1, &p[i]);
                 sum_y[i] = sum_y[i].add(y[i]);
                 sum_a[i] = sum_a[i].add(a0);
-                let turn = L::le(v[i].mul(v1), zero);
-                let bend = L::lt(a0.mul(a1), zero);
-                if L::m_bits(turn) | L::m_bits(bend) != 0 {
-                    let e = quintic_extremum(y[i], v[i], a0, y1, v1, a1, p[i].h);
-                    ymax[i] = L::select(turn, ymax[i].max(e), ymax[i]);
-                    ymin[i] = L::select(turn, ymin[i].min(e), ymin[i]);
-                    let d = ydot_extremum(y[i], v[i], a0, y1, v1, a1, p[i].h).abs();
-                    vmax[i] = L::select(bend, vmax[i].max(d), vmax[i]);
+                // One test for both kinds of extremum: y' or y'' changes sign (or is 0).
+                let (pv, pa) = (v[i].mul(v1), a0.mul(a1));
+                if L::m_any(L::le(pv.min(pa), zero)) {
+                    let turn = L::le(pv, zero);
+                    if L::m_any(turn) {
+                        let e = quintic_extremum(y[i], v[i], a0, y1, v1, a1, p[i].h);
+                        ymax[i] = L::select(turn, ymax[i].max(e), ymax[i]);
+                        ymin[i] = L::select(turn, ymin[i].min(e), ymin[i]);
+                    }
+                    let bend = L::lt(pa, zero);
+                    if L::m_any(bend) {
+                        let d = ydot_extremum(y[i], v[i], a0, y1, v1, a1, p[i].h).abs();
+                        vmax[i] = L::select(bend, vmax[i].max(d), vmax[i]);
+                    }
                 }
                 acc[i] = a1;
                 y[i] = y1;

@@ -107,24 +107,42 @@ pub fn locate_extremum(h: f64, y0: f64, v0: f64, a0: f64, y1: f64, v1: f64, a1: 
     (s, hermite5(h, y0, v0, a0, y1, v1, a1, s))
 }
 
-/// The root `s ∈ [0, 1]` of the derivative of the cubic Hermite interpolant through `(p0, p0')`
-/// and `(p1, p1')` on a step of length `h`, where `p0' · p1' < 0`: `dp/ds = A s² + B s + C`
-/// with `C = h p0'` and `A + B + C = h p1'` of opposite signs has exactly one root in `[0, 1]`,
-/// taken in the cancellation-free form (the scalar twin of the kernels' `hermite_root`).
-#[inline]
+/// The turn `s ∈ [0, 1]` of the cubic Hermite interpolant through `(p0, p0')` and `(p1, p1')`
+/// on a step of length `h` where `p0' · p1' < 0`: the root of its derivative
+/// `p'(s) = 6 s (1 − s) (p1 − p0) + h p0' (3s² − 4s + 1) + h p1' (3s² − 2s)`, by safeguarded
+/// Newton iteration from the root of the linear interpolant of `p'` (as [`locate_extremum`]
+/// roots the cubic Hermite interpolant of `y'`).
 pub fn hermite_turn(h: f64, p0: f64, d0: f64, p1: f64, d1: f64) -> f64 {
-    let d = p1 - p0;
-    let (hd0, hd1) = (h * d0, h * d1);
-    let a = -6.0 * d + 3.0 * (hd0 + hd1);
-    let b = 6.0 * d - (4.0 * hd0 + 2.0 * hd1);
-    let c = hd0;
-    let disc = (b * b - 4.0 * a * c).max(0.0);
-    let sq = if b < 0.0 { -disc.sqrt() } else { disc.sqrt() };
-    let q = -0.5 * (b + sq);
-    let s1 = c / q;
-    let s = if (0.0..=1.0).contains(&s1) { s1 } else { q / a };
-    // `min`/`max` also map a NaN (0/0) into the step.
-    s.min(1.0).max(0.0)
+    let (m0, m1, dp) = (h * d0, h * d1, p1 - p0);
+    let f = |s: f64| {
+        let s2 = s * s;
+        6.0 * (s - s2) * dp + m0 * (3.0 * s2 - 4.0 * s + 1.0) + m1 * (3.0 * s2 - 2.0 * s)
+    };
+    let df = |s: f64| (6.0 - 12.0 * s) * dp + m0 * (6.0 * s - 4.0) + m1 * (6.0 * s - 2.0);
+    // Bracket [lo, hi] with f(lo) of the sign of f(0) = m0.
+    let (mut lo, mut hi) = (0.0f64, 1.0f64);
+    let mut s = (d0 / (d0 - d1)).clamp(0.0, 1.0);
+    for _ in 0..40 {
+        let fs = f(s);
+        if fs == 0.0 {
+            break;
+        }
+        if (fs > 0.0) == (m0 > 0.0) {
+            lo = s;
+        } else {
+            hi = s;
+        }
+        let mut next = s - fs / df(s);
+        if !(next > lo && next < hi) {
+            next = 0.5 * (lo + hi);
+        }
+        let done = (next - s).abs() <= 1e-14;
+        s = next;
+        if done || hi - lo <= 1e-15 {
+            break;
+        }
+    }
+    s
 }
 
 /// `y'` at `s ∈ [0, 1]` from the quintic Hermite interpolant of `y` ([`hermite5`]), i.e. its
@@ -145,8 +163,8 @@ pub fn hermite5_slope(h: f64, y0: f64, v0: f64, a0: f64, y1: f64, v1: f64, a1: f
 
 /// The extremum of `y'` inside a step where `y''` changes sign (`a0 · a1 < 0`), located as the
 /// extrema of `y` are ([`locate_extremum`]): the turn `s*` of the cubic Hermite interpolant of
-/// `y'` (from `y'`, `y''` at both ends, the one that [`locate_extremum`] roots), in closed
-/// form ([`hermite_turn`]), and `y'(s*)` from the quintic Hermite interpolant of `y`
+/// `y'` (from `y'`, `y''` at both ends, the one that [`locate_extremum`] roots), by Newton
+/// iteration ([`hermite_turn`]), and `y'(s*)` from the quintic Hermite interpolant of `y`
 /// ([`hermite5_slope`]). Returns `(s*, y'(s*))`. An error `δs` in the turn only enters the value
 /// as `O(δs²)` because `y''` vanishes there.
 #[inline(never)]

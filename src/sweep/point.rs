@@ -679,6 +679,9 @@ mod tests {
                         resp.mean
                     );
                     assert_eq!(resp.periodicity, Periodicity::Periodic(1), "{name}");
+                    // y' = −A Ω sin(Ω t − φ): its peak over the window is A Ω.
+                    let err_v = (resp.max_abs_ydot - amp * w).abs() / (amp * w);
+                    assert!(err_v < 2e-6, "{name} Ω = {w}: max |y'| {err_v:e}");
                     assert_eq!(resp.poincare.len(), 40);
                     let mut err_pt = 0.0f64;
                     for q in &resp.poincare {

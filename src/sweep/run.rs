@@ -197,35 +197,46 @@ impl SweepResult {
 /// chunk's points are released once every earlier chunk's are.
 struct Ordered<'a, CB: ?Sized> {
     sink: &'a CB,
-    state: Mutex<(usize, BTreeMap<usize, Vec<SweepPoint>>, Vec<SweepPoint>)>,
+    state: Mutex<Released>,
+}
+
+/// The next chunk to release, the finished chunks waiting for it, and the released points.
+#[derive(Default)]
+struct Released {
+    next: usize,
+    pending: BTreeMap<usize, Vec<SweepPoint>>,
+    out: Vec<SweepPoint>,
 }
 
 impl<'a, CB: Fn(&SweepPoint) + Sync + ?Sized> Ordered<'a, CB> {
     fn new(sink: &'a CB, n: usize) -> Self {
         Self {
             sink,
-            state: Mutex::new((0, BTreeMap::new(), Vec::with_capacity(n))),
+            state: Mutex::new(Released {
+                out: Vec::with_capacity(n),
+                ..Released::default()
+            }),
         }
     }
 
     /// Chunk number `k` (counted from 0 in pass order) is done.
     fn done(&self, k: usize, points: Vec<SweepPoint>) {
         let mut g = self.state.lock().unwrap_or_else(|e| e.into_inner());
-        let (next, pending, out) = &mut *g;
-        pending.insert(k, points);
-        while let Some(chunk) = pending.remove(next) {
+        let r = &mut *g;
+        r.pending.insert(k, points);
+        while let Some(chunk) = r.pending.remove(&r.next) {
             for p in &chunk {
                 (self.sink)(p);
             }
-            out.extend(chunk);
-            *next += 1;
+            r.out.extend(chunk);
+            r.next += 1;
         }
     }
 
     fn into_points(self) -> Vec<SweepPoint> {
-        let (_, pending, out) = self.state.into_inner().unwrap_or_else(|e| e.into_inner());
-        debug_assert!(pending.is_empty(), "every chunk was released");
-        out
+        let r = self.state.into_inner().unwrap_or_else(|e| e.into_inner());
+        debug_assert!(r.pending.is_empty(), "every chunk was released");
+        r.out
     }
 }
 
