@@ -2,6 +2,7 @@
 //! with a stroboscope, an independent scalar Dormand–Prince written here, the exact solution
 //! of the linear oscillator, and each other (every kernel this CPU supports).
 
+use yawdyn::integrate::reference::LinearEq17;
 use yawdyn::integrate::{
     DriveOptions, IntegrationError, OdeSystem, Rk4, Sampler, State, integrate,
 };
@@ -174,22 +175,12 @@ fn same_bits(a: &[View], b: &[View]) -> bool {
     a.len() == b.len() && a.iter().zip(b).all(|(x, y)| bits(x) == bits(y))
 }
 
-/// Exact `(y, y')` of the linear oscillator (α2 = 0) from rest at `t = n T`.
+/// Exact `(y, y')` of the linear oscillator (α2 = 0) from rest at `t = n T`: the shared
+/// reference problem [`LinearEq17`].
 fn linear_exact(p: &DuffingParams, om: f64, n: u32) -> [f64; 2] {
-    let (g, a1, d, f) = (p.gamma, p.alpha1, p.delta, p.forcing);
-    let den = (a1 - om * om).powi(2) + (g * om).powi(2);
-    let a = f * (a1 - om * om) / den;
-    let b = f * g * om / den;
-    let lam = -0.5 * g;
-    let wd = (a1 - 0.25 * g * g).sqrt();
-    let c1 = d / a1 - a;
-    let c2 = (-b * om - lam * c1) / wd;
-    let t = n as f64 * std::f64::consts::TAU / om;
-    let e = (lam * t).exp();
-    let (s, c) = (wd * t).sin_cos();
-    let y = -d / a1 + a + e * (c1 * c + c2 * s);
-    let v = b * om + e * ((lam * c1 + wd * c2) * c + (lam * c2 - wd * c1) * s);
-    [y, v]
+    let r = LinearEq17::new(p.gamma, p.alpha1, p.delta, p.forcing, om).unwrap();
+    let x = r.at(&State::<2>::zeros(), n as f64 * std::f64::consts::TAU / om);
+    [x[0], x[1]]
 }
 
 #[test]
@@ -484,9 +475,8 @@ fn dp5_agrees_with_a_tight_rk4_on_the_bif_workload() {
 fn range_comes_from_located_extrema() {
     // Linear oscillator: after the transient, y = −Δ/α1 ± sqrt(A² + B²) exactly.
     let om = 0.8;
-    let (g, a1, f) = (LIN.gamma, LIN.alpha1, LIN.forcing);
-    let amp = f / ((a1 - om * om).powi(2) + (g * om).powi(2)).sqrt();
-    let mid = -LIN.delta / a1;
+    let lin = LinearEq17::new(LIN.gamma, LIN.alpha1, LIN.delta, LIN.forcing, om).unwrap();
+    let (amp, mid) = (lin.steady_amplitude(), lin.offset());
     let p = Duffing::new(LIN, om);
     for r in [
         run_rk4(Kernel::Auto, &[p], &rk4_opts(2000, 40, 5)).remove(0),
@@ -495,7 +485,7 @@ fn range_comes_from_located_extrema() {
         assert!((r.amplitude - amp).abs() < 1e-8, "{} vs {amp}", r.amplitude);
         assert!((r.y_mean - mid).abs() < 1e-8, "{} vs {mid}", r.y_mean);
         // y' = −A Ω sin(Ω t − φ): its peak is A Ω.
-        let peak = amp * om;
+        let peak = lin.steady_peak_ydot();
         assert!(
             (r.max_abs_ydot - peak).abs() < 1e-8,
             "{} vs {peak}",

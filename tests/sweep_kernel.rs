@@ -5,6 +5,7 @@
 use assert_cmd::Command;
 use std::path::Path;
 use yawdyn::analysis::period::Periodicity;
+use yawdyn::integrate::reference::LinearEq17;
 use yawdyn::integrate::{AdaptiveOptions, Dopri5, IntegrationError};
 use yawdyn::models::{Duffing, DuffingParams, Forced};
 use yawdyn::simd::Kernel;
@@ -145,8 +146,28 @@ fn the_kernel_mean_is_the_scalar_quadrature_and_the_linear_exact_mean() {
     .unwrap();
     for res in [&r, &d] {
         for p in &res.points {
-            let m = p.result.outcome.as_ref().unwrap().mean;
-            assert!((m + 0.2).abs() < 1e-8, "mean {m} at Ω = {}", p.param);
+            let exact =
+                LinearEq17::new(lin.gamma, lin.alpha1, lin.delta, lin.forcing, p.param).unwrap();
+            let resp = p.result.outcome.as_ref().unwrap();
+            let m = resp.mean;
+            assert!(
+                (m - exact.offset()).abs() < 1e-8,
+                "mean {m} at Ω = {}",
+                p.param
+            );
+            // The window observers against the exact steady state (60 periods of transient
+            // at γ = 0.3 leave e^(−0.15·60·T) of it).
+            let (a, v) = (exact.steady_amplitude(), exact.steady_peak_ydot());
+            assert!(
+                (resp.amplitude - a).abs() < 1e-7,
+                "{} vs {a}",
+                resp.amplitude
+            );
+            assert!(
+                (resp.max_abs_ydot - v).abs() < 1e-7,
+                "{} vs {v}",
+                resp.max_abs_ydot
+            );
         }
     }
 }

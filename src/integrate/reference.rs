@@ -4,6 +4,9 @@
 //!   steady state) from any initial state, in all three damping regimes;
 //! - [`Decay`]: `y' = −λ y`;
 //! - [`QuadraticBlowup`]: `x' = x²`, which blows up in finite time;
+//! - [`LinearEq17`]: Eq 17 with `α2 = 0` (a [`Duffing`] model, so every sweep path and SIMD
+//!   kernel can run it), solved exactly through [`ForcedOscillator`]: the steady amplitude,
+//!   mean, Poincaré point and peak of `|y'|` that the sweep observers must find;
 //! - [`duffing_eq17`]: the Eq 17 case used to compare the methods and to time them (no exact
 //!   solution).
 
@@ -251,6 +254,97 @@ impl OdeSystem<1> for QuadraticBlowup {
     }
 }
 
+/// Eq 17 with `α2 = 0`, `y'' + γ y' + α1 y + Δ = F cos Ωt`: the forced oscillator
+/// ([`ForcedOscillator`] with `ω0 = √α1`, `ζ = γ / (2√α1)`) around the offset `−Δ/α1`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LinearEq17 {
+    /// The coefficients (`alpha2 = 0`).
+    pub p: DuffingParams,
+    /// The forcing frequency Ω > 0.
+    pub omega: f64,
+}
+
+impl LinearEq17 {
+    /// Eq 17 with `γ`, `α1 > 0`, `Δ`, `F` and Ω (`α2 = 0`).
+    pub fn new(
+        gamma: f64,
+        alpha1: f64,
+        delta: f64,
+        forcing: f64,
+        omega: f64,
+    ) -> Result<Self, InvalidReference> {
+        if !(alpha1.is_finite() && alpha1 > 0.0) {
+            return Err(InvalidReference {
+                what: "alpha1",
+                value: alpha1,
+                why: "finite and > 0",
+            });
+        }
+        if !(omega.is_finite() && omega > 0.0) {
+            return Err(InvalidReference {
+                what: "omega",
+                value: omega,
+                why: "finite and > 0",
+            });
+        }
+        let s = Self {
+            p: DuffingParams {
+                gamma,
+                alpha1,
+                alpha2: 0.0,
+                delta,
+                forcing,
+            },
+            omega,
+        };
+        s.oscillator()?;
+        Ok(s)
+    }
+
+    /// The model.
+    pub fn model(&self) -> Duffing {
+        Duffing::new(self.p, self.omega)
+    }
+
+    /// The oscillator of `y + Δ/α1`.
+    pub fn oscillator(&self) -> Result<ForcedOscillator, InvalidReference> {
+        let w0 = self.p.alpha1.sqrt();
+        ForcedOscillator::new(0.5 * self.p.gamma / w0, w0, self.p.forcing, self.omega)
+    }
+
+    /// The offset `−Δ/α1`: the time average of `y` in the steady state.
+    pub fn offset(&self) -> f64 {
+        -self.p.delta / self.p.alpha1
+    }
+
+    /// The steady amplitude `(max y − min y)/2`.
+    pub fn steady_amplitude(&self) -> f64 {
+        self.osc().steady_amplitude()
+    }
+
+    /// The steady peak of `|y'|`: amplitude × Ω.
+    pub fn steady_peak_ydot(&self) -> f64 {
+        self.steady_amplitude() * self.omega
+    }
+
+    /// The steady state `[y, y']` at forcing phase 0 (every Poincaré point).
+    pub fn steady_poincare(&self) -> [f64; 2] {
+        let (a, b) = self.osc().steady_coefficients();
+        [self.offset() + a, b * self.omega]
+    }
+
+    /// The exact `[y, y']` at `t` from `x0` at `t = 0`.
+    pub fn at(&self, x0: &State<2>, t: f64) -> State<2> {
+        let shift = State::<2>::new(self.offset(), 0.0);
+        self.osc().solution(0.0, &(x0 - shift)).at(t) + shift
+    }
+
+    fn osc(&self) -> ForcedOscillator {
+        self.oscillator()
+            .expect("the parameters were checked by LinearEq17::new")
+    }
+}
+
 /// The Eq 17 case on which the methods are compared and timed: γ = 0.05, α1 = 0.1, α2 = 0.5,
 /// Δ = 0.01, F = 0.5, Ω = 1.8 (period `2π / 1.8 ≈ 3.49`).
 pub fn duffing_eq17() -> Duffing {
@@ -269,6 +363,28 @@ pub fn duffing_eq17() -> Duffing {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn linear_eq17_solves_eq17() {
+        let r = LinearEq17::new(0.3, 1.0, 0.01, 0.5, 0.8).unwrap();
+        let m = r.model();
+        let x0 = State::<2>::new(0.2, -0.1);
+        for t in [0.0, 0.7, 3.0, 11.0] {
+            let e = 1e-4;
+            let (xm, x, xp) = (r.at(&x0, t - e), r.at(&x0, t), r.at(&x0, t + e));
+            let d = m.rhs(t, &x);
+            assert!(((xp[0] - xm[0]) / (2.0 * e) - d[0]).abs() < 1e-7, "t = {t}");
+            assert!(((xp[1] - xm[1]) / (2.0 * e) - d[1]).abs() < 1e-7, "t = {t}");
+        }
+        assert!((r.at(&x0, 0.0) - x0).amax() < 1e-15);
+        // Long after the transient: the steady Poincaré point, amplitude and peak of |y'|.
+        let t = 200.0 * std::f64::consts::TAU / 0.8;
+        let q = r.steady_poincare();
+        assert!((r.at(&x0, t) - State::<2>::new(q[0], q[1])).amax() < 1e-12);
+        let amp = r.steady_amplitude();
+        assert!((q[0] - r.offset()).abs() <= amp && q[1].abs() <= r.steady_peak_ydot());
+        assert!(LinearEq17::new(0.3, 0.0, 0.0, 0.5, 0.8).is_err());
+    }
 
     /// Residual of `x'' + 2ζω0 x' + ω0² x − F cos Ωt` by central differences of the exact
     /// solution, plus the consistency of the returned derivative.

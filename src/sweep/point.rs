@@ -633,23 +633,20 @@ mod tests {
         }
     }
 
-    /// The exact steady state of the linear oscillator `y'' + γy' + α1 y + Δ = F cos Ωt`:
-    /// `y = −Δ/α1 + A cos(Ωt − φ)`.
-    fn linear_exact(p: &DuffingParams, w: f64) -> (f64, [f64; 2]) {
-        let re = p.alpha1 - w * w;
-        let im = p.gamma * w;
-        let d2 = re * re + im * im;
-        let amp = p.forcing / d2.sqrt();
-        let y_n = -p.delta / p.alpha1 + p.forcing * re / d2;
-        let v_n = p.forcing * im * w / d2;
-        (amp, [y_n, v_n])
-    }
-
     #[test]
     fn linear_oscillator_matches_the_exact_steady_state() {
         for w in [0.7, 1.0, 1.9] {
-            let m = Duffing::new(LINEAR, w);
-            let (amp, pt) = linear_exact(&LINEAR, w);
+            // The exact steady state of the linear oscillator (the shared reference problem).
+            let lin = crate::integrate::reference::LinearEq17::new(
+                LINEAR.gamma,
+                LINEAR.alpha1,
+                LINEAR.delta,
+                LINEAR.forcing,
+                w,
+            )
+            .unwrap();
+            let m = lin.model();
+            let (amp, pt) = (lin.steady_amplitude(), lin.steady_poincare());
             let mut errs = Vec::new();
             for steps in [100, 200] {
                 for (name, r) in [
@@ -674,13 +671,14 @@ mod tests {
                         resp.amplitude
                     );
                     assert!(
-                        (resp.mean + LINEAR.delta / LINEAR.alpha1).abs() < 1e-9,
+                        (resp.mean - lin.offset()).abs() < 1e-9,
                         "{name} mean {}",
                         resp.mean
                     );
                     assert_eq!(resp.periodicity, Periodicity::Periodic(1), "{name}");
                     // y' = −A Ω sin(Ω t − φ): its peak over the window is A Ω.
-                    let err_v = (resp.max_abs_ydot - amp * w).abs() / (amp * w);
+                    let peak = lin.steady_peak_ydot();
+                    let err_v = (resp.max_abs_ydot - peak).abs() / peak;
                     assert!(err_v < 2e-6, "{name} Ω = {w}: max |y'| {err_v:e}");
                     assert_eq!(resp.poincare.len(), 40);
                     let mut err_pt = 0.0f64;
