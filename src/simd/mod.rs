@@ -25,18 +25,25 @@
 //!
 //! # Conventions (both methods)
 //! - Every point starts at `t = 0` from `x0 = [y, y']`.
+//! - The kernels fill the one result type of the sweeps, [`PointResult`] (a
+//!   [`crate::sweep::Response`] or a [`crate::sweep::PointError`]), running the observers of
+//!   [`crate::sweep::observe`] lane by lane and ending each point in
+//!   [`crate::sweep::observe::response`] (which classifies the period with
+//!   [`Rk4Options::period`] / [`Dp5Options::period`]).
 //! - Poincaré points are `(y, y')(t_n)` for `n = transient + 1 ..= transient + record`, with
-//!   `t_n = n T` and `T = 2π/Ω`; the run ends at `t_end = (transient + record) T`, and
-//!   [`PointResult::final_state`] is the state there (the last Poincaré point).
-//! - With [`Rk4Options::track_range`] (or [`Dp5Options::track_range`]), `y_range` is the
-//!   `[min, max]` of `y` over the recorded window `[transient T, t_end]`: the window's end values
-//!   and every extremum inside it, each located in the step where `y'` changes sign (for RK4
-//!   the root of the cubic Hermite interpolant of `y'` by Newton and the quintic Hermite value
-//!   of `y` from `y, y', y''` at the step ends, as the scalar sweep path; for DP5 a Hermite
-//!   start + one Newton step on the dense output). The response amplitude is `(max − min)/2`
-//!   ([`PointResult::amplitude`]). `y_mean` is the time average of `y` over the window: the
-//!   quintic Hermite quadrature of each step (as the scalar sweep path; no step straddles the
-//!   window's ends).
+//!   `t_n = n T` and `T = 2π/Ω`; the run ends at `t_end = (transient + record) T`, and the
+//!   response's `final_state` is the state there (the last Poincaré point).
+//! - With [`Rk4Options::track_range`] (or [`Dp5Options::track_range`]), the window observers
+//!   run over the recorded window `[transient T, t_end]`: the amplitude `(max y − min y)/2` from
+//!   the window's end values and every extremum inside it, each located in the step where `y'`
+//!   changes sign (for RK4 the root of the cubic Hermite interpolant of `y'` by Newton and the
+//!   quintic Hermite value of `y` from `y, y', y''` at the step ends, as the reference path; for
+//!   DP5 a Hermite start + one Newton step on the dense output); `max_abs_ydot`, the largest
+//!   `|y'|` from the window's end values and the extrema of `y'` located in the steps where
+//!   `y''` changes sign (both kernels: the turn of the cubic Hermite interpolant of `y'` by two
+//!   Newton steps, the value from the quintic Hermite interpolant of `y`, as the reference path);
+//!   the mean, the time average of `y`: the quintic Hermite quadrature of each step (as the
+//!   reference path; no step straddles the window's ends). Without tracking these are NaN.
 //! - A point whose state leaves `|y|, |y'| ≤ divergence_bound` (or becomes NaN/∞) fails with
 //!   [`IntegrationError::Diverged`] at the end time of the first such step; DP5 also fails
 //!   with `StepSizeUnderflow` and `MaxStepsExceeded`; a point with Ω ≤ 0 or a non-finite
@@ -44,8 +51,8 @@
 //!   lane takes the next point (refill). RK4 checks the bound at each period end and then
 //!   locates the first failing step by re-running that period (an excursion beyond the bound
 //!   that comes back inside within one period is not reported); DP5 checks every step.
-//! - Work counters: RK4 counts 4 RHS evaluations per step (the scalar `Rk4` adds one for the
-//!   initial derivative); DP5 counts 6 per attempt plus 1 (f(0, x0)) and 1 for the automatic
+//! - Work counters: RK4 counts 4 RHS evaluations per step and one for the initial derivative
+//!   (as the reference RK4); DP5 counts 6 per attempt plus 1 (f(0, x0)) and 1 for the automatic
 //!   initial step, like `Dopri5`.
 //!
 //! # Determinism
@@ -72,13 +79,14 @@
 //! # Example
 //! ```
 //! use yawdyn::models::{Duffing, DuffingParams};
-//! use yawdyn::simd::{sweep_rk4, PointResult, Rk4Options};
+//! use yawdyn::simd::{sweep_rk4, Rk4Options};
+//! use yawdyn::sweep::PointResult;
 //! let p = DuffingParams { gamma: 0.05, alpha1: 0.1, alpha2: 0.5, delta: 0.01, forcing: 0.5 };
 //! let points: Vec<Duffing> = (0..10).map(|i| Duffing::new(p, 0.2 + 0.2 * i as f64)).collect();
 //! let opts = Rk4Options { transient: 5, record: 3, ..Rk4Options::default() };
 //! let mut out = vec![PointResult::default(); points.len()];
 //! let info = sweep_rk4(&points, [0.0, 0.0], &opts, &mut out).unwrap();
-//! assert_eq!(out[3].poincare.len(), 3);
+//! assert_eq!(out[3].outcome.as_ref().unwrap().poincare.len(), 3);
 //! println!("{} lanes per vector with {}", info.lanes, info.name);
 //! ```
 

@@ -9,9 +9,12 @@
 //! `t ∈ [N_tr T, (N_tr + N_rec) T]`, `T = 2π/Ω`, and on it:
 //! - the Poincaré points are `(y(t_n), y'(t_n))` at `t_n = n T`, `n = N_tr + 1 ..= N_tr + N_rec`;
 //! - the amplitude is `(max y − min y)/2` over the window, from the window's end values and the
-//!   extrema located inside the steps (see [`locate_extremum`]), not from samples;
+//!   extrema located inside the steps (see [`super::observe::locate_extremum`]), not from samples;
 //! - the mean is `(1/(N_rec T)) ∫ y dt`, integrated step by step with the quintic Hermite
-//!   interpolant (see [`hermite5_integral`]);
+//!   interpolant (see [`super::observe::hermite5_integral`]);
+//! - `max_abs_ydot` is the largest `|y'|` over the window, from its end values and the extrema
+//!   of `y'` located inside the steps where `y''` changes sign (see
+//!   [`super::observe::locate_ydot_extremum`]);
 //! - the period comes from [`crate::analysis::period::detect_period`] on the Poincaré points.
 
 use super::observe::{Window, response};
@@ -128,7 +131,7 @@ pub struct Response {
     /// Time average of `y` over the recorded window.
     pub mean: f64,
     /// `max |y'|` over the recorded window: the window's end values and the extrema of `y'`
-    /// located inside the steps where `y''` changes sign (see [`locate_ydot_extremum`]).
+    /// located inside the steps where `y''` changes sign (see [`super::observe::locate_ydot_extremum`]).
     pub max_abs_ydot: f64,
     /// Detected period of the Poincaré points.
     pub periodicity: Periodicity,
