@@ -9,8 +9,8 @@ use yawdyn::output::sweep::{
     poincare_csv, summary_csv, summary_row,
 };
 use yawdyn::sweep::{
-    Direction, ForcedRk4, Grid, Mode, PointSolver, SweepOptions, SweepParameter, SweepResult,
-    rk4_aligned, run,
+    BatchSolver, Direction, Grid, Mode, ReferenceRk4, Rk4Kernel, SweepOptions, SweepParameter,
+    SweepResult, rk4_aligned, run,
 };
 
 /// `n`, `t` of the Poincaré rows (the exact values do not matter to these tests).
@@ -48,7 +48,7 @@ fn options(mode: Mode, transient: u32, record: u32) -> SweepOptions {
     o
 }
 
-fn sweep_omega<P: PointSolver<yawdyn::models::Duffing>>(
+fn sweep_omega<P: BatchSolver<yawdyn::models::Duffing>>(
     p: DuffingParams,
     grid: &Grid,
     solver: &P,
@@ -70,7 +70,7 @@ fn fig5a_forward_and_backward_sweeps_jump_at_different_omega() {
     let r = sweep_omega(
         FIG5A,
         &grid,
-        &ForcedRk4::new(100).unwrap(),
+        &ReferenceRk4::new(100).unwrap(),
         &options(Mode::Both, 300, 40),
     );
     assert_eq!(r.failures(), 0);
@@ -137,7 +137,7 @@ fn fig6b_periodicities_named_in_the_paper() {
     let r = sweep_omega(
         FIG6B,
         &grid,
-        &ForcedRk4::new(200).unwrap(),
+        &ReferenceRk4::new(200).unwrap(),
         &options(Mode::Independent, 500, 200),
     );
     let got: Vec<Periodicity> = r
@@ -167,7 +167,7 @@ fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
 #[test]
 fn results_are_byte_identical_for_1_and_4_threads() {
     let grid = Grid::range(0.2, 2.0, 23).unwrap();
-    let fast = ForcedRk4::new(40).unwrap();
+    let fast = ReferenceRk4::new(40).unwrap();
     let generic = rk4_aligned(40);
     for mode in [Mode::Independent, Mode::Both, Mode::Backward] {
         let o = options(mode, 60, 20);
@@ -193,6 +193,58 @@ fn results_are_byte_identical_for_1_and_4_threads() {
     assert_eq!(poincare_csv(&one, &CLOCK), poincare_csv(&four, &CLOCK));
 }
 
+/// The points `run` hands to its sink, as `(direction, index)`, in call order.
+fn sink_order<P: BatchSolver<yawdyn::models::Duffing>>(
+    grid: &Grid,
+    solver: &P,
+    o: &SweepOptions,
+) -> Vec<(Direction, usize)> {
+    let make = SweepParameter::Omega.duffing_factory(FIG6B, 1.0).unwrap();
+    let seen = std::sync::Mutex::new(Vec::new());
+    let r = run(grid, &make, solver, o, &|p| {
+        seen.lock().unwrap().push((p.direction, p.index))
+    });
+    let seen = seen.into_inner().unwrap();
+    // The sink saw exactly the result's points.
+    let mut got = seen.clone();
+    got.sort();
+    let mut want: Vec<_> = r.points.iter().map(|p| (p.direction, p.index)).collect();
+    want.sort();
+    assert_eq!(got, want);
+    seen
+}
+
+#[test]
+fn the_driver_streams_points_in_grid_order_on_every_batch_solver() {
+    // 37 points: many chunks on every solver (1, 4, and the kernels' 16 or more points), in
+    // parallel on 3 threads; each pass reaches the sink in its own grid order.
+    let grid = Grid::range(0.2, 2.0, 37).unwrap();
+    let o = options(Mode::Independent, 20, 8);
+    let reference = ReferenceRk4::new(40).unwrap();
+    let kernel = Rk4Kernel::new(yawdyn::simd::Kernel::Auto, 40).unwrap();
+    let generic = rk4_aligned(40);
+    let increasing: Vec<_> = (0..37).map(|i| (Direction::Independent, i)).collect();
+    in_pool(3, || {
+        assert_eq!(sink_order(&grid, &reference, &o), increasing);
+        assert_eq!(sink_order(&grid, &kernel, &o), increasing);
+        assert_eq!(sink_order(&grid, &generic, &o), increasing);
+        let o = options(Mode::Backward, 20, 8);
+        let decreasing: Vec<_> = (0..37).rev().map(|i| (Direction::Backward, i)).collect();
+        assert_eq!(sink_order(&grid, &reference, &o), decreasing);
+        // Both passes run concurrently: each in its own order.
+        let o = options(Mode::Both, 20, 8);
+        let seen = sink_order(&grid, &reference, &o);
+        let pass = |d| {
+            seen.iter()
+                .filter(|p| p.0 == d)
+                .map(|p| p.1)
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(pass(Direction::Forward), (0..37).collect::<Vec<_>>());
+        assert_eq!(pass(Direction::Backward), (0..37).rev().collect::<Vec<_>>());
+    });
+}
+
 #[test]
 fn a_diverging_point_becomes_a_failure_row_and_the_sweep_goes_on() {
     // Negative cubic stiffness with strong forcing escapes the potential well.
@@ -204,7 +256,7 @@ fn a_diverging_point_becomes_a_failure_row_and_the_sweep_goes_on() {
     let make = SweepParameter::Alpha2.duffing_factory(base, 1.0).unwrap();
     for mode in [Mode::Independent, Mode::Forward] {
         let o = options(mode, 50, 20);
-        let r = run(&grid, &make, &ForcedRk4::new(50).unwrap(), &o, &|_| {});
+        let r = run(&grid, &make, &ReferenceRk4::new(50).unwrap(), &o, &|_| {});
         assert_eq!(r.points.len(), 3);
         assert_eq!(r.failures(), 1);
         assert_eq!(r.points[0].result.status(), "diverged");
@@ -236,7 +288,7 @@ fn a_diverging_point_becomes_a_failure_row_and_the_sweep_goes_on() {
     let r = run(
         &grid,
         &make,
-        &ForcedRk4::new(50).unwrap(),
+        &ReferenceRk4::new(50).unwrap(),
         &options(Mode::Independent, 50, 20),
         &|_| {},
     );
@@ -257,7 +309,7 @@ fn partial_rows_as_points_finish_then_complete_ordered_files() {
     };
     let writer = PartialWriter::create(dir.path(), clock).unwrap();
     let partial_path = dir.path().join("summary.csv.partial");
-    let r = run(&grid, &make, &ForcedRk4::new(40).unwrap(), &o, &|p| {
+    let r = run(&grid, &make, &ReferenceRk4::new(40).unwrap(), &o, &|p| {
         writer.record(p);
         // The finished point is on disk as soon as it is recorded.
         let mut row = String::new();
@@ -309,7 +361,7 @@ fn figures_are_written_as_png_and_svg() {
     let r = sweep_omega(
         FIG5A,
         &grid,
-        &ForcedRk4::new(50).unwrap(),
+        &ReferenceRk4::new(50).unwrap(),
         &options(Mode::Both, 100, 20),
     );
     let opts = PlotOptions {

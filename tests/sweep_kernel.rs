@@ -5,14 +5,40 @@
 use assert_cmd::Command;
 use std::path::Path;
 use yawdyn::analysis::period::Periodicity;
-use yawdyn::integrate::{AdaptiveOptions, Dopri5};
+use yawdyn::integrate::reference::LinearEq17;
+use yawdyn::integrate::{AdaptiveOptions, Dopri5, IntegrationError};
 use yawdyn::models::{Duffing, DuffingParams, Forced};
 use yawdyn::simd::Kernel;
-use yawdyn::sweep::kernel::{run_dp5, run_rk4};
 use yawdyn::sweep::{
-    ForcedRk4, Grid, Mode, StepperSolver, SweepOptions, SweepParameter, SweepPoint, SweepResult,
-    run,
+    Dp5Kernel, Grid, Mode, ReferenceRk4, Rk4Kernel, StepperSolver, SweepOptions, SweepParameter,
+    SweepPoint, SweepResult, run,
 };
+
+type Make<'a> = &'a (dyn Fn(f64) -> Result<Duffing, String> + Sync);
+
+/// An independent sweep on the RK4 kernel `k` through the one driver.
+fn run_rk4(
+    k: Kernel,
+    grid: &Grid,
+    make: Make<'_>,
+    steps: u64,
+    o: &SweepOptions,
+    on: &(dyn Fn(&SweepPoint) + Sync),
+) -> Result<SweepResult, IntegrationError> {
+    Ok(run(grid, make, &Rk4Kernel::new(k, steps)?, o, on))
+}
+
+/// An independent sweep on the DP5 kernel `k` through the one driver.
+fn run_dp5(
+    k: Kernel,
+    grid: &Grid,
+    make: Make<'_>,
+    tol: AdaptiveOptions,
+    o: &SweepOptions,
+    on: &(dyn Fn(&SweepPoint) + Sync),
+) -> Result<SweepResult, IntegrationError> {
+    Ok(run(grid, make, &Dp5Kernel::new(k, tol)?, o, on))
+}
 
 const BIF: DuffingParams = DuffingParams {
     gamma: 0.05,
@@ -33,11 +59,11 @@ fn opts(transient: u32, record: u32) -> SweepOptions {
     o
 }
 
-/// The largest differences (Poincaré, amplitude, mean) between two sweeps, after checking that
-/// they have the same points, statuses and periods.
-fn compare(a: &SweepResult, b: &SweepResult) -> [f64; 3] {
+/// The largest differences (Poincaré, amplitude, mean, max |y'|) between two sweeps, after
+/// checking that they have the same points, statuses and periods.
+fn compare(a: &SweepResult, b: &SweepResult) -> [f64; 4] {
     assert_eq!(a.points.len(), b.points.len());
-    let mut d = [0.0f64; 3];
+    let mut d = [0.0f64; 4];
     for (p, q) in a.points.iter().zip(&b.points) {
         assert_eq!((p.index, p.param), (q.index, q.param));
         assert_eq!(p.result.status(), q.result.status(), "at {}", p.param);
@@ -51,6 +77,7 @@ fn compare(a: &SweepResult, b: &SweepResult) -> [f64; 3] {
         }
         d[1] = d[1].max((r.amplitude - s.amplitude).abs());
         d[2] = d[2].max((r.mean - s.mean).abs());
+        d[3] = d[3].max((r.max_abs_ydot - s.max_abs_ydot).abs());
     }
     d
 }
@@ -61,7 +88,7 @@ fn rk4_kernels_match_the_scalar_sweep_to_1e9() {
     let make = SweepParameter::Omega.duffing_factory(BIF, 1.0).unwrap();
     let grid = Grid::range(0.3, 2.0, 37).unwrap();
     let o = opts(200, 20);
-    let scalar = run(&grid, &make, &ForcedRk4::new(100).unwrap(), &o, &|_| {});
+    let scalar = run(&grid, &make, &ReferenceRk4::new(100).unwrap(), &o, &|_| {});
     assert_eq!(scalar.failures(), 0);
     let periodic = scalar
         .points
@@ -75,15 +102,19 @@ fn rk4_kernels_match_the_scalar_sweep_to_1e9() {
         let r = run_rk4(k, &grid, &make, 100, &o, &|_| {}).unwrap();
         let d = compare(&scalar, &r);
         eprintln!(
-            "rk4 {}: max |Δ| poincare {:.1e}, amplitude {:.1e}, mean {:.1e}",
+            "rk4 {}: max |Δ| poincare {:.1e}, amplitude {:.1e}, mean {:.1e}, max|y'| {:.1e}",
             k.name(),
             d[0],
             d[1],
-            d[2]
+            d[2],
+            d[3]
         );
-        // The bound for RK4: the kernel is the scalar path to within 1e-12.
-        assert!(d.iter().all(|&x| x <= 1e-12), "{}: {d:?}", k.name());
-        // The work counters follow ForcedRk4.
+        // The bound for RK4: the kernel is the scalar path to within 1e-12; the peak of
+        // |y'| to 1e-11 (the kernel's two Newton steps on its turn against the reference's
+        // iteration to convergence).
+        assert!(d[..3].iter().all(|&x| x <= 1e-12), "{}: {d:?}", k.name());
+        assert!(d[3] <= 1e-11, "{}: {d:?}", k.name());
+        // The work counters follow ReferenceRk4.
         for (p, q) in scalar.points.iter().zip(&r.points) {
             assert_eq!(p.result.stats, q.result.stats);
         }
@@ -115,8 +146,28 @@ fn the_kernel_mean_is_the_scalar_quadrature_and_the_linear_exact_mean() {
     .unwrap();
     for res in [&r, &d] {
         for p in &res.points {
-            let m = p.result.outcome.as_ref().unwrap().mean;
-            assert!((m + 0.2).abs() < 1e-8, "mean {m} at Ω = {}", p.param);
+            let exact =
+                LinearEq17::new(lin.gamma, lin.alpha1, lin.delta, lin.forcing, p.param).unwrap();
+            let resp = p.result.outcome.as_ref().unwrap();
+            let m = resp.mean;
+            assert!(
+                (m - exact.offset()).abs() < 1e-8,
+                "mean {m} at Ω = {}",
+                p.param
+            );
+            // The window observers against the exact steady state (60 periods of transient
+            // at γ = 0.3 leave e^(−0.15·60·T) of it).
+            let (a, v) = (exact.steady_amplitude(), exact.steady_peak_ydot());
+            assert!(
+                (resp.amplitude - a).abs() < 1e-7,
+                "{} vs {a}",
+                resp.amplitude
+            );
+            assert!(
+                (resp.max_abs_ydot - v).abs() < 1e-7,
+                "{} vs {v}",
+                resp.max_abs_ydot
+            );
         }
     }
 }
@@ -147,11 +198,12 @@ fn dp5_kernels_match_the_scalar_dopri5_sweep_to_the_tolerance() {
         let r = run_dp5(k, &grid, &make, t, &o, &|_| {}).unwrap();
         let d = compare(&scalar, &r);
         eprintln!(
-            "dp5 {}: max |Δ| poincare {:.1e}, amplitude {:.1e}, mean {:.1e}",
+            "dp5 {}: max |Δ| poincare {:.1e}, amplitude {:.1e}, mean {:.1e}, max|y'| {:.1e}",
             k.name(),
             d[0],
             d[1],
-            d[2]
+            d[2],
+            d[3]
         );
         assert!(d.iter().all(|&x| x <= 1e-7), "{}: {d:?}", k.name());
     }
@@ -167,7 +219,7 @@ fn dp5_kernel_takes_the_per_point_h_max_of_a_tenth_period() {
     let o = opts(10, 4);
     let r = run_dp5(Kernel::Auto.resolve(), &grid, &make, tol(1e-2), &o, &|_| {}).unwrap();
     let models: Vec<Duffing> = [0.5, 1.0, 2.0].map(|w| Duffing::new(BIF, w)).to_vec();
-    let mut raw = vec![yawdyn::simd::PointResult::default(); 3];
+    let mut raw = vec![yawdyn::sweep::PointResult::default(); 3];
     let ko = yawdyn::simd::Dp5Options {
         tol: tol(1e-2),
         transient: 10,
@@ -302,19 +354,19 @@ fn max_csv_diff(a: &str, b: &str) -> f64 {
 }
 
 #[test]
-fn cli_kernel_and_scalar_write_the_same_csvs_and_name_the_kernel() {
+fn cli_kernel_and_reference_write_the_same_csvs_and_name_the_kernel() {
     let dir = tempfile::tempdir().unwrap();
     let auto = Kernel::Auto.resolve().name();
-    let (s1, p1, r1) = sweep_cli(dir.path(), "rk4", "scalar");
+    let (s1, p1, r1) = sweep_cli(dir.path(), "rk4", "reference");
     let (s2, p2, r2) = sweep_cli(dir.path(), "rk4", "auto");
-    assert!(r1.contains("kernel = \"scalar\""), "{r1}");
+    assert!(r1.contains("kernel = \"reference\""), "{r1}");
     assert!(r2.contains(&format!("kernel = \"{auto}\"")), "{r2}");
     // rhs_evals are equal too; every numeric column within 1e-9.
     assert!(max_csv_diff(&s1, &s2) <= 1e-9);
     assert!(max_csv_diff(&p1, &p2) <= 1e-9);
-    let (s3, p3, r3) = sweep_cli(dir.path(), "dopri5", "scalar");
+    let (s3, p3, r3) = sweep_cli(dir.path(), "dopri5", "reference");
     let (s4, p4, r4) = sweep_cli(dir.path(), "dopri5", "auto");
-    assert!(r3.contains("kernel = \"scalar\""));
+    assert!(r3.contains("kernel = \"reference\""));
     assert!(r4.contains(&format!("kernel = \"{auto}\"")));
     // Same rows and periods; values to the tolerance (chaotic points excepted: compare the
     // header and row count only there), so check the summary's text columns and row count.
@@ -323,8 +375,8 @@ fn cli_kernel_and_scalar_write_the_same_csvs_and_name_the_kernel() {
     for (x, y) in s3.lines().zip(s4.lines()) {
         let (a, b): (Vec<&str>, Vec<&str>) = (x.split(',').collect(), y.split(',').collect());
         assert_eq!(
-            (a[0], a[1], a[6]),
-            (b[0], b[1], b[6]),
+            (a[0], a[1], a[7]),
+            (b[0], b[1], b[7]),
             "param, direction, status"
         );
     }

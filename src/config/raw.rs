@@ -172,6 +172,8 @@ pub struct RawForcing {
     pub omega: Option<f64>,
 }
 
+/// The integration method (defined in [`crate::integrate`]; re-exported here for the config
+/// layer).
 pub use crate::integrate::Method;
 
 /// `[integrator]`.

@@ -12,15 +12,15 @@
 //! record_periods = 200       # forcing periods recorded (default 200, >= 2 p_max)
 //! p_max = 16                 # largest period detected (default 16)
 //! tolerance = 1e-6           # relative tolerance of the period detection (default 1e-6)
-//! kernel = "auto"            # auto (default), scalar, avx512, avx2, sse2, portable
+//! kernel = "auto"            # auto (default), reference, avx512, avx2, sse2, portable
 //! ```
 //!
 //! `kernel` picks how independent sweeps with rk4 or dopri5 are integrated: `auto` uses the
-//! lane-batched SIMD kernels of [`crate::simd`] (the widest this CPU has) and the scalar path
-//! for everything else (forward/backward/both, dop853); `scalar` always takes the scalar path
+//! lane-batched SIMD kernels of [`crate::simd`] (the widest this CPU has) and the reference path
+//! for everything else (forward/backward/both, dop853); `reference` always takes the reference path
 //! (for checking); `avx512`, `avx2`, `sse2`, `portable` force one SIMD kernel, and the config is
 //! rejected if this CPU lacks it or the sweep cannot use a kernel. `run.toml` names the kernel
-//! that ran (`kernel = "avx512x8"`, ..., or `"scalar"`).
+//! that ran (`kernel = "avx512x8"`, ..., or `"reference"`).
 //!
 //! The model, the integrator (`[integrator]`: rk4 with `steps_per_period`, or dopri5/dop853
 //! with `rtol`, `atol`), the initial state (`[initial]`) and the divergence bound come from the

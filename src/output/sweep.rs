@@ -2,7 +2,7 @@
 //! Poincaré point); and the reader of a `summary.csv` (the `hbm` overlay).
 //!
 //! The CSV files are a contract (every column is documented in `docs/outputs.md`):
-//! - `summary.csv`: `param,direction,period,amplitude,mean,rhs_evals,status,reason`;
+//! - `summary.csv`: `param,direction,period,amplitude,mean,max_abs_ydot,rhs_evals,status,reason`;
 //! - `poincare.csv`: `param,direction,n,y,ydot` — the schema `simulate` writes too (there
 //!   `param` is Ω and `direction` is `single`).
 //!
@@ -11,7 +11,8 @@
 //! `backward`; `n` numbers the forcing period of the Poincaré point (`t_n = 2πn/Ω`), counted
 //! from the start of the recorded window; `period` is `p` for a period-`p` point, `0` for "not
 //! periodic" and empty for a failed point; `amplitude` is `(max y − min y)/2` and `mean` the time
-//! average of `y` over the recorded window (`NaN` for a failed point); `rhs_evals` counts
+//! average of `y` over the recorded window, `max_abs_ydot` the largest `|ẏ|` there (`NaN` for a
+//! failed point); `rhs_evals` counts
 //! right-hand-side evaluations; `status` is `ok`, `diverged` or `failed`, with the reason in
 //! `reason` (empty when ok). Floats are written by [`crate::output::num`] (shortest round trip).
 //!
@@ -29,7 +30,8 @@ use std::path::Path;
 use std::sync::Mutex;
 
 /// Header of `summary.csv`.
-pub const SUMMARY_HEADER: &str = "param,direction,period,amplitude,mean,rhs_evals,status,reason";
+pub const SUMMARY_HEADER: &str =
+    "param,direction,period,amplitude,mean,max_abs_ydot,rhs_evals,status,reason";
 /// Header of `poincare.csv` (of a sweep, and the first columns of `simulate`'s).
 pub const POINCARE_HEADER: &str = "param,direction,n,t,y,ydot";
 /// File name of the summary table.
@@ -58,14 +60,15 @@ impl PoincareClock {
 pub fn summary_row(out: &mut String, p: &SweepPoint) {
     use std::fmt::Write as _;
     let r = &p.result;
-    let (period, amp, mean, reason) = match &r.outcome {
+    let (period, amp, mean, ydot, reason) = match &r.outcome {
         Ok(resp) => (
             resp.periodicity.period().unwrap_or(0).to_string(),
             resp.amplitude,
             resp.mean,
+            resp.max_abs_ydot,
             String::new(),
         ),
-        Err(e) => (String::new(), f64::NAN, f64::NAN, e.to_string()),
+        Err(e) => (String::new(), f64::NAN, f64::NAN, f64::NAN, e.to_string()),
     };
     push_num(out, p.param);
     out.push(',');
@@ -76,6 +79,8 @@ pub fn summary_row(out: &mut String, p: &SweepPoint) {
     push_num(out, amp);
     out.push(',');
     push_num(out, mean);
+    out.push(',');
+    push_num(out, ydot);
     let _ = writeln!(
         out,
         ",{},{},{}",
@@ -426,6 +431,7 @@ mod tests {
                     poincare,
                     amplitude: 1.0,
                     mean: 0.0,
+                    max_abs_ydot: 0.5,
                     periodicity: Periodicity::Periodic(1),
                     final_state: Default::default(),
                 }),
@@ -455,7 +461,7 @@ mod tests {
         );
         let mut s = String::new();
         summary_row(&mut s, &p);
-        assert_eq!(s, "0.5,independent,1,1.0,0.0,0,ok,\n");
+        assert_eq!(s, "0.5,independent,1,1.0,0.0,0.5,0,ok,\n");
     }
 
     use crate::output::num;

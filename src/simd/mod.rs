@@ -25,18 +25,25 @@
 //!
 //! # Conventions (both methods)
 //! - Every point starts at `t = 0` from `x0 = [y, y']`.
+//! - The kernels fill the one result type of the sweeps, [`PointResult`] (a
+//!   [`crate::sweep::Response`] or a [`crate::sweep::PointError`]), running the observers of
+//!   [`crate::sweep::observe`] lane by lane and ending each point in
+//!   [`crate::sweep::observe::response`] (which classifies the period with
+//!   [`Rk4Options::period`] / [`Dp5Options::period`]).
 //! - Poincaré points are `(y, y')(t_n)` for `n = transient + 1 ..= transient + record`, with
-//!   `t_n = n T` and `T = 2π/Ω`; the run ends at `t_end = (transient + record) T`, and
-//!   [`PointResult::final_state`] is the state there (the last Poincaré point).
-//! - With [`Rk4Options::track_range`] (or [`Dp5Options::track_range`]), `y_range` is the
-//!   `[min, max]` of `y` over the recorded window `[transient T, t_end]`: the window's end values
-//!   and every extremum inside it, each located in the step where `y'` changes sign (for RK4
-//!   the root of the cubic Hermite interpolant of `y'` by Newton and the quintic Hermite value
-//!   of `y` from `y, y', y''` at the step ends, as the scalar sweep path; for DP5 a Hermite
-//!   start + one Newton step on the dense output). The response amplitude is `(max − min)/2`
-//!   ([`PointResult::amplitude`]). `y_mean` is the time average of `y` over the window: the
-//!   quintic Hermite quadrature of each step (as the scalar sweep path; no step straddles the
-//!   window's ends).
+//!   `t_n = n T` and `T = 2π/Ω`; the run ends at `t_end = (transient + record) T`, and the
+//!   response's `final_state` is the state there (the last Poincaré point).
+//! - With [`Rk4Options::track_range`] (or [`Dp5Options::track_range`]), the window observers
+//!   run over the recorded window `[transient T, t_end]`: the amplitude `(max y − min y)/2` from
+//!   the window's end values and every extremum inside it, each located in the step where `y'`
+//!   changes sign (for RK4 the root of the cubic Hermite interpolant of `y'` by Newton and the
+//!   quintic Hermite value of `y` from `y, y', y''` at the step ends, as the reference path; for
+//!   DP5 a Hermite start + one Newton step on the dense output); `max_abs_ydot`, the largest
+//!   `|y'|` from the window's end values and the extrema of `y'` located in the steps where
+//!   `y''` changes sign (both kernels: the turn of the cubic Hermite interpolant of `y'` by two
+//!   Newton steps, the value from the quintic Hermite interpolant of `y`, as the reference path);
+//!   the mean, the time average of `y`: the quintic Hermite quadrature of each step (as the
+//!   reference path; no step straddles the window's ends). Without tracking these are NaN.
 //! - A point whose state leaves `|y|, |y'| ≤ divergence_bound` (or becomes NaN/∞) fails with
 //!   [`IntegrationError::Diverged`] at the end time of the first such step; DP5 also fails
 //!   with `StepSizeUnderflow` and `MaxStepsExceeded`; a point with Ω ≤ 0 or a non-finite
@@ -44,8 +51,8 @@
 //!   lane takes the next point (refill). RK4 checks the bound at each period end and then
 //!   locates the first failing step by re-running that period (an excursion beyond the bound
 //!   that comes back inside within one period is not reported); DP5 checks every step.
-//! - Work counters: RK4 counts 4 RHS evaluations per step (the scalar `Rk4` adds one for the
-//!   initial derivative); DP5 counts 6 per attempt plus 1 (f(0, x0)) and 1 for the automatic
+//! - Work counters: RK4 counts 4 RHS evaluations per step and one for the initial derivative
+//!   (as the reference RK4); DP5 counts 6 per attempt plus 1 (f(0, x0)) and 1 for the automatic
 //!   initial step, like `Dopri5`.
 //!
 //! # Determinism
@@ -72,13 +79,14 @@
 //! # Example
 //! ```
 //! use yawdyn::models::{Duffing, DuffingParams};
-//! use yawdyn::simd::{sweep_rk4, PointResult, Rk4Options};
+//! use yawdyn::simd::{sweep_rk4, Rk4Options};
+//! use yawdyn::sweep::PointResult;
 //! let p = DuffingParams { gamma: 0.05, alpha1: 0.1, alpha2: 0.5, delta: 0.01, forcing: 0.5 };
 //! let points: Vec<Duffing> = (0..10).map(|i| Duffing::new(p, 0.2 + 0.2 * i as f64)).collect();
 //! let opts = Rk4Options { transient: 5, record: 3, ..Rk4Options::default() };
 //! let mut out = vec![PointResult::default(); points.len()];
 //! let info = sweep_rk4(&points, [0.0, 0.0], &opts, &mut out).unwrap();
-//! assert_eq!(out[3].poincare.len(), 3);
+//! assert_eq!(out[3].outcome.as_ref().unwrap().poincare.len(), 3);
 //! println!("{} lanes per vector with {}", info.lanes, info.name);
 //! ```
 
@@ -87,8 +95,11 @@ mod lanes;
 mod math;
 mod rk4;
 
-use crate::integrate::{AdaptiveOptions, IntegrationError, Stats};
+use crate::analysis::period::{PeriodOptions, Periodicity};
+use crate::integrate::{AdaptiveOptions, IntegrationError, State, Stats};
 use crate::models::Duffing;
+use crate::sweep::observe::{self, WindowSummary};
+use crate::sweep::{PointError, PointResult, Response};
 use rayon::prelude::*;
 
 /// One point of a sweep: Eq 17 with its forcing frequency.
@@ -105,8 +116,11 @@ pub struct Rk4Options {
     pub record: u32,
     /// A point fails when `|y|` or `|y'|` exceeds this (or is not finite). Default 1e8.
     pub divergence_bound: f64,
-    /// Track `[min, max]` of `y` over the recorded window from located extrema. Default true.
+    /// Run the window observers (extrema and mean of `y`, peak of `|y'|`); without them the
+    /// response's amplitude, mean and `max_abs_ydot` are NaN. Default true.
     pub track_range: bool,
+    /// The period classification of the Poincaré samples. Default p_max 16, rtol 1e-6.
+    pub period: PeriodOptions,
     /// Points per parallel chunk; 0 picks a multiple of the kernel's lane count. Default 0.
     pub chunk: usize,
 }
@@ -119,6 +133,7 @@ impl Default for Rk4Options {
             record: 200,
             divergence_bound: 1e8,
             track_range: true,
+            period: PeriodOptions::default(),
             chunk: 0,
         }
     }
@@ -159,8 +174,11 @@ pub struct Dp5Options {
     pub record: u32,
     /// A point fails when `|y|` or `|y'|` exceeds this (or is not finite). Default 1e8.
     pub divergence_bound: f64,
-    /// Track `[min, max]` of `y` over the recorded window from located extrema. Default true.
+    /// Run the window observers (extrema and mean of `y`, peak of `|y'|`); without them the
+    /// response's amplitude, mean and `max_abs_ydot` are NaN. Default true.
     pub track_range: bool,
+    /// The period classification of the Poincaré samples. Default p_max 16, rtol 1e-6.
+    pub period: PeriodOptions,
     /// Points per parallel chunk; 0 picks a multiple of the kernel's lane count. Default 0.
     pub chunk: usize,
 }
@@ -175,6 +193,7 @@ impl Default for Dp5Options {
             record: 200,
             divergence_bound: 1e8,
             track_range: true,
+            period: PeriodOptions::default(),
             chunk: 0,
         }
     }
@@ -215,56 +234,59 @@ fn check_bound(b: f64) -> Result<(), KernelError> {
     Ok(())
 }
 
-/// How a point ended.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub enum PointStatus {
-    /// Not integrated yet (the state of a fresh [`PointResult`]).
-    #[default]
-    Pending,
-    /// The end time was reached; all Poincaré points are recorded.
-    Done,
-    /// The point failed; the fields of the result hold the state where it stopped.
-    Failed(IntegrationError),
+/// A fresh result for a point about to run: an empty response (capacity for `record`
+/// Poincaré samples) that the kernel fills as the point goes on.
+fn start_point(r: &mut PointResult, record: usize, x0: [f64; 2]) {
+    r.stats = Stats::default();
+    r.outcome = Ok(Response {
+        poincare: Vec::with_capacity(record),
+        amplitude: f64::NAN,
+        mean: f64::NAN,
+        max_abs_ydot: f64::NAN,
+        periodicity: Periodicity::NotPeriodic,
+        final_state: State::<2>::new(x0[0], x0[1]),
+    });
 }
 
-/// The result of one point.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct PointResult {
-    /// Poincaré points `[y, y']` at `t_n`, `n = transient + 1 ..` (all `record` of them when
-    /// done, those reached before a failure otherwise).
-    pub poincare: Vec<[f64; 2]>,
-    /// The state at `t_final`.
-    pub final_state: [f64; 2],
-    /// `(transient + record) T` when done; the end of the failing step otherwise.
-    pub t_final: f64,
-    /// Work counters (RHS evaluations, accepted and rejected steps).
-    pub stats: Stats,
-    /// `[min, max]` of `y` over the recorded window (when tracked and done).
-    pub y_range: Option<[f64; 2]>,
-    /// The time average of `y` over the recorded window (when tracked and done), from the
-    /// quintic Hermite quadrature of each step.
-    pub y_mean: Option<f64>,
-    /// How the point ended.
-    pub status: PointStatus,
+/// The Poincaré observer: one sample `(y, y')(t_n)`.
+#[inline]
+fn push_sample(r: &mut PointResult, y: f64, v: f64) {
+    if let Ok(resp) = &mut r.outcome {
+        resp.poincare.push([y, v]);
+    }
 }
 
-impl PointResult {
-    /// The response amplitude `(max − min)/2` of `y` over the recorded window, when tracked.
-    pub fn amplitude(&self) -> Option<f64> {
-        self.y_range.map(|[lo, hi]| 0.5 * (hi - lo))
-    }
+/// A point that reached its end time: the window observers' summary (all NaN when the window
+/// was not tracked) and the period classification, through [`observe::response`].
+fn finish_point(
+    r: &mut PointResult,
+    end: [f64; 2],
+    window: Option<WindowSummary>,
+    stats: Stats,
+    period: &PeriodOptions,
+) {
+    let poincare = match &mut r.outcome {
+        Ok(resp) => std::mem::take(&mut resp.poincare),
+        Err(_) => Vec::new(),
+    };
+    let window = window.unwrap_or(WindowSummary {
+        amplitude: f64::NAN,
+        mean: f64::NAN,
+        max_abs_ydot: f64::NAN,
+    });
+    r.stats = stats;
+    r.outcome = Ok(observe::response(
+        poincare,
+        window,
+        State::<2>::new(end[0], end[1]),
+        period,
+    ));
+}
 
-    /// Clears the result for a new run, keeping the Poincaré buffer (capacity `record`).
-    fn reset(&mut self, record: usize) {
-        self.poincare.clear();
-        self.poincare.reserve_exact(record);
-        self.final_state = [f64::NAN; 2];
-        self.t_final = 0.0;
-        self.stats = Stats::default();
-        self.y_range = None;
-        self.y_mean = None;
-        self.status = PointStatus::Pending;
-    }
+/// A point that failed, with the work up to the failure.
+fn fail_point(r: &mut PointResult, e: IntegrationError, stats: Stats) {
+    r.stats = stats;
+    r.outcome = Err(PointError::Integration(e));
 }
 
 /// Which kernel to run.

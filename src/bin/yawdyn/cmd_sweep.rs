@@ -13,7 +13,7 @@ use yawdyn::output::Command;
 use yawdyn::output::record::{ConfigText, Machine, Producer, RunRecord};
 use yawdyn::output::sweep::{PartialWriter, PoincareClock, Resolved, Results, Totals};
 use yawdyn::run::run_config_info;
-use yawdyn::sweep::{ForcedRk4, Grid, SweepParameter};
+use yawdyn::sweep::{Grid, ReferenceRk4, SweepParameter};
 
 /// `yawdyn sweep`.
 #[derive(Debug, Args)]
@@ -38,7 +38,7 @@ pub fn run(a: &SweepArgs) -> Result<(), Failure> {
     let ig = &spec.integrator;
     match ig.method {
         Method::Rk4 => {
-            ForcedRk4::new(ig.steps_per_period as usize).map_err(input)?;
+            ReferenceRk4::new(ig.steps_per_period as usize).map_err(input)?;
         }
         Method::Dopri5 | Method::Dop853 => {
             // The per-point h_max is a tenth of the period when not given; any positive period
