@@ -3,7 +3,8 @@
 //! ```toml
 //! [hbm]
 //! method = "single"            # "single" (paper, Eqs 18-25), "multi" (with A0 and Δ), "shooting"
-//! harmonics = 7                # H of "multi" (and orbit harmonics reported by "shooting")
+//! harmonics = 7                # pins H of "multi" (default: adaptive, from 7 until the highest
+//!                              # harmonic's share is <= 1e-6); orbit harmonics of "shooting"
 //! omega_min = 0.4              # the Ω range; the branch is traced from omega_min upwards
 //! omega_max = 1.4
 //! forcing_levels = [0.0143, 0.0358]   # F values, one curve each (default: the model's F)
@@ -66,6 +67,7 @@ pub(super) fn hbm_spec(
     }
     if let Some(h) = r.harmonics {
         o.harmonics = check::count(src, &k("harmonics"), h, 1, 512)? as usize;
+        o.harmonics_tol = None; // an explicit H pins it (default: adaptive)
     }
     if let Some(w) = r.omega_min {
         o.omega_min = check::positive(src, &k("omega_min"), w)?;

@@ -326,16 +326,22 @@ impl<'a, P: Problem> Engine<'a, P> {
         base: &Solved,
         b: &Solved,
         ds: f64,
-    ) -> (Solved, f64, bool) {
+    ) -> (Solved, f64, bool, f64) {
         let with_stab = !matches!(kind, SpecialKind::Fold | SpecialKind::BranchPoint);
         let ta = test_value(kind, base);
         let (mut sa, mut sb) = (0.0, ds);
+        let n = self.n;
+        let (mut la, mut lb) = (base.x[n], b.x[n]);
         let mut best = (b.clone(), ds);
         let tol = self.o.locate_tol;
+        let err = |best: &(Solved, f64), la: f64, lb: f64| {
+            let l = best.0.x[n];
+            (l - la).abs().max((l - lb).abs())
+        };
         match ta {
             Test::Value(fa0) => {
                 let Test::Value(fb0) = test_value(kind, b) else {
-                    return (best.0, best.1, false);
+                    return (best.0, best.1, false, f64::NAN);
                 };
                 let (mut fa, mut fb) = (fa0, fb0);
                 let mut side = 0i8;
@@ -359,19 +365,20 @@ impl<'a, P: Problem> Engine<'a, P> {
                             c = 0.5 * (sa + sb);
                             match self.solve_at(&base.x, &base.tau, c, with_stab) {
                                 Ok(sc) => sc,
-                                Err(_) => return (best.0, best.1, false),
+                                Err(_) => return (best.0, best.1, false, f64::NAN),
                             }
                         }
                     };
                     let Test::Value(fc) = test_value(kind, &sc) else {
-                        return (best.0, best.1, false);
+                        return (best.0, best.1, false, f64::NAN);
                     };
                     best = (sc, c);
                     if fc == 0.0 {
-                        return (best.0, best.1, true);
+                        return (best.0.clone(), best.1, true, err(&best, la, lb));
                     }
                     if (fc < 0.0) == (fb < 0.0) {
                         sb = c;
+                        lb = best.0.x[n];
                         fb = fc;
                         if side == -1 {
                             fa *= 0.5;
@@ -379,6 +386,7 @@ impl<'a, P: Problem> Engine<'a, P> {
                         side = -1;
                     } else {
                         sa = c;
+                        la = best.0.x[n];
                         fa = fc;
                         if side == 1 {
                             fb *= 0.5;
@@ -386,34 +394,38 @@ impl<'a, P: Problem> Engine<'a, P> {
                         side = 1;
                     }
                     if (sb - sa).abs() <= tol || (c - last_c).abs() <= 0.1 * tol {
-                        return (best.0, best.1, true);
+                        return (best.0.clone(), best.1, true, err(&best, la, lb));
                     }
                     last_c = c;
                 }
-                (best.0, best.1, false)
+                let e = err(&best, la, lb);
+                (best.0, best.1, false, e)
             }
             Test::Count(ca) => {
                 for _ in 0..self.o.locate_max_iters {
                     let c = 0.5 * (sa + sb);
                     let Ok(sc) = self.solve_at(&base.x, &base.tau, c, with_stab) else {
-                        return (best.0, best.1, false);
+                        return (best.0, best.1, false, f64::NAN);
                     };
                     let Test::Count(cc) = test_value(kind, &sc) else {
-                        return (best.0, best.1, false);
+                        return (best.0, best.1, false, f64::NAN);
                     };
                     if cc == ca {
                         sa = c;
+                        la = sc.x[n];
                     } else {
                         sb = c;
+                        lb = sc.x[n];
                         best = (sc, c);
                     }
                     if (sb - sa).abs() <= tol {
-                        return (best.0, best.1, true);
+                        return (best.0.clone(), best.1, true, err(&best, la, lb));
                     }
                 }
-                (best.0, best.1, false)
+                let e = err(&best, la, lb);
+                (best.0, best.1, false, e)
             }
-            Test::None => (best.0, best.1, false),
+            Test::None => (best.0, best.1, false, f64::NAN),
         }
     }
 
@@ -579,7 +591,7 @@ pub fn continuation<P: Problem>(
             let mut found = Vec::new();
             for kind in KINDS {
                 if Test::changed(test_value(kind, &prev), test_value(kind, &next)) {
-                    let (mut sv, s, ok) = e.locate(kind, &prev, &next, ds);
+                    let (mut sv, s, ok, lambda_error) = e.locate(kind, &prev, &next, ds);
                     if sv.stability.is_none() {
                         sv.stability = e.stability(&sv.x);
                     }
@@ -591,6 +603,7 @@ pub fn continuation<P: Problem>(
                             index: points.len() - 1,
                             s: arclength + s,
                             converged: ok,
+                            lambda_error,
                             stability: sv.stability.clone(),
                         });
                     }

@@ -415,6 +415,9 @@ pub struct SpecialPoint {
     /// Whether the locator reached [`ContinuationOptions::locate_tol`] (otherwise the point is
     /// the best estimate when it stopped).
     pub converged: bool,
+    /// The achieved accuracy in λ: the largest distance from `lambda` to λ at the ends of the
+    /// locator's final bracket (NaN when the locator never bracketed the point).
+    pub lambda_error: f64,
     /// Stability at the located point, when supplied.
     pub stability: Option<Stability>,
 }

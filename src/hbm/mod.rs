@@ -27,8 +27,9 @@ mod single;
 pub use fourier::Harmonics;
 pub use multi::MultiHarmonic;
 pub use response::{
-    HbmOptions, Method, Peak, PeriodIntegrator, Response, ResponsePoint, ResponseSpecial,
-    frequency_response, series_time_residual, validate,
+    BranchInfo, HbmOptions, LOCATE_OMEGA_TOL, MAX_ADAPTIVE_HARMONICS, Method, Peak,
+    PeriodIntegrator, Response, ResponsePoint, ResponseSpecial, frequency_response,
+    series_time_residual, validate,
 };
 pub use shooting::Shooting;
 pub use single::{SingleHarmonic, eigenvalues_2x2};

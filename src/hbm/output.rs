@@ -4,12 +4,13 @@
 //! `branch.csv` (one row per branch point, all forcing levels of a run in one file):
 //! ```text
 //! forcing, point, omega, amplitude, mean, a1, b1, ..., aH, bH, stable, n_unstable,
-//! <s>1_re, <s>1_im, <s>2_re, <s>2_im, highest_harmonic, time_residual, newton_iters
+//! <s>1_re, <s>1_im, <s>2_re, <s>2_im, highest_harmonic, time_residual, newton_iters, branch
 //! ```
 //! with `<s>` = `eig` (slow-flow eigenvalues, method `single`) or `mu` (Floquet multipliers),
 //! `stable` = `true` / `false` / empty (not computed), `mean` = A0 and `amplitude` =
 //! `(max y − min y)/2`. `special_points.csv`: `forcing, kind, omega, amplitude, mean, converged,
-//! <s>1_re, <s>1_im, <s>2_re, <s>2_im`. All quantities are nondimensional (Eq 17). Floats are
+//! <s>1_re, <s>1_im, <s>2_re, <s>2_im, omega_error, branch` (`omega_error`: the achieved accuracy
+//! in Ω; `branch`: the branch id of `branch.csv`). All quantities are nondimensional (Eq 17). Floats are
 //! written by [`crate::output::num`] (shortest round-trip form; NaN as `NaN`); files are written
 //! to a temporary name and renamed.
 
@@ -121,6 +122,7 @@ pub fn branch_csv(responses: &[Response]) -> String {
         "highest_harmonic".into(),
         "time_residual".into(),
         "newton_iters".into(),
+        "branch".into(),
     ]);
     let mut out = head.join(",");
     out.push('\n');
@@ -143,6 +145,7 @@ pub fn branch_csv(responses: &[Response]) -> String {
             row.push(num(p.highest_harmonic));
             row.push(num(p.time_residual));
             row.push(p.newton_iters.to_string());
+            row.push(p.branch.to_string());
             out.push_str(&row.join(","));
             out.push('\n');
         }
@@ -153,8 +156,10 @@ pub fn branch_csv(responses: &[Response]) -> String {
 /// The text of `special_points.csv`.
 pub fn special_csv(responses: &[Response]) -> String {
     let s = prefix(responses);
-    let mut out =
-        format!("forcing,kind,omega,amplitude,mean,converged,{s}1_re,{s}1_im,{s}2_re,{s}2_im\n");
+    let mut out = format!(
+        "forcing,kind,omega,amplitude,mean,converged,{s}1_re,{s}1_im,{s}2_re,{s}2_im,\
+         omega_error,branch\n"
+    );
     for r in responses {
         for sp in &r.special {
             let mut row = vec![
@@ -166,6 +171,8 @@ pub fn special_csv(responses: &[Response]) -> String {
                 sp.converged.to_string(),
             ];
             stability_cells(sp.stability.as_ref(), &mut row);
+            row.push(num(sp.omega_error));
+            row.push(sp.branch.to_string());
             out.push_str(&row.join(","));
             out.push('\n');
         }

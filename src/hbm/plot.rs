@@ -61,7 +61,10 @@ fn runs<T: Copy>(
 ) -> Vec<(Option<bool>, Vec<T>)> {
     let mut out: Vec<(Option<bool>, Vec<T>)> = Vec::new();
     let mut last: Option<T> = None;
-    for p in points {
+    for (i, p) in points.iter().enumerate() {
+        if i > 0 && points[i - 1].branch != p.branch {
+            last = None; // a new branch: no line from the previous one
+        }
         let Some(v) = f(p) else {
             last = None;
             continue;

@@ -69,6 +69,9 @@ pub fn run(a: &HbmArgs) -> Result<(), Failure> {
                 if !a.quiet || !r.end.is_complete() {
                     eprintln!("{}", summary_line(&r));
                 }
+                for n in &r.notes {
+                    eprintln!("hbm: F = {}: note: {n}", p.forcing);
+                }
                 levels.push(Level::Done(r));
             }
             Err(e @ (HbmError::InvalidParameter(_) | HbmError::InvalidOption(_))) => {
