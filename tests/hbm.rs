@@ -399,6 +399,210 @@ fn period_doublings_from_hb_floquet_match_shooting() {
     assert!(hb.max_relative_highest_harmonic() < 1e-6);
 }
 
+/// The special points of `kind` on `r`, by Ω.
+fn special_of(r: &Response, kind: SpecialKind) -> Vec<f64> {
+    let mut v: Vec<f64> = r
+        .special
+        .iter()
+        .filter(|s| s.kind == kind)
+        .map(|s| s.omega)
+        .collect();
+    v.sort_by(f64::total_cmp);
+    v
+}
+
+#[test]
+fn fig4a_lower_branch_and_both_period_doublings_are_found() {
+    // Issue 14: Fig 4(a), F = 0.2 (Δ = 0.01 as in Figs 6-7), with the default range
+    // [0.2, 2.0]. Started only at omega_min the lower branch is reached through the upper one;
+    // here the range is cut to [0.8, 0.95] so that the lower branch and its two period
+    // doublings (Ω ≈ 0.8468, 0.8857) connect to the ends only through excursions out of the
+    // range, and the resonant upper branch is found as well.
+    let p = fig4a(0.2, 0.01);
+    let o = HbmOptions {
+        harmonics: 15,
+        harmonics_tol: None,
+        steps_per_period: 512,
+        ..opts(Method::Multi, 0.8, 0.95)
+    };
+    let r = frequency_response(&p, &o).unwrap();
+    let pd = special_of(&r, SpecialKind::PeriodDoubling);
+    assert_eq!(pd.len(), 2, "{pd:?}");
+    assert!(
+        (pd[0] - 0.846783).abs() < 1e-5 && (pd[1] - 0.885716).abs() < 1e-5,
+        "{pd:?}"
+    );
+    // Three coexisting orbits at Ω = 0.9: lower (a ≈ 0.3), middle and upper (a > 1).
+    let at = |w: f64| -> Vec<f64> {
+        let mut a: Vec<f64> = r
+            .points
+            .windows(2)
+            .filter(|q| q[0].branch == q[1].branch)
+            .filter(|q| (q[0].omega - w) * (q[1].omega - w) <= 0.0)
+            .map(|q| q[0].amplitude)
+            .collect();
+        a.sort_by(f64::total_cmp);
+        a
+    };
+    let a = at(0.9);
+    assert_eq!(a.len(), 3, "{a:?}");
+    assert!(a[0] < 0.4 && a[2] > 1.0, "{a:?}");
+    assert!(r.branches.len() >= 2, "{:?}", r.branches);
+    // The full default range, adaptive H: every PD of the lower branch, once each.
+    let o = HbmOptions {
+        harmonics_tol: Some(1e-6),
+        steps_per_period: 512,
+        orbit_search: false,
+        ..opts(Method::Multi, 0.7, 2.0)
+    };
+    let r = frequency_response(&p, &o).unwrap();
+    let pd = special_of(&r, SpecialKind::PeriodDoubling);
+    assert_eq!(pd.len(), 2, "{pd:?}");
+    assert!(
+        r.points
+            .iter()
+            .any(|q| (q.omega - 0.866).abs() < 0.01 && q.amplitude < 0.4)
+    );
+}
+
+#[test]
+fn special_points_are_listed_once() {
+    // Fig 4(a), F = 0.2, Δ = 0: every fold once (not also as `saddle_node`), and the +1
+    // crossings of the symmetric branch (pitchforks) once each, also where an asymmetric
+    // branch found by time integration meets it.
+    let p = fig4a(0.2, 0.0);
+    let o = HbmOptions {
+        harmonics: 15,
+        harmonics_tol: None,
+        steps_per_period: 512,
+        ..opts(Method::Multi, 0.15, 0.4)
+    };
+    let r = frequency_response(&p, &o).unwrap();
+    assert!(
+        special_of(&r, SpecialKind::SaddleNode).is_empty(),
+        "{:?}",
+        r.special
+    );
+    for (i, a) in r.special.iter().enumerate() {
+        for b in &r.special[i + 1..] {
+            assert!(
+                (a.omega - b.omega).abs() > 1e-5 || (a.amplitude - b.amplitude).abs() > 1e-3,
+                "listed twice: {a:?} / {b:?}"
+            );
+        }
+    }
+    assert_eq!(r.folds().count(), 2, "{:?}", r.special);
+    assert_eq!(
+        special_of(&r, SpecialKind::BranchPoint).len(),
+        4,
+        "{:?}",
+        r.special
+    );
+}
+
+#[test]
+fn adaptive_harmonics_converge() {
+    // Fig 4(a), F = 0.2, Δ = 0.01 on [0.2, 0.3] (superharmonic resonances): H is raised until
+    // the highest harmonic is below 1e-6 of the amplitude, and the amplitude no longer changes
+    // with more harmonics.
+    let p = fig4a(0.2, 0.01);
+    let o = HbmOptions {
+        orbit_search: false,
+        steps_per_period: 512,
+        ..opts(Method::Multi, 0.24, 0.3)
+    };
+    assert_eq!(o.harmonics_tol, Some(1e-6));
+    let r = frequency_response(&p, &o).unwrap();
+    let b0 = &r.branches[0];
+    assert!(b0.harmonics > 7, "{b0:?}");
+    assert!(b0.highest_share <= 1e-6, "{b0:?}");
+    let pinned = HbmOptions {
+        harmonics: b0.harmonics + 10,
+        harmonics_tol: None,
+        ..o
+    };
+    let mh = MultiHarmonic::new(p, pinned.harmonics).unwrap();
+    for q in r.points.iter().step_by(25) {
+        let mut u = DVector::zeros(2 * pinned.harmonics + 1);
+        u[0] = q.series.a0;
+        for k in 0..q.series.order() {
+            u[2 * k + 1] = q.series.cos[k];
+            u[2 * k + 2] = q.series.sin[k];
+        }
+        let s = newton(&mh, &u, q.omega, 1e-12, 1e-10, 30).unwrap();
+        let a = mh.series(&s.u).amplitude();
+        assert!(
+            (a - q.amplitude).abs() <= 1e-5 * q.amplitude,
+            "{a} vs {}",
+            q.amplitude
+        );
+    }
+}
+
+#[test]
+fn located_pd_and_plus_one_points_agree_between_hb_and_shooting() {
+    // Fig 4(a), F = 0.2: the period doublings of the lower branch (Δ = 0.01) and the +1
+    // crossings (pitchforks) of the symmetric branch (Δ = 0), by adaptive multi-harmonic balance
+    // and by shooting (refined in Ω by regula falsi on the multipliers), each with its accuracy.
+    let run = |delta: f64, method, w0, w1| {
+        let o = HbmOptions {
+            steps_per_period: 2048,
+            orbit_search: false,
+            ..opts(method, w0, w1)
+        };
+        frequency_response(&fig4a(0.2, delta), &o).unwrap()
+    };
+    for (delta, kind, w0, w1, n) in [
+        (0.01, SpecialKind::PeriodDoubling, 0.8, 0.95, 2),
+        (0.0, SpecialKind::BranchPoint, 0.16, 0.18, 2),
+    ] {
+        let hb = run(delta, Method::Multi, w0, w1);
+        let sh = run(delta, Method::Shooting, w0, w1);
+        let (a, b) = (special_of(&hb, kind), special_of(&sh, kind));
+        assert_eq!(a.len(), n, "{:?}", hb.special);
+        assert_eq!(b.len(), n, "{:?}", sh.special);
+        for (x, y) in a.iter().zip(&b) {
+            assert!((x - y).abs() < 1e-6, "{kind}: HB {x} vs shooting {y}");
+        }
+        for s in hb
+            .special
+            .iter()
+            .chain(&sh.special)
+            .filter(|s| s.kind == kind)
+        {
+            assert!(s.converged && s.omega_error <= 1e-8, "{s:?}");
+        }
+    }
+}
+
+#[test]
+fn a_failed_start_is_retried_nearby() {
+    // Issue 14: Ω = 0.2 for α2 = 0.7, F = 0.5 (Fig 6's caption) has no solution from the
+    // default guess; the start moves to a nearby Ω, the branch is traced both ways, and a note
+    // says so.
+    let p = DuffingParams {
+        gamma: 0.05,
+        alpha1: 0.1,
+        alpha2: 0.7,
+        delta: 0.01,
+        forcing: 0.5,
+    };
+    let o = HbmOptions {
+        orbit_search: false,
+        harmonics: 9,
+        harmonics_tol: None,
+        steps_per_period: 256,
+        ..opts(Method::Multi, 0.2, 0.6)
+    };
+    let r = frequency_response(&p, &o).unwrap();
+    assert!(
+        r.notes.iter().any(|n| n.contains("started at Omega")),
+        "{:?}",
+        r.notes
+    );
+    assert!(r.points.iter().any(|q| q.omega <= 0.2 + 1e-12));
+}
+
 #[test]
 fn bad_input_is_an_error_or_a_marked_end() {
     let p = fig3(0.0358, 0.0);
@@ -467,7 +671,7 @@ fn outputs_tables_and_figures() {
     assert_eq!(
         lines.next().unwrap(),
         "forcing,point,omega,amplitude,mean,a1,b1,stable,n_unstable,eig1_re,eig1_im,eig2_re,\
-         eig2_im,highest_harmonic,time_residual,newton_iters"
+         eig2_im,highest_harmonic,time_residual,newton_iters,branch"
     );
     let n: usize = rs.iter().map(|r| r.points.len()).sum();
     assert_eq!(lines.clone().count(), n);
