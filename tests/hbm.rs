@@ -498,6 +498,15 @@ fn special_points_are_listed_once() {
         "{:?}",
         r.special
     );
+    // The asymmetric orbits (from time integration) meet the symmetric branch at its
+    // pitchforks: a second branch, connected, not isolated.
+    assert!(r.branches.len() >= 2, "{:?}", r.branches);
+    assert!(r.branches.iter().all(|b| !b.isolated), "{:?}", r.branches);
+    assert!(
+        r.points
+            .iter()
+            .any(|q| q.branch == 1 && q.series.a0.abs() > 1e-3)
+    );
 }
 
 #[test]

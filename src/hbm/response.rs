@@ -191,7 +191,8 @@ pub struct BranchInfo {
     /// The branch it continues through an excursion out of the range.
     pub connected_to: Option<usize>,
     /// Not connected, within the extended range, to branch 0 (the branch through
-    /// `omega_min`): an isolated branch.
+    /// `omega_min`), neither through excursions nor through a shared branch point or fold: an
+    /// isolated branch.
     pub isolated: bool,
 }
 
@@ -852,13 +853,43 @@ fn search<F: Family>(
             HbmError::InvalidOption("no periodic solution found in the range".into())
         }));
     }
-    // Isolation: not connected (through excursions) to branch 0.
-    for i in 0..branches.len() {
-        let mut j = i;
-        while let Some(k) = branches[j].0.connected_to {
-            j = k;
+    // Isolation: not connected to branch 0, through excursions or a shared branch point or
+    // fold (where a branch of asymmetric orbits meets the symmetric one, say).
+    let meets: Vec<Vec<ResponseSpecial>> = branches
+        .iter()
+        .enumerate()
+        .map(|(i, (_, segs))| {
+            segs.iter()
+                .flat_map(|sg| sg.special.iter().cloned())
+                .map(|mut sp| {
+                    sp.branch = i;
+                    sp
+                })
+                .collect()
+        })
+        .collect();
+    let mut connected = vec![false; branches.len()];
+    connected[0] = true;
+    loop {
+        let mut changed = false;
+        for i in 0..branches.len() {
+            if connected[i] {
+                continue;
+            }
+            let via_excursion = branches[i].0.connected_to.is_some_and(|k| connected[k]);
+            let via_point = (0..branches.len())
+                .any(|j| connected[j] && meets[i].iter().any(|sp| listed(&meets[j], sp)));
+            if via_excursion || via_point {
+                connected[i] = true;
+                changed = true;
+            }
         }
-        branches[i].0.isolated = j != 0;
+        if !changed {
+            break;
+        }
+    }
+    for (i, (info, _)) in branches.iter_mut().enumerate() {
+        info.isolated = !connected[i];
     }
     let mut points = Vec::new();
     let mut special = Vec::new();
