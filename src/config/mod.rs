@@ -9,6 +9,7 @@
 //! its validator in its own module (returning its part of [`Task`]), and a [`Command`].
 
 pub mod abkowitz;
+mod estimate;
 pub mod hbm;
 pub mod raw;
 pub mod sea_state;
@@ -17,6 +18,10 @@ mod spec;
 pub mod sweep;
 
 pub use abkowitz::{CompareSpec, ShipData, TrialRudder, TrialSpec, TurnSpec};
+pub use check::Num;
+pub use estimate::{
+    Estimate, FLOPS_PER_RHS_EVAL, MAX_MEMORY_BYTES, MAX_OUTPUT_BYTES, MAX_RHS_EVALS,
+};
 pub use hbm::HbmSpec;
 pub use source::{ConfigError, MAX_CONFIG_BYTES, Override, Source};
 pub use spec::{IntegratorSpec, ModelSpec, RunSpec, ShipModel, TimeSpec, WaveSource};
@@ -75,6 +80,10 @@ pub struct Common {
     pub output_dir: Option<PathBuf>,
     /// `[output] png`: whether to draw figures. Default true.
     pub png: bool,
+    /// The run's estimated work and sizes (checked against [`MAX_RHS_EVALS`],
+    /// [`MAX_MEMORY_BYTES`] and [`MAX_OUTPUT_BYTES`] unless loaded with
+    /// [`LoadOptions::force`]).
+    pub estimate: Estimate,
 }
 
 impl Common {
@@ -162,6 +171,15 @@ pub struct Spec {
     pub task: Task,
 }
 
+/// How a config is loaded, beyond its path and command.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct LoadOptions {
+    /// Accept runs whose estimated work, memory or output is above the limits
+    /// ([`MAX_RHS_EVALS`], [`MAX_MEMORY_BYTES`], [`MAX_OUTPUT_BYTES`]; `--force`). The estimate
+    /// is still made and returned in [`Common::estimate`].
+    pub force: bool,
+}
+
 /// Reads and validates the config `path` for `command`, in one pass.
 pub fn load(path: &Path, command: Command) -> Result<Spec, ConfigError> {
     load_with(path, command, &[])
@@ -174,15 +192,39 @@ pub fn load_with(
     command: Command,
     overrides: &[Override],
 ) -> Result<Spec, ConfigError> {
-    validate(Source::read(path)?.with_overrides(overrides)?, command)
+    load_with_options(path, command, overrides, LoadOptions::default())
+}
+
+/// [`load_with`] with [`LoadOptions`] (`--force`).
+pub fn load_with_options(
+    path: &Path,
+    command: Command,
+    overrides: &[Override],
+    options: LoadOptions,
+) -> Result<Spec, ConfigError> {
+    validate(
+        Source::read(path)?.with_overrides(overrides)?,
+        command,
+        options,
+    )
 }
 
 /// [`load`] of a config given as text (`path` is used in messages and to resolve ship files).
 pub fn load_str(path: &Path, text: &str, command: Command) -> Result<Spec, ConfigError> {
-    validate(Source::new(path, text), command)
+    load_str_with_options(path, text, command, LoadOptions::default())
 }
 
-fn validate(src: Source, command: Command) -> Result<Spec, ConfigError> {
+/// [`load_str`] with [`LoadOptions`].
+pub fn load_str_with_options(
+    path: &Path,
+    text: &str,
+    command: Command,
+    options: LoadOptions,
+) -> Result<Spec, ConfigError> {
+    validate(Source::new(path, text), command, options)
+}
+
+fn validate(src: Source, command: Command, options: LoadOptions) -> Result<Spec, ConfigError> {
     use Command as C;
     // A ship file (`configs/ships/*.toml`) stands for a run config with every default, for the
     // commands that need only the ship.
@@ -193,6 +235,7 @@ fn validate(src: Source, command: Command) -> Result<Spec, ConfigError> {
             C::Params => Task::Params(ParamsInput::ShipFile(Box::new(ship.clone()))),
             _ => ship_task(&src, &raw, command, ship.clone())?,
         };
+        let estimate = estimate::check(&src, command, &task, options.force)?;
         let title = if ship.ship.name.is_empty() {
             src.stem()
         } else {
@@ -204,6 +247,7 @@ fn validate(src: Source, command: Command) -> Result<Spec, ConfigError> {
                 command,
                 output_dir: None,
                 png: true,
+                estimate,
                 source: src,
             },
             task,
@@ -255,6 +299,7 @@ fn validate(src: Source, command: Command) -> Result<Spec, ConfigError> {
             }
         }
     };
+    let estimate = estimate::check(&src, command, &task, options.force)?;
     let out = raw.output.clone().unwrap_or_default();
     Ok(Spec {
         common: Common {
@@ -262,6 +307,7 @@ fn validate(src: Source, command: Command) -> Result<Spec, ConfigError> {
             command,
             output_dir: out.dir.map(PathBuf::from),
             png: out.png.unwrap_or(true),
+            estimate,
             source: src,
         },
         task,
@@ -291,13 +337,30 @@ fn ship_task(
 /// Range checks with messages that say what is allowed.
 pub(crate) mod check {
     use super::{ConfigError, Source};
+    use std::fmt;
+
+    /// A float as messages print it: positional between 1e-4 and 1e15 (`0.85`, `1000`),
+    /// scientific outside (`1e-300`, not 300 digits; `1.5e20`); both round-trip exactly.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct Num(pub f64);
+
+    impl fmt::Display for Num {
+        fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+            let a = self.0.abs();
+            if a == 0.0 || !a.is_finite() || (1e-4..1e15).contains(&a) {
+                write!(f, "{}", self.0)
+            } else {
+                write!(f, "{:e}", self.0)
+            }
+        }
+    }
 
     /// `v` must be finite.
     pub fn finite(src: &Source, key: &[&str], v: f64) -> Result<f64, ConfigError> {
         if v.is_finite() {
             Ok(v)
         } else {
-            Err(src.error(key, format!("{v} is not a finite number")))
+            Err(src.error(key, format!("{} is not a finite number", Num(v))))
         }
     }
 
@@ -306,7 +369,10 @@ pub(crate) mod check {
         if v.is_finite() && v > 0.0 {
             Ok(v)
         } else {
-            Err(src.error(key, format!("{v} is out of range: must be finite and > 0")))
+            Err(src.error(
+                key,
+                format!("{} is out of range: must be finite and > 0", Num(v)),
+            ))
         }
     }
 
@@ -315,7 +381,10 @@ pub(crate) mod check {
         if v.is_finite() && v >= 0.0 {
             Ok(v)
         } else {
-            Err(src.error(key, format!("{v} is out of range: must be finite and >= 0")))
+            Err(src.error(
+                key,
+                format!("{} is out of range: must be finite and >= 0", Num(v)),
+            ))
         }
     }
 

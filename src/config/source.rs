@@ -248,9 +248,32 @@ impl Source {
     }
 
     fn parse_text<T: serde::de::DeserializeOwned>(&self, text: &str) -> Result<T, ConfigError> {
-        toml::from_str(text).map_err(|e| ConfigError {
-            position: e.span().map(|s| self.line_col(s.start)),
-            ..ConfigError::file(&self.path, e.message().trim())
+        toml::from_str(text).map_err(|e| {
+            let message = e.message().trim();
+            let at = e.span().map(|s| s.start);
+            let error = ConfigError {
+                position: at.map(|a| self.line_col(a)),
+                ..ConfigError::file(&self.path, message)
+            };
+            // toml says "duplicate key" without the key or the first definition.
+            match at.filter(|_| message == "duplicate key") {
+                Some(at) => {
+                    let (key, first) = duplicate_key(text, at);
+                    let first = match first {
+                        Some(o) => {
+                            let (l, c) = self.line_col(o);
+                            format!(" (first given at line {l}, column {c})")
+                        }
+                        None => String::new(),
+                    };
+                    ConfigError {
+                        key: (!key.is_empty()).then(|| key.join(".")),
+                        message: format!("duplicate key{first}: give each key and table once"),
+                        ..error
+                    }
+                }
+                None => error,
+            }
         })
     }
 
@@ -333,6 +356,86 @@ fn set(table: &mut toml::Table, o: &Override) -> Result<(), String> {
     }
     t.insert(last.clone(), o.value.clone());
     Ok(())
+}
+
+/// The dotted key that toml reports as a duplicate at byte `at` of `text` (the duplicated key
+/// of a `key = value` line, in the table of the header above it, or a table header's name),
+/// and the byte offset of its first definition on an earlier line, if found.
+fn duplicate_key(text: &str, at: usize) -> (Vec<String>, Option<usize>) {
+    fn split_key(k: &str) -> Vec<String> {
+        k.split('.')
+            .map(|p| p.trim().trim_matches(['"', '\'']).to_string())
+            .collect()
+    }
+    /// Tables opened by a header (`[a.b]`, `[[a]]`), with the header's offset.
+    fn headers(
+        t: &DeTable<'_>,
+        text: &[u8],
+        path: &mut Vec<String>,
+        out: &mut Vec<(Vec<String>, usize)>,
+    ) {
+        for (k, v) in t.iter() {
+            path.push(k.get_ref().to_string());
+            let tables: Vec<&toml::Spanned<DeValue<'_>>> = match v.get_ref() {
+                DeValue::Array(a) => a.iter().collect(),
+                _ => vec![v],
+            };
+            for e in tables {
+                if let Some(inner) = e.get_ref().as_table() {
+                    if text.get(e.span().start) == Some(&b'[') {
+                        out.push((path.clone(), e.span().start));
+                    }
+                    headers(inner, text, path, out);
+                }
+            }
+            path.pop();
+        }
+    }
+    let at = at.min(text.len());
+    let start = text[..at].rfind('\n').map_or(0, |i| i + 1);
+    let end = text[at..].find('\n').map_or(text.len(), |i| at + i);
+    let line = text[start..end].trim();
+    let (prefix, _) = DeTable::parse_recoverable(&text[..start]);
+    let key = if let Some(h) = line.strip_prefix('[') {
+        let h = h.trim_start_matches('[');
+        split_key(&h[..h.find(']').unwrap_or(h.len())])
+    } else {
+        let mut found = Vec::new();
+        headers(
+            prefix.get_ref(),
+            text.as_bytes(),
+            &mut Vec::new(),
+            &mut found,
+        );
+        let mut key = found
+            .into_iter()
+            .max_by_key(|(_, offset)| *offset)
+            .map(|(p, _)| p)
+            .unwrap_or_default();
+        key.extend(split_key(&line[..line.find('=').unwrap_or(line.len())]));
+        key
+    };
+    let mut table = prefix.get_ref();
+    let mut first = None;
+    for (i, k) in key.iter().enumerate() {
+        let Some((name, v)) = table
+            .iter()
+            .find(|(n, _)| n.get_ref().as_ref() == k.as_str())
+        else {
+            first = None;
+            break;
+        };
+        first = (i + 1 == key.len()).then(|| name.span().start);
+        match v.get_ref() {
+            DeValue::Table(t) => table = t,
+            DeValue::Array(a) => match a.iter().last().and_then(|e| e.get_ref().as_table()) {
+                Some(t) => table = t,
+                None => break,
+            },
+            _ => break,
+        }
+    }
+    (key, first)
 }
 
 /// The dotted key whose key or value holds byte `offset` of `text` (the deepest one; a table's
@@ -465,6 +568,64 @@ mod tests {
         // A key below a value.
         let e = with(&["forcing.omega.x=1"]).unwrap_err();
         assert!(e.message.contains("is a value, not a table"), "{e}");
+    }
+
+    #[test]
+    fn duplicate_keys_are_named_with_both_positions() {
+        let cases = [
+            // A key given twice in a table.
+            (
+                "[duffing]\ngamma = 0.05\ngamma = 0.06\n",
+                "duffing.gamma",
+                (3, 1),
+                Some((2, 1)),
+            ),
+            // A table header given twice.
+            (
+                "[duffing]\ngamma = 0.05\n[forcing]\nomega = 1\n[duffing]\nalpha1 = 1\n",
+                "duffing",
+                (5, 2),
+                Some((1, 2)),
+            ),
+            // A top-level key, and a dotted header.
+            (
+                "title = \"a\"\ntitle = \"b\"\n",
+                "title",
+                (2, 1),
+                Some((1, 1)),
+            ),
+            (
+                "[ship.coefficients]\nXu = 1\n[ship.coefficients]\n",
+                "ship.coefficients",
+                (3, 7),
+                Some((1, 7)),
+            ),
+            // A dotted key in a table after an array of tables.
+            (
+                "[[a]]\nb = 1\n[[a]]\nc.d = 1\nc.d = 2\n",
+                "a.c.d",
+                (5, 3),
+                Some((4, 3)),
+            ),
+        ];
+        for (text, key, at, first) in cases {
+            let e = Source::new(Path::new("c.toml"), text)
+                .parse::<toml::Table>()
+                .unwrap_err();
+            assert_eq!(e.key.as_deref(), Some(key), "{text:?}: {e}");
+            assert_eq!(e.position, Some(at), "{text:?}: {e}");
+            let want = first.map_or(String::new(), |(l, c)| {
+                format!("first given at line {l}, column {c}")
+            });
+            assert!(e.message.contains(&want), "{text:?}: {e}");
+            assert!(
+                e.to_string().starts_with(&format!(
+                    "c.toml:{}:{}: key `{key}`: duplicate key",
+                    at.0, at.1
+                )),
+                "{e}"
+            );
+        }
     }
 
     #[test]
