@@ -41,7 +41,7 @@
 //! ```
 
 use super::raw::{RawConfig, RawManeuvering, RudderModel};
-use super::{ConfigError, Source, check, sea_state};
+use super::{ConfigError, Num, Source, check, sea_state};
 use crate::abkowitz::{
     Abkowitz, FitOptions, Rudder, SurgeMode, TurningOptions, ZigZagOptions, maneuvering_fit,
 };
@@ -155,7 +155,7 @@ const RUDDER_RANGE: &str = "the rudder angle must be within [-90, 90] deg";
 fn rudder_deg(src: &Source, key: &[&str], v: f64) -> Result<f64, ConfigError> {
     let v = check::finite(src, key, v)?;
     if v.abs() > 90.0 {
-        return Err(src.error(key, format!("{v} is out of range: {RUDDER_RANGE}")));
+        return Err(src.error(key, format!("{} is out of range: {RUDDER_RANGE}", Num(v))));
     }
     Ok(v)
 }
@@ -169,14 +169,18 @@ pub(super) fn turn_spec(src: &Source, raw: &RawConfig) -> Result<TurnSpec, Confi
     if !(lo < hi) {
         return Err(src.error(
             &k("rudder_max_deg"),
-            format!("the rudder range [{lo}, {hi}] deg must be increasing"),
+            format!(
+                "the rudder range [{}, {}] deg must be increasing",
+                Num(lo),
+                Num(hi)
+            ),
         ));
     }
     let fit_max = match t.fit_max_rudder_deg {
         Some(v) => {
             let v = rudder_deg(src, &k("fit_max_rudder_deg"), v)?;
             if !(v > 0.0) {
-                return Err(src.error(&k("fit_max_rudder_deg"), format!("{v} must be > 0")));
+                return Err(src.error(&k("fit_max_rudder_deg"), format!("{} must be > 0", Num(v))));
             }
             v
         }
@@ -194,7 +198,11 @@ pub(super) fn turn_spec(src: &Source, raw: &RawConfig) -> Result<TurnSpec, Confi
     if !(ds_max >= ds_min) {
         return Err(src.error(
             &k("ds_max"),
-            format!("{ds_max} is out of range: must be >= ds_min = {ds_min}"),
+            format!(
+                "{} is out of range: must be >= ds_min = {}",
+                Num(ds_max),
+                Num(ds_min)
+            ),
         ));
     }
     Ok(TurnSpec {
@@ -223,7 +231,7 @@ pub(super) fn trial_spec(
     if !(max_deg > 0.0 && max_deg <= 90.0) {
         return Err(src.error(
             &k("max_rudder_deg"),
-            format!("{max_deg} is out of range: must be in (0, 90] deg"),
+            format!("{} is out of range: must be in (0, 90] deg", Num(max_deg)),
         ));
     }
     let servo_keys = [
@@ -270,7 +278,11 @@ pub(super) fn trial_spec(
     if turning_deg.abs() > max_deg {
         return Err(src.error(
             &k("turning_rudder_deg"),
-            format!("{turning_deg} deg exceeds the rudder limit max_rudder_deg = {max_deg}"),
+            format!(
+                "{} deg exceeds the rudder limit max_rudder_deg = {}",
+                Num(turning_deg),
+                Num(max_deg)
+            ),
         ));
     }
     let heading = check::positive(
@@ -289,13 +301,17 @@ pub(super) fn trial_spec(
     if step_s > dt_s {
         return Err(src.error(
             &k("step_s"),
-            format!("the RK4 step {step_s} s must not exceed the output interval dt_s = {dt_s} s"),
+            format!(
+                "the RK4 step {} s must not exceed the output interval dt_s = {} s",
+                Num(step_s),
+                Num(dt_s)
+            ),
         ));
     }
     if dt_s > max_time_s {
         return Err(src.error(
             &k("dt_s"),
-            format!("{dt_s} s exceeds max_time_s = {max_time_s} s"),
+            format!("{} s exceeds max_time_s = {} s", Num(dt_s), Num(max_time_s)),
         ));
     }
     let outline = check::positive(
@@ -316,13 +332,20 @@ pub(super) fn trial_spec(
         if !(d > 0.0 && d <= max_deg) {
             return Err(src.error(
                 &k("zigzag"),
-                format!("zig-zag rudder angle {d} deg must be in (0, max_rudder_deg = {max_deg}]"),
+                format!(
+                    "zig-zag rudder angle {} deg must be in (0, max_rudder_deg = {}]",
+                    Num(d),
+                    Num(max_deg)
+                ),
             ));
         }
         if !(c > 0.0 && c < 180.0) {
             return Err(src.error(
                 &k("zigzag"),
-                format!("zig-zag checking heading {c} deg must be in (0, 180)"),
+                format!(
+                    "zig-zag checking heading {} deg must be in (0, 180)",
+                    Num(c)
+                ),
             ));
         }
         zigzags.push(ZigZagOptions {
@@ -440,7 +463,7 @@ pub(super) fn fitted_curve(
     if let Some(v) = rm.fit_max_rudder_deg {
         let v = rudder_deg(src, &mk("fit_max_rudder_deg"), v)?;
         if !(v > 0.0) {
-            return Err(src.error(&mk("fit_max_rudder_deg"), format!("{v} must be > 0")));
+            return Err(src.error(&mk("fit_max_rudder_deg"), format!("{} must be > 0", Num(v))));
         }
         turn.fit.max_rudder = v.to_radians();
     }

@@ -23,7 +23,7 @@
 
 use super::raw::Method as IntegratorMethod;
 use super::raw::RawConfig;
-use super::{ConfigError, RunSpec, Source, check};
+use super::{ConfigError, Num, RunSpec, Source, check};
 use crate::continuation::ContinuationOptions;
 use crate::hbm::{self, HbmError, HbmOptions, PeriodIntegrator};
 use crate::models::DuffingParams;
@@ -78,7 +78,8 @@ pub(super) fn hbm_spec(
             &k("omega_max"),
             format!(
                 "omega_max = {} must be above omega_min = {}",
-                o.omega_max, o.omega_min
+                Num(o.omega_max),
+                Num(o.omega_min)
             ),
         ));
     }

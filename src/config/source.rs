@@ -30,14 +30,15 @@ pub struct ConfigError {
 }
 
 impl ConfigError {
-    /// An error about the file as a whole (no position, no key).
+    /// An error about the file as a whole (no position, no key). Numbers of more than 20
+    /// digits in `message` are shortened (`1e308`, not 309 digits).
     pub fn file(path: &Path, message: impl Into<String>) -> Self {
         Self {
             path: path.to_path_buf(),
             position: None,
             set: None,
             key: None,
-            message: message.into(),
+            message: short_numbers(&message.into()),
         }
     }
 }
@@ -239,7 +240,7 @@ impl Source {
         match &self.merged {
             None => self.parse_text(&self.text),
             Some(m) => toml::from_str(m).map_err(|e| {
-                let message = e.message().trim().to_string();
+                let message = e.message().trim();
                 let key = e.span().map(|s| key_at(m, s.start)).unwrap_or_default();
                 let key: Vec<&str> = key.iter().map(String::as_str).collect();
                 self.error(&key, message)
@@ -356,6 +357,27 @@ fn set(table: &mut toml::Table, o: &Override) -> Result<(), String> {
     }
     t.insert(last.clone(), o.value.clone());
     Ok(())
+}
+
+/// `message` with every number of more than 20 digits (serde prints `1e308` as 309 digits)
+/// in the short form of [`Num`](super::Num).
+fn short_numbers(message: &str) -> String {
+    let mut out = String::with_capacity(message.len());
+    let mut rest = message;
+    while let Some(i) = rest.find(|c: char| c.is_ascii_digit()) {
+        let run = rest[i..]
+            .find(|c: char| !(c.is_ascii_digit() || c == '.'))
+            .map_or(rest.len(), |j| i + j);
+        let digits = rest[i..run].chars().filter(char::is_ascii_digit).count();
+        out.push_str(&rest[..i]);
+        match rest[i..run].parse::<f64>() {
+            Ok(v) if digits > 20 => out.push_str(&super::Num(v).to_string()),
+            _ => out.push_str(&rest[i..run]),
+        }
+        rest = &rest[run..];
+    }
+    out.push_str(rest);
+    out
 }
 
 /// The dotted key that toml reports as a duplicate at byte `at` of `text` (the duplicated key
@@ -568,6 +590,19 @@ mod tests {
         // A key below a value.
         let e = with(&["forcing.omega.x=1"]).unwrap_err();
         assert!(e.message.contains("is a value, not a table"), "{e}");
+    }
+
+    #[test]
+    fn long_numbers_in_toml_messages_are_shortened() {
+        let e = Source::new(Path::new("c.toml"), "[forcing]\nomega = 1e308\n")
+            .parse::<toml::Table>()
+            .map(|_| ());
+        assert!(e.is_ok());
+        let long = format!("floating point `1{}.0`, expected u64", "0".repeat(308));
+        assert_eq!(short_numbers(&long), "floating point `1e308`, expected u64");
+        assert_eq!(short_numbers("line 12, 0.5 and 3"), "line 12, 0.5 and 3");
+        let tiny = format!("`0.{}1`", "0".repeat(40));
+        assert_eq!(short_numbers(&tiny), "`1e-41`");
     }
 
     #[test]

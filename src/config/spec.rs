@@ -1,7 +1,7 @@
 //! The validated run configuration.
 
 use super::raw::{CurveSource, Equation, Method, RawConfig, RawShip};
-use super::{ConfigError, Source, check, sea_state};
+use super::{ConfigError, Num, Source, check, sea_state};
 use crate::integrate::{AdaptiveOptions, DriveOptions};
 use crate::models::DuffingParams;
 use crate::ship::{Autopilot, Chain, ChainOptions, ManeuveringCurve, Ship};
@@ -144,8 +144,10 @@ pub(super) fn check_h_min(
             &["integrator", "h_min"],
             format!(
                 "h_min = {} must be below h_max = {} (a tenth of the forcing period 2 pi/Omega \
-                 at Omega = {omega}, unless h_max is given)",
-                a.h_min, a.h_max
+                 at Omega = {}, unless h_max is given)",
+                Num(a.h_min),
+                Num(a.h_max),
+                Num(omega)
             ),
         ));
     }
@@ -230,7 +232,8 @@ pub(super) fn run_spec(src: &Source, raw: &RawConfig) -> Result<RunSpec, ConfigE
             &ik("h_min"),
             format!(
                 "h_min = {} must be below h_max = {}",
-                adaptive.h_min, adaptive.h_max
+                Num(adaptive.h_min),
+                Num(adaptive.h_max)
             ),
         ));
     }
@@ -426,13 +429,14 @@ fn wave_amplitude(
             let h = check::non_negative(src, &["wave", "wave_height_m"], h)?;
             if !state.contains(h) {
                 let band = match state.height_max_m {
-                    Some(m) => format!("{} to {m} m", state.height_min_m),
-                    None => format!("above {} m", state.height_min_m),
+                    Some(m) => format!("{} to {} m", Num(state.height_min_m), Num(m)),
+                    None => format!("above {} m", Num(state.height_min_m)),
                 };
                 return Err(src.error(
                     &["wave", "wave_height_m"],
                     format!(
-                        "{h} m is outside the band of sea state \"{}\" ({band})",
+                        "{} m is outside the band of sea state \"{}\" ({band})",
+                        Num(h),
                         state.name
                     ),
                 ));
@@ -524,7 +528,7 @@ pub(crate) fn check_ship(src: &Source, ship: &Ship, prefix: &[&str]) -> Result<(
             let mut k: Vec<&str> = prefix.to_vec();
             k.push("coefficients");
             k.push(name);
-            return Err(src.error(&k, format!("{v} is not a finite number")));
+            return Err(src.error(&k, format!("{} is not a finite number", Num(v))));
         }
     }
     Ok(())

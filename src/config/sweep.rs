@@ -35,7 +35,7 @@
 //! Ω is Eq 17's nondimensional frequency.
 
 use super::raw::{Method, RawConfig};
-use super::{ConfigError, RunSpec, Source, check};
+use super::{ConfigError, Num, RunSpec, Source, check};
 use crate::analysis::period::PeriodOptions;
 use crate::sweep::{Family, Grid, Mode, PointOptions, ShipBase, SweepParameter};
 
@@ -164,13 +164,19 @@ pub(super) fn sweep_spec(
     if need_positive && !(lo > 0.0) {
         return Err(src.error(
             &grid_key,
-            format!("{name} must be > 0 at every point (the smallest value is {lo})"),
+            format!(
+                "{name} must be > 0 at every point (the smallest value is {})",
+                Num(lo)
+            ),
         ));
     }
     if need_non_negative && !(lo >= 0.0) {
         return Err(src.error(
             &grid_key,
-            format!("{name} must be >= 0 at every point (the smallest value is {lo})"),
+            format!(
+                "{name} must be >= 0 at every point (the smallest value is {})",
+                Num(lo)
+            ),
         ));
     }
 
@@ -249,7 +255,7 @@ pub(super) fn sweep_spec(
             if !(0.0..1.0).contains(&t) {
                 return Err(src.error(
                     &k("tolerance"),
-                    format!("{t} is out of range: must be >= 0 and < 1"),
+                    format!("{} is out of range: must be >= 0 and < 1", Num(t)),
                 ));
             }
             t
