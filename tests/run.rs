@@ -335,3 +335,322 @@ mod found_at_load {
         assert!(e.contains("turn.ds_max") && e.contains(">= ds_min"), "{e}");
     }
 }
+
+/// Sizes and work refused at load from an estimate (issue 13): each error has the position of
+/// its key (or the `--set` argument), the key, the estimated figure and the limit; `force`
+/// accepts the run and still reports the estimate. Floats in messages print short.
+mod refused_at_load {
+    use std::path::{Path, PathBuf};
+    use yawdyn::config::{
+        Command, ConfigError, LoadOptions, MAX_MEMORY_BYTES, MAX_RHS_EVALS, Num, Override,
+        load_str, load_str_with_options, load_with,
+    };
+
+    const DUFFING: &str =
+        "[duffing]\ngamma = 0.05\nalpha1 = 0.1\nalpha2 = 0.5\ndelta = 0.01\nF = 0.5\n";
+
+    fn ship_file() -> String {
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("configs/ships/container-paper.toml")
+            .display()
+            .to_string()
+    }
+
+    fn compare(tail: &str) -> String {
+        format!(
+            "[ship]\nfile = {:?}\n[autopilot]\nkp = 1.9\nkd = 0.1986\n[maneuvering]\na = 1.6\n\
+             b = -0.052\nc = 2.7\nd = -0.00057\n[wave]\nsea_state = \"slight\"\n\
+             [forcing]\nomega = 0.85\n{tail}",
+            ship_file()
+        )
+    }
+
+    fn trial(tail: &str) -> String {
+        format!("[ship]\nfile = {:?}\n{tail}", ship_file())
+    }
+
+    fn err(text: &str, command: Command) -> ConfigError {
+        match load_str(Path::new("t.toml"), text, command) {
+            Ok(_) => panic!("accepted:\n{text}"),
+            Err(e) => e,
+        }
+    }
+
+    /// The error is at `key`'s line and column, names it, and says `what` with the limit.
+    fn assert_refused(text: &str, command: Command, key: &str, what: &str, limit: &str) {
+        let e = err(text, command);
+        let shown = e.to_string();
+        let (line, col) = e.position.unwrap_or_else(|| panic!("no position: {shown}"));
+        let line_text = text.lines().nth(line - 1).unwrap();
+        let name = key.rsplit('.').next().unwrap();
+        assert!(
+            line_text.trim_start().starts_with(name) || line_text.contains(name),
+            "{shown}: line {line} is {line_text:?}"
+        );
+        assert!(col > 1, "{shown}");
+        assert!(
+            shown.starts_with(&format!("t.toml:{line}:{col}: key `{key}`: ")),
+            "{shown}"
+        );
+        assert!(shown.contains(what), "{shown}");
+        assert!(shown.contains(&format!("the limit is {limit}")), "{shown}");
+        assert!(shown.contains("--force"), "{shown}");
+    }
+
+    const MEMORY: &str = "2.000 GiB";
+    const WORK: &str = "1e12";
+
+    #[test]
+    fn simulate_sizes() {
+        // record_periods at its documented maximum, with the documented sample maximum.
+        let t = format!(
+            "{DUFFING}[forcing]\nomega = 1.0\n[time]\nrecord_periods = 100000000\n\
+             samples_per_period = 100000\n"
+        );
+        assert_refused(
+            &t,
+            Command::Simulate,
+            "time.record_periods",
+            "10000000000001 samples",
+            MEMORY,
+        );
+        // record_periods at its maximum alone (64 samples per period).
+        let t = format!("{DUFFING}[forcing]\nomega = 1.0\n[time]\nrecord_periods = 100000000\n");
+        assert_refused(
+            &t,
+            Command::Simulate,
+            "time.record_periods",
+            "of memory",
+            MEMORY,
+        );
+        // samples_per_period is the larger factor.
+        let t = format!(
+            "{DUFFING}[forcing]\nomega = 1.0\n[time]\nrecord_periods = 10000\n\
+             samples_per_period = 100000\n"
+        );
+        assert_refused(
+            &t,
+            Command::Simulate,
+            "time.samples_per_period",
+            "of memory",
+            MEMORY,
+        );
+        // Work: a long transient at a fine step with the step limit raised.
+        let t = format!(
+            "{DUFFING}[forcing]\nomega = 1.0\n[integrator]\nmethod = \"rk4\"\nsteps_per_period = 1000000\n\
+             max_steps = 1000000000000000\n[time]\ntransient_periods = 100000000\n"
+        );
+        assert_refused(
+            &t,
+            Command::Simulate,
+            "time.transient_periods",
+            "right-hand-side evaluations",
+            WORK,
+        );
+    }
+
+    #[test]
+    fn sweep_sizes() {
+        let t = format!("{DUFFING}[sweep]\nrange = [0.2, 2.0]\npoints = 100000000\n");
+        assert_refused(&t, Command::Sweep, "sweep.points", "Poincare rows", MEMORY);
+        // Many recorded periods at few points.
+        let t = format!(
+            "{DUFFING}[sweep]\nrange = [0.2, 2.0]\npoints = 100\nrecord_periods = 100000000\n"
+        );
+        assert_refused(
+            &t,
+            Command::Sweep,
+            "sweep.record_periods",
+            "of memory",
+            MEMORY,
+        );
+        // Work only: 1e5 points with a transient of 1e5 periods (8e12 evaluations).
+        let t = format!(
+            "{DUFFING}[sweep]\nrange = [0.2, 2.0]\npoints = 100000\ntransient_periods = 100000\n\
+             record_periods = 20\np_max = 4\n"
+        );
+        assert_refused(
+            &t,
+            Command::Sweep,
+            "sweep.transient_periods",
+            "would take",
+            WORK,
+        );
+        // Adaptive: dopri5 at 1e-14 over 1e5 points, estimated from the tolerance.
+        let t = format!(
+            "{DUFFING}[integrator]\nmethod = \"dopri5\"\nrtol = 1e-14\natol = 1e-14\n\
+             [sweep]\nrange = [0.2, 2.0]\npoints = 1000000\nrecord_periods = 4\np_max = 2\n"
+        );
+        assert_refused(&t, Command::Sweep, "sweep.points", "would take", WORK);
+        // The same sweep at 1000 points is accepted, with its estimate.
+        let ok = t.replace("points = 1000000\n", "points = 1000\n");
+        let s = load_str(Path::new("t.toml"), &ok, Command::Sweep).unwrap();
+        let e = s.common.estimate;
+        assert!(e.rhs_evals > 1e9 && e.rhs_evals < MAX_RHS_EVALS, "{e}");
+    }
+
+    #[test]
+    fn trial_compare_and_hbm_sizes() {
+        let t = trial("[trial]\nmax_time_s = 1e9\n");
+        assert_refused(&t, Command::Trial, "trial.max_time_s", "rows", MEMORY);
+        let t = trial("[trial]\ndt_s = 1e-6\nstep_s = 1e-6\n");
+        assert_refused(&t, Command::Trial, "trial.dt_s", "of memory", MEMORY);
+        let t = trial("[trial]\nstep_s = 1e-9\n");
+        assert_refused(&t, Command::Trial, "trial.step_s", "RK4 steps", WORK);
+        let t = compare("[compare]\nperiods = 1000000\n");
+        assert_refused(&t, Command::Compare, "compare.periods", "samples", MEMORY);
+        let t = compare(
+            "[compare]\nperiods = 20000\nsamples_per_period = 8\nsteps_per_period = 10000000\n",
+        );
+        assert_refused(
+            &t,
+            Command::Compare,
+            "compare.steps_per_period",
+            "RK4 steps",
+            WORK,
+        );
+        // A 512-harmonic balance (about 10 minutes per curve and more), one and two levels.
+        for levels in ["", "forcing_levels = [0.0143, 0.0358]\n"] {
+            let t = format!(
+                "[duffing]\ngamma = 0.0228\nalpha1 = 0.6457\nalpha2 = 0.0716\nF = 0.0358\n\
+                 [hbm]\nmethod = \"multi\"\nharmonics = 512\nomega_min = 0.4\nomega_max = 1.4\n\
+                 {levels}"
+            );
+            assert_refused(&t, Command::Hbm, "hbm.harmonics", "dense LU solves", WORK);
+            // 64 harmonics pass.
+            let ok = t.replace("harmonics = 512", "harmonics = 64");
+            load_str(Path::new("t.toml"), &ok, Command::Hbm).unwrap();
+        }
+        let t = format!("{DUFFING}[hbm]\nmethod = \"shooting\"\nmax_points = 10000000\n");
+        assert_refused(
+            &t,
+            Command::Hbm,
+            "hbm.max_points",
+            "continuation points",
+            MEMORY,
+        );
+    }
+
+    #[test]
+    fn force_accepts_and_reports_the_estimate() {
+        let t = format!(
+            "{DUFFING}[forcing]\nomega = 1.0\n[time]\nrecord_periods = 100000000\n\
+             samples_per_period = 100000\n"
+        );
+        let s = load_str_with_options(
+            Path::new("t.toml"),
+            &t,
+            Command::Simulate,
+            LoadOptions { force: true },
+        )
+        .unwrap();
+        let e = s.common.estimate;
+        assert!(e.memory_bytes > MAX_MEMORY_BYTES as f64, "{e}");
+        assert!(e.output_bytes > 1e13, "{e}");
+        assert!(e.to_string().contains("of memory"), "{e}");
+        // The shipped Fig 6(b) sweep: 1000 points x 700 periods x 200 RK4 steps x 4.
+        let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/paper/fig6b.toml");
+        let s = yawdyn::config::load(&p, Command::Sweep).unwrap();
+        assert_eq!(s.common.estimate.rhs_evals, 1000.0 * 700.0 * 200.0 * 4.0);
+    }
+
+    #[test]
+    fn an_override_that_is_too_large_names_the_override() {
+        let dir = std::env::temp_dir().join(format!("yawdyn-badinput-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path: PathBuf = dir.join("s.toml");
+        std::fs::write(
+            &path,
+            format!("{DUFFING}[sweep]\nrange = [0.2, 2.0]\npoints = 10\n"),
+        )
+        .unwrap();
+        let o = [Override::parse("sweep.points=100000000").unwrap()];
+        let e = load_with(&path, Command::Sweep, &o).unwrap_err();
+        let shown = e.to_string();
+        assert!(
+            shown.starts_with(&format!(
+                "{}: --set sweep.points=100000000: key `sweep.points`: ",
+                path.display()
+            )),
+            "{shown}"
+        );
+        assert!(shown.contains("the limit is 2.000 GiB"), "{shown}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn floats_in_messages_print_short() {
+        assert_eq!(Num(1e-300).to_string(), "1e-300");
+        assert_eq!(Num(-1e308).to_string(), "-1e308");
+        assert_eq!(Num(0.85).to_string(), "0.85");
+        assert_eq!(Num(1e15).to_string(), "1e15");
+        assert_eq!(Num(123456.5).to_string(), "123456.5");
+        assert_eq!(Num(0.0001).to_string(), "0.0001");
+        assert_eq!(Num(0.00001).to_string(), "1e-5");
+        assert_eq!(Num(f64::NAN).to_string(), "NaN");
+        let cases = [
+            (
+                format!(
+                    "{DUFFING}[forcing]\nomega = 1.0\n[integrator]\nmethod = \"dopri5\"\nrtol = -1e-300\n"
+                ),
+                Command::Simulate,
+                "integrator.rtol",
+                "-1e-300 is out of range: must be finite and > 0",
+            ),
+            (
+                DUFFING.replace("gamma = 0.05", "gamma = -1e-300"),
+                Command::Params,
+                "duffing.gamma",
+                "-1e-300 is out of range: must be finite and >= 0",
+            ),
+            (
+                format!("{DUFFING}[sweep]\nvalues = [1.0]\ntolerance = 1e300\n"),
+                Command::Sweep,
+                "sweep.tolerance",
+                "1e300 is out of range: must be >= 0 and < 1",
+            ),
+            (
+                trial("[trial]\ndt_s = 1e20\nstep_s = 0.1\n"),
+                Command::Trial,
+                "trial.dt_s",
+                "1e20 s exceeds max_time_s = 3600 s",
+            ),
+            (
+                format!("{DUFFING}[sweep]\nrange = [1e308, 2.0]\npoints = 3\n"),
+                Command::Sweep,
+                "sweep.range",
+                "1e308",
+            ),
+            (
+                format!("{DUFFING}[sweep]\nvalues = [1.0]\npoints = 1e308\n"),
+                Command::Sweep,
+                "sweep.points",
+                "floating point `1e308`",
+            ),
+        ];
+        for (text, command, key, needle) in cases {
+            let e = err(&text, command);
+            let shown = e.to_string();
+            assert!(e.position.is_some(), "{shown}");
+            assert!(shown.contains(&format!("key `{key}`")), "{shown}");
+            assert!(shown.contains(needle), "{shown}");
+            assert!(shown.len() < 400, "{shown}");
+        }
+    }
+
+    #[test]
+    fn duplicate_keys_name_the_key() {
+        let t = format!("{DUFFING}gamma = 0.06\n");
+        let e = err(&t, Command::Params);
+        assert_eq!(
+            e.to_string(),
+            "t.toml:7:1: key `duffing.gamma`: duplicate key (first given at line 2, column 1): \
+             give each key and table once"
+        );
+        let t = format!("{DUFFING}[forcing]\nomega = 1.0\n[duffing]\n");
+        let e = err(&t, Command::Params);
+        assert_eq!(e.key.as_deref(), Some("duffing"), "{e}");
+        assert!(e.to_string().starts_with("t.toml:9:2: "), "{e}");
+        assert!(e.message.contains("first given at line 1, column 2"), "{e}");
+    }
+}

@@ -88,6 +88,8 @@ pub struct TrialSpec {
     pub step: f64,
     /// Outline interval, seconds.
     pub outline_every_s: f64,
+    /// Seconds per prime time unit (L/U), to convert the prime times back.
+    pub time_unit_s: f64,
 }
 
 /// Validated `[compare]`.
@@ -368,6 +370,7 @@ pub(super) fn trial_spec(
         zigzags,
         step: step_s / time_unit_s,
         outline_every_s: outline,
+        time_unit_s,
     })
 }
 

@@ -405,6 +405,11 @@ fn trial_figures(trial: &super::TrialSpec) -> Breakdown {
     let rows = runs * ((t.max_time / t.dt).ceil() + 2.0);
     let steps = runs * (t.max_time / trial.step).ceil();
     let row = 8.0 * FIELD_BYTES;
+    let long = t.max_time * trial.time_unit_s / 3600.0;
+    let rows_key = blame(&[
+        (&["trial", "max_time_s"], long),
+        (&["trial", "dt_s"], 1.0 / (t.dt * trial.time_unit_s)),
+    ]);
     let how = format!(
         "{} rows ({} trials x (max_time_s / dt_s + 2))",
         Num(rows),
@@ -413,7 +418,10 @@ fn trial_figures(trial: &super::TrialSpec) -> Breakdown {
     Breakdown {
         work: Figure {
             amount: steps * 4.0,
-            key: vec!["trial", "max_time_s"],
+            key: blame(&[
+                (&["trial", "max_time_s"], long),
+                (&["trial", "step_s"], 0.1 / (trial.step * trial.time_unit_s)),
+            ]),
             how: format!(
                 "{} RK4 steps ({} trials x max_time_s / step_s) x 4 evaluations",
                 Num(steps),
@@ -423,12 +431,12 @@ fn trial_figures(trial: &super::TrialSpec) -> Breakdown {
         memory: Figure {
             // A track point (8 floats) twice and its CSV text.
             amount: rows * (128.0 + row),
-            key: vec!["trial", "max_time_s"],
+            key: rows_key.clone(),
             how: format!("{how}, about {} bytes each", 128.0 + row),
         },
         output: Figure {
             amount: rows * row,
-            key: vec!["trial", "max_time_s"],
+            key: rows_key,
             how: format!("{how} in the trial CSVs"),
         },
     }

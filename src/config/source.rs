@@ -252,8 +252,11 @@ impl Source {
         toml::from_str(text).map_err(|e| {
             let message = e.message().trim();
             let at = e.span().map(|s| s.start);
+            // A type or range error of serde names the key it is at.
+            let key = at.map(|a| key_at(text, a)).unwrap_or_default();
             let error = ConfigError {
                 position: at.map(|a| self.line_col(a)),
+                key: (!key.is_empty()).then(|| key.join(".")),
                 ..ConfigError::file(&self.path, message)
             };
             // toml says "duplicate key" without the key or the first definition.
