@@ -42,6 +42,10 @@ pub struct Cli {
         allow_hyphen_values = true
     )]
     pub set: Vec<String>,
+    /// Run even when the run's estimated work, memory or output is above the documented
+    /// limits (config::MAX_RHS_EVALS, MAX_MEMORY_BYTES, MAX_OUTPUT_BYTES).
+    #[arg(long, global = true)]
+    pub force: bool,
     /// The subcommand.
     #[command(subcommand)]
     pub command: Command,

@@ -88,6 +88,9 @@ fn chain(e: &anyhow::Error) -> String {
 /// The `--set` overrides of this process, parsed once in [`run`].
 static OVERRIDES: std::sync::OnceLock<Vec<yawdyn::config::Override>> = std::sync::OnceLock::new();
 
+/// `--force`: run above the estimated-size limits.
+static FORCE: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
 /// Loads `path` for `command` with this process's `--set` overrides: the one way every
 /// subcommand reads its config.
 pub fn load_config(
@@ -95,7 +98,10 @@ pub fn load_config(
     command: yawdyn::config::Command,
 ) -> Result<yawdyn::config::Spec, Failure> {
     let overrides = OVERRIDES.get().map_or(&[][..], Vec::as_slice);
-    yawdyn::config::load_with(path, command, overrides).map_err(input)
+    let options = yawdyn::config::LoadOptions {
+        force: FORCE.load(std::sync::atomic::Ordering::Relaxed),
+    };
+    yawdyn::config::load_with_options(path, command, overrides, options).map_err(input)
 }
 
 fn run(cli: args::Cli) -> Result<(), Failure> {
@@ -106,6 +112,7 @@ fn run(cli: args::Cli) -> Result<(), Failure> {
             yawdyn::config::Override::parse(s).map_err(|e| input(anyhow::anyhow!("--set {e}")))
         })
         .collect::<Result<Vec<_>, _>>()?;
+    FORCE.store(cli.force, std::sync::atomic::Ordering::Relaxed);
     OVERRIDES
         .set(overrides)
         .expect("the overrides are set once, before any config is loaded");
