@@ -326,3 +326,68 @@ fn set_overrides_a_key_for_every_config_command() {
     assert_ne!(b["nomoto"]["T1"], s["nomoto"]["T1"], "{set}");
     assert_ne!(b["duffing"]["F"], s["duffing"]["F"], "{set}");
 }
+
+#[test]
+fn json_summary_lists_the_files_written_and_set_is_recorded() {
+    let dir = tempfile::tempdir().unwrap();
+    for (cmd, cfg, sets) in [
+        (
+            "sweep",
+            "configs/paper/fig6b.toml",
+            &[
+                "sweep.points=4",
+                "sweep.transient_periods=50",
+                "sweep.record_periods=40",
+            ][..],
+        ),
+        (
+            "simulate",
+            "configs/paper/fig5bcd.toml",
+            &["time.transient_periods=20", "time.record_periods=10"][..],
+        ),
+    ] {
+        let out = dir.path().join(cmd);
+        let mut c = yawdyn();
+        c.args([cmd, repo(cfg).to_str().unwrap(), "--json", "-q", "-o"])
+            .arg(&out);
+        for s in sets {
+            c.args(["--set", s]);
+        }
+        let o = c.output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let stdout = String::from_utf8(o.stdout).unwrap();
+        assert_eq!(stdout.lines().count(), 1, "{stdout}");
+        let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+        assert_eq!(v["command"], cmd);
+        assert_eq!(v["out"], out.display().to_string());
+        let files: Vec<&str> = v["files"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|f| f.as_str().unwrap())
+            .collect();
+        assert!(files.contains(&"run.toml"), "{files:?}");
+        assert!(files.iter().any(|f| f.ends_with(".csv")), "{files:?}");
+        for f in &files {
+            assert!(out.join(f).is_file(), "{f} listed but missing");
+        }
+        assert!(v["record"]["producer"].is_object(), "{v}");
+        assert!(
+            v["record"].get("config").is_none(),
+            "config texts left in: {v}"
+        );
+        assert!(v["wall_s"].as_f64().unwrap() >= 0.0);
+        // The overrides are recorded with the config text.
+        let rt: toml::Table = std::fs::read_to_string(out.join("run.toml"))
+            .unwrap()
+            .parse()
+            .unwrap();
+        let recorded: Vec<&str> = rt["config"]["overrides"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|s| s.as_str().unwrap())
+            .collect();
+        assert_eq!(recorded, sets);
+    }
+}

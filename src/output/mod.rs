@@ -235,6 +235,48 @@ where
     w.into_inner().unwrap_or_default()
 }
 
+/// The `--json` summary of a finished run: one JSON object with `command`, `config` (the
+/// path as given), `out` (the output folder, `null` when the command writes none), `files`
+/// (the regular files in it, sorted by name), `wall_s` and `record` (the folder's `run.toml`
+/// as JSON, without its `[config]` table of file texts; `null` when there is none).
+pub fn json_summary(
+    command: &str,
+    config: Option<&Path>,
+    out: Option<&Path>,
+    wall_s: f64,
+) -> Result<serde_json::Value, OutputError> {
+    let mut files = Vec::new();
+    let mut record = serde_json::Value::Null;
+    if let Some(dir) = out {
+        for e in std::fs::read_dir(dir).map_err(|e| OutputError::io(dir, e))? {
+            let e = e.map_err(|e| OutputError::io(dir, e))?;
+            if e.file_type()
+                .map_err(|err| OutputError::io(&e.path(), err))?
+                .is_file()
+            {
+                files.push(e.file_name().to_string_lossy().into_owned());
+            }
+        }
+        files.sort();
+        let rt = dir.join("run.toml");
+        if rt.is_file() {
+            let text = std::fs::read_to_string(&rt).map_err(|e| OutputError::io(&rt, e))?;
+            if let Ok(mut t) = text.parse::<toml::Table>() {
+                t.remove("config");
+                record = serde_json::to_value(t).unwrap_or(serde_json::Value::Null);
+            }
+        }
+    }
+    Ok(serde_json::json!({
+        "command": command,
+        "config": config.map(|p| p.display().to_string()),
+        "out": out.map(|p| p.display().to_string()),
+        "files": files,
+        "wall_s": wall_s,
+        "record": record,
+    }))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -56,11 +56,19 @@ pub struct ConfigText {
     /// The ship file's text.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub ship_text: Option<String>,
+    /// The `--set KEY=VALUE` overrides applied to the config (and the ship file), in order.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub overrides: Vec<String>,
 }
 
 impl ConfigText {
-    /// The config text and, when given, the ship file (read again here).
-    pub fn new(text: &str, ship_file: Option<&Path>) -> Result<Self, OutputError> {
+    /// The config text, the overrides applied to it, and, when given, the ship file (read
+    /// again here; the overrides say what was changed in it).
+    pub fn new(
+        text: &str,
+        overrides: &[String],
+        ship_file: Option<&Path>,
+    ) -> Result<Self, OutputError> {
         let ship_text = match ship_file {
             Some(f) => Some(std::fs::read_to_string(f).map_err(|e| OutputError::io(f, e))?),
             None => None,
@@ -69,6 +77,7 @@ impl ConfigText {
             text: text.to_string(),
             ship_file: ship_file.map(|f| f.display().to_string()),
             ship_text,
+            overrides: overrides.to_vec(),
         })
     }
 }
@@ -182,7 +191,7 @@ mod tests {
                 totals: Totals { points: 3 },
                 folds: vec![Totals { points: 1 }],
             },
-            config: ConfigText::new("[sweep]\n", Some(&ship)).unwrap(),
+            config: ConfigText::new("[sweep]\n", &["sweep.points=3".into()], Some(&ship)).unwrap(),
             machine: Machine::here(0.25, Some("avx2x4")),
         };
         rec.write(dir.path()).unwrap();
@@ -194,8 +203,9 @@ mod tests {
             assert!(v.contains_key(k), "no [{k}] in\n{text}");
         }
         assert_eq!(v["config"]["ship_text"].as_str(), Some("m = 1.0\n"));
+        assert_eq!(v["config"]["overrides"][0].as_str(), Some("sweep.points=3"));
         assert_eq!(v["machine"]["kernel"].as_str(), Some("avx2x4"));
         assert!(v["machine"]["threads"].as_integer().unwrap() >= 1);
-        assert!(ConfigText::new("", Some(&dir.path().join("missing"))).is_err());
+        assert!(ConfigText::new("", &[], Some(&dir.path().join("missing"))).is_err());
     }
 }

@@ -46,6 +46,11 @@ pub struct Cli {
     /// limits (config::MAX_RHS_EVALS, MAX_MEMORY_BYTES, MAX_OUTPUT_BYTES).
     #[arg(long, global = true)]
     pub force: bool,
+    /// Print the run's summary as one line of JSON on stdout (command, config, output folder,
+    /// the files in it, wall time, the run record without the config texts) and nothing else
+    /// there; `params` prints the parameter chain as JSON. Schema: docs/outputs.md.
+    #[arg(long, global = true)]
+    pub json: bool,
     /// The subcommand.
     #[command(subcommand)]
     pub command: Command,
@@ -80,6 +85,37 @@ pub enum Command {
     Completions(crate::cmd_completions::CompletionsArgs),
     /// Print the man page yawdyn.1 on stdout, or write all pages into a directory (--out).
     Man(crate::cmd_man::ManArgs),
+}
+
+impl Command {
+    /// The subcommand's name.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Command::Params(_) => "params",
+            Command::Simulate(_) => "simulate",
+            Command::Turn(_) => "turn",
+            Command::Trial(_) => "trial",
+            Command::Compare(_) => "compare",
+            Command::Hbm(_) => "hbm",
+            Command::Sweep(_) => "sweep",
+            Command::Completions(_) => "completions",
+            Command::Man(_) => "man",
+        }
+    }
+
+    /// The config file the subcommand reads, if any.
+    pub fn config(&self) -> Option<&std::path::Path> {
+        Some(match self {
+            Command::Params(a) => &a.config,
+            Command::Simulate(a) => &a.config,
+            Command::Turn(a) => &a.config,
+            Command::Trial(a) => &a.config,
+            Command::Compare(a) => &a.config,
+            Command::Hbm(a) => &a.config,
+            Command::Sweep(a) => &a.config,
+            Command::Completions(_) | Command::Man(_) => return None,
+        })
+    }
 }
 
 /// The command-line definition: the derive above plus the conventions every subcommand shares,
@@ -126,9 +162,6 @@ pub fn parse() -> Result<Cli, clap::Error> {
 pub struct ParamsArgs {
     /// A run config (with [ship] or [duffing]) or a ship file (configs/ships/*.toml).
     pub config: PathBuf,
-    /// Print JSON instead of text.
-    #[arg(long)]
-    pub json: bool,
     /// For a ship file: the autopilot's kp (default 1.9, the paper's).
     #[arg(long)]
     pub kp: Option<f64>,

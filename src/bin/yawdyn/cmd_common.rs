@@ -23,10 +23,19 @@ pub fn out_dir(
         .or(configured)
         .map(Path::to_path_buf)
         .unwrap_or_else(|| output::default_dir(config_path, config_text, command));
+    *WRITTEN.lock().unwrap_or_else(|e| e.into_inner()) = Some(dir.clone());
     if output::prepare_dir(&dir).map_err(input)? {
         *CREATED.lock().unwrap_or_else(|e| e.into_inner()) = Some(dir.clone());
     }
     Ok(dir)
+}
+
+/// The output directory of this run, once [`out_dir`] has chosen it (for `--json`).
+static WRITTEN: std::sync::Mutex<Option<PathBuf>> = std::sync::Mutex::new(None);
+
+/// The output directory of this run, if it has one.
+pub fn written_dir() -> Option<PathBuf> {
+    WRITTEN.lock().unwrap_or_else(|e| e.into_inner()).clone()
 }
 
 /// After bad input found during the work: removes the output directory this run created, if

@@ -67,8 +67,12 @@ pub fn run(a: &CompareArgs) -> Result<(), Failure> {
         T3Convention::Corrected => T3Convention::Paper,
     };
     let h = period / cs.steps_per_period as f64;
-    let config_text =
-        ConfigText::new(&common.source.text, ship.ship_file.as_deref()).map_err(input)?;
+    let config_text = ConfigText::new(
+        &common.source.text,
+        &crate::override_texts(),
+        ship.ship_file.as_deref(),
+    )
+    .map_err(input)?;
     let dir = out_dir(
         a.out.as_deref(),
         common.output_dir.as_deref(),

@@ -51,7 +51,8 @@ pub fn run(a: &HbmArgs) -> Result<(), Failure> {
         Some(p) => Some(read_summary(p).map_err(input)?),
         None => None,
     };
-    let config_text = ConfigText::new(&common.source.text, None).map_err(input)?;
+    let config_text =
+        ConfigText::new(&common.source.text, &crate::override_texts(), None).map_err(input)?;
     let dir = out_dir(
         a.out.as_deref(),
         common.output_dir.as_deref(),

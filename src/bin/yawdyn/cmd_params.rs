@@ -86,7 +86,7 @@ pub fn run(a: &ParamsArgs) -> Result<(), Failure> {
             }
         }
     };
-    if a.json {
+    if crate::json() {
         println!("{}", to_json(&title, ship_run.as_ref(), &duffing));
     } else {
         print!("{}", to_text(&title, ship_run.as_ref(), &duffing));

@@ -47,7 +47,12 @@ pub fn run(a: &SweepArgs) -> Result<(), Failure> {
         }
     }
     let ship_file = spec.model.ship().and_then(|s| s.ship_file.clone());
-    let config_text = ConfigText::new(&common.source.text, ship_file.as_deref()).map_err(input)?;
+    let config_text = ConfigText::new(
+        &common.source.text,
+        &crate::override_texts(),
+        ship_file.as_deref(),
+    )
+    .map_err(input)?;
     let dir = out_dir(
         a.out.as_deref(),
         common.output_dir.as_deref(),

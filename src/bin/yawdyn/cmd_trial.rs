@@ -112,8 +112,12 @@ pub fn run(a: &TrialArgs) -> Result<(), Failure> {
         trial,
     };
     let plant = spec.plant()?;
-    let config_text =
-        ConfigText::new(&spec.common.source.text, spec.ship.ship_file.as_deref()).map_err(input)?;
+    let config_text = ConfigText::new(
+        &spec.common.source.text,
+        &crate::override_texts(),
+        spec.ship.ship_file.as_deref(),
+    )
+    .map_err(input)?;
     let dir = out_dir(
         a.out.as_deref(),
         spec.common.output_dir.as_deref(),

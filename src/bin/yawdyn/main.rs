@@ -88,6 +88,22 @@ fn chain(e: &anyhow::Error) -> String {
 /// The `--set` overrides of this process, parsed once in [`run`].
 static OVERRIDES: std::sync::OnceLock<Vec<yawdyn::config::Override>> = std::sync::OnceLock::new();
 
+/// The `--set` arguments as given, for the run record.
+pub fn override_texts() -> Vec<String> {
+    OVERRIDES
+        .get()
+        .map(|o| o.iter().map(|o| o.text.clone()).collect())
+        .unwrap_or_default()
+}
+
+/// `--json`: the summary as one line of JSON on stdout, nothing else there.
+pub static JSON: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Whether `--json` was given.
+pub fn json() -> bool {
+    JSON.load(std::sync::atomic::Ordering::Relaxed)
+}
+
 /// `--force`: run above the estimated-size limits.
 static FORCE: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
 
@@ -113,18 +129,33 @@ fn run(cli: args::Cli) -> Result<(), Failure> {
         })
         .collect::<Result<Vec<_>, _>>()?;
     FORCE.store(cli.force, std::sync::atomic::Ordering::Relaxed);
+    JSON.store(cli.json, std::sync::atomic::Ordering::Relaxed);
+    let t0 = std::time::Instant::now();
+    let name = cli.command.name();
     OVERRIDES
         .set(overrides)
         .expect("the overrides are set once, before any config is loaded");
+    let config = cli.command.config().map(std::path::Path::to_path_buf);
     match cli.command {
-        args::Command::Params(a) => cmd_params::run(&a),
+        args::Command::Params(a) => return cmd_params::run(&a),
         args::Command::Simulate(a) => cmd_simulate::run(&a),
         args::Command::Turn(a) => cmd_turn::run(&a),
         args::Command::Trial(a) => cmd_trial::run(&a),
         args::Command::Compare(a) => cmd_compare::run(&a),
         args::Command::Hbm(a) => cmd_hbm::run(&a),
         args::Command::Sweep(a) => cmd_sweep::run(&a),
-        args::Command::Completions(a) => cmd_completions::run(&a),
-        args::Command::Man(a) => cmd_man::run(&a),
+        args::Command::Completions(a) => return cmd_completions::run(&a),
+        args::Command::Man(a) => return cmd_man::run(&a),
+    }?;
+    if json() {
+        let out = cmd_common::written_dir();
+        let summary = yawdyn::output::json_summary(
+            name,
+            config.as_deref(),
+            out.as_deref(),
+            t0.elapsed().as_secs_f64(),
+        )?;
+        write_stdout(format!("{summary}\n").as_bytes())?;
     }
+    Ok(())
 }
