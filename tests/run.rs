@@ -654,3 +654,83 @@ mod refused_at_load {
         assert!(e.message.contains("first given at line 1, column 2"), "{e}");
     }
 }
+
+// ---------------------------------------------------------------------------------------------
+// `--set` round trip: every key of every shipped config, set to its own value, changes nothing.
+
+mod set_round_trip {
+    use std::path::{Path, PathBuf};
+    use yawdyn::config::{Command, Override, load_with};
+
+    fn leaves(prefix: &str, t: &toml::Table, out: &mut Vec<(String, toml::Value)>) {
+        for (k, v) in t {
+            let key = if prefix.is_empty() {
+                k.clone()
+            } else {
+                format!("{prefix}.{k}")
+            };
+            match v {
+                toml::Value::Table(inner) => leaves(&key, inner, out),
+                other => out.push((key, other.clone())),
+            }
+        }
+    }
+
+    fn value_text(v: &toml::Value) -> String {
+        let mut t = toml::Table::new();
+        t.insert("v".into(), v.clone());
+        toml::to_string(&t)
+            .unwrap()
+            .trim()
+            .trim_start_matches("v = ")
+            .to_string()
+    }
+
+    #[test]
+    fn every_key_of_every_shipped_config() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs");
+        let mut checked = 0;
+        for (dir, commands) in [
+            (
+                "paper",
+                &[
+                    Command::Params,
+                    Command::Simulate,
+                    Command::Sweep,
+                    Command::Hbm,
+                ][..],
+            ),
+            (
+                "abkowitz",
+                &[Command::Turn, Command::Trial, Command::Compare][..],
+            ),
+        ] {
+            let mut files: Vec<PathBuf> = std::fs::read_dir(root.join(dir))
+                .unwrap()
+                .map(|e| e.unwrap().path())
+                .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+                .collect();
+            files.sort();
+            for f in files {
+                let text = std::fs::read_to_string(&f).unwrap();
+                let table: toml::Table = text.parse().unwrap();
+                let mut keys = Vec::new();
+                leaves("", &table, &mut keys);
+                for &cmd in commands {
+                    let Ok(base) = load_with(&f, cmd, &[]) else {
+                        continue;
+                    };
+                    for (k, v) in &keys {
+                        let arg = format!("{k}={}", value_text(v));
+                        let o = Override::parse(&arg).unwrap();
+                        let set = load_with(&f, cmd, &[o])
+                            .unwrap_or_else(|e| panic!("{} {arg}: {e}", f.display()));
+                        assert_eq!(set.task, base.task, "{} --set {arg}", f.display());
+                        checked += 1;
+                    }
+                }
+            }
+        }
+        assert!(checked > 100, "{checked} keys checked");
+    }
+}
