@@ -391,3 +391,80 @@ fn json_summary_lists_the_files_written_and_set_is_recorded() {
         assert_eq!(recorded, sets);
     }
 }
+
+#[test]
+fn from_sweep_reruns_one_point_with_its_parameters_and_state() {
+    let dir = tempfile::tempdir().unwrap();
+    let sweep = dir.path().join("sweep");
+    let cfg = repo("configs/paper/fig6b.toml");
+    // The sweep's own transient (500 periods): the sweep's SIMD kernel and simulate's RK4
+    // differ in rounding, which a stable orbit damps to below 1e-12 over it.
+    let sets = ["sweep.points=4", "sweep.record_periods=40"];
+    let mut c = yawdyn();
+    c.args(["sweep", cfg.to_str().unwrap(), "-q", "-o"])
+        .arg(&sweep);
+    for s in sets {
+        c.args(["--set", s]);
+    }
+    assert!(c.output().unwrap().status.success());
+    let sim = dir.path().join("sim");
+    let o = yawdyn()
+        .args([
+            "simulate",
+            cfg.to_str().unwrap(),
+            "-q",
+            "--point",
+            "3",
+            "--from-sweep",
+        ])
+        .arg(&sweep)
+        .arg("-o")
+        .arg(&sim)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let rows = |p: &Path| -> Vec<Vec<String>> {
+        let text = std::fs::read_to_string(p).unwrap();
+        text.lines()
+            .skip(1)
+            .map(|l| l.split(',').map(String::from).collect())
+            .collect()
+    };
+    // poincare.csv: param,direction,n,t,y,ydot. The last grid point is Omega = 2.
+    let from_sweep: Vec<Vec<String>> = rows(&sweep.join("poincare.csv"))
+        .into_iter()
+        .filter(|r| r[0] == "2.0")
+        .collect();
+    let simulated = rows(&sim.join("poincare.csv"));
+    assert_eq!(from_sweep.len(), 40);
+    let mut compared = 0;
+    for a in &from_sweep {
+        let b = simulated.iter().find(|b| b[2] == a[2]).expect("same n");
+        for k in [4, 5] {
+            let (x, y): (f64, f64) = (a[k].parse().unwrap(), b[k].parse().unwrap());
+            assert!(
+                (x - y).abs() <= 1e-12 * x.abs().max(1.0),
+                "n = {}: {x} vs {y}",
+                a[2]
+            );
+        }
+        compared += 1;
+    }
+    assert_eq!(compared, 40);
+    // A point outside the grid, and a follow-mode sweep: exit 2.
+    let o = yawdyn()
+        .args([
+            "simulate",
+            cfg.to_str().unwrap(),
+            "--point",
+            "9",
+            "--from-sweep",
+        ])
+        .arg(&sweep)
+        .arg("-o")
+        .arg(dir.path().join("x"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("out of range"));
+}

@@ -184,6 +184,13 @@ pub struct SimulateArgs {
     /// Print nothing but errors.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Run one point of a finished sweep: DIR is the sweep's output folder (its run.toml gives
+    /// the swept parameter, the grid, the time span and the initial state); with --point.
+    #[arg(long, value_name = "DIR", requires = "point")]
+    pub from_sweep: Option<PathBuf>,
+    /// With --from-sweep: the point's index in the sweep's grid (0-based, as in summary.csv).
+    #[arg(long, value_name = "N", requires = "from_sweep")]
+    pub point: Option<usize>,
 }
 
 #[cfg(test)]

@@ -14,7 +14,11 @@ use yawdyn::output::simulate::{Dimensional, Resolved, Results, write_tables};
 use yawdyn::run::simulate::{self, SimulateError, equation_name};
 
 pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
-    let loaded = crate::load_config(&a.config, config::Command::Simulate)?;
+    let extra = match (&a.from_sweep, a.point) {
+        (Some(dir), Some(n)) => from_sweep(dir, n)?,
+        _ => Vec::new(),
+    };
+    let loaded = crate::load_config_with(&a.config, config::Command::Simulate, &extra)?;
     let Task::Simulate { run: spec, omega } = &loaded.task else {
         unreachable!("a config loaded for simulate has a simulate task")
     };
@@ -118,4 +122,96 @@ pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
         );
     }
     Ok(())
+}
+
+/// The overrides that make a run config's `simulate` integrate point `n` of the sweep in `dir`:
+/// the swept parameter at its grid value (by index, as the sweep computed it), the sweep's time
+/// span and initial state. Only independent sweeps: a follow-mode point starts from its
+/// neighbour's final state, which the sweep does not record.
+fn from_sweep(dir: &std::path::Path, n: usize) -> Result<Vec<config::Override>, Failure> {
+    use yawdyn::sweep::{Grid, SweepParameter};
+    let bad = |m: String| input(anyhow::anyhow!("--from-sweep {}: {m}", dir.display()));
+    let path = dir.join("run.toml");
+    let text = std::fs::read_to_string(&path)
+        .map_err(|e| bad(format!("cannot read {}: {e}", path.display())))?;
+    let rec: toml::Table = text
+        .parse()
+        .map_err(|e| bad(format!("{} is not a run record: {e}", path.display())))?;
+    let command = rec
+        .get("producer")
+        .and_then(|p| p.get("command"))
+        .and_then(|c| c.as_str());
+    let r = rec
+        .get("resolved")
+        .and_then(|r| r.as_table())
+        .filter(|_| command == Some("sweep"))
+        .ok_or_else(|| bad("not the output folder of `yawdyn sweep`".into()))?;
+    let mode = r.get("mode").and_then(|m| m.as_str()).unwrap_or("");
+    if mode != "independent" {
+        return Err(bad(format!(
+            "the sweep ran in mode \"{mode}\": a follow-mode point starts from its neighbour's \
+             final state, which is not recorded; rerun the point from an independent sweep"
+        )));
+    }
+    let grid = match (r.get("range").and_then(|v| v.as_array()), r.get("values")) {
+        (Some(range), _) => {
+            let x = |i: usize| range.get(i).and_then(|v| v.as_float());
+            let points = r.get("points").and_then(|v| v.as_integer()).unwrap_or(0);
+            Grid::range(
+                x(0).unwrap_or(f64::NAN),
+                x(1).unwrap_or(f64::NAN),
+                points.max(0) as usize,
+            )
+            .map_err(|e| bad(e.to_string()))?
+        }
+        (None, Some(toml::Value::Array(v))) => {
+            Grid::list(v.iter().filter_map(|x| x.as_float()).collect())
+                .map_err(|e| bad(e.to_string()))?
+        }
+        _ => return Err(bad("run.toml has no grid (range or values)".into())),
+    };
+    if n >= grid.len() {
+        return Err(bad(format!(
+            "--point {n} is out of range: the sweep has points 0..={}",
+            grid.len() - 1
+        )));
+    }
+    let name = r.get("parameter").and_then(|p| p.as_str()).unwrap_or("");
+    let parameter: SweepParameter = name.parse().map_err(|e| bad(format!("{e}")))?;
+    let ship = r.get("model").and_then(|m| m.as_str()) == Some("ship");
+    let key = match parameter {
+        SweepParameter::Omega => "forcing.omega",
+        SweepParameter::Forcing if ship => "wave.F",
+        SweepParameter::Forcing => "duffing.F",
+        SweepParameter::Gamma => "duffing.gamma",
+        SweepParameter::Alpha1 => "duffing.alpha1",
+        SweepParameter::Alpha2 => "duffing.alpha2",
+        SweepParameter::Delta => "duffing.delta",
+        SweepParameter::Kp => "autopilot.kp",
+        SweepParameter::Kd => "autopilot.kd",
+        SweepParameter::WaveAmplitude => "wave.f",
+        SweepParameter::WaveHeight => "wave.wave_height_m",
+    };
+    let initial = r.get("initial").and_then(|v| v.as_array());
+    let y0 = |i: usize| initial.and_then(|a| a.get(i)).and_then(|v| v.as_float());
+    let mut sets: Vec<(String, toml::Value)> =
+        vec![(key.into(), toml::Value::Float(grid.value(n)))];
+    for k in ["transient_periods", "record_periods"] {
+        if let Some(v) = r.get(k).and_then(|v| v.as_integer()) {
+            sets.push((format!("time.{k}"), toml::Value::Integer(v)));
+        }
+    }
+    for (i, k) in ["y", "ydot"].into_iter().enumerate() {
+        if let Some(v) = y0(i) {
+            sets.push((format!("initial.{k}"), toml::Value::Float(v)));
+        }
+    }
+    Ok(sets
+        .into_iter()
+        .map(|(k, v)| config::Override {
+            text: format!("{k}={v}"),
+            key: k.split('.').map(String::from).collect(),
+            value: v,
+        })
+        .collect())
 }

@@ -113,7 +113,18 @@ pub fn load_config(
     path: &std::path::Path,
     command: yawdyn::config::Command,
 ) -> Result<yawdyn::config::Spec, Failure> {
-    let overrides = OVERRIDES.get().map_or(&[][..], Vec::as_slice);
+    load_config_with(path, command, &[])
+}
+
+/// [`load_config`] with `extra` overrides applied after the command line's.
+pub fn load_config_with(
+    path: &std::path::Path,
+    command: yawdyn::config::Command,
+    extra: &[yawdyn::config::Override],
+) -> Result<yawdyn::config::Spec, Failure> {
+    let mut overrides = OVERRIDES.get().cloned().unwrap_or_default();
+    overrides.extend_from_slice(extra);
+    let overrides = &overrides;
     let options = yawdyn::config::LoadOptions {
         force: FORCE.load(std::sync::atomic::Ordering::Relaxed),
     };
