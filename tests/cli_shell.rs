@@ -133,9 +133,12 @@ fn man_pages_into_a_directory_with_short_o() {
 
 #[test]
 fn a_closed_pipe_is_not_an_error() {
+    use assert_cmd::cargo::CommandCargoExt;
     use std::io::Read;
     use std::process::Stdio;
-    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_yawdyn"))
+    // cargo_bin honours the target runner (qemu-aarch64 in .ci/aarch64).
+    let mut child = std::process::Command::cargo_bin("yawdyn")
+        .unwrap()
         .args(["completions", "zsh"])
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
@@ -151,16 +154,6 @@ fn a_closed_pipe_is_not_an_error() {
         .unwrap();
     let status = child.wait().unwrap();
     assert!(err.is_empty(), "{err}");
-    // Under qemu user-mode emulation (.ci/aarch64) the emulator may deliver SIGPIPE to the
-    // process although Rust ignores it at startup; natively the write fails with EPIPE and
-    // yawdyn exits 0.
-    #[cfg(all(unix, not(target_arch = "x86_64")))]
-    {
-        use std::os::unix::process::ExitStatusExt;
-        if status.signal() == Some(13) {
-            return;
-        }
-    }
     assert!(status.success(), "{status:?}");
 }
 
