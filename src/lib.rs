@@ -29,6 +29,7 @@ pub mod continuation;
 pub mod figures;
 pub mod hbm;
 pub mod integrate;
+pub mod lyapunov;
 pub mod models;
 pub mod output;
 pub mod run;

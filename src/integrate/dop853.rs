@@ -514,6 +514,11 @@ impl<const N: usize> Stepper<N> for Dop853<N> {
         }
     }
 
+    fn set_state(&mut self, x: &State<N>, dx: &State<N>) {
+        self.x = *x;
+        self.f = *dx;
+    }
+
     fn t(&self) -> f64 {
         self.t
     }

@@ -157,6 +157,12 @@ pub trait Stepper<const N: usize> {
     fn dense(&self, t: f64) -> State<N>;
     /// Step size the method will try next.
     fn h(&self) -> f64;
+    /// Replaces the current state by `x`, with `dx = f(t, x)`, at the current time, keeping the
+    /// step-size proposal and the controller's history, so that the run goes on as if it had
+    /// reached `x`. For changes of variables that leave the rest of the state alone, such as
+    /// re-orthonormalising the tangent vectors of [`crate::lyapunov`]. The last step's dense
+    /// output is no longer valid afterwards.
+    fn set_state(&mut self, x: &State<N>, dx: &State<N>);
     /// Work done since [`Stepper::init`].
     fn stats(&self) -> Stats;
 }

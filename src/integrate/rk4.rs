@@ -108,6 +108,11 @@ impl<const N: usize> Stepper<N> for Rk4<N> {
         Ok(())
     }
 
+    fn set_state(&mut self, x: &State<N>, dx: &State<N>) {
+        self.x = *x;
+        self.f = *dx;
+    }
+
     fn t(&self) -> f64 {
         self.t
     }

@@ -70,3 +70,10 @@ impl OdeSystem<2> for Duffing {
         self.rhs_with_cos(x, (self.omega * t).cos())
     }
 }
+
+impl crate::lyapunov::Linearised<2> for Duffing {
+    #[inline(always)]
+    fn jacobian(&self, _t: f64, x: &State<2>) -> nalgebra::Matrix2<f64> {
+        Duffing::jacobian(self, x)
+    }
+}

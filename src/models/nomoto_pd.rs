@@ -39,3 +39,11 @@ impl OdeSystem<2> for NomotoPd {
         self.rhs_with_cos(x, (self.omega_bar * t).cos())
     }
 }
+
+impl crate::lyapunov::Linearised<2> for NomotoPd {
+    /// The constant `[[0, 1], [−a13/a11, −a12/a11]]`.
+    #[inline(always)]
+    fn jacobian(&self, _t: f64, _x: &State<2>) -> nalgebra::Matrix2<f64> {
+        nalgebra::Matrix2::new(0.0, 1.0, -self.a13 / self.a11, -self.a12 / self.a11)
+    }
+}

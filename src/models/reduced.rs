@@ -47,3 +47,18 @@ impl OdeSystem<2> for ReducedYaw {
         self.rhs_with_cos(x, (self.omega_bar * t).cos())
     }
 }
+
+impl crate::lyapunov::Linearised<2> for ReducedYaw {
+    /// `∂f/∂[r, r']`: `[[0, 1], [−(a13 + 2 a14 r + 3 a15 r²)/a11, −a12/a11]]`.
+    #[inline(always)]
+    fn jacobian(&self, _t: f64, x: &State<2>) -> nalgebra::Matrix2<f64> {
+        let [a11, a12, a13, a14, a15, _] = self.a;
+        let r = x[0];
+        nalgebra::Matrix2::new(
+            0.0,
+            1.0,
+            -(a13 + r * (2.0 * a14 + 3.0 * a15 * r)) / a11,
+            -a12 / a11,
+        )
+    }
+}

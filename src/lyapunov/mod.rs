@@ -1,0 +1,415 @@
+//! Lyapunov exponents of the forced models by their variational equations (Benettin, Galgani,
+//! Giorgilli & Strelcyn 1980; Shimada & Nagashima 1979).
+//!
+//! A model `x' = f(t, x)` in `N` dimensions is integrated together with `N` tangent vectors,
+//! the columns of `Q`, under its linearisation `Q' = J(t, x) Q` ([`Variational`], an
+//! [`OdeSystem`] of `N (N + 1)` components, so that every method of [`crate::integrate`] runs
+//! it). The tangent vectors grow and turn towards the most expanding direction; to keep them
+//! finite and independent they are re-orthonormalised by a QR decomposition (modified
+//! Gram–Schmidt) `Q = Q' R` at fixed phases of the forcing, and `ln r_jj` is the stretching of
+//! the `j`-th direction over the interval. The exponents are the time averages
+//! `λ_j = (1/t) Σ ln r_jj` over the recorded window.
+//!
+//! # QR interval
+//! Re-orthonormalisation happens `qr_per_period` times per forcing period, at the end of the first
+//! step that ends at or after each of the equally spaced phases `k T / qr_per_period` (every
+//! period end is a step end, since the drivers stop there for the Poincaré points; between, the
+//! QR does not touch the step sequence, so the trajectory is the one the plain run takes).
+//! Between two QRs a tangent vector grows by at most `exp(‖J‖ τ)` and two of them separate in
+//! angle by at most `exp((λ1 − λ2) τ)`, `τ = T / qr_per_period`; for Eq 17 on the paper's
+//! range (`‖J‖ ≲ 15`, `(λ1 − λ2) T ≲ 10`) one QR per period keeps both far from overflow
+//! and from collapse (a loss of at most ~4 of 16 digits in the second vector), so the default
+//! is 1. A QR whose `r_jj` is zero, not finite or below `1e-8` of the column's norm before
+//! its projections were removed fails the run
+//! ([`LyapunovError::TangentCollapse`]), as does a tangent vector that is not finite
+//! ([`LyapunovError::TangentOverflow`]): raise `qr_per_period` then.
+//!
+//! # Diagnostics
+//! For Eq 17 the divergence of the flow is `tr J = −γ`, so `Σ λ_j = −γ` exactly; the sum is
+//! computed from the two `ln r_jj` independently, so `lambda_sum + gamma` measures the error
+//! of the tangent integration. The standard error of each exponent comes from `blocks` equal
+//! blocks of the recorded window: `s / sqrt(blocks)`, `s` the sample standard deviation of the
+//! block averages.
+
+use crate::integrate::{DriveOptions, IntegrationError, OdeSystem, State, Stats, Stepper};
+use nalgebra::SMatrix;
+
+/// A system with its Jacobian `∂f/∂x`.
+pub trait Linearised<const N: usize>: OdeSystem<N> {
+    /// `∂f/∂x` at `(t, x)`.
+    fn jacobian(&self, t: f64, x: &State<N>) -> SMatrix<f64, N, N>;
+}
+
+impl<const N: usize, T: Linearised<N> + ?Sized> Linearised<N> for &T {
+    #[inline(always)]
+    fn jacobian(&self, t: f64, x: &State<N>) -> SMatrix<f64, N, N> {
+        (**self).jacobian(t, x)
+    }
+}
+
+/// A system and its variational equations: the state is `[x; q_1; ...; q_N]` (`M = N (N + 1)`
+/// components), `x' = f(t, x)`, `q_j' = J(t, x) q_j`.
+#[derive(Debug, Clone, Copy)]
+pub struct Variational<S, const N: usize, const M: usize> {
+    sys: S,
+}
+
+impl<S: Linearised<N>, const N: usize, const M: usize> Variational<S, N, M> {
+    /// The variational system of `sys`. Panics unless `M = N (N + 1)` (a programming error,
+    /// caught by every test that builds one).
+    pub fn new(sys: S) -> Self {
+        assert_eq!(M, N * (N + 1), "Variational<N, M> needs M = N (N + 1)");
+        Self { sys }
+    }
+
+    /// The model.
+    pub fn system(&self) -> &S {
+        &self.sys
+    }
+
+    /// `[x; q_1; ...; q_N]` from the state and the tangent frame (columns).
+    pub fn pack(x: &State<N>, q: &SMatrix<f64, N, N>) -> State<M> {
+        let mut z = State::<M>::zeros();
+        for i in 0..N {
+            z[i] = x[i];
+        }
+        for j in 0..N {
+            for i in 0..N {
+                z[N + j * N + i] = q[(i, j)];
+            }
+        }
+        z
+    }
+
+    /// The state part of `z`.
+    pub fn state(z: &State<M>) -> State<N> {
+        State::<N>::from_fn(|i, _| z[i])
+    }
+
+    /// The tangent frame of `z` (columns `q_j`).
+    pub fn frame(z: &State<M>) -> SMatrix<f64, N, N> {
+        SMatrix::<f64, N, N>::from_fn(|i, j| z[N + j * N + i])
+    }
+}
+
+impl<S: Linearised<N>, const N: usize, const M: usize> OdeSystem<M> for Variational<S, N, M> {
+    #[inline]
+    fn rhs(&self, t: f64, z: &State<M>) -> State<M> {
+        let x = Self::state(z);
+        let f = self.sys.rhs(t, &x);
+        let jac = self.sys.jacobian(t, &x);
+        let mut out = State::<M>::zeros();
+        for i in 0..N {
+            out[i] = f[i];
+        }
+        for j in 0..N {
+            let base = N + j * N;
+            for i in 0..N {
+                let mut s = 0.0;
+                for k in 0..N {
+                    s += jac[(i, k)] * z[base + k];
+                }
+                out[base + i] = s;
+            }
+        }
+        out
+    }
+}
+
+/// Options of [`spectrum`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LyapunovOptions {
+    /// Re-orthonormalisations per forcing period (at least 1). Default 1.
+    pub qr_per_period: u32,
+    /// Blocks of the recorded window for the standard errors (at least 2). Default 10.
+    pub blocks: u32,
+}
+
+impl Default for LyapunovOptions {
+    fn default() -> Self {
+        Self {
+            qr_per_period: 1,
+            blocks: 10,
+        }
+    }
+}
+
+/// Smallest `r_jj / |v_j|` of a QR (`v_j` the column before its projections are removed)
+/// before the frame counts as collapsed: at least 8 of the 16 digits of that direction lost.
+pub const COLLAPSE: f64 = 1e-8;
+
+/// Why Lyapunov exponents could not be computed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum LyapunovError {
+    /// An option is out of range (checked before any work).
+    #[error("{0}")]
+    InvalidOption(String),
+    /// The trajectory's integration failed.
+    #[error(transparent)]
+    Integration(#[from] IntegrationError),
+    /// A tangent vector became infinite or NaN (a diverging linearisation).
+    #[error(
+        "tangent vectors overflowed at t = {t} (the trajectory's linearisation diverges); raise \
+         qr_per_period or check the model"
+    )]
+    TangentOverflow {
+        /// Time of the step.
+        t: f64,
+    },
+    /// Two tangent vectors became dependent (a QR diagonal below [`COLLAPSE`] relative).
+    #[error(
+        "tangent vectors collapsed at t = {t} (r_{j}{j} / |v_{j}| = {r:e}): raise qr_per_period \
+         so that the frame is re-orthonormalised more often"
+    )]
+    TangentCollapse {
+        /// Time of the QR.
+        t: f64,
+        /// Index (1-based) of the collapsed direction.
+        j: usize,
+        /// The diagonal entry relative to the column's norm.
+        r: f64,
+    },
+}
+
+/// The Lyapunov spectrum of one run, per unit of the model's time.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Spectrum<const N: usize> {
+    /// `λ_1 ≥ ... ≥ λ_N` as they come out of the QR (the order of the Gram–Schmidt columns,
+    /// which is descending once the frame has aligned; not re-sorted).
+    pub exponents: [f64; N],
+    /// Standard errors from block averages.
+    pub stderr: [f64; N],
+    /// The running estimates at every recorded period end: `(t, [λ_j])`, `t` in model time.
+    pub running: Vec<(f64, [f64; N])>,
+    /// Length of the averaging window (model time).
+    pub window: f64,
+    /// The trajectory's state at the end.
+    pub final_state: State<N>,
+    /// Work of the variational integration.
+    pub stats: Stats,
+}
+
+impl<const N: usize> Spectrum<N> {
+    /// `Σ λ_j`.
+    pub fn sum(&self) -> f64 {
+        self.exponents.iter().sum()
+    }
+}
+
+/// Checks the options against the recorded window; `record` periods are averaged over.
+pub fn validate(opts: &LyapunovOptions, record: u64) -> Result<(), LyapunovError> {
+    if opts.qr_per_period == 0 {
+        return Err(LyapunovError::InvalidOption(
+            "qr_per_period = 0: at least one re-orthonormalisation per forcing period is needed"
+                .into(),
+        ));
+    }
+    if opts.blocks < 2 {
+        return Err(LyapunovError::InvalidOption(format!(
+            "blocks = {}: at least 2 blocks are needed for a standard error",
+            opts.blocks
+        )));
+    }
+    if record < opts.blocks as u64 {
+        return Err(LyapunovError::InvalidOption(format!(
+            "record_periods = {record} is too short to estimate Lyapunov exponents: at least \
+             {} recorded periods (one per block) are needed",
+            opts.blocks
+        )));
+    }
+    Ok(())
+}
+
+/// Modified Gram–Schmidt of the columns of `q` in place; returns `ln r_jj`, or the index and
+/// relative size `r_jj / |v_j|` of the first collapsed one.
+pub fn orthonormalise<const N: usize>(
+    q: &mut SMatrix<f64, N, N>,
+) -> Result<[f64; N], (usize, f64)> {
+    let mut logs = [0.0; N];
+    for j in 0..N {
+        let mut before = 0.0;
+        for k in 0..N {
+            before += q[(k, j)] * q[(k, j)];
+        }
+        for i in 0..j {
+            let mut r = 0.0;
+            for k in 0..N {
+                r += q[(k, i)] * q[(k, j)];
+            }
+            for k in 0..N {
+                q[(k, j)] -= r * q[(k, i)];
+            }
+        }
+        let mut n2 = 0.0;
+        for k in 0..N {
+            n2 += q[(k, j)] * q[(k, j)];
+        }
+        let r = n2.sqrt();
+        if !(r.is_finite() && r > 0.0 && r > COLLAPSE * before.sqrt()) {
+            return Err((j + 1, r / before.sqrt()));
+        }
+        for k in 0..N {
+            q[(k, j)] /= r;
+        }
+        logs[j] = r.ln();
+    }
+    Ok(logs)
+}
+
+/// Averages of block sums: the exponents' standard errors from the per-period stretchings.
+struct Blocks<const N: usize> {
+    /// Per block: sums of `ln r_jj` and the periods in it.
+    sums: Vec<([f64; N], u64)>,
+    record: u64,
+}
+
+impl<const N: usize> Blocks<N> {
+    fn new(blocks: u32, record: u64) -> Self {
+        Self {
+            sums: vec![([0.0; N], 0); blocks as usize],
+            record,
+        }
+    }
+
+    /// Adds the stretching of recorded period `k` (0-based).
+    fn add(&mut self, k: u64, logs: &[f64; N]) {
+        let b = (k * self.sums.len() as u64 / self.record) as usize;
+        let (s, n) = &mut self.sums[b];
+        for j in 0..N {
+            s[j] += logs[j];
+        }
+        *n += 1;
+    }
+
+    /// Standard errors of the exponents, per unit time, for periods of length `period`.
+    fn stderr(&self, period: f64) -> [f64; N] {
+        let nb = self.sums.len() as f64;
+        let mut out = [0.0; N];
+        for (j, o) in out.iter_mut().enumerate() {
+            let vals = self.sums.iter().map(|(s, n)| s[j] / (*n as f64 * period));
+            let mean = vals.clone().sum::<f64>() / nb;
+            let var = vals.map(|v| (v - mean) * (v - mean)).sum::<f64>() / (nb - 1.0);
+            *o = (var / nb).sqrt();
+        }
+        out
+    }
+}
+
+/// The Lyapunov spectrum of `sys` from `x0` at `t = 0`: `transient` forcing periods of length
+/// `period` (the tangent frame aligns; nothing is averaged), then `record` periods averaged.
+/// `stepper` integrates the variational system (`M = N (N + 1)`); the driver stops it at every
+/// period end.
+#[allow(clippy::too_many_arguments)]
+pub fn spectrum<S, St, const N: usize, const M: usize>(
+    sys: &S,
+    stepper: &mut St,
+    x0: &State<N>,
+    period: f64,
+    transient: u64,
+    record: u64,
+    opts: &LyapunovOptions,
+    drive: &DriveOptions,
+) -> Result<Spectrum<N>, LyapunovError>
+where
+    S: Linearised<N>,
+    St: Stepper<M>,
+{
+    validate(opts, record)?;
+    if !(period.is_finite() && period > 0.0) {
+        return Err(LyapunovError::InvalidOption(format!(
+            "forcing period {period} must be finite and > 0"
+        )));
+    }
+    let var = Variational::<&S, N, M>::new(sys);
+    let z0 = Variational::<&S, N, M>::pack(x0, &SMatrix::identity());
+    check_state::<N, M>(0.0, &z0, drive.divergence_bound)?;
+    stepper.init(&var, 0.0, &z0);
+    let m = opts.qr_per_period as u64;
+    let total = transient + record;
+    let t_rec = transient as f64 * period;
+    let mut sums = [0.0; N];
+    let mut period_logs = [0.0; N];
+    let mut blocks = Blocks::<N>::new(opts.blocks, record);
+    let mut running = Vec::with_capacity(record as usize);
+    for n in 0..total {
+        let t_n = (n + 1) as f64 * period;
+        for q in 1..=m {
+            let t_q = n as f64 * period + q as f64 * period / m as f64;
+            let t_q = if q == m { t_n } else { t_q };
+            while stepper.t() < t_q {
+                let done = stepper.stats().accepted + stepper.stats().rejected;
+                if done >= drive.max_steps {
+                    return Err(IntegrationError::MaxStepsExceeded {
+                        t: stepper.t(),
+                        h: stepper.h(),
+                        max_steps: drive.max_steps,
+                    }
+                    .into());
+                }
+                stepper.step(&var, t_n)?;
+                check_state::<N, M>(stepper.t(), stepper.x(), drive.divergence_bound)?;
+            }
+            let t = stepper.t();
+            let z = *stepper.x();
+            let mut frame = Variational::<&S, N, M>::frame(&z);
+            let logs = orthonormalise(&mut frame)
+                .map_err(|(j, r)| LyapunovError::TangentCollapse { t, j, r })?;
+            let z_new = Variational::<&S, N, M>::pack(&Variational::<&S, N, M>::state(&z), &frame);
+            stepper.set_state(&z_new, &var.rhs(t, &z_new));
+            if n >= transient {
+                for j in 0..N {
+                    period_logs[j] += logs[j];
+                }
+            }
+        }
+        if n >= transient {
+            for j in 0..N {
+                sums[j] += period_logs[j];
+            }
+            blocks.add(n - transient, &period_logs);
+            period_logs = [0.0; N];
+            let span = stepper.t() - t_rec;
+            running.push((stepper.t(), sums.map(|s| s / span)));
+        }
+    }
+    let window = stepper.t() - t_rec;
+    let mut stats = stepper.stats();
+    // One right-hand side per QR (the derivative of the re-orthonormalised state).
+    stats.rhs_evals += total * m;
+    Ok(Spectrum {
+        exponents: sums.map(|s| s / window),
+        stderr: blocks.stderr(period),
+        running,
+        window,
+        final_state: Variational::<&S, N, M>::state(stepper.x()),
+        stats,
+    })
+}
+
+/// Divergence of the trajectory (as [`crate::integrate::integrate`] reports it) and overflow of
+/// the tangent frame.
+fn check_state<const N: usize, const M: usize>(
+    t: f64,
+    z: &State<M>,
+    bound: f64,
+) -> Result<(), LyapunovError> {
+    let mut norm = 0.0f64;
+    for i in 0..N {
+        let a = z[i].abs();
+        if a.is_nan() {
+            norm = a;
+            break;
+        }
+        norm = norm.max(a);
+    }
+    if !(norm.is_finite() && norm <= bound) {
+        return Err(IntegrationError::Diverged { t, norm, bound }.into());
+    }
+    if z.iter().skip(N).any(|v| !v.is_finite()) {
+        return Err(LyapunovError::TangentOverflow { t });
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests;
