@@ -10,6 +10,7 @@
 
 pub mod abkowitz;
 mod estimate;
+mod lyapunov;
 pub mod hbm;
 pub mod raw;
 pub mod sea_state;
@@ -265,13 +266,19 @@ fn validate(src: Source, command: Command, options: LoadOptions) -> Result<Spec,
         }
         C::Params => Task::Params(ParamsInput::Run(spec::run_spec(&src, &raw)?)),
         C::Simulate => {
-            let run = spec::run_spec(&src, &raw)?;
+            let mut run = spec::run_spec(&src, &raw)?;
             let omega = spec::require_omega(&src, &run)?;
+            let record = run.time.record_periods;
+            run.lyapunov =
+                lyapunov::lyapunov_spec(&src, &raw, true, record, &["time", "record_periods"])?;
             Task::Simulate { run, omega }
         }
         C::Sweep => {
-            let run = spec::run_spec(&src, &raw)?;
+            let mut run = spec::run_spec(&src, &raw)?;
             let sweep = sweep::sweep_spec(&src, &raw, &run)?;
+            let record = sweep.point.record_periods as u64;
+            run.lyapunov =
+                lyapunov::lyapunov_spec(&src, &raw, false, record, &["sweep", "record_periods"])?;
             Task::Sweep { run, sweep }
         }
         C::Hbm => {

@@ -48,6 +48,21 @@ pub struct RawConfig {
     pub trial: Option<RawTrial>,
     /// Options of `yawdyn compare` ([`RawCompare`]).
     pub compare: Option<RawCompare>,
+    /// Lyapunov exponents of `simulate` and `sweep` ([`RawLyapunov`]).
+    pub lyapunov: Option<RawLyapunov>,
+}
+
+/// `[lyapunov]`: the Lyapunov exponents of `simulate` (on by default) and `sweep` (off by
+/// default), see [`crate::lyapunov`].
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawLyapunov {
+    /// Compute them (default: true for `simulate`, false for `sweep`).
+    pub enabled: Option<bool>,
+    /// Re-orthonormalisations per forcing period (1..=10000, default 1).
+    pub qr_per_period: Option<i64>,
+    /// Blocks of the recorded window for the standard errors (2..=1000, default 10).
+    pub blocks: Option<i64>,
 }
 
 /// `[duffing]`: y'' + γ y' + α1 y + α2 y³ + Δ = F cos(Ω t) (Eq 17).

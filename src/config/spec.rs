@@ -126,6 +126,9 @@ pub struct RunSpec {
     pub time: TimeSpec,
     /// Equation for `simulate`.
     pub equation: Equation,
+    /// Lyapunov exponents (`[lyapunov]`), when the command computes them: set by the command's
+    /// loader (`simulate`: on by default; `sweep`: off by default), `None` otherwise.
+    pub lyapunov: Option<crate::lyapunov::LyapunovOptions>,
 }
 
 /// The adaptive methods' `h_min` must be below the default `h_max` (a tenth of the forcing
@@ -323,6 +326,7 @@ pub(super) fn run_spec(src: &Source, raw: &RawConfig) -> Result<RunSpec, ConfigE
         initial,
         time,
         equation,
+        lyapunov: None,
     })
 }
 

@@ -38,12 +38,103 @@ use nalgebra::SMatrix;
 pub trait Linearised<const N: usize>: OdeSystem<N> {
     /// `∂f/∂x` at `(t, x)`.
     fn jacobian(&self, t: f64, x: &State<N>) -> SMatrix<f64, N, N>;
+
+    /// The divergence `tr J` when it is the same everywhere (`−γ` for Eq 17), so that
+    /// `Σ λ_j − tr J` checks a computed spectrum; `None` otherwise.
+    fn constant_divergence(&self) -> Option<f64> {
+        None
+    }
 }
 
 impl<const N: usize, T: Linearised<N> + ?Sized> Linearised<N> for &T {
     #[inline(always)]
     fn jacobian(&self, t: f64, x: &State<N>) -> SMatrix<f64, N, N> {
         (**self).jacobian(t, x)
+    }
+    fn constant_divergence(&self) -> Option<f64> {
+        (**self).constant_divergence()
+    }
+}
+
+/// The two exponents of a forced 2-D model at one sweep point (per unit of its time).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Exponents {
+    /// `λ1`, `λ2`.
+    pub lambda: [f64; 2],
+    /// Their standard errors.
+    pub stderr: [f64; 2],
+    /// `λ1 + λ2 − tr J` when the divergence is constant (`λ1 + λ2 + γ` for Eq 17), else NaN.
+    pub sum_error: f64,
+}
+
+impl Exponents {
+    /// The summary of a 2-D spectrum of a model with divergence `div` (if constant).
+    pub fn of(s: &Spectrum<2>, div: Option<f64>) -> Self {
+        Self {
+            lambda: s.exponents,
+            stderr: s.stderr,
+            sum_error: div.map_or(f64::NAN, |d| s.sum() - d),
+        }
+    }
+}
+
+/// What a point's motion is, from its period and its largest exponent.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Regime {
+    /// A period was found (and `λ1` is not significantly positive).
+    Periodic,
+    /// No period up to `p_max`, `λ1` zero within [`ZERO_SIGMAS`] standard errors (+ [`LAMBDA_FLOOR`]).
+    QuasiPeriodic,
+    /// `λ1 > ZERO_SIGMAS · stderr + LAMBDA_FLOOR`.
+    Chaotic,
+    /// The trajectory diverged.
+    Diverged,
+    /// The point failed otherwise.
+    Failed,
+    /// Neither: no period and `λ1 < 0` (a transient longer than the run, a period above `p_max`),
+    /// a period with a significantly positive `λ1`, or no exponent computed and no period.
+    Undecided,
+}
+
+/// Standard errors by which `λ1` must exceed 0 for a chaotic point (and within which it counts
+/// as zero).
+pub const ZERO_SIGMAS: f64 = 3.0;
+/// An absolute floor added to the chaos threshold, per unit time (so that an exactly
+/// reproducible run with a vanishing standard error is not called chaotic by rounding).
+pub const LAMBDA_FLOOR: f64 = 1e-4;
+
+impl Regime {
+    /// The regime of a point with `period` (`None`: not periodic) and exponents (if computed).
+    pub fn classify(period: Option<usize>, exps: Option<&Exponents>) -> Self {
+        let Some(e) = exps else {
+            return if period.is_some() {
+                Regime::Periodic
+            } else {
+                Regime::Undecided
+            };
+        };
+        let (l1, se) = (e.lambda[0], e.stderr[0]);
+        let band = ZERO_SIGMAS * se + LAMBDA_FLOOR;
+        match period {
+            Some(_) if l1 <= band => Regime::Periodic,
+            Some(_) => Regime::Undecided,
+            None if l1 > band => Regime::Chaotic,
+            None if l1 >= -band => Regime::QuasiPeriodic,
+            None => Regime::Undecided,
+        }
+    }
+
+    /// The name in tables.
+    pub fn name(self) -> &'static str {
+        match self {
+            Regime::Periodic => "periodic",
+            Regime::QuasiPeriodic => "quasi-periodic",
+            Regime::Chaotic => "chaotic",
+            Regime::Diverged => "diverged",
+            Regime::Failed => "failed",
+            Regime::Undecided => "undecided",
+        }
     }
 }
 

@@ -76,4 +76,7 @@ impl crate::lyapunov::Linearised<2> for Duffing {
     fn jacobian(&self, _t: f64, x: &State<2>) -> nalgebra::Matrix2<f64> {
         Duffing::jacobian(self, x)
     }
+    fn constant_divergence(&self) -> Option<f64> {
+        Some(-self.p.gamma)
+    }
 }

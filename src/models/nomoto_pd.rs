@@ -46,4 +46,7 @@ impl crate::lyapunov::Linearised<2> for NomotoPd {
     fn jacobian(&self, _t: f64, _x: &State<2>) -> nalgebra::Matrix2<f64> {
         nalgebra::Matrix2::new(0.0, 1.0, -self.a13 / self.a11, -self.a12 / self.a11)
     }
+    fn constant_divergence(&self) -> Option<f64> {
+        Some(-self.a12 / self.a11)
+    }
 }

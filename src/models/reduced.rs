@@ -61,4 +61,7 @@ impl crate::lyapunov::Linearised<2> for ReducedYaw {
             -a12 / a11,
         )
     }
+    fn constant_divergence(&self) -> Option<f64> {
+        Some(-self.a[1] / self.a[0])
+    }
 }

@@ -2,7 +2,8 @@
 //! Poincaré point); and the reader of a `summary.csv` (the `hbm` overlay).
 //!
 //! The CSV files are a contract (every column is documented in `docs/outputs.md`):
-//! - `summary.csv`: `param,direction,period,amplitude,mean,max_abs_ydot,rhs_evals,status,reason`;
+//! - `summary.csv`: `param,direction,period,regime,amplitude,mean,max_abs_ydot,lambda1,lambda2,
+//!   lambda1_stderr,lambda2_stderr,lambda_sum_plus_gamma,rhs_evals,status,reason`;
 //! - `poincare.csv`: `param,direction,n,y,ydot` — the schema `simulate` writes too (there
 //!   `param` is Ω and `direction` is `single`).
 //!
@@ -12,7 +13,10 @@
 //! from the start of the recorded window; `period` is `p` for a period-`p` point, `0` for "not
 //! periodic" and empty for a failed point; `amplitude` is `(max y − min y)/2` and `mean` the time
 //! average of `y` over the recorded window, `max_abs_ydot` the largest `|ẏ|` there (`NaN` for a
-//! failed point); `rhs_evals` counts
+//! failed point); `regime` is `periodic`, `quasi-periodic`, `chaotic`, `diverged`, `failed` or
+//! `undecided` ([`crate::lyapunov::Regime::classify`]); `lambda1`, `lambda2` are the Lyapunov
+//! exponents per unit of Eq 17's time with their standard errors and `λ1 + λ2 + γ` (NaN unless
+//! `[lyapunov] enabled`); `rhs_evals` counts
 //! right-hand-side evaluations; `status` is `ok`, `diverged` or `failed`, with the reason in
 //! `reason` (empty when ok). Floats are written by [`crate::output::num`] (shortest round trip).
 //!
@@ -24,14 +28,15 @@
 use super::{OutputError, RowSink, csv_field, push_num};
 use crate::analysis::period::Periodicity;
 use crate::integrate::Stats;
+use crate::lyapunov::Regime;
 use crate::sweep::{SweepPoint, SweepResult};
 use serde::Serialize;
 use std::path::Path;
 use std::sync::Mutex;
 
 /// Header of `summary.csv`.
-pub const SUMMARY_HEADER: &str =
-    "param,direction,period,amplitude,mean,max_abs_ydot,rhs_evals,status,reason";
+pub const SUMMARY_HEADER: &str = "param,direction,period,regime,amplitude,mean,max_abs_ydot,\
+     lambda1,lambda2,lambda1_stderr,lambda2_stderr,lambda_sum_plus_gamma,rhs_evals,status,reason";
 /// Header of `poincare.csv` (of a sweep, and the first columns of `simulate`'s).
 pub const POINCARE_HEADER: &str = "param,direction,n,t,y,ydot";
 /// File name of the summary table.
@@ -60,27 +65,46 @@ impl PoincareClock {
 pub fn summary_row(out: &mut String, p: &SweepPoint) {
     use std::fmt::Write as _;
     let r = &p.result;
-    let (period, amp, mean, ydot, reason) = match &r.outcome {
+    let nan = f64::NAN;
+    let (period, regime, amp, mean, ydot, reason) = match &r.outcome {
         Ok(resp) => (
             resp.periodicity.period().unwrap_or(0).to_string(),
+            resp.regime(),
             resp.amplitude,
             resp.mean,
             resp.max_abs_ydot,
             String::new(),
         ),
-        Err(e) => (String::new(), f64::NAN, f64::NAN, f64::NAN, e.to_string()),
+        Err(e) => {
+            let regime = if e.status() == "diverged" {
+                Regime::Diverged
+            } else {
+                Regime::Failed
+            };
+            (String::new(), regime, nan, nan, nan, e.to_string())
+        }
     };
+    let exps = r.outcome.as_ref().ok().and_then(|resp| resp.lyapunov);
+    let lyap = exps.map_or([nan; 5], |e| {
+        [e.lambda[0], e.lambda[1], e.stderr[0], e.stderr[1], e.sum_error]
+    });
     push_num(out, p.param);
     out.push(',');
     out.push_str(p.direction.name());
     out.push(',');
     out.push_str(&period);
     out.push(',');
+    out.push_str(regime.name());
+    out.push(',');
     push_num(out, amp);
     out.push(',');
     push_num(out, mean);
     out.push(',');
     push_num(out, ydot);
+    for v in lyap {
+        out.push(',');
+        push_num(out, v);
+    }
     let _ = writeln!(
         out,
         ",{},{},{}",
@@ -232,6 +256,9 @@ pub struct Totals {
     pub failed: usize,
     /// Rows of `poincare.csv`.
     pub poincare_points: usize,
+    /// Points by `regime` (`periodic`, `quasi-periodic`, `chaotic`, `undecided`; the failed ones
+    /// are counted above).
+    pub regimes: Regimes,
     /// Work of all points.
     #[serde(flatten)]
     pub work: Stats,
@@ -247,12 +274,20 @@ impl Totals {
             diverged: 0,
             failed: 0,
             poincare_points: 0,
+            regimes: Regimes::default(),
             work: r.totals(),
         };
         for p in &r.points {
             match &p.result.outcome {
                 Ok(resp) => {
                     t.poincare_points += resp.poincare.len();
+                    let g = &mut t.regimes;
+                    match resp.regime() {
+                        Regime::Periodic => g.periodic += 1,
+                        Regime::QuasiPeriodic => g.quasi_periodic += 1,
+                        Regime::Chaotic => g.chaotic += 1,
+                        _ => g.undecided += 1,
+                    }
                     match resp.periodicity {
                         Periodicity::Periodic(_) => t.periodic += 1,
                         Periodicity::NotPeriodic => t.not_periodic += 1,
@@ -269,6 +304,20 @@ impl Totals {
     pub fn all_failed(&self) -> bool {
         self.points > 0 && self.diverged + self.failed == self.points
     }
+}
+
+/// `[totals.regimes]`: the points that ran, by regime.
+#[derive(Debug, Clone, Default, PartialEq, Eq, Serialize)]
+pub struct Regimes {
+    /// `periodic`.
+    pub periodic: usize,
+    /// `quasi-periodic`.
+    #[serde(rename = "quasi-periodic")]
+    pub quasi_periodic: usize,
+    /// `chaotic`.
+    pub chaotic: usize,
+    /// `undecided`.
+    pub undecided: usize,
 }
 
 /// The results part of a sweep's `run.toml`: `[totals]`.
@@ -343,6 +392,34 @@ pub struct Resolved {
     pub divergence_bound: f64,
     /// Step limit per point.
     pub max_steps: u64,
+    /// `[lyapunov]` when the exponents were computed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub lyapunov: Option<LyapunovRecord>,
+}
+
+/// `[resolved.lyapunov]`: how the exponents were computed.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct LyapunovRecord {
+    /// Re-orthonormalisations per forcing period.
+    pub qr_per_period: u32,
+    /// Blocks of the recorded window for the standard errors.
+    pub blocks: u32,
+    /// Standard errors by which λ1 must exceed 0 for `chaotic` (and within which it is 0).
+    pub zero_sigmas: f64,
+    /// The absolute floor added to that threshold.
+    pub lambda_floor: f64,
+}
+
+impl LyapunovRecord {
+    /// The record of `opts` with the classification thresholds of [`Regime::classify`].
+    pub fn of(opts: &crate::lyapunov::LyapunovOptions) -> Self {
+        Self {
+            qr_per_period: opts.qr_per_period,
+            blocks: opts.blocks,
+            zero_sigmas: crate::lyapunov::ZERO_SIGMAS,
+            lambda_floor: crate::lyapunov::LAMBDA_FLOOR,
+        }
+    }
 }
 
 /// One row of a sweep's `summary.csv`, as read back for an overlay.
@@ -434,6 +511,7 @@ mod tests {
                     max_abs_ydot: 0.5,
                     periodicity: Periodicity::Periodic(1),
                     final_state: Default::default(),
+                    lyapunov: None,
                 }),
                 stats: Stats::default(),
             },

@@ -1,12 +1,13 @@
 //! A sweep from a validated run config: the method and the kernel are matched once here, the
 //! sweep itself is generic.
 
-use crate::config::{RunSpec, SweepSpec};
-use crate::integrate::{Dop853, Dopri5, IntegrationError, Method};
+use crate::config::{IntegratorSpec, RunSpec, SweepSpec};
+use crate::integrate::{Dop853, Dopri5, IntegrationError, Method, Rk4};
+use crate::lyapunov::LyapunovOptions;
 use crate::models::{Duffing, Forced};
 use crate::sweep::{
-    BatchSolver, Dp5Kernel, ReferenceRk4, Rk4Kernel, StepperSolver, SweepOptions, SweepPoint,
-    SweepResult, run,
+    BatchSolver, Dp5Kernel, Grid, ReferenceRk4, Rk4Kernel, StepperSolver, SweepOptions,
+    SweepPoint, SweepResult, WithLyapunov, run,
 };
 
 /// A sweep's result and how it was computed.
@@ -61,35 +62,78 @@ where
     // which reports MaxStepsExceeded per point.
     let rk4_steps = (opts.point.transient_periods as u64 + opts.point.record_periods as u64)
         .saturating_mul(ig.steps_per_period);
-    let grid = &sweep.grid;
-    let result = |result: SweepResult, kernel| ConfigRun { result, kernel };
+    let go = Go {
+        grid: &sweep.grid,
+        make: &make,
+        opts: &opts,
+        on_point,
+        ig,
+        lyapunov: spec.lyapunov,
+    };
     Ok(match (ig.method, simd) {
         (Method::Rk4, Some(k)) if rk4_steps <= opts.point.drive.max_steps => {
-            let solver = Rk4Kernel::new(k, ig.steps_per_period)?;
-            result(run(grid, &make, &solver, &opts, on_point), solver.kernel())
+            go.run(Rk4Kernel::new(k, ig.steps_per_period)?)
         }
-        (Method::Rk4, _) => {
-            let solver = ReferenceRk4::new(ig.steps_per_period as usize)?;
-            let r = run(grid, &make, &solver, &opts, on_point);
-            result(r, BatchSolver::<Duffing>::kernel(&solver))
-        }
-        (Method::Dopri5, Some(k)) => {
-            let solver = Dp5Kernel::new(k, ig.adaptive)?;
-            result(run(grid, &make, &solver, &opts, on_point), solver.kernel())
-        }
-        (Method::Dopri5, None) => {
-            let solver = StepperSolver::new("dopri5", move |m: &Duffing| {
-                Dopri5::new(ig.adaptive_for_period(m.forcing_period()))
-            });
-            let r = run(grid, &make, &solver, &opts, on_point);
-            result(r, BatchSolver::<Duffing>::kernel(&solver))
-        }
-        (Method::Dop853, _) => {
-            let solver = StepperSolver::new("dop853", move |m: &Duffing| {
-                Dop853::new(ig.adaptive_for_period(m.forcing_period()))
-            });
-            let r = run(grid, &make, &solver, &opts, on_point);
-            result(r, BatchSolver::<Duffing>::kernel(&solver))
-        }
+        (Method::Rk4, _) => go.run(ReferenceRk4::new(ig.steps_per_period as usize)?),
+        (Method::Dopri5, Some(k)) => go.run(Dp5Kernel::new(k, ig.adaptive)?),
+        (Method::Dopri5, None) => go.run(StepperSolver::new("dopri5", move |m: &Duffing| {
+            Dopri5::new(ig.adaptive_for_period(m.forcing_period()))
+        })),
+        (Method::Dop853, _) => go.run(StepperSolver::new("dop853", move |m: &Duffing| {
+            Dop853::new(ig.adaptive_for_period(m.forcing_period()))
+        })),
     })
+}
+
+/// Everything of a sweep but its batch solver.
+struct Go<'a, MK, CB> {
+    grid: &'a Grid,
+    make: &'a MK,
+    opts: &'a SweepOptions,
+    on_point: &'a CB,
+    ig: IntegratorSpec,
+    lyapunov: Option<LyapunovOptions>,
+}
+
+impl<MK, CB> Go<'_, MK, CB>
+where
+    MK: Fn(f64) -> Result<Duffing, String> + Sync,
+    CB: Fn(&SweepPoint) + Sync,
+{
+    /// Runs the sweep on `solver`, with the Lyapunov observer ([`WithLyapunov`], the
+    /// variational equations integrated by the sweep's method) when `[lyapunov]` asks for it.
+    fn run<B: BatchSolver<Duffing>>(&self, solver: B) -> ConfigRun {
+        let kernel = solver.kernel();
+        let result = match self.lyapunov {
+            None => run(self.grid, self.make, &solver, self.opts, self.on_point),
+            Some(l) => {
+                let ig = self.ig;
+                match ig.method {
+                    Method::Rk4 => {
+                        let steps = ig.steps_per_period as f64;
+                        self.with(WithLyapunov::new(
+                            solver,
+                            move |m: &Duffing| Rk4::<6>::new(m.forcing_period() / steps),
+                            l,
+                        ))
+                    }
+                    Method::Dopri5 => self.with(WithLyapunov::new(
+                        solver,
+                        move |m: &Duffing| Dopri5::<6>::new(ig.adaptive_for_period(m.forcing_period())),
+                        l,
+                    )),
+                    Method::Dop853 => self.with(WithLyapunov::new(
+                        solver,
+                        move |m: &Duffing| Dop853::<6>::new(ig.adaptive_for_period(m.forcing_period())),
+                        l,
+                    )),
+                }
+            }
+        };
+        ConfigRun { result, kernel }
+    }
+
+    fn with<B: BatchSolver<Duffing>>(&self, solver: B) -> SweepResult {
+        run(self.grid, self.make, &solver, self.opts, self.on_point)
+    }
 }

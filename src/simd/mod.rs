@@ -245,6 +245,7 @@ fn start_point(r: &mut PointResult, record: usize, x0: [f64; 2]) {
         max_abs_ydot: f64::NAN,
         periodicity: Periodicity::NotPeriodic,
         final_state: State::<2>::new(x0[0], x0[1]),
+        lyapunov: None,
     });
 }
 

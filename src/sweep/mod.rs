@@ -15,6 +15,8 @@
 //!   the `[sweep] kernel` choice.
 //! - [`observe`]: the per-point observers (Poincaré samples, extrema and mean of `y`, peak of
 //!   `|y'|`, period) that every batch solver runs, and the one place a [`Response`] is built.
+//! - [`WithLyapunov`]: any batch solver with the Lyapunov exponents of each point added (the
+//!   variational equations of [`crate::lyapunov`]).
 //! - [`Family`]: the models of a sweep (one parameter of Eq 17 or of the ship's chain varied).
 //! - The tables are written by [`crate::output::sweep`], the figures drawn by
 //!   `crate::figures::sweep` (feature `plot`).
@@ -37,6 +39,7 @@
 mod family;
 mod grid;
 pub mod kernel;
+mod lyapunov;
 pub mod observe;
 mod param;
 pub mod point;
@@ -45,6 +48,7 @@ mod run;
 pub use family::{Family, FamilyError, ShipBase};
 pub use grid::{Grid, GridError};
 pub use kernel::{Dp5Kernel, KernelChoice, Rk4Kernel};
+pub use lyapunov::WithLyapunov;
 pub use observe::{WindowSummary, locate_ydot_extremum};
 pub use observe::{hermite5, hermite5_integral, locate_extremum};
 pub use param::{NotAnEq17Parameter, SweepParameter, UnknownParameter};

@@ -262,6 +262,7 @@ pub fn response(
         max_abs_ydot: window.max_abs_ydot,
         periodicity,
         final_state,
+        lyapunov: None,
     }
 }
 

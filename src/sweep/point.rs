@@ -138,6 +138,16 @@ pub struct Response {
     /// The state at the end of the window (phase 0 of the forcing); the next point of a
     /// forward/backward sweep starts here.
     pub final_state: State<2>,
+    /// The Lyapunov exponents over the recorded window, when the sweep computes them
+    /// ([`super::WithLyapunov`]).
+    pub lyapunov: Option<crate::lyapunov::Exponents>,
+}
+
+impl Response {
+    /// The point's regime from its period and exponents ([`crate::lyapunov::Regime::classify`]).
+    pub fn regime(&self) -> crate::lyapunov::Regime {
+        crate::lyapunov::Regime::classify(self.periodicity.period(), self.lyapunov.as_ref())
+    }
 }
 
 /// Why a point has no response.
@@ -149,6 +159,10 @@ pub enum PointError {
     /// The integration failed or diverged.
     #[error(transparent)]
     Integration(#[from] IntegrationError),
+    /// The Lyapunov exponents could not be computed (tangent overflow or collapse, or the
+    /// variational integration failed).
+    #[error("Lyapunov exponents: {0}")]
+    Lyapunov(crate::lyapunov::LyapunovError),
     /// No batch solver has run the point (the state of a [`PointResult::default`]).
     #[error("the point was not computed")]
     NotRun,
@@ -159,7 +173,13 @@ impl PointError {
     /// `"failed"`.
     pub fn status(&self) -> &'static str {
         match self {
-            PointError::Integration(IntegrationError::Diverged { .. }) => "diverged",
+            PointError::Integration(IntegrationError::Diverged { .. })
+            | PointError::Lyapunov(crate::lyapunov::LyapunovError::Integration(
+                IntegrationError::Diverged { .. },
+            ))
+            | PointError::Lyapunov(crate::lyapunov::LyapunovError::TangentOverflow { .. }) => {
+                "diverged"
+            }
             _ => "failed",
         }
     }

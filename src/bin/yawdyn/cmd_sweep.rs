@@ -11,7 +11,9 @@ use yawdyn::config::{self, Task};
 use yawdyn::integrate::Method;
 use yawdyn::output::Command;
 use yawdyn::output::record::{ConfigText, Machine, Producer, RunRecord};
-use yawdyn::output::sweep::{PartialWriter, PoincareClock, Resolved, Results, Totals};
+use yawdyn::output::sweep::{
+    LyapunovRecord, PartialWriter, PoincareClock, Resolved, Results, Totals,
+};
 use yawdyn::run::run_config_info;
 use yawdyn::sweep::{Grid, ReferenceRk4, SweepParameter};
 
@@ -118,6 +120,7 @@ pub fn run(a: &SweepArgs) -> Result<(), Failure> {
         tolerance: sweep.point.period.rtol,
         divergence_bound: sweep.point.drive.divergence_bound,
         max_steps: sweep.point.drive.max_steps,
+        lyapunov: spec.lyapunov.as_ref().map(LyapunovRecord::of),
     };
     #[cfg(feature = "plot")]
     for f in figure_formats(&common.figures, a.quiet) {
@@ -147,7 +150,7 @@ pub fn run(a: &SweepArgs) -> Result<(), Failure> {
     if !a.quiet {
         eprintln!(
             "sweep: {} over {}, mode {}, {}: {} points ({} periodic, {} not periodic, {} \
-             diverged, {} failed); {}; kernel {}; {wall:.2} s -> {}",
+             diverged, {} failed){}; {}; kernel {}; {wall:.2} s -> {}",
             sweep.parameter,
             sweep.grid,
             sweep.mode,
@@ -157,6 +160,17 @@ pub fn run(a: &SweepArgs) -> Result<(), Failure> {
             totals.not_periodic,
             totals.diverged,
             totals.failed,
+            if spec.lyapunov.is_some() {
+                format!(
+                    "; regimes: {} periodic, {} quasi-periodic, {} chaotic, {} undecided",
+                    totals.regimes.periodic,
+                    totals.regimes.quasi_periodic,
+                    totals.regimes.chaotic,
+                    totals.regimes.undecided
+                )
+            } else {
+                String::new()
+            },
             totals.work,
             run.kernel,
             dir.display()

@@ -1,0 +1,60 @@
+//! `[lyapunov]`: whether and how `simulate` and `sweep` compute Lyapunov exponents.
+//!
+//! ```toml
+//! [lyapunov]
+//! enabled = true      # default: true for simulate, false for sweep
+//! qr_per_period = 1   # re-orthonormalisations per forcing period (1..=10000)
+//! blocks = 10         # blocks of the recorded window for the standard errors (2..=1000)
+//! ```
+
+use super::raw::RawConfig;
+use super::source::{ConfigError, Source};
+use crate::lyapunov::LyapunovOptions;
+
+/// The validated `[lyapunov]` table for a command whose default is `default_on`, with
+/// `record` recorded periods (given under `record_key`): `None` when disabled.
+pub(super) fn lyapunov_spec(
+    src: &Source,
+    raw: &RawConfig,
+    default_on: bool,
+    record: u64,
+    record_key: &[&str],
+) -> Result<Option<LyapunovOptions>, ConfigError> {
+    let rl = raw.lyapunov.clone().unwrap_or_default();
+    let int = |name: &'static str, v: Option<i64>, default: i64, max: i64| {
+        let v = v.unwrap_or(default);
+        let min = if name == "blocks" { 2 } else { 1 };
+        if (min..=max).contains(&v) {
+            Ok(v as u32)
+        } else {
+            Err(src.error(
+                &["lyapunov", name],
+                format!("{v} is out of range: must be an integer in {min}..={max}"),
+            ))
+        }
+    };
+    let opts = LyapunovOptions {
+        qr_per_period: int("qr_per_period", rl.qr_per_period, 1, 10_000)?,
+        blocks: int("blocks", rl.blocks, 10, 1000)?,
+    };
+    if !rl.enabled.unwrap_or(default_on) {
+        return Ok(None);
+    }
+    if record < opts.blocks as u64 {
+        let key = if rl.blocks.is_some() {
+            vec!["lyapunov", "blocks"]
+        } else {
+            record_key.to_vec()
+        };
+        return Err(src.error(
+            &key,
+            format!(
+                "the recorded window of {record} periods is too short to estimate Lyapunov \
+                 exponents with {} blocks: record at least {} periods (one per block), lower \
+                 [lyapunov] blocks (>= 2), or set [lyapunov] enabled = false",
+                opts.blocks, opts.blocks
+            ),
+        ));
+    }
+    Ok(Some(opts))
+}
