@@ -10,8 +10,8 @@
 
 pub mod abkowitz;
 mod estimate;
-mod lyapunov;
 pub mod hbm;
+mod lyapunov;
 pub mod raw;
 pub mod sea_state;
 mod source;

@@ -6,6 +6,10 @@
 //!   of 10^5–10^6 points fine ones); the forward pass blue, the backward pass red, drawn on top
 //!   of larger forward dots so that where both passes agree the blue shows as a rim; a legend
 //!   when there are two passes; one colour (blue) for a single pass;
+//!   with Lyapunov exponents (`[lyapunov] enabled`), a second panel under it on the same
+//!   parameter axis: `λ1` of every point (dots in the pass colours, joined by a thin line along
+//!   each pass) and a grey zero line, so that chaotic windows (`λ1 > 0`) line up with the
+//!   Poincaré clouds above them;
 //! - `amplitude.png`: the response amplitude against the parameter, forward ○ blue and
 //!   backward ✱ red (the paper's Fig 5(a) style).
 //!
@@ -174,6 +178,7 @@ pub fn bifurcation(path: &Path, result: &SweepResult, opts: &PlotOptions) -> Res
         legend: LegendPosition::UpperRight,
         ..frame(opts, "Poincaré section y(2πn/Ω)")
     };
+    let lambda: Vec<Pass> = dirs.iter().map(|&d| (d, lambda1(result, d))).collect();
     let two = passes.iter().filter(|(_, (x, _))| !x.is_empty()).count() > 1;
     let series: Vec<Series<'_>> = passes
         .into_iter()
@@ -197,7 +202,70 @@ pub fn bifurcation(path: &Path, result: &SweepResult, opts: &PlotOptions) -> Res
             if two { s.with_label(d.name()) } else { s }
         })
         .collect();
-    draw_or_empty(path, figure, series)
+    if lambda.iter().all(|(_, (x, _))| x.is_empty()) {
+        return draw_or_empty(path, figure, series);
+    }
+    // Two panels sharing the parameter axis: the Poincaré points, then λ1.
+    let cell = (opts.width, (opts.height * 7 / 10).max(300));
+    let top = Figure {
+        size: cell,
+        ..figure
+    };
+    let l_range = padded_range(
+        lambda
+            .iter()
+            .flat_map(|(_, (_, y))| y.iter().copied())
+            .chain([0.0]),
+    );
+    let bottom = Figure {
+        x_range: Some(x_range),
+        y_range: Some(l_range),
+        size: cell,
+        legend: LegendPosition::UpperRight,
+        ..Figure::new(
+            "",
+            opts.param_label.as_str(),
+            "largest Lyapunov exponent λ1",
+        )
+    };
+    let mut lower = vec![Series::new(
+        vec![x_range.0, x_range.1],
+        vec![0.0, 0.0],
+        Style::Line {
+            color: Rgb::GREY,
+            width: 1,
+        },
+    )];
+    for (d, (x, y)) in lambda.into_iter().filter(|(_, (x, _))| !x.is_empty()) {
+        lower.push(Series::new(
+            x.clone(),
+            y.clone(),
+            Style::Line {
+                color: colour(d),
+                width: 1,
+            },
+        ));
+        let s = Series::new(
+            x,
+            y,
+            Style::Points {
+                color: colour(d),
+                radius: 3,
+            },
+        );
+        lower.push(if two { s.with_label(d.name()) } else { s });
+    }
+    plot::draw_panels(path, 2, 1, &[(top, series), (bottom, lower)])
+}
+
+/// The `(parameter, λ1)` of pass `d` (points with exponents only).
+fn lambda1(result: &SweepResult, d: Direction) -> (Vec<f64>, Vec<f64>) {
+    result
+        .pass(d)
+        .filter_map(|p| p.result.outcome.as_ref().ok().map(|r| (p.param, r)))
+        .filter_map(|(x, r)| r.lyapunov.map(|e| (x, e.lambda[0])))
+        .filter(|(_, l)| l.is_finite())
+        .unzip()
 }
 
 /// Draws `amplitude.png` (see the module docs) to `path`.

@@ -84,7 +84,8 @@ impl Exponents {
 pub enum Regime {
     /// A period was found (and `λ1` is not significantly positive).
     Periodic,
-    /// No period up to `p_max`, `λ1` zero within [`ZERO_SIGMAS`] standard errors (+ [`LAMBDA_FLOOR`]).
+    /// No period up to `p_max`, `λ1` zero within [`ZERO_SIGMAS`] standard errors (+
+    /// [`LAMBDA_FLOOR`]) and split from `λ2` (see [`Regime::classify`]).
     QuasiPeriodic,
     /// `λ1 > ZERO_SIGMAS · stderr + LAMBDA_FLOOR`.
     Chaotic,
@@ -106,6 +107,12 @@ pub const LAMBDA_FLOOR: f64 = 1e-4;
 
 impl Regime {
     /// The regime of a point with `period` (`None`: not periodic) and exponents (if computed).
+    /// With `band = ZERO_SIGMAS · stderr(λ1) + LAMBDA_FLOOR`: a periodic point whose `λ1 ≤ band`
+    /// is `periodic`; a point without a period is `chaotic` when `λ1 > band` and
+    /// `quasi-periodic` when `|λ1| ≤ band` and `λ1` is clearly above the mean `(λ1 + λ2)/2`
+    /// (`λ1 − (λ1 + λ2)/2 > band`: on a torus `λ1 = 0`, `λ2 = −γ`, whereas a slowly converging
+    /// focus has `λ1 ≈ λ2 ≈ −γ/2` with a large finite-time scatter); everything else is
+    /// `undecided`.
     pub fn classify(period: Option<usize>, exps: Option<&Exponents>) -> Self {
         let Some(e) = exps else {
             return if period.is_some() {
@@ -116,11 +123,12 @@ impl Regime {
         };
         let (l1, se) = (e.lambda[0], e.stderr[0]);
         let band = ZERO_SIGMAS * se + LAMBDA_FLOOR;
+        let split = l1 - 0.5 * (e.lambda[0] + e.lambda[1]);
         match period {
             Some(_) if l1 <= band => Regime::Periodic,
             Some(_) => Regime::Undecided,
             None if l1 > band => Regime::Chaotic,
-            None if l1 >= -band => Regime::QuasiPeriodic,
+            None if l1.abs() <= band && split > band => Regime::QuasiPeriodic,
             None => Regime::Undecided,
         }
     }

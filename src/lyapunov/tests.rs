@@ -111,7 +111,11 @@ fn the_linear_oscillator_has_both_exponents_at_minus_half_gamma() {
             -gamma / 2.0
         );
     }
-    assert!((s.sum() + gamma).abs() <= 1e-8, "sum + gamma = {}", s.sum() + gamma);
+    assert!(
+        (s.sum() + gamma).abs() <= 1e-8,
+        "sum + gamma = {}",
+        s.sum() + gamma
+    );
     assert_eq!(s.running.len(), 200);
     assert_eq!(s.running.last().unwrap().1, s.exponents);
 }
@@ -152,7 +156,10 @@ fn a_periodic_orbit_has_lambda1_from_its_floquet_multipliers() {
     let u = DVector::from_vec(vec![x_orbit[0], x_orbit[1]]);
     let mono = shoot.monodromy(&u, omega).unwrap();
     let eig = mono.complex_eigenvalues();
-    let (mu1, mu2) = (eig[0].norm().max(eig[1].norm()), eig[0].norm().min(eig[1].norm()));
+    let (mu1, mu2) = (
+        eig[0].norm().max(eig[1].norm()),
+        eig[0].norm().min(eig[1].norm()),
+    );
     assert!(
         eig[0].im == 0.0 && (mu1 - mu2) > 0.05,
         "the test needs real distinct multipliers here: {eig:?}"
@@ -231,7 +238,13 @@ fn bad_options_and_a_diverging_run_are_errors() {
     };
     let e = run(&mut st, zero, 50, DriveOptions::default()).unwrap_err();
     assert!(e.to_string().contains("qr_per_period = 0"), "{e}");
-    let e = run(&mut st, LyapunovOptions::default(), 5, DriveOptions::default()).unwrap_err();
+    let e = run(
+        &mut st,
+        LyapunovOptions::default(),
+        5,
+        DriveOptions::default(),
+    )
+    .unwrap_err();
     assert!(e.to_string().contains("too short"), "{e}");
     let tight = DriveOptions {
         divergence_bound: 0.1,
@@ -239,7 +252,10 @@ fn bad_options_and_a_diverging_run_are_errors() {
     };
     let e = run(&mut st, LyapunovOptions::default(), 50, tight).unwrap_err();
     assert!(
-        matches!(e, LyapunovError::Integration(IntegrationError::Diverged { .. })),
+        matches!(
+            e,
+            LyapunovError::Integration(IntegrationError::Diverged { .. })
+        ),
         "{e:?}"
     );
 }
@@ -274,4 +290,3 @@ fn more_qr_per_period_gives_the_same_exponents() {
     // The trajectory is the plain run's: QR does not change the steps.
     assert_eq!(one.final_state, four.final_state);
 }
-

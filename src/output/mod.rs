@@ -22,6 +22,7 @@
 pub mod abkowitz;
 pub mod branch;
 pub mod dir;
+pub mod lyapunov;
 pub mod record;
 pub mod simulate;
 mod sink;

@@ -158,11 +158,14 @@ pub struct Resolved {
     pub poincare_points: usize,
 }
 
-/// The results part of `simulate`'s `run.toml`: `[stats]`.
+/// The results part of `simulate`'s `run.toml`: `[stats]` and `[lyapunov]`.
 #[derive(Debug, Clone, Serialize)]
 pub struct Results {
     /// Work counters.
     pub stats: Stats,
+    /// The Lyapunov exponents, when computed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub lyapunov: Option<super::lyapunov::LyapunovSummary>,
 }
 
 #[cfg(test)]

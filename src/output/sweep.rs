@@ -86,7 +86,13 @@ pub fn summary_row(out: &mut String, p: &SweepPoint) {
     };
     let exps = r.outcome.as_ref().ok().and_then(|resp| resp.lyapunov);
     let lyap = exps.map_or([nan; 5], |e| {
-        [e.lambda[0], e.lambda[1], e.stderr[0], e.stderr[1], e.sum_error]
+        [
+            e.lambda[0],
+            e.lambda[1],
+            e.stderr[0],
+            e.stderr[1],
+            e.sum_error,
+        ]
     });
     push_num(out, p.param);
     out.push(',');

@@ -11,6 +11,7 @@ use crate::integrate::{
     Dop853, Dopri5, DriveOptions, IntegrationError, OdeSystem, Rk4, Sampler, State, Stats, Stepper,
     integrate,
 };
+use crate::lyapunov::{Exponents, Linearised, LyapunovError, Spectrum, spectrum};
 use crate::models::{Duffing, Forced, NomotoPd, ReducedYaw};
 use std::f64::consts::TAU;
 
@@ -33,6 +34,42 @@ pub struct Simulation {
     pub method: &'static str,
     /// The equation integrated.
     pub equation: Equation,
+    /// The Lyapunov exponents (`[lyapunov]`, on by default), from the same initial state,
+    /// transient and recorded window, with the same method.
+    pub lyapunov: Option<SimulatedExponents>,
+}
+
+/// The Lyapunov spectrum of a simulation, in the integrated model's time and in Eq 17's.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimulatedExponents {
+    /// The spectrum in the model's own time (prime-system time for Eq 15 and Eq 10).
+    pub model: Spectrum<2>,
+    /// Model time per unit of Eq 17's time (`1/ω` for Eq 15 and Eq 10, 1 for Eq 17).
+    pub time_scale: f64,
+    /// `Σλ − tr J` in the model's time (the divergence of all three models is constant).
+    sum_error: f64,
+}
+
+impl SimulatedExponents {
+    /// The exponents per unit of Eq 17's time, with their standard errors and `λ1 + λ2 + γ`.
+    pub fn eq17(&self) -> Exponents {
+        let k = self.time_scale;
+        Exponents {
+            lambda: self.model.exponents.map(|l| l * k),
+            stderr: self.model.stderr.map(|l| l * k),
+            sum_error: self.sum_error * k,
+        }
+    }
+
+    /// The running estimates `(t, [λ1, λ2])` in Eq 17's time and per unit of it.
+    pub fn running_eq17(&self) -> Vec<(f64, [f64; 2])> {
+        let k = self.time_scale;
+        self.model
+            .running
+            .iter()
+            .map(|(t, l)| (t / k, l.map(|l| l * k)))
+            .collect()
+    }
 }
 
 /// Why a simulation failed.
@@ -41,6 +78,18 @@ pub enum SimulateError {
     /// A dimensional equation (eq15, eq10) of a model given by Eq 17's parameters.
     #[error("{0} is a dimensional ship model: it needs a ship-derived config ([ship])")]
     NotShipDerived(&'static str),
+    /// The Lyapunov exponents could not be computed.
+    #[error("Lyapunov exponents: {source} [equation {equation}, method {method}, Omega = {omega}]")]
+    Lyapunov {
+        /// The cause.
+        source: LyapunovError,
+        /// Equation name.
+        equation: &'static str,
+        /// Method name.
+        method: &'static str,
+        /// Ω.
+        omega: f64,
+    },
     /// The integrator stopped (divergence, step-size underflow, step limit).
     #[error("integration failed: {source} [equation {equation}, method {method}, Omega = {omega}]")]
     Integration {
@@ -133,7 +182,7 @@ pub fn run(spec: &RunSpec, omega: f64) -> Result<Simulation, SimulateError> {
     }
 }
 
-fn dispatch<M: OdeSystem<2> + Forced>(
+fn dispatch<M: Linearised<2> + Forced>(
     spec: &RunSpec,
     model: &M,
     omega: f64,
@@ -148,23 +197,83 @@ fn dispatch<M: OdeSystem<2> + Forced>(
         omega,
     };
     let drive = ig.drive;
-    match ig.method {
+    let h = period_model / ig.steps_per_period as f64;
+    let tol = ig.adaptive_for_period(period_model);
+    let mut sim = match ig.method {
         Method::Rk4 => {
-            let mut st =
-                Rk4::new(period_model / ig.steps_per_period as f64).map_err(|e| fail(e, "rk4"))?;
+            let mut st = Rk4::new(h).map_err(|e| fail(e, "rk4"))?;
             run_generic(spec, model, &mut st, omega, coords, &drive).map_err(|e| fail(e, "rk4"))
         }
         Method::Dopri5 => {
-            let mut st =
-                Dopri5::new(ig.adaptive_for_period(period_model)).map_err(|e| fail(e, "dopri5"))?;
+            let mut st = Dopri5::new(tol).map_err(|e| fail(e, "dopri5"))?;
             run_generic(spec, model, &mut st, omega, coords, &drive).map_err(|e| fail(e, "dopri5"))
         }
         Method::Dop853 => {
-            let mut st =
-                Dop853::new(ig.adaptive_for_period(period_model)).map_err(|e| fail(e, "dop853"))?;
+            let mut st = Dop853::new(tol).map_err(|e| fail(e, "dop853"))?;
             run_generic(spec, model, &mut st, omega, coords, &drive).map_err(|e| fail(e, "dop853"))
         }
+    }?;
+    if spec.lyapunov.is_some() {
+        let lyap = |e: LyapunovError| SimulateError::Lyapunov {
+            source: e,
+            equation: equation_name(spec.equation),
+            method: sim.method,
+            omega,
+        };
+        let ex = match ig.method {
+            Method::Rk4 => exponents(
+                spec,
+                model,
+                &mut Rk4::<6>::new(h).map_err(|e| lyap(e.into()))?,
+                coords,
+            ),
+            Method::Dopri5 => exponents(
+                spec,
+                model,
+                &mut Dopri5::<6>::new(tol).map_err(|e| lyap(e.into()))?,
+                coords,
+            ),
+            Method::Dop853 => exponents(
+                spec,
+                model,
+                &mut Dop853::<6>::new(tol).map_err(|e| lyap(e.into()))?,
+                coords,
+            ),
+        };
+        sim.lyapunov = Some(ex.map_err(lyap)?);
     }
+    Ok(sim)
+}
+
+/// The Lyapunov spectrum of the simulation's run (same start, span and method).
+fn exponents<M: Linearised<2> + Forced, St: Stepper<6>>(
+    spec: &RunSpec,
+    model: &M,
+    stepper: &mut St,
+    coords: Coordinates,
+) -> Result<SimulatedExponents, LyapunovError> {
+    let Some(opts) = spec.lyapunov else {
+        return Err(LyapunovError::InvalidOption(
+            "[lyapunov] is disabled".into(),
+        ));
+    };
+    let t = &spec.time;
+    let s = spectrum(
+        model,
+        stepper,
+        &coords.to_model(spec.initial),
+        model.forcing_period(),
+        t.transient_periods,
+        t.record_periods,
+        &opts,
+        &spec.integrator.drive,
+    )?;
+    let div = model.constant_divergence();
+    Ok(SimulatedExponents {
+        sum_error: div.map_or(f64::NAN, |d| s.sum() - d),
+        model: s,
+        time_scale: coords.time_scale,
+    })
 }
 
 /// The generic integration: transient, then the recorded window with uniform samples and
@@ -202,6 +311,7 @@ where
         stats,
         method: stepper.name(),
         equation: spec.equation,
+        lyapunov: None,
     })
 }
 

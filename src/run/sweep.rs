@@ -6,8 +6,8 @@ use crate::integrate::{Dop853, Dopri5, IntegrationError, Method, Rk4};
 use crate::lyapunov::LyapunovOptions;
 use crate::models::{Duffing, Forced};
 use crate::sweep::{
-    BatchSolver, Dp5Kernel, Grid, ReferenceRk4, Rk4Kernel, StepperSolver, SweepOptions,
-    SweepPoint, SweepResult, WithLyapunov, run,
+    BatchSolver, Dp5Kernel, Grid, ReferenceRk4, Rk4Kernel, StepperSolver, SweepOptions, SweepPoint,
+    SweepResult, WithLyapunov, run,
 };
 
 /// A sweep's result and how it was computed.
@@ -119,12 +119,16 @@ where
                     }
                     Method::Dopri5 => self.with(WithLyapunov::new(
                         solver,
-                        move |m: &Duffing| Dopri5::<6>::new(ig.adaptive_for_period(m.forcing_period())),
+                        move |m: &Duffing| {
+                            Dopri5::<6>::new(ig.adaptive_for_period(m.forcing_period()))
+                        },
                         l,
                     )),
                     Method::Dop853 => self.with(WithLyapunov::new(
                         solver,
-                        move |m: &Duffing| Dop853::<6>::new(ig.adaptive_for_period(m.forcing_period())),
+                        move |m: &Duffing| {
+                            Dop853::<6>::new(ig.adaptive_for_period(m.forcing_period()))
+                        },
                         l,
                     )),
                 }

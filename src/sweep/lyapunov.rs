@@ -82,7 +82,9 @@ impl<B, F, St> WithLyapunov<B, F, St> {
     {
         let mut st = (self.make)(m)?;
         let mut drive = opts.drive;
-        drive.max_steps = drive.max_steps.saturating_sub(stats.accepted + stats.rejected);
+        drive.max_steps = drive
+            .max_steps
+            .saturating_sub(stats.accepted + stats.rejected);
         let s = spectrum(
             m,
             &mut st,

@@ -9,6 +9,7 @@ use yawdyn::analysis::spectrum::{SpectrumOptions, power_spectrum_uniform};
 use yawdyn::config::{self, Task};
 use yawdyn::integrate::Method;
 use yawdyn::output::Command;
+use yawdyn::output::lyapunov::{LYAPUNOV_FILE, LyapunovSummary, lyapunov_csv};
 use yawdyn::output::record::{ConfigText, Machine, Producer, RunRecord};
 use yawdyn::output::simulate::{Dimensional, Resolved, Results, write_tables};
 use yawdyn::run::simulate::{self, SimulateError, equation_name};
@@ -63,6 +64,25 @@ pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
         &spectrum,
         dim.as_ref(),
     )?;
+    let seconds_per_t = dim.as_ref().map(|d| d.seconds_per_t);
+    let lyapunov = match (&sim.lyapunov, spec.lyapunov) {
+        (Some(ex), Some(opts)) => {
+            yawdyn::output::write_atomic(
+                &dir.join(LYAPUNOV_FILE),
+                &lyapunov_csv(&ex.running_eq17(), seconds_per_t),
+            )?;
+            Some(LyapunovSummary::new(&ex.eq17(), seconds_per_t, &opts))
+        }
+        _ => {
+            // No stale exponents of an earlier run beside this run's tables.
+            let stale = dir.join(LYAPUNOV_FILE);
+            if stale.exists() {
+                std::fs::remove_file(&stale)
+                    .with_context(|| format!("removing {}", stale.display()))?;
+            }
+            None
+        }
+    };
     #[cfg(feature = "plot")]
     yawdyn::figures::simulate::simulate(
         &dir,
@@ -105,14 +125,24 @@ pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
             samples_per_period: spec.time.samples_per_period,
             poincare_points: sim.poincare.len(),
         },
-        results: Results { stats: sim.stats },
+        results: Results {
+            stats: sim.stats,
+            lyapunov,
+        },
         config: config_text,
         machine: Machine::here(t0.elapsed().as_secs_f64(), None),
     }
     .write(&dir)?;
     if !a.quiet {
+        let lyap = lyapunov.map_or(String::new(), |l| {
+            format!(
+                "; lambda1 = {:.6} +- {:.1e}, lambda2 = {:.6} +- {:.1e}, lambda1 + lambda2 + \
+                 gamma = {:.1e}",
+                l.lambda1, l.lambda1_stderr, l.lambda2, l.lambda2_stderr, l.lambda_sum_plus_gamma
+            )
+        });
         eprintln!(
-            "simulate: {} with {} at Omega = {}: {} ({} Poincare points) -> {}",
+            "simulate: {} with {} at Omega = {}: {} ({} Poincare points){lyap} -> {}",
             equation_name(sim.equation),
             sim.method,
             sim.omega,

@@ -1,0 +1,315 @@
+//! Lyapunov exponents in sweeps and simulations: the diagnostics that cannot be faked, the
+//! regime column, thread independence, and the CLI (outputs, bad input).
+
+use assert_cmd::Command;
+use std::path::{Path, PathBuf};
+use yawdyn::integrate::{Rk4, State};
+use yawdyn::lyapunov::{LyapunovOptions, Regime};
+use yawdyn::models::{Duffing, DuffingParams, Forced};
+use yawdyn::sweep::{
+    Grid, Mode, ReferenceRk4, SweepOptions, SweepParameter, SweepResult, WithLyapunov, run,
+};
+
+fn fig6b() -> DuffingParams {
+    DuffingParams {
+        gamma: 0.05,
+        alpha1: 0.1,
+        alpha2: 0.5,
+        delta: 0.01,
+        forcing: 0.5,
+    }
+}
+
+fn sweep(grid: &Grid, steps: usize, mode: Mode, transient: u32, record: u32) -> SweepResult {
+    let make = SweepParameter::Omega.duffing_factory(fig6b(), 1.0).unwrap();
+    let mut opts = SweepOptions {
+        mode,
+        ..SweepOptions::default()
+    };
+    opts.point.transient_periods = transient;
+    opts.point.record_periods = record;
+    let solver = WithLyapunov::new(
+        ReferenceRk4::new(steps).unwrap(),
+        move |m: &Duffing| Rk4::<6>::new(m.forcing_period() / steps as f64),
+        LyapunovOptions::default(),
+    );
+    run(grid, &make, &solver, &opts, &|_| {})
+}
+
+/// `tr J = −γ`: on every point of a sweep over Fig 6(b)'s whole Ω range the two exponents
+/// (from independent QR diagonals) sum to −γ within 1e-8 when the tangent frame is integrated
+/// finely enough (RK4's error in the volume is O(h⁴): 1000 steps per period here).
+#[test]
+fn every_point_of_a_sweep_has_lambda1_plus_lambda2_equal_to_minus_gamma() {
+    let grid = Grid::range(0.2, 2.0, 10).unwrap();
+    let r = sweep(&grid, 1000, Mode::Independent, 40, 20);
+    assert_eq!(r.points.len(), 10);
+    for p in &r.points {
+        let resp = p.result.outcome.as_ref().expect("every point runs");
+        let e = resp.lyapunov.expect("exponents");
+        assert!(
+            e.sum_error.abs() <= 1e-8,
+            "Omega {}: lambda1 + lambda2 + gamma = {:e}",
+            p.param,
+            e.sum_error
+        );
+    }
+}
+
+#[test]
+fn exponents_do_not_depend_on_the_thread_count_and_follow_modes_have_them() {
+    let grid = Grid::range(0.5, 1.9, 8).unwrap();
+    let pool = |n| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .unwrap()
+    };
+    for mode in [Mode::Independent, Mode::Both] {
+        let one = pool(1).install(|| sweep(&grid, 100, mode, 30, 20));
+        let two = pool(2).install(|| sweep(&grid, 100, mode, 30, 20));
+        assert_eq!(one, two, "{mode}");
+        for p in &one.points {
+            let resp = p.result.outcome.as_ref().unwrap();
+            assert!(resp.lyapunov.is_some(), "{mode} {}", p.param);
+        }
+    }
+}
+
+#[test]
+fn a_chaotic_point_is_chaotic_and_a_periodic_one_periodic() {
+    // Ω = 0.3255 of Fig 6(b) (the paper's chaotic point) and Ω = 1.8 (period 1).
+    let grid = Grid::list(vec![0.3255, 1.8]).unwrap();
+    let r = sweep(&grid, 200, Mode::Independent, 300, 300);
+    let regimes: Vec<Regime> = r
+        .points
+        .iter()
+        .map(|p| p.result.outcome.as_ref().unwrap().regime())
+        .collect();
+    assert_eq!(regimes, [Regime::Chaotic, Regime::Periodic]);
+}
+
+#[test]
+fn regimes_follow_the_documented_thresholds() {
+    use yawdyn::lyapunov::{Exponents, LAMBDA_FLOOR, ZERO_SIGMAS};
+    let e = |l: f64, se: f64| Exponents {
+        lambda: [l, -0.05 - l],
+        stderr: [se, se],
+        sum_error: 0.0,
+    };
+    let band = |se: f64| ZERO_SIGMAS * se + LAMBDA_FLOOR;
+    assert_eq!(
+        Regime::classify(Some(1), Some(&e(-0.02, 1e-3))),
+        Regime::Periodic
+    );
+    assert_eq!(
+        Regime::classify(Some(3), Some(&e(0.05, 1e-3))),
+        Regime::Undecided
+    );
+    let se = 1e-3;
+    assert_eq!(
+        Regime::classify(None, Some(&e(band(se) * 1.01, se))),
+        Regime::Chaotic
+    );
+    assert_eq!(
+        Regime::classify(None, Some(&e(band(se) * 0.99, se))),
+        Regime::QuasiPeriodic
+    );
+    assert_eq!(
+        Regime::classify(None, Some(&e(-band(se) * 0.99, se))),
+        Regime::QuasiPeriodic
+    );
+    assert_eq!(
+        Regime::classify(None, Some(&e(-0.01, se))),
+        Regime::Undecided
+    );
+    // A focus still converging: λ1 ≈ λ2 ≈ −γ/2 with a large scatter is not a torus.
+    assert_eq!(
+        Regime::classify(None, Some(&e(-0.02, 1e-2))),
+        Regime::Undecided
+    );
+    assert_eq!(Regime::classify(None, None), Regime::Undecided);
+    assert_eq!(Regime::classify(Some(2), None), Regime::Periodic);
+}
+
+fn yawdyn() -> Command {
+    Command::cargo_bin("yawdyn").unwrap()
+}
+
+fn repo(p: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
+}
+
+const SMALL_SWEEP: &str = r#"
+[duffing]
+gamma = 0.05
+alpha1 = 0.1
+alpha2 = 0.5
+delta = 0.01
+F = 0.5
+
+[integrator]
+method = "rk4"
+steps_per_period = 100
+
+[sweep]
+parameter = "omega"
+range = [0.3, 1.9]
+points = 6
+transient_periods = 40
+record_periods = 40
+p_max = 8
+
+[lyapunov]
+enabled = true
+"#;
+
+#[test]
+fn the_sweep_writes_the_exponent_columns_and_the_two_panel_figure() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = dir.path().join("s.toml");
+    std::fs::write(&cfg, SMALL_SWEEP).unwrap();
+    let out = dir.path().join("out");
+    yawdyn()
+        .args(["sweep", cfg.to_str().unwrap(), "--quiet", "--out"])
+        .arg(&out)
+        .assert()
+        .success();
+    let summary = std::fs::read_to_string(out.join("summary.csv")).unwrap();
+    let mut rd = csv::Reader::from_reader(summary.as_bytes());
+    let h = rd.headers().unwrap().clone();
+    let col = |n: &str| h.iter().position(|c| c == n).unwrap();
+    let (l1, l2, s) = (col("lambda1"), col("lambda2"), col("lambda_sum_plus_gamma"));
+    let mut rows = 0;
+    for r in rd.records() {
+        let r = r.unwrap();
+        let v = |i: usize| r[i].parse::<f64>().unwrap();
+        assert!(v(l1).is_finite() && v(l2).is_finite());
+        // RK4 with 100 steps per period: the volume error is small but not 1e-8.
+        assert!(v(s).abs() < 1e-4, "{}", &r[s]);
+        assert!(!r[col("regime")].is_empty());
+        rows += 1;
+    }
+    assert_eq!(rows, 6);
+    let rec = std::fs::read_to_string(out.join("run.toml")).unwrap();
+    assert!(rec.contains("[resolved.lyapunov]"), "{rec}");
+    assert!(rec.contains("[totals.regimes]"), "{rec}");
+    let png = image_size(&out.join("bifurcation.png"));
+    assert_eq!(png, (1600, 1400), "two panels of 1600 x 700");
+}
+
+fn image_size(p: &Path) -> (u32, u32) {
+    let b = std::fs::read(p).unwrap();
+    assert_eq!(&b[1..4], b"PNG");
+    let be = |i: usize| u32::from_be_bytes([b[i], b[i + 1], b[i + 2], b[i + 3]]);
+    (be(16), be(20))
+}
+
+#[test]
+fn simulate_writes_lyapunov_csv_by_default_and_not_when_disabled() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o");
+    let cfg = repo("configs/paper/fig8-1.8.toml");
+    let a = yawdyn()
+        .args(["simulate", cfg.to_str().unwrap(), "--out"])
+        .arg(&out)
+        .assert()
+        .success();
+    let err = String::from_utf8_lossy(&a.get_output().stderr).to_string();
+    assert!(err.contains("lambda1 = "), "{err}");
+    let csv = std::fs::read_to_string(out.join("lyapunov.csv")).unwrap();
+    assert_eq!(csv.lines().next(), Some("t,lambda1,lambda2"));
+    let rec: toml::Table = std::fs::read_to_string(out.join("run.toml"))
+        .unwrap()
+        .parse()
+        .unwrap();
+    let l = rec["lyapunov"].as_table().unwrap();
+    let sum = l["lambda_sum_plus_gamma"].as_float().unwrap();
+    assert!(sum.abs() < 1e-9, "{sum}");
+    yawdyn()
+        .args(["simulate", cfg.to_str().unwrap(), "--quiet", "--out"])
+        .arg(&out)
+        .args(["--set", "lyapunov.enabled=false"])
+        .assert()
+        .success();
+    assert!(
+        !out.join("lyapunov.csv").exists(),
+        "a stale lyapunov.csv is removed"
+    );
+}
+
+#[test]
+fn simulate_of_a_ship_reports_exponents_per_second() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o");
+    yawdyn()
+        .args([
+            "simulate",
+            repo("configs/paper/table2.toml").to_str().unwrap(),
+            "--quiet",
+            "--set",
+            "time.transient_periods=20",
+            "--set",
+            "time.record_periods=20",
+            "--out",
+        ])
+        .arg(&out)
+        .assert()
+        .success();
+    let csv = std::fs::read_to_string(out.join("lyapunov.csv")).unwrap();
+    assert_eq!(
+        csv.lines().next(),
+        Some("t,lambda1,lambda2,lambda1_per_s,lambda2_per_s")
+    );
+}
+
+#[test]
+fn bad_lyapunov_options_are_refused_with_the_key_and_the_range() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = dir.path().join("s.toml");
+    std::fs::write(&cfg, SMALL_SWEEP).unwrap();
+    for (set, want) in [
+        ("lyapunov.qr_per_period=0", "lyapunov.qr_per_period"),
+        ("lyapunov.qr_per_period=-3", "1..=10000"),
+        ("lyapunov.blocks=1", "2..=1000"),
+        ("lyapunov.blocks=50", "too short to estimate"),
+        ("lyapunov.blocks=500", "lyapunov.blocks"),
+    ] {
+        let out = dir.path().join("never");
+        let a = yawdyn()
+            .args(["sweep", cfg.to_str().unwrap(), "--set", set, "--out"])
+            .arg(&out)
+            .assert()
+            .code(2);
+        let err = String::from_utf8_lossy(&a.get_output().stderr).to_string();
+        assert!(err.contains(want), "{set}: {err}");
+        assert!(!out.exists(), "{set}: nothing written");
+    }
+}
+
+#[test]
+fn lyapunov_off_leaves_the_state_columns_and_adds_nan_exponents() {
+    let r = sweep(
+        &Grid::list(vec![1.0]).unwrap(),
+        50,
+        Mode::Independent,
+        10,
+        20,
+    );
+    let p = &r.points[0];
+    let mut row = String::new();
+    yawdyn::output::sweep::summary_row(&mut row, p);
+    assert!(
+        row.contains(",undecided,"),
+        "a point not yet converged: {row}"
+    );
+    // And a point without exponents writes NaN in their columns.
+    let mut q = p.clone();
+    if let Ok(resp) = &mut q.result.outcome {
+        resp.lyapunov = None;
+    }
+    let mut row = String::new();
+    yawdyn::output::sweep::summary_row(&mut row, &q);
+    assert_eq!(row.matches("NaN").count(), 5, "{row}");
+    let _ = State::<2>::zeros();
+}
