@@ -313,3 +313,80 @@ fn lyapunov_off_leaves_the_state_columns_and_adds_nan_exponents() {
     assert_eq!(row.matches("NaN").count(), 5, "{row}");
     let _ = State::<2>::zeros();
 }
+
+/// The tangent dynamics in the SIMD lanes (every kernel this CPU runs, the portable and scalar
+/// ones included) give the reference path's exponents: to 1e-10 on periodic points (where the
+/// rounding differences of the two trajectories are contracted), with the same Poincaré points
+/// as the kernel without tangent dynamics bit for bit.
+#[test]
+fn the_simd_kernels_agree_with_the_reference_path() {
+    use yawdyn::simd::Kernel;
+    use yawdyn::sweep::Rk4Kernel;
+    let grid = Grid::list(vec![0.5, 0.8, 1.25, 1.6, 1.9]).unwrap();
+    let reference = sweep(&grid, 200, Mode::Independent, 150, 50);
+    let make = SweepParameter::Omega.duffing_factory(fig6b(), 1.0).unwrap();
+    let mut opts = SweepOptions::default();
+    opts.point.transient_periods = 150;
+    opts.point.record_periods = 50;
+    let mut compared = 0;
+    for k in Kernel::available() {
+        let plain = Rk4Kernel::new(k, 200).unwrap();
+        let tangent = plain.with_lyapunov(LyapunovOptions::default()).unwrap();
+        let a = run(&grid, &make, &plain, &opts, &|_| {});
+        let b = run(&grid, &make, &tangent, &opts, &|_| {});
+        for ((pa, pb), pr) in a.points.iter().zip(&b.points).zip(&reference.points) {
+            let (ra, rb, rr) = (
+                pa.result.outcome.as_ref().unwrap(),
+                pb.result.outcome.as_ref().unwrap(),
+                pr.result.outcome.as_ref().unwrap(),
+            );
+            assert_eq!(ra.poincare, rb.poincare, "{k:?} {}", pa.param);
+            assert_eq!(ra.periodicity, rr.periodicity, "{k:?} {}", pa.param);
+            if ra.periodicity.period().is_none() {
+                continue;
+            }
+            compared += 1;
+            let (eb, er) = (rb.lyapunov.unwrap(), rr.lyapunov.unwrap());
+            for j in 0..2 {
+                assert!(
+                    (eb.lambda[j] - er.lambda[j]).abs() <= 1e-10,
+                    "{k:?} Omega {}: lambda{} {} vs reference {}",
+                    pa.param,
+                    j + 1,
+                    eb.lambda[j],
+                    er.lambda[j]
+                );
+                assert!((eb.stderr[j] - er.stderr[j]).abs() <= 1e-10);
+            }
+            assert!((eb.sum_error - er.sum_error).abs() <= 1e-10);
+        }
+    }
+    assert!(
+        compared >= 3 * Kernel::available().len(),
+        "{compared} periodic points compared"
+    );
+}
+
+#[test]
+fn every_kernel_point_has_lambda1_plus_lambda2_equal_to_minus_gamma() {
+    use yawdyn::sweep::Rk4Kernel;
+    let grid = Grid::range(0.2, 2.0, 24).unwrap();
+    let make = SweepParameter::Omega.duffing_factory(fig6b(), 1.0).unwrap();
+    let mut opts = SweepOptions::default();
+    opts.point.transient_periods = 60;
+    opts.point.record_periods = 40;
+    let k = Rk4Kernel::new(yawdyn::simd::Kernel::Auto, 1000)
+        .unwrap()
+        .with_lyapunov(LyapunovOptions::default())
+        .unwrap();
+    let r = run(&grid, &make, &k, &opts, &|_| {});
+    for p in &r.points {
+        let e = p.result.outcome.as_ref().unwrap().lyapunov.unwrap();
+        assert!(
+            e.sum_error.abs() <= 1e-8,
+            "Omega {}: lambda1 + lambda2 + gamma = {:e}",
+            p.param,
+            e.sum_error
+        );
+    }
+}

@@ -216,7 +216,7 @@ impl<S: Linearised<N>, const N: usize, const M: usize> OdeSystem<M> for Variatio
 }
 
 /// Options of [`spectrum`].
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct LyapunovOptions {
     /// Re-orthonormalisations per forcing period (at least 1). Default 1.
     pub qr_per_period: u32,
@@ -355,43 +355,50 @@ pub fn orthonormalise<const N: usize>(
     Ok(logs)
 }
 
-/// Averages of block sums: the exponents' standard errors from the per-period stretchings.
-struct Blocks<const N: usize> {
-    /// Per block: sums of `ln r_jj` and the periods in it.
-    sums: Vec<([f64; N], u64)>,
-    record: u64,
+/// The exponents and their standard errors from the stretchings `ln r_jj` of each recorded
+/// period (`logs[k]` for period `k`, each of length `period`): `λ_j = Σ_k logs[k][j] / (n T)`,
+/// and the standard error from `blocks` contiguous blocks of periods (block `b` holds the
+/// periods `k` with `⌊k · blocks / n⌋ = b`): `s / sqrt(blocks)`, `s` the sample standard
+/// deviation of the block averages. The one estimator of every path (scalar and SIMD), so
+/// that they agree to rounding. Needs `logs.len() ≥ blocks ≥ 2`.
+pub fn estimate<const N: usize>(
+    logs: &[[f64; N]],
+    period: f64,
+    blocks: u32,
+) -> ([f64; N], [f64; N]) {
+    let n = logs.len();
+    let nb = blocks as usize;
+    let mut sums = [0.0; N];
+    let mut block = vec![([0.0; N], 0usize); nb];
+    for (k, l) in logs.iter().enumerate() {
+        let (bs, bn) = &mut block[k * nb / n.max(1)];
+        for j in 0..N {
+            sums[j] += l[j];
+            bs[j] += l[j];
+        }
+        *bn += 1;
+    }
+    let lambda = sums.map(|s| s / (n as f64 * period));
+    let mut stderr = [0.0; N];
+    for (j, o) in stderr.iter_mut().enumerate() {
+        let vals = block.iter().map(|(s, c)| s[j] / (*c as f64 * period));
+        let mean = vals.clone().sum::<f64>() / nb as f64;
+        let var = vals.map(|v| (v - mean) * (v - mean)).sum::<f64>() / (nb as f64 - 1.0);
+        *o = (var / nb as f64).sqrt();
+    }
+    (lambda, stderr)
 }
 
-impl<const N: usize> Blocks<N> {
-    fn new(blocks: u32, record: u64) -> Self {
-        Self {
-            sums: vec![([0.0; N], 0); blocks as usize],
-            record,
-        }
-    }
-
-    /// Adds the stretching of recorded period `k` (0-based).
-    fn add(&mut self, k: u64, logs: &[f64; N]) {
-        let b = (k * self.sums.len() as u64 / self.record) as usize;
-        let (s, n) = &mut self.sums[b];
-        for j in 0..N {
-            s[j] += logs[j];
-        }
-        *n += 1;
-    }
-
-    /// Standard errors of the exponents, per unit time, for periods of length `period`.
-    fn stderr(&self, period: f64) -> [f64; N] {
-        let nb = self.sums.len() as f64;
-        let mut out = [0.0; N];
-        for (j, o) in out.iter_mut().enumerate() {
-            let vals = self.sums.iter().map(|(s, n)| s[j] / (*n as f64 * period));
-            let mean = vals.clone().sum::<f64>() / nb;
-            let var = vals.map(|v| (v - mean) * (v - mean)).sum::<f64>() / (nb - 1.0);
-            *o = (var / nb).sqrt();
-        }
-        out
-    }
+/// The re-orthonormalisation of a 2-D frame `(a, b)` (columns) by modified Gram–Schmidt in
+/// place, as [`orthonormalise`] does it, in the scalar form the SIMD kernels use per lane:
+/// returns `[ln r11, ln r22]`, or the index and relative size of a collapsed column.
+#[inline]
+pub fn orthonormalise2(a: &mut [f64; 2], b: &mut [f64; 2]) -> Result<[f64; 2], (usize, f64)> {
+    let mut q = SMatrix::<f64, 2, 2>::new(a[0], b[0], a[1], b[1]);
+    let logs = orthonormalise(&mut q)?;
+    *a = [q[(0, 0)], q[(1, 0)]];
+    *b = [q[(0, 1)], q[(1, 1)]];
+    Ok(logs)
 }
 
 /// The Lyapunov spectrum of `sys` from `x0` at `t = 0`: `transient` forcing periods of length
@@ -428,7 +435,7 @@ where
     let t_rec = transient as f64 * period;
     let mut sums = [0.0; N];
     let mut period_logs = [0.0; N];
-    let mut blocks = Blocks::<N>::new(opts.blocks, record);
+    let mut logs = Vec::with_capacity(record as usize);
     let mut running = Vec::with_capacity(record as usize);
     for n in 0..total {
         let t_n = (n + 1) as f64 * period;
@@ -465,7 +472,7 @@ where
             for j in 0..N {
                 sums[j] += period_logs[j];
             }
-            blocks.add(n - transient, &period_logs);
+            logs.push(period_logs);
             period_logs = [0.0; N];
             let span = stepper.t() - t_rec;
             running.push((stepper.t(), sums.map(|s| s / span)));
@@ -475,9 +482,10 @@ where
     let mut stats = stepper.stats();
     // One right-hand side per QR (the derivative of the re-orthonormalised state).
     stats.rhs_evals += total * m;
+    let (exponents, stderr) = estimate(&logs, period, opts.blocks);
     Ok(Spectrum {
-        exponents: sums.map(|s| s / window),
-        stderr: blocks.stderr(period),
+        exponents,
+        stderr,
         running,
         window,
         final_state: Variational::<&S, N, M>::state(stepper.x()),

@@ -545,7 +545,10 @@ mod tests {
         );
         let mut s = String::new();
         summary_row(&mut s, &p);
-        assert_eq!(s, "0.5,independent,1,1.0,0.0,0.5,0,ok,\n");
+        assert_eq!(
+            s,
+            "0.5,independent,1,periodic,1.0,0.0,0.5,NaN,NaN,NaN,NaN,NaN,0,ok,\n"
+        );
     }
 
     use crate::output::num;

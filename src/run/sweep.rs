@@ -72,7 +72,12 @@ where
     };
     Ok(match (ig.method, simd) {
         (Method::Rk4, Some(k)) if rk4_steps <= opts.point.drive.max_steps => {
-            go.run(Rk4Kernel::new(k, ig.steps_per_period)?)
+            let solver = Rk4Kernel::new(k, ig.steps_per_period)?;
+            match spec.lyapunov {
+                // The tangent dynamics in the lanes (one QR per period).
+                Some(l) if l.qr_per_period == 1 => go.plain(solver.with_lyapunov(l)?),
+                _ => go.run(solver),
+            }
         }
         (Method::Rk4, _) => go.run(ReferenceRk4::new(ig.steps_per_period as usize)?),
         (Method::Dopri5, Some(k)) => go.run(Dp5Kernel::new(k, ig.adaptive)?),
@@ -139,5 +144,13 @@ where
 
     fn with<B: BatchSolver<Duffing>>(&self, solver: B) -> SweepResult {
         run(self.grid, self.make, &solver, self.opts, self.on_point)
+    }
+
+    /// Runs the sweep on `solver` as it is (it computes what `[lyapunov]` asks for itself).
+    fn plain<B: BatchSolver<Duffing>>(&self, solver: B) -> ConfigRun {
+        ConfigRun {
+            kernel: solver.kernel(),
+            result: self.with(solver),
+        }
     }
 }

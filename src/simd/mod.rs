@@ -123,6 +123,10 @@ pub struct Rk4Options {
     pub period: PeriodOptions,
     /// Points per parallel chunk; 0 picks a multiple of the kernel's lane count. Default 0.
     pub chunk: usize,
+    /// Lyapunov exponents: the tangent dynamics integrated in the lanes beside the state (four
+    /// more lane states, the same RK4 steps), re-orthonormalised at every period end
+    /// (`qr_per_period` must be 1). Default `None`.
+    pub lyapunov: Option<crate::lyapunov::LyapunovOptions>,
 }
 
 impl Default for Rk4Options {
@@ -135,6 +139,7 @@ impl Default for Rk4Options {
             track_range: true,
             period: PeriodOptions::default(),
             chunk: 0,
+            lyapunov: None,
         }
     }
 }
@@ -151,6 +156,17 @@ impl Rk4Options {
             return Err(KernelError::InvalidOption(
                 "record = 0 periods: at least one period must be recorded".into(),
             ));
+        }
+        if let Some(l) = &self.lyapunov {
+            if l.qr_per_period != 1 {
+                return Err(KernelError::InvalidOption(format!(
+                    "the RK4 kernel re-orthonormalises once per period (qr_per_period = {} is \
+                     for the reference path)",
+                    l.qr_per_period
+                )));
+            }
+            crate::lyapunov::validate(l, self.record as u64)
+                .map_err(|e| KernelError::InvalidOption(e.to_string()))?;
         }
         check_bound(self.divergence_bound)
     }

@@ -21,7 +21,9 @@
 use super::lanes::Lanes;
 use super::{PointResult, Rk4Options, fail_point, finish_point, push_sample, start_point};
 use crate::integrate::{IntegrationError, Stats};
+use crate::lyapunov::{Exponents, LyapunovError, estimate, orthonormalise2};
 use crate::models::Duffing;
+use crate::sweep::PointError;
 use crate::sweep::observe::WindowSummary;
 
 /// The most lanes one group (vectors × lanes per vector) may have.
@@ -110,6 +112,14 @@ struct Slots {
     n: [u32; MAX_LANES],
     /// The point this lane integrates, or `EMPTY`.
     point: [usize; MAX_LANES],
+    /// The tangent frame `(a, b)` (columns) of the Lyapunov observer, and `3 α2`.
+    ta1: [f64; MAX_LANES],
+    ta2: [f64; MAX_LANES],
+    tb1: [f64; MAX_LANES],
+    tb2: [f64; MAX_LANES],
+    a23: [f64; MAX_LANES],
+    /// The stretchings `[ln r11, ln r22]` of each recorded period, per lane.
+    logs: [Vec<[f64; 2]>; MAX_LANES],
 }
 
 impl Slots {
@@ -138,6 +148,12 @@ impl Slots {
             period: [0.0; MAX_LANES],
             n: [0; MAX_LANES],
             point: [EMPTY; MAX_LANES],
+            ta1: [0.0; MAX_LANES],
+            ta2: [0.0; MAX_LANES],
+            tb1: [0.0; MAX_LANES],
+            tb2: [0.0; MAX_LANES],
+            a23: [0.0; MAX_LANES],
+            logs: std::array::from_fn(|_| Vec::new()),
         }
     }
 
@@ -159,6 +175,12 @@ impl Slots {
         self.period[lane] = period;
         self.n[lane] = 0;
         self.point[lane] = i;
+        self.ta1[lane] = 1.0;
+        self.ta2[lane] = 0.0;
+        self.tb1[lane] = 0.0;
+        self.tb2[lane] = 1.0;
+        self.a23[lane] = 3.0 * p.p.alpha2;
+        self.logs[lane].clear();
     }
 
     /// Makes `lane` idle: zero coefficients and step, so it keeps `y = 0`, `y' = 1` (finite,
@@ -178,6 +200,11 @@ impl Slots {
             &mut self.hh,
             &mut self.h6,
             &mut self.hh6,
+            &mut self.ta1,
+            &mut self.ta2,
+            &mut self.tb1,
+            &mut self.tb2,
+            &mut self.a23,
         ] {
             a[lane] = 0.0;
         }
@@ -353,6 +380,61 @@ fn rk4_step_from<L: Lanes>(y: L, v: L, k1: L, p: &Prm<L>, gh: L, g1: L) -> (L, L
     (dy.mul_add(p.hh6, y4), sv.mul_add(p.h6, v))
 }
 
+/// [`rk4_step_from`] with the tangent dynamics: the same step of the state (the same
+/// operations, so the same bits) and of the two tangent vectors `t = [a1, a2, b1, b2]` under
+/// the linearisation `a1' = a2`, `a2' = −(α1 + 3 α2 y²) a1 − γ a2`, with `y` at each stage.
+/// Each tangent vector takes the state's RK4 form with `m = (α1 + 3 α2 y²) a1 + γ a2 = −a2'`
+/// (the same telescoped sums); `a23` is `3 α2`.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn rk4_tangent_step_from<L: Lanes>(
+    y: L,
+    v: L,
+    k1: L,
+    t: [L; 4],
+    a23: L,
+    p: &Prm<L>,
+    gh: L,
+    g1: L,
+) -> (L, L, [L; 4]) {
+    let two = L::splat(2.0);
+    let y2 = v.mul_add(p.hh, y);
+    let v2 = k1.mul_add(p.hh, v);
+    let k2 = accel(y2, v2, gh, p);
+    let y3 = v2.mul_add(p.hh, y);
+    let v3 = k2.mul_add(p.hh, v);
+    let sv = k2.mul_add(two, k1);
+    let k3 = accel(y3, v3, gh, p);
+    let y4 = v3.mul_add(p.h, y);
+    let sv = k3.mul_add(two, sv);
+    let v4 = k3.mul_add(p.h, v);
+    let dy = two.neg_mul_add(k2, k1.add(k3));
+    let k4 = accel(y4, v4, g1, p);
+    let sv = sv.add(k4);
+    let s = [y, y2, y3, y4].map(|yy| a23.mul_add(yy.mul(yy), p.a1));
+    let m = |s: L, a1: L, a2: L| s.mul_add(a1, p.gamma.mul(a2));
+    let mut out = [L::splat(0.0); 4];
+    for (c, (a1, a2)) in [(t[0], t[1]), (t[2], t[3])].into_iter().enumerate() {
+        let m1 = m(s[0], a1, a2);
+        let a1_2 = a2.mul_add(p.hh, a1);
+        let a2_2 = m1.neg_mul_add(p.hh, a2);
+        let m2 = m(s[1], a1_2, a2_2);
+        let a1_3 = a2_2.mul_add(p.hh, a1);
+        let a2_3 = m2.neg_mul_add(p.hh, a2);
+        let sm = m2.mul_add(two, m1);
+        let m3 = m(s[2], a1_3, a2_3);
+        let a1_4 = a2_3.mul_add(p.h, a1);
+        let sm = m3.mul_add(two, sm);
+        let a2_4 = m3.neg_mul_add(p.h, a2);
+        let da = two.neg_mul_add(m2, m1.add(m3));
+        let m4 = m(s[3], a1_4, a2_4);
+        let sm = sm.add(m4);
+        out[2 * c] = da.neg_mul_add(p.hh6, a1_4);
+        out[2 * c + 1] = sm.neg_mul_add(p.h6, a2);
+    }
+    (dy.mul_add(p.hh6, y4), sv.mul_add(p.h6, v), out)
+}
+
 /// The root `s ∈ [0, 1]` of the derivative of the cubic Hermite interpolant through
 /// `(y0, y0')` and `(y1, y1')` over a step of length `h` where `y'` changes sign.
 ///
@@ -507,7 +589,7 @@ pub(crate) fn ydot_extremum<L: Lanes>(y0: L, v0: L, a0: L, y1: L, v1: L, a1: L, 
 /// Runs `steps` steps of one period for all `V` vectors of the group; with `SHARED`, the
 /// forcing comes from `shared` (all lanes have the same `F` and `Δ`).
 #[inline(always)]
-fn run_period<L: Lanes, const V: usize, const TRACK: bool, const SHARED: bool>(
+fn run_period<L: Lanes, const V: usize, const TRACK: bool, const SHARED: bool, const TAN: bool>(
     s: &mut Slots,
     tab: &CosTable,
     shared: &SharedForcing,
@@ -534,10 +616,22 @@ fn run_period<L: Lanes, const V: usize, const TRACK: bool, const SHARED: bool>(
     let mut sum_a = [zero; V];
     // With TRACK, `y''` at the current step start (that step's k1).
     let mut acc = [zero; V];
+    // With TAN, the tangent frame [a1, a2, b1, b2] and 3 α2.
+    let mut tan = [[zero; 4]; V];
+    let mut a23 = [zero; V];
     for i in 0..V {
         y[i] = L::load(&s.y[i * w..]);
         v[i] = L::load(&s.v[i * w..]);
         p[i] = s.prm(i * w);
+        if TAN {
+            tan[i] = [
+                L::load(&s.ta1[i * w..]),
+                L::load(&s.ta2[i * w..]),
+                L::load(&s.tb1[i * w..]),
+                L::load(&s.tb2[i * w..]),
+            ];
+            a23[i] = L::load(&s.a23[i * w..]);
+        }
         if TRACK {
             ymin[i] = L::load(&s.ymin[i * w..]);
             ymax[i] = L::load(&s.ymax[i * w..]);
@@ -569,7 +663,14 @@ fn run_period<L: Lanes, const V: usize, const TRACK: bool, const SHARED: bool>(
                 // range at its window start; idle lanes never turn: y' = 1 and, with zero
                 // coefficients, y'' = 0 or the shared forcing, which only turns twice a period).
                 let a0 = acc[i];
-                let (y1, v1) = rk4_step_from(y[i], v[i], a0, &p[i], gh, g1);
+                let (y1, v1) = if TAN {
+                    let (y1, v1, t) =
+                        rk4_tangent_step_from(y[i], v[i], a0, tan[i], a23[i], &p[i], gh, g1);
+                    tan[i] = t;
+                    (y1, v1)
+                } else {
+                    rk4_step_from(y[i], v[i], a0, &p[i], gh, g1)
+                };
                 let a1 = accel(y1, v1, g1, &p[i]);
                 sum_y[i] = sum_y[i].add(y[i]);
                 sum_a[i] = sum_a[i].add(a0);
@@ -591,6 +692,13 @@ fn run_period<L: Lanes, const V: usize, const TRACK: bool, const SHARED: bool>(
                 acc[i] = a1;
                 y[i] = y1;
                 v[i] = v1;
+            } else if TAN {
+                let k1 = accel(y[i], v[i], g0, &p[i]);
+                let (y1, v1, t) =
+                    rk4_tangent_step_from(y[i], v[i], k1, tan[i], a23[i], &p[i], gh, g1);
+                tan[i] = t;
+                y[i] = y1;
+                v[i] = v1;
             } else {
                 let (y1, v1, _) = rk4_step(y[i], v[i], &p[i], g0, gh, g1);
                 y[i] = y1;
@@ -601,6 +709,12 @@ fn run_period<L: Lanes, const V: usize, const TRACK: bool, const SHARED: bool>(
     for i in 0..V {
         y[i].store(&mut s.y[i * w..]);
         v[i].store(&mut s.v[i * w..]);
+        if TAN {
+            tan[i][0].store(&mut s.ta1[i * w..]);
+            tan[i][1].store(&mut s.ta2[i * w..]);
+            tan[i][2].store(&mut s.tb1[i * w..]);
+            tan[i][3].store(&mut s.tb2[i * w..]);
+        }
         if TRACK {
             ymin[i].store(&mut s.ymin[i * w..]);
             ymax[i].store(&mut s.ymax[i * w..]);
@@ -699,11 +813,15 @@ pub(crate) fn run<L: Lanes, const V: usize>(job: Rk4Job<'_>) {
             let (f, d) = fd.map_or((0.0, 0.0), |(a, b)| (f64::from_bits(a), f64::from_bits(b)));
             uni.set::<L>(f, d, table);
         }
-        match (track, shared) {
-            (true, true) => run_period::<L, V, true, true>(&mut s, table, &uni),
-            (true, false) => run_period::<L, V, true, false>(&mut s, table, &uni),
-            (false, true) => run_period::<L, V, false, true>(&mut s, table, &uni),
-            (false, false) => run_period::<L, V, false, false>(&mut s, table, &uni),
+        match (track, shared, opts.lyapunov.is_some()) {
+            (true, true, false) => run_period::<L, V, true, true, false>(&mut s, table, &uni),
+            (true, false, false) => run_period::<L, V, true, false, false>(&mut s, table, &uni),
+            (false, true, false) => run_period::<L, V, false, true, false>(&mut s, table, &uni),
+            (false, false, false) => run_period::<L, V, false, false, false>(&mut s, table, &uni),
+            (true, true, true) => run_period::<L, V, true, true, true>(&mut s, table, &uni),
+            (true, false, true) => run_period::<L, V, true, false, true>(&mut s, table, &uni),
+            (false, true, true) => run_period::<L, V, false, true, true>(&mut s, table, &uni),
+            (false, false, true) => run_period::<L, V, false, false, true>(&mut s, table, &uni),
         }
         for lane in 0..nl {
             let i = s.point[lane];
@@ -731,18 +849,73 @@ pub(crate) fn run<L: Lanes, const V: usize>(job: Rk4Job<'_>) {
             if n > opts.transient {
                 push_sample(r, y, v);
             }
+            if let Some(l) = &opts.lyapunov {
+                // The Lyapunov observer: QR of the tangent frame at every period end.
+                let t = n as f64 * s.period[lane];
+                let mut a = [s.ta1[lane], s.ta2[lane]];
+                let mut b = [s.tb1[lane], s.tb2[lane]];
+                let qr = if a.iter().chain(&b).all(|x| x.is_finite()) {
+                    orthonormalise2(&mut a, &mut b)
+                        .map_err(|(j, r)| LyapunovError::TangentCollapse { t, j, r })
+                } else {
+                    Err(LyapunovError::TangentOverflow { t })
+                };
+                match qr {
+                    Ok(logs) => {
+                        [s.ta1[lane], s.ta2[lane]] = a;
+                        [s.tb1[lane], s.tb2[lane]] = b;
+                        if n > opts.transient {
+                            s.logs[lane].push(logs);
+                        }
+                    }
+                    Err(e) => {
+                        r.stats = rk4_stats(n as u64 * steps as u64);
+                        r.outcome = Err(PointError::Lyapunov(e));
+                        s.point[lane] = EMPTY;
+                        continue;
+                    }
+                }
+                if n == total {
+                    let (lambda, stderr) = estimate(&s.logs[lane], s.period[lane], l.blocks);
+                    let ex = Exponents {
+                        lambda,
+                        stderr,
+                        sum_error: lambda[0] + lambda[1] + points[i].p.gamma,
+                    };
+                    finish_lane(&s, lane, r, &points[i], opts, [y, v]);
+                    if let Ok(resp) = &mut r.outcome {
+                        resp.lyapunov = Some(ex);
+                    }
+                    s.point[lane] = EMPTY;
+                    continue;
+                }
+            }
             if n == total {
-                let window = opts.track_range.then(|| WindowSummary {
-                    amplitude: 0.5 * (s.ymax[lane].max(y) - s.ymin[lane].min(y)),
-                    mean: window_mean(&s, lane, &points[i], opts.record),
-                    max_abs_ydot: s.vmax[lane].max(v.abs()),
-                });
-                let stats = rk4_stats(n as u64 * steps as u64);
-                finish_point(r, [y, v], window, stats, &opts.period);
+                finish_lane(&s, lane, r, &points[i], opts, [y, v]);
                 s.point[lane] = EMPTY;
             }
         }
     }
+}
+
+/// Ends the point of `lane` at its end state `[y, y']`: the window observers' summary, the
+/// work, the period classification.
+fn finish_lane(
+    s: &Slots,
+    lane: usize,
+    r: &mut PointResult,
+    p: &Duffing,
+    opts: &Rk4Options,
+    end: [f64; 2],
+) {
+    let (y, v) = (end[0], end[1]);
+    let window = opts.track_range.then(|| WindowSummary {
+        amplitude: 0.5 * (s.ymax[lane].max(y) - s.ymin[lane].min(y)),
+        mean: window_mean(s, lane, p, opts.record),
+        max_abs_ydot: s.vmax[lane].max(v.abs()),
+    });
+    let stats = rk4_stats(s.n[lane] as u64 * opts.steps_per_period as u64);
+    finish_point(r, end, window, stats, &opts.period);
 }
 
 /// The time average of `y` over the recorded window of `lane`: the sum over its steps of the

@@ -21,6 +21,7 @@
 use super::point::{PointError, PointOptions, PointResult};
 use super::run::{BatchSolver, Mode};
 use crate::integrate::{AdaptiveOptions, IntegrationError, Method, State};
+use crate::lyapunov::LyapunovOptions;
 use crate::models::Duffing;
 use crate::simd::{self, Dp5Options, Kernel, Rk4Options};
 use std::str::FromStr;
@@ -141,6 +142,7 @@ fn all_failed(n: usize, e: &simd::KernelError) -> Vec<PointResult> {
 pub struct Rk4Kernel {
     kernel: Kernel,
     steps: u32,
+    lyapunov: Option<LyapunovOptions>,
 }
 
 impl Rk4Kernel {
@@ -156,6 +158,23 @@ impl Rk4Kernel {
         Ok(Self {
             kernel: supported(kernel)?,
             steps,
+            lyapunov: None,
+        })
+    }
+
+    /// The same kernel with the Lyapunov observer in the lanes (the tangent dynamics beside the
+    /// state, QR at every period end): each point's [`super::Response::lyapunov`], as
+    /// [`super::WithLyapunov`] computes it on the reference path. Needs `qr_per_period = 1`.
+    pub fn with_lyapunov(self, opts: LyapunovOptions) -> Result<Self, IntegrationError> {
+        if opts.qr_per_period != 1 {
+            return Err(IntegrationError::InvalidOption(format!(
+                "the RK4 kernel re-orthonormalises once per period, not {} times",
+                opts.qr_per_period
+            )));
+        }
+        Ok(Self {
+            lyapunov: Some(opts),
+            ..self
         })
     }
 }
@@ -178,6 +197,7 @@ impl BatchSolver<Duffing> for Rk4Kernel {
             track_range: true,
             period: opts.period,
             chunk: models.len().max(1),
+            lyapunov: self.lyapunov,
         };
         let mut out = vec![PointResult::default(); models.len()];
         match simd::sweep_rk4_with(self.kernel, models, [x0[0], x0[1]], &ko, &mut out) {

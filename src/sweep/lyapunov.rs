@@ -56,10 +56,10 @@ where
     fn solve(&self, models: &[M], x0: &State<2>, opts: &PointOptions) -> Vec<PointResult> {
         let mut out = self.inner.solve(models, x0, opts);
         for (m, r) in models.iter().zip(out.iter_mut()) {
-            if let Ok(resp) = &mut r.outcome {
-                if let Err(e) = self.add(m, x0, opts, resp, &mut r.stats) {
-                    r.outcome = Err(PointError::Lyapunov(e));
-                }
+            if let Ok(resp) = &mut r.outcome
+                && let Err(e) = self.add(m, x0, opts, resp, &mut r.stats)
+            {
+                r.outcome = Err(PointError::Lyapunov(e));
             }
         }
         out
