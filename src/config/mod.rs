@@ -16,6 +16,7 @@ pub mod sea_state;
 mod source;
 mod spec;
 pub mod sweep;
+pub mod wave;
 
 pub use abkowitz::{CompareSpec, ShipData, TrialRudder, TrialSpec, TurnSpec};
 pub use check::Num;
@@ -26,6 +27,7 @@ pub use hbm::HbmSpec;
 pub use source::{ConfigError, MAX_CONFIG_BYTES, Override, Source};
 pub use spec::{IntegratorSpec, ModelSpec, RunSpec, ShipModel, TimeSpec, WaveSource};
 pub use sweep::SweepSpec;
+pub use wave::{SeaKind, SeaRun};
 
 use raw::RawConfig;
 use std::path::{Path, PathBuf};
@@ -254,6 +256,7 @@ fn validate(src: Source, command: Command, options: LoadOptions) -> Result<Spec,
         });
     }
     let raw: RawConfig = src.parse()?;
+    wave::check_command(&src, &raw, command)?;
     let mut title = raw.title.clone();
     let task = match command {
         C::Turn | C::Trial => {

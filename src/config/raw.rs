@@ -162,6 +162,37 @@ pub struct RawWave {
     /// With `sea_state`: the wave height in metres (within the band); default the band's
     /// representative height.
     pub wave_height_m: Option<f64>,
+    /// Irregular seas (`yawdyn simulate`): "regular" (the one wave above through the irregular
+    /// path), "pierson_moskowitz" ("pm"), "bretschneider" ("ittc") or "jonswap"; the keys
+    /// below are validated in `config::wave` ([`super::wave`]).
+    pub spectrum: Option<super::wave::SeaKind>,
+    /// Significant wave height Hs, m (> 0); or `sea_state` (its representative height).
+    pub hs_m: Option<f64>,
+    /// Peak period Tp, s (> 0): Bretschneider and JONSWAP.
+    pub tp_s: Option<f64>,
+    /// JONSWAP peak enhancement γ in [1, 10]. Default 3.3.
+    pub gamma: Option<f64>,
+    /// JONSWAP width below the peak. Default 0.07.
+    pub sigma_a: Option<f64>,
+    /// JONSWAP width above the peak. Default 0.09.
+    pub sigma_b: Option<f64>,
+    /// Heading relative to the waves, degrees in [−180, 360], 180 = head seas. Default 180.
+    pub heading_deg: Option<f64>,
+    /// Number of wave components, 1..=100000. Default 200.
+    pub components: Option<u64>,
+    /// Seed of the random frequencies and phases. Default 0.
+    pub seed: Option<u64>,
+    /// Lower frequency cut-off, rad/s. Default 0.5 ωp.
+    pub omega_min_rad_s: Option<f64>,
+    /// Upper frequency cut-off, rad/s. Default 5 ωp.
+    pub omega_max_rad_s: Option<f64>,
+    /// `[duffing]` configs: seconds per unit of Eq 17's time (the spectrum is in seconds).
+    /// Default 1.
+    pub time_unit_s: Option<f64>,
+    /// Statistics: the fraction of time with y above this (Eq 17's y).
+    pub threshold_y: Option<f64>,
+    /// Statistics (ship-derived): the fraction of time with the yaw rate r above this, deg/s.
+    pub threshold_deg_s: Option<f64>,
 }
 
 /// `[forcing]`.

@@ -126,6 +126,9 @@ pub struct RunSpec {
     pub time: TimeSpec,
     /// Equation for `simulate`.
     pub equation: Equation,
+    /// `[wave] spectrum`: the sea `simulate` integrates instead of `F cos Ωt` (then `omega`
+    /// is its reference frequency, the time base of `[time]`).
+    pub sea: Option<Box<super::wave::SeaRun>>,
 }
 
 /// The adaptive methods' `h_min` must be below the default `h_max` (a tenth of the forcing
@@ -185,7 +188,10 @@ pub(super) fn run_spec(src: &Source, raw: &RawConfig) -> Result<RunSpec, ConfigE
             for (k, t) in [
                 ("autopilot", raw.autopilot.is_some()),
                 ("maneuvering", raw.maneuvering.is_some()),
-                ("wave", raw.wave.is_some()),
+                (
+                    "wave",
+                    raw.wave.as_ref().is_some_and(|w| w.spectrum.is_none()),
+                ),
                 ("nomoto", raw.nomoto.is_some()),
             ] {
                 if t {
@@ -207,6 +213,12 @@ pub(super) fn run_spec(src: &Source, raw: &RawConfig) -> Result<RunSpec, ConfigE
     let omega = match raw.forcing.as_ref().and_then(|f| f.omega) {
         Some(w) => Some(check::positive(src, &["forcing", "omega"], w)?),
         None => None,
+    };
+
+    let sea = super::wave::sea_run(src, raw, &model, omega)?;
+    let omega = match &sea {
+        Some(s) if s.is_irregular() => Some(s.reference_omega),
+        _ => omega,
     };
 
     let ri = raw.integrator.clone().unwrap_or_default();
@@ -316,6 +328,9 @@ pub(super) fn run_spec(src: &Source, raw: &RawConfig) -> Result<RunSpec, ConfigE
     if let Some(w) = omega {
         check_h_min(src, &integrator, w)?;
     }
+    if let Some(s) = &sea {
+        super::wave::check_rk4_step(src, s, integrator.method, integrator.steps_per_period)?;
+    }
     Ok(RunSpec {
         model,
         omega,
@@ -323,6 +338,7 @@ pub(super) fn run_spec(src: &Source, raw: &RawConfig) -> Result<RunSpec, ConfigE
         initial,
         time,
         equation,
+        sea,
     })
 }
 
@@ -393,6 +409,12 @@ fn wave_amplitude(
             "a ship-derived config needs a [wave] table with one of F, f or sea_state",
         )
     })?;
+    if super::wave::is_irregular(&w)
+        && let Some(hs) = super::wave::given_hs(src, &w)?
+    {
+        // f = Hs/2: the regular wave of the same height (what `params` shows).
+        return Ok((hs / 2.0, WaveSource::Amplitude));
+    }
     let given = [w.forcing.is_some(), w.f.is_some(), w.sea_state.is_some()];
     if given.iter().filter(|&&g| g).count() != 1 {
         return Err(src.error(&["wave"], "give exactly one of `F` (Eq 17 forcing), `f` (wave-moment amplitude of Eq 15) or `sea_state` (a name from configs/sea_states.toml)"));
@@ -414,7 +436,22 @@ fn wave_amplitude(
             WaveSource::Amplitude,
         ));
     }
-    let name = w.sea_state.unwrap_or_default();
+    let (name, h) = sea_state_height(src, &w)?;
+    Ok((
+        h / 2.0,
+        WaveSource::SeaState {
+            name,
+            wave_height_m: h,
+        },
+    ))
+}
+
+/// `[wave] sea_state` (and `wave_height_m`): the band's name and the wave height, m.
+pub(super) fn sea_state_height(
+    src: &Source,
+    w: &super::raw::RawWave,
+) -> Result<(String, f64), ConfigError> {
+    let name = w.sea_state.clone().unwrap_or_default();
     let state = sea_state::find(&name).ok_or_else(|| {
         src.error(
             &["wave", "sea_state"],
@@ -453,13 +490,7 @@ fn wave_amplitude(
             )
         })?,
     };
-    Ok((
-        h / 2.0,
-        WaveSource::SeaState {
-            name: state.name,
-            wave_height_m: h,
-        },
-    ))
+    Ok((state.name, h))
 }
 
 pub(crate) fn resolve_ship(

@@ -58,3 +58,79 @@ pub fn simulate(
     }
     Ok(())
 }
+
+/// Under `[wave] spectrum`: `sea_spectrum` — the forcing spectrum (target and sampled) beside
+/// the response spectrum (sampled, and the linear prediction `|H|² S_F`), log scale, against
+/// the encounter frequency in rad/s.
+pub fn sea(
+    dir: &Path,
+    formats: &[Format],
+    title: &str,
+    r: &crate::run::simulate::SeaResponse,
+) -> Result<(), PlotError> {
+    use super::chart::{Figure, LegendPosition, Rgb, Series, Style};
+    let s = &r.spectra;
+    // Up to the highest frequency with a forcing density above 1e-4 of its peak (at least
+    // three times the peak), so the figure shows the sea, not the empty Nyquist range.
+    let peak = s.forcing.iter().fold(0.0_f64, |m, &v| m.max(v));
+    let k_peak = s.forcing.iter().position(|&v| v == peak).unwrap_or(0);
+    let last = s
+        .forcing
+        .iter()
+        .rposition(|&v| v > 1e-4 * peak)
+        .unwrap_or(s.omega.len().saturating_sub(1))
+        .max(3 * k_peak)
+        .min(s.omega.len().saturating_sub(1));
+    let x = &s.omega_rad_s[1..=last.max(1)];
+    let cut = |v: &[f64]| v[1..=last.max(1)].to_vec();
+    let floor = |v: Vec<f64>| {
+        let top = v.iter().fold(0.0_f64, |m, &a| m.max(a));
+        v.into_iter()
+            .map(|a| a.max(1e-12 * top))
+            .collect::<Vec<f64>>()
+    };
+    let line = |color, width| Style::Line { color, width };
+    let mut series = vec![
+        Series::new(x, floor(cut(&s.forcing)), line(Rgb(150, 150, 150), 1))
+            .with_label("forcing F, sampled"),
+        Series::new(x, floor(cut(&s.response)), line(Rgb::BLUE, 2))
+            .with_label("response y, sampled"),
+    ];
+    if let Some(t) = &s.forcing_target {
+        series.push(
+            Series::new(x, floor(cut(t)), line(Rgb(0, 0, 0), 2)).with_label("forcing S_F, target"),
+        );
+    }
+    if let Some(l) = &s.response_linear {
+        series.push(
+            Series::new(
+                x,
+                floor(cut(l)),
+                Style::Dashed {
+                    color: Rgb(200, 30, 30),
+                    width: 2,
+                    dash: 8,
+                    gap: 5,
+                },
+            )
+            .with_label("linear |H|² S_F"),
+        );
+    }
+    let figure = Figure {
+        log_y: true,
+        legend: LegendPosition::UpperRight,
+        ..Figure::new(
+            format!("Forcing and response spectra — {title}"),
+            "encounter frequency ω (rad/s)",
+            "spectral density (per unit of Eq 17 frequency)",
+        )
+    };
+    for &f in formats {
+        plot::draw(
+            dir.join(format!("sea_spectrum.{}", f.extension())),
+            &figure,
+            &series,
+        )?;
+    }
+    Ok(())
+}

@@ -5,7 +5,9 @@
 use super::sweep::{POINCARE_FILE, POINCARE_HEADER, poincare_row};
 use super::{OutputError, csv_bytes, num, push_num, write_atomic};
 use crate::analysis::spectrum::Spectrum;
+use crate::config::SeaRun;
 use crate::integrate::Stats;
+use crate::run::simulate::{SeaResponse, SeaSpectra, VariableStats};
 use crate::ship::Reduced;
 use serde::Serialize;
 use std::path::Path;
@@ -31,20 +33,109 @@ impl Dimensional<'_> {
     }
 }
 
-/// `timeseries.csv`: `t,y,ydot` (and the dimensional columns).
-pub fn timeseries_csv(samples: &[(f64, [f64; 2])], dim: Option<&Dimensional>) -> Vec<u8> {
+/// `timeseries.csv`: `t,y,ydot` (and the dimensional columns; under a sea, `eta_m` and
+/// `wave_moment_F` last).
+pub fn timeseries_csv(
+    samples: &[(f64, [f64; 2])],
+    dim: Option<&Dimensional>,
+    sea: Option<&SeaResponse>,
+) -> Vec<u8> {
     let mut header = vec!["t", "y", "ydot"];
     if dim.is_some() {
         header.extend(Dimensional::HEADER);
     }
-    let rows = samples.iter().map(|(t, x)| {
+    if sea.is_some() {
+        header.extend(["eta_m", "wave_moment_F"]);
+    }
+    let rows = samples.iter().enumerate().map(|(k, (t, x))| {
         let mut r = vec![num(*t), num(x[0]), num(x[1])];
         if let Some(d) = dim {
             r.extend(d.cells(*t, x[0]).map(num));
         }
+        if let Some(s) = sea {
+            r.push(num(s.eta_m[k]));
+            r.push(num(s.moment[k]));
+        }
         r
     });
     csv_bytes(&header, rows)
+}
+
+/// The header of `sea_stats.csv`.
+pub const SEA_STATS_HEADER: [&str; 16] = [
+    "variable",
+    "samples",
+    "mean",
+    "rms",
+    "std_dev",
+    "min",
+    "max",
+    "max_abs",
+    "upcrossings",
+    "zero_upcrossing_period_s",
+    "waves",
+    "significant_amplitude",
+    "significant_amplitude_spectral",
+    "threshold",
+    "fraction_above",
+    "fraction_abs_above",
+];
+
+fn opt(x: Option<f64>) -> String {
+    x.map(num).unwrap_or_default()
+}
+
+/// `sea_stats.csv`: one row per variable (`y`, `r_deg_s`, `eta_m`, `wave_moment_F`).
+pub fn sea_stats_csv(stats: &[VariableStats]) -> Vec<u8> {
+    let rows = stats.iter().map(|v| {
+        let s = &v.stats;
+        vec![
+            v.variable.to_string(),
+            s.samples.to_string(),
+            num(s.mean),
+            num(s.rms),
+            num(s.std_dev),
+            num(s.min),
+            num(s.max),
+            num(s.max_abs),
+            s.upcrossings.to_string(),
+            opt(s.zero_upcrossing_period),
+            s.waves.to_string(),
+            opt(s.significant_amplitude),
+            num(s.significant_amplitude_spectral),
+            opt(s.threshold),
+            opt(s.fraction_above),
+            opt(s.fraction_abs_above),
+        ]
+    });
+    csv_bytes(&SEA_STATS_HEADER, rows)
+}
+
+/// `sea_spectrum.csv`: `omega,omega_rad_s,S_F_target,S_F,S_y,S_y_linear` (densities per unit
+/// of `omega`; the target and linear columns empty where undefined).
+pub fn sea_spectrum_csv(s: &SeaSpectra) -> Vec<u8> {
+    let at = |v: &Option<Vec<f64>>, i: usize| opt(v.as_ref().map(|v| v[i]));
+    let rows = (0..s.omega.len()).map(|i| {
+        vec![
+            num(s.omega[i]),
+            num(s.omega_rad_s[i]),
+            at(&s.forcing_target, i),
+            num(s.forcing[i]),
+            num(s.response[i]),
+            at(&s.response_linear, i),
+        ]
+    });
+    csv_bytes(
+        &[
+            "omega",
+            "omega_rad_s",
+            "S_F_target",
+            "S_F",
+            "S_y",
+            "S_y_linear",
+        ],
+        rows,
+    )
 }
 
 /// `poincare.csv`: `param,direction,n,t,y,ydot` with `param` = Ω, `direction` = `independent`,
@@ -95,22 +186,156 @@ pub fn spectrum_csv(spectrum: &Spectrum) -> Vec<u8> {
     csv_bytes(&["omega", "omega_over_Omega", "power"], rows)
 }
 
-/// Writes the three tables into `dir`.
-pub fn write_tables(
-    dir: &Path,
-    omega: f64,
-    first_period: u64,
-    samples: &[(f64, [f64; 2])],
-    poincare: &[(f64, [f64; 2])],
-    spectrum: &Spectrum,
-    dim: Option<&Dimensional>,
-) -> Result<(), OutputError> {
-    write_atomic(&dir.join("timeseries.csv"), &timeseries_csv(samples, dim))?;
+/// The tables of one run, as [`write_tables`] writes them.
+#[derive(Debug, Clone, Copy)]
+pub struct Tables<'a> {
+    /// Ω (the `param` of `poincare.csv`).
+    pub omega: f64,
+    /// The first Poincaré point's period number.
+    pub first_period: u64,
+    /// `(t, [y, y'])` samples.
+    pub samples: &'a [(f64, [f64; 2])],
+    /// `(t_n, [y, y'])` Poincaré points.
+    pub poincare: &'a [(f64, [f64; 2])],
+    /// The power spectrum of `y`.
+    pub spectrum: &'a Spectrum,
+    /// The dimensional columns of a ship-derived run.
+    pub dim: Option<&'a Dimensional<'a>>,
+    /// Under `[wave] spectrum`: the sea's columns and tables.
+    pub sea: Option<&'a SeaResponse>,
+}
+
+/// Writes the three tables into `dir` (and under a sea `sea_stats.csv`, `sea_spectrum.csv`).
+pub fn write_tables(dir: &Path, t: &Tables) -> Result<(), OutputError> {
+    write_atomic(
+        &dir.join("timeseries.csv"),
+        &timeseries_csv(t.samples, t.dim, t.sea),
+    )?;
     write_atomic(
         &dir.join(POINCARE_FILE),
-        &poincare_csv(omega, first_period, poincare, dim),
+        &poincare_csv(t.omega, t.first_period, t.poincare, t.dim),
     )?;
-    write_atomic(&dir.join("spectrum.csv"), &spectrum_csv(spectrum))
+    write_atomic(&dir.join("spectrum.csv"), &spectrum_csv(t.spectrum))?;
+    if let Some(s) = t.sea {
+        write_atomic(&dir.join("sea_stats.csv"), &sea_stats_csv(&s.stats))?;
+        write_atomic(&dir.join("sea_spectrum.csv"), &sea_spectrum_csv(&s.spectra))?;
+    }
+    Ok(())
+}
+
+/// `[sea]` of `simulate`'s `run.toml` under `[wave] spectrum`: the sea as realised and the
+/// statistics by variable (as in `sea_stats.csv`).
+#[derive(Debug, Clone, Serialize)]
+pub struct SeaRecord {
+    /// `regular`, `pierson_moskowitz`, `bretschneider` or `jonswap`.
+    pub spectrum: &'static str,
+    /// Hs, m.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub hs_m: Option<f64>,
+    /// The spectrum's peak period, s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tp_s: Option<f64>,
+    /// JONSWAP's γ.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gamma: Option<f64>,
+    /// Heading, degrees.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub heading_deg: Option<f64>,
+    /// Ship speed, m/s.
+    pub speed_mps: f64,
+    /// Components.
+    pub components: usize,
+    /// Seed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub seed: Option<u64>,
+    /// Cut-off range in wave frequency, rad/s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub omega_range_rad_s: Option<[f64; 2]>,
+    /// The realisation's own `4 sqrt(Σ a_i²/2)`, m.
+    pub realised_hs_m: f64,
+    /// F/f.
+    pub force_per_m: f64,
+    /// Seconds per unit of Eq 17's time.
+    pub seconds_per_t: f64,
+    /// The reference frequency Ω of the time span (Eq 17 units).
+    pub reference_omega: f64,
+    /// Statistics by variable.
+    pub stats: std::collections::BTreeMap<&'static str, StatsRecord>,
+}
+
+/// One variable's statistics in `run.toml` (the `sea_stats.csv` columns).
+#[derive(Debug, Clone, Serialize)]
+pub struct StatsRecord {
+    /// Mean.
+    pub mean: f64,
+    /// RMS.
+    pub rms: f64,
+    /// Standard deviation.
+    pub std_dev: f64,
+    /// Largest |value|.
+    pub max_abs: f64,
+    /// Significant amplitude (highest third of the crests).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub significant_amplitude: Option<f64>,
+    /// Mean zero-up-crossing period, s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub zero_upcrossing_period_s: Option<f64>,
+    /// Threshold.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub threshold: Option<f64>,
+    /// Fraction of time above it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fraction_above: Option<f64>,
+    /// Fraction of time with |value| above it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fraction_abs_above: Option<f64>,
+}
+
+impl SeaRecord {
+    /// The record of `sea` and its response `r`.
+    pub fn new(sea: &SeaRun, r: &SeaResponse) -> Self {
+        let spec = sea.sea.as_ref();
+        let stats = r
+            .stats
+            .iter()
+            .map(|v| {
+                let s = &v.stats;
+                (
+                    v.variable,
+                    StatsRecord {
+                        mean: s.mean,
+                        rms: s.rms,
+                        std_dev: s.std_dev,
+                        max_abs: s.max_abs,
+                        significant_amplitude: s.significant_amplitude,
+                        zero_upcrossing_period_s: s.zero_upcrossing_period,
+                        threshold: s.threshold,
+                        fraction_above: s.fraction_above,
+                        fraction_abs_above: s.fraction_abs_above,
+                    },
+                )
+            })
+            .collect();
+        Self {
+            spectrum: sea.kind.name(),
+            hs_m: spec.map(|s| s.hs_m),
+            tp_s: sea.spectrum.map(|s| s.peak_period()),
+            gamma: sea
+                .spectrum
+                .filter(|s| s.kind() == crate::waves::SpectrumKind::Jonswap)
+                .map(|s| s.gamma()),
+            heading_deg: spec.map(|s| s.heading_deg),
+            speed_mps: sea.speed_mps,
+            components: sea.realisation.len(),
+            seed: spec.map(|s| s.realisation.seed),
+            omega_range_rad_s: sea.wave_range().map(|(a, b)| [a, b]),
+            realised_hs_m: sea.realisation.significant_height(),
+            force_per_m: sea.force_per_m,
+            seconds_per_t: sea.seconds_per_t,
+            reference_omega: sea.reference_omega,
+            stats,
+        }
+    }
 }
 
 /// `[resolved]` of `simulate`'s `run.toml`.
@@ -163,6 +388,9 @@ pub struct Resolved {
 pub struct Results {
     /// Work counters.
     pub stats: Stats,
+    /// Under `[wave] spectrum`: the sea and the statistics.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sea: Option<SeaRecord>,
 }
 
 #[cfg(test)]

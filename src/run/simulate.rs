@@ -4,14 +4,16 @@
 //! The model and method are matched once here; the integration itself is generic
 //! (`run_generic`), so the inner loop is monomorphized for each (model, method) pair.
 
+use crate::analysis::spectrum::{SpectrumError, SpectrumOptions, power_spectrum_uniform};
 use crate::config::raw::Equation;
-use crate::config::{ModelSpec, RunSpec};
+use crate::config::{ModelSpec, RunSpec, SeaRun};
 use crate::integrate::Method;
 use crate::integrate::{
     Dop853, Dopri5, DriveOptions, IntegrationError, OdeSystem, Rk4, Sampler, State, Stats, Stepper,
     integrate,
 };
-use crate::models::{Duffing, Forced, NomotoPd, ReducedYaw};
+use crate::models::{Duffing, Forced, IrregularDuffing, IrregularReducedYaw, NomotoPd, ReducedYaw};
+use crate::waves::{ResponseStats, StatsError, WaveError, response_stats};
 use std::f64::consts::TAU;
 
 /// What a simulation produced, in the coordinates of Eq 17 (`t` nondimensional, `y`, `y'`).
@@ -53,6 +55,18 @@ pub enum SimulateError {
         /// Ω.
         omega: f64,
     },
+    /// The sea's forcing could not be built (validation makes this unreachable from a config).
+    #[error("the wave forcing: {0}")]
+    Wave(#[from] WaveError),
+    /// The statistics of the response could not be computed.
+    #[error("response statistics: {0}")]
+    Stats(#[from] StatsError),
+    /// The spectra of the response could not be computed.
+    #[error("response spectrum: {0}")]
+    Spectrum(#[from] SpectrumError),
+    /// An equation that does not run under `[wave] spectrum` (eq10).
+    #[error("{0} does not run under an irregular sea ([wave] spectrum); use eq17 or eq15")]
+    NotUnderSea(&'static str),
 }
 
 /// How to map between Eq 17's coordinates and the integrated model's.
@@ -89,12 +103,19 @@ impl Coordinates {
 }
 
 /// Runs `yawdyn simulate`'s integration of the run config `spec` at forcing frequency `omega`.
+///
+/// With `[wave] spectrum` ([`RunSpec::sea`]) the forcing is the realised sea's
+/// ([`IrregularDuffing`], [`IrregularReducedYaw`]) and `omega` only the reference frequency
+/// of the time span.
 pub fn run(spec: &RunSpec, omega: f64) -> Result<Simulation, SimulateError> {
+    if let Some(sea) = &spec.sea {
+        return run_sea(spec, sea, omega);
+    }
     let p = spec.model.duffing();
     match spec.equation {
         Equation::Eq17 => {
             let m = Duffing::new(p, omega);
-            dispatch(spec, &m, omega, Coordinates::IDENTITY)
+            dispatch(spec, &m, m.forcing_period(), omega, Coordinates::IDENTITY)
         }
         Equation::Eq15 | Equation::Eq10 => {
             // Validation guarantees a ship for eq15 / eq10.
@@ -103,14 +124,10 @@ pub fn run(spec: &RunSpec, omega: f64) -> Result<Simulation, SimulateError> {
             };
             let r = &s.chain.reduced;
             let w = s.chain.duffing.omega;
-            let coords = Coordinates {
-                time_scale: 1.0 / w,
-                shift: r.a14 / (3.0 * r.a15),
-                gain: r.b13_per_f,
-            };
+            let coords = ship_coordinates(s);
             if spec.equation == Equation::Eq15 {
                 let m = ReducedYaw::new(r, s.f, omega * w);
-                dispatch(spec, &m, omega, coords)
+                dispatch(spec, &m, m.forcing_period(), omega, coords)
             } else {
                 // Eq 10: the linear limit of Eq 15 about r = 0 (H(r) = r/K).
                 let n = &s.chain.nomoto;
@@ -127,20 +144,54 @@ pub fn run(spec: &RunSpec, omega: f64) -> Result<Simulation, SimulateError> {
                     shift: 0.0,
                     ..coords
                 };
-                dispatch(spec, &m, omega, lin)
+                dispatch(spec, &m, m.forcing_period(), omega, lin)
             }
         }
     }
 }
 
-fn dispatch<M: OdeSystem<2> + Forced>(
+/// Eq 15's coordinates against Eq 17's: `t' = t/ω`, `y = (r + a14/(3 a15)) b13/f`.
+fn ship_coordinates(s: &crate::config::ShipModel) -> Coordinates {
+    let r = &s.chain.reduced;
+    Coordinates {
+        time_scale: 1.0 / s.chain.duffing.omega,
+        shift: r.a14 / (3.0 * r.a15),
+        gain: r.b13_per_f,
+    }
+}
+
+/// [`run`] under the sea `sea`: Eq 17 or Eq 15 with the realised forcing.
+fn run_sea(spec: &RunSpec, sea: &SeaRun, omega: f64) -> Result<Simulation, SimulateError> {
+    let period = TAU / omega;
+    match (spec.equation, &spec.model) {
+        (Equation::Eq17, _) => {
+            let m = IrregularDuffing::new(spec.model.duffing(), sea.eq17_forcing()?);
+            dispatch(spec, &m, period, omega, Coordinates::IDENTITY)
+        }
+        (Equation::Eq15, ModelSpec::Ship(s)) => {
+            let w = s.chain.duffing.omega;
+            let wave = match sea.eq15_forcing() {
+                Some(f) => f?,
+                None => return Err(SimulateError::NotShipDerived("eq15")),
+            };
+            let m =
+                IrregularReducedYaw::new(&ReducedYaw::new(&s.chain.reduced, s.f, omega * w), wave);
+            // The period in prime time as `ReducedYaw::forcing_period` computes it.
+            dispatch(spec, &m, TAU / (omega * w), omega, ship_coordinates(s))
+        }
+        (Equation::Eq15, ModelSpec::Duffing(_)) => Err(SimulateError::NotShipDerived("eq15")),
+        (Equation::Eq10, _) => Err(SimulateError::NotUnderSea("eq10")),
+    }
+}
+
+fn dispatch<M: OdeSystem<2>>(
     spec: &RunSpec,
     model: &M,
+    period_model: f64,
     omega: f64,
     coords: Coordinates,
 ) -> Result<Simulation, SimulateError> {
     let ig = &spec.integrator;
-    let period_model = model.forcing_period();
     let fail = |e: IntegrationError, method: &'static str| SimulateError::Integration {
         source: e,
         equation: equation_name(spec.equation),
@@ -152,17 +203,20 @@ fn dispatch<M: OdeSystem<2> + Forced>(
         Method::Rk4 => {
             let mut st =
                 Rk4::new(period_model / ig.steps_per_period as f64).map_err(|e| fail(e, "rk4"))?;
-            run_generic(spec, model, &mut st, omega, coords, &drive).map_err(|e| fail(e, "rk4"))
+            run_generic(spec, model, &mut st, period_model, omega, coords, &drive)
+                .map_err(|e| fail(e, "rk4"))
         }
         Method::Dopri5 => {
             let mut st =
                 Dopri5::new(ig.adaptive_for_period(period_model)).map_err(|e| fail(e, "dopri5"))?;
-            run_generic(spec, model, &mut st, omega, coords, &drive).map_err(|e| fail(e, "dopri5"))
+            run_generic(spec, model, &mut st, period_model, omega, coords, &drive)
+                .map_err(|e| fail(e, "dopri5"))
         }
         Method::Dop853 => {
             let mut st =
                 Dop853::new(ig.adaptive_for_period(period_model)).map_err(|e| fail(e, "dop853"))?;
-            run_generic(spec, model, &mut st, omega, coords, &drive).map_err(|e| fail(e, "dop853"))
+            run_generic(spec, model, &mut st, period_model, omega, coords, &drive)
+                .map_err(|e| fail(e, "dop853"))
         }
     }
 }
@@ -173,17 +227,17 @@ fn run_generic<M, St>(
     spec: &RunSpec,
     model: &M,
     stepper: &mut St,
+    tm: f64,
     omega: f64,
     coords: Coordinates,
     drive: &DriveOptions,
 ) -> Result<Simulation, IntegrationError>
 where
-    M: OdeSystem<2> + Forced,
+    M: OdeSystem<2>,
     St: Stepper<2>,
 {
     let t = &spec.time;
     let period = TAU / omega;
-    let tm = model.forcing_period();
     let t_rec = t.transient_periods as f64 * tm;
     let t_end = (t.transient_periods + t.record_periods) as f64 * tm;
     let n_samples = (t.record_periods * t.samples_per_period + 1) as usize;
@@ -212,4 +266,162 @@ pub fn equation_name(e: Equation) -> &'static str {
         Equation::Eq15 => "eq15",
         Equation::Eq10 => "eq10",
     }
+}
+
+/// One variable's statistics under a sea.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct VariableStats {
+    /// The column it is computed from: `y`, `r_deg_s`, `eta_m` or `wave_moment_F`.
+    pub variable: &'static str,
+    /// The statistics; periods in seconds.
+    #[serde(flatten)]
+    pub stats: ResponseStats,
+}
+
+/// The forcing and response spectra of a run under a sea: the sampled spectrum (Hann window,
+/// mean removed; densities `power / Δω`) averaged over blocks of [`SeaSpectra::block_bins`]
+/// consecutive bins (the realisation is a line spectrum: a long record resolves its
+/// components, so a density is read over bands holding several of them), the target and the
+/// linear prediction averaged over the same bins.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SeaSpectra {
+    /// Bins per block.
+    pub block_bins: usize,
+    /// Frequency in Eq 17's units (rad per unit of Eq 17's time): the block's mean bin
+    /// frequency.
+    pub omega: Vec<f64>,
+    /// The same in rad/s (encounter frequency).
+    pub omega_rad_s: Vec<f64>,
+    /// The target forcing density `S_F(ω) = (F/f)² S_e(ω/T)/T` (`None` for `regular` and in
+    /// following seas beyond the monotone branch).
+    pub forcing_target: Option<Vec<f64>>,
+    /// The sampled density of the forcing `F(t)`.
+    pub forcing: Vec<f64>,
+    /// The sampled density of the response `y`.
+    pub response: Vec<f64>,
+    /// The linear prediction `|H(ω)|² S_F(ω)`, `H = 1/(α1 − ω² + iγω)` (Eq 17 linearised
+    /// about y = 0), from the target `S_F` (`None` where there is none).
+    pub response_linear: Option<Vec<f64>>,
+}
+
+/// What a run under `[wave] spectrum` adds to its [`Simulation`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct SeaResponse {
+    /// The elevation η at each sample, m.
+    pub eta_m: Vec<f64>,
+    /// Eq 17's forcing `F(t) = (F/f) η` at each sample.
+    pub moment: Vec<f64>,
+    /// Statistics of `y`, `r_deg_s` (ship-derived), `eta_m`, `wave_moment_F` over the
+    /// recorded window (whole reference periods: the closing sample left out).
+    pub stats: Vec<VariableStats>,
+    /// Forcing and response spectra.
+    pub spectra: SeaSpectra,
+    /// Seconds per unit of Eq 17's time.
+    pub seconds_per_t: f64,
+}
+
+/// `|H(ω)|²` of Eq 17 linearised about `y = 0`: `1 / ((α1 − ω²)² + (γ ω)²)`.
+pub fn linear_gain_squared(gamma: f64, alpha1: f64, omega: f64) -> f64 {
+    let re = alpha1 - omega * omega;
+    let im = gamma * omega;
+    1.0 / (re * re + im * im)
+}
+
+/// The elevation, moment, statistics and spectra of `sim`, a run of `spec` under its sea.
+/// `None` without `[wave] spectrum`.
+pub fn sea_response(
+    spec: &RunSpec,
+    sim: &Simulation,
+) -> Result<Option<SeaResponse>, SimulateError> {
+    let Some(sea) = &spec.sea else {
+        return Ok(None);
+    };
+    let forcing = sea.eq17_forcing()?;
+    let eta_m: Vec<f64> = sim.samples.iter().map(|s| sea.elevation(s.0)).collect();
+    let moment: Vec<f64> = sim.samples.iter().map(|s| forcing.value(s.0)).collect();
+    let n = sim.samples.len().saturating_sub(1);
+    let dt = sim.period / spec.time.samples_per_period as f64;
+    let dt_s = dt * sea.seconds_per_t;
+    let y: Vec<f64> = sim.samples[..n].iter().map(|s| s.1[0]).collect();
+    let mut stats = vec![VariableStats {
+        variable: "y",
+        stats: response_stats(&y, dt_s, sea.threshold_y)?,
+    }];
+    if let Some(s) = spec.model.ship() {
+        let unit = s.ship.time_unit_s();
+        let r: Vec<f64> = y
+            .iter()
+            .map(|&v| (s.chain.reduced.r_from_y(v) / unit).to_degrees())
+            .collect();
+        stats.push(VariableStats {
+            variable: "r_deg_s",
+            stats: response_stats(&r, dt_s, sea.threshold_deg_s)?,
+        });
+    }
+    stats.push(VariableStats {
+        variable: "eta_m",
+        stats: response_stats(&eta_m[..n], dt_s, None)?,
+    });
+    stats.push(VariableStats {
+        variable: "wave_moment_F",
+        stats: response_stats(&moment[..n], dt_s, None)?,
+    });
+
+    let opts = SpectrumOptions::default();
+    let sy = power_spectrum_uniform(&y, dt, sim.omega, &opts)?;
+    let sf = power_spectrum_uniform(&moment[..n], dt, sim.omega, &opts)?;
+    let bins = block_bins(sea, sy.d_omega);
+    let density = |p: &[f64]| block_mean(p, bins, 1.0 / sy.d_omega);
+    let target = sea.forcing_density().map(|d| {
+        let t: Vec<f64> = sy.omega.iter().map(|&w| d(w)).collect();
+        t
+    });
+    let p = spec.model.duffing();
+    let linear = target.as_ref().map(|t| {
+        let l: Vec<f64> = sy
+            .omega
+            .iter()
+            .zip(t)
+            .map(|(&w, s)| linear_gain_squared(p.gamma, p.alpha1, w) * s)
+            .collect();
+        block_mean(&l, bins, 1.0)
+    });
+    let omega = block_mean(&sy.omega, bins, 1.0);
+    let spectra = SeaSpectra {
+        block_bins: bins,
+        omega_rad_s: omega.iter().map(|w| w / sea.seconds_per_t).collect(),
+        forcing_target: target.map(|t| block_mean(&t, bins, 1.0)),
+        forcing: density(&sf.power),
+        response: density(&sy.power),
+        response_linear: linear,
+        omega,
+    };
+    Ok(Some(SeaResponse {
+        eta_m,
+        moment,
+        stats,
+        spectra,
+        seconds_per_t: sea.seconds_per_t,
+    }))
+}
+
+/// Bins per block of [`SeaSpectra`]: blocks about two realisation bands wide (the bands'
+/// mean width in Eq 17 frequency, `(ω_e,max − ω_e,min) T / N`), at least one bin; one bin
+/// for `regular`.
+fn block_bins(sea: &SeaRun, d_omega: f64) -> usize {
+    if !sea.is_irregular() {
+        return 1;
+    }
+    let r = &sea.realisation;
+    let (lo, hi) = r.omega_range;
+    let band = (hi - lo) * sea.eq17_scale / r.len() as f64;
+    ((2.0 * band / d_omega).round() as usize).max(1)
+}
+
+/// The means of consecutive blocks of `bins` values (the last block may be shorter), times
+/// `scale`.
+fn block_mean(v: &[f64], bins: usize, scale: f64) -> Vec<f64> {
+    v.chunks(bins.max(1))
+        .map(|c| scale * c.iter().sum::<f64>() / c.len() as f64)
+        .collect()
 }

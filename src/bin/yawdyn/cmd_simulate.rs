@@ -10,7 +10,7 @@ use yawdyn::config::{self, Task};
 use yawdyn::integrate::Method;
 use yawdyn::output::Command;
 use yawdyn::output::record::{ConfigText, Machine, Producer, RunRecord};
-use yawdyn::output::simulate::{Dimensional, Resolved, Results, write_tables};
+use yawdyn::output::simulate::{Dimensional, Resolved, Results, SeaRecord, Tables, write_tables};
 use yawdyn::run::simulate::{self, SimulateError, equation_name};
 
 pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
@@ -49,6 +49,7 @@ pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
     let spectrum = power_spectrum_uniform(&y, dt, sim.omega, &SpectrumOptions::default())
         .context("power spectrum of the recorded window")?;
 
+    let sea = simulate::sea_response(spec, &sim).map_err(|e| Failure::Run(e.into()))?;
     let dim = spec.model.ship().map(|s| Dimensional {
         seconds_per_t: s.ship.time_unit_s() / s.chain.duffing.omega,
         time_unit_s: s.ship.time_unit_s(),
@@ -56,12 +57,15 @@ pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
     });
     write_tables(
         &dir,
-        sim.omega,
-        spec.time.transient_periods,
-        &sim.samples,
-        &sim.poincare,
-        &spectrum,
-        dim.as_ref(),
+        &Tables {
+            omega: sim.omega,
+            first_period: spec.time.transient_periods,
+            samples: &sim.samples,
+            poincare: &sim.poincare,
+            spectrum: &spectrum,
+            dim: dim.as_ref(),
+            sea: sea.as_ref(),
+        },
     )?;
     #[cfg(feature = "plot")]
     yawdyn::figures::simulate::simulate(
@@ -73,6 +77,15 @@ pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
         &sim.poincare,
         &spectrum,
     )?;
+    #[cfg(feature = "plot")]
+    if let Some(r) = &sea {
+        yawdyn::figures::simulate::sea(
+            &dir,
+            &figure_formats(&common.figures, true),
+            &common.title,
+            r,
+        )?;
+    }
     #[cfg(not(feature = "plot"))]
     figure_formats(&common.figures, a.quiet);
 
@@ -105,7 +118,14 @@ pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
             samples_per_period: spec.time.samples_per_period,
             poincare_points: sim.poincare.len(),
         },
-        results: Results { stats: sim.stats },
+        results: Results {
+            stats: sim.stats,
+            sea: spec
+                .sea
+                .as_ref()
+                .zip(sea.as_ref())
+                .map(|(s, r)| SeaRecord::new(s, r)),
+        },
         config: config_text,
         machine: Machine::here(t0.elapsed().as_secs_f64(), None),
     }
@@ -120,8 +140,38 @@ pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
             sim.poincare.len(),
             dir.display()
         );
+        if let Some(r) = &sea {
+            eprintln!("simulate: sea: {}", sea_summary(r));
+        }
     }
     Ok(())
+}
+
+/// The sea statistics of the summary: per variable the mean, RMS, significant amplitude,
+/// maximum |value|, zero-up-crossing period and the fraction above the threshold.
+fn sea_summary(r: &yawdyn::run::simulate::SeaResponse) -> String {
+    let g = |x: Option<f64>| x.map_or("-".to_string(), |v| format!("{v:.4}"));
+    r.stats
+        .iter()
+        .filter(|v| v.variable != "wave_moment_F")
+        .map(|v| {
+            let s = &v.stats;
+            let mut t = format!(
+                "{} mean {:.4} rms {:.4} a1/3 {} max|.| {:.4} Tz {} s",
+                v.variable,
+                s.mean,
+                s.rms,
+                g(s.significant_amplitude),
+                s.max_abs,
+                g(s.zero_upcrossing_period)
+            );
+            if let (Some(c), Some(f)) = (s.threshold, s.fraction_abs_above) {
+                t.push_str(&format!(" |.|>{c}: {:.2} %", 100.0 * f));
+            }
+            t
+        })
+        .collect::<Vec<_>>()
+        .join("; ")
 }
 
 /// The overrides that make a run config's `simulate` integrate point `n` of the sweep in `dir`:
