@@ -60,7 +60,7 @@ pub fn simulate(
 }
 
 /// Under `[wave] spectrum`: `sea_spectrum` — the forcing spectrum (target and sampled) beside
-/// the response spectrum (sampled, and the linear prediction `|H|² S_F`), log scale, against
+/// the response spectrum (sampled, and the linear prediction `|H|²` × the sampled forcing), log scale, against
 /// the encounter frequency in rad/s.
 pub fn sea(
     dir: &Path,
@@ -101,21 +101,19 @@ pub fn sea(
             Series::new(x, floor(cut(t)), line(Rgb(0, 0, 0), 2)).with_label("forcing S_F, target"),
         );
     }
-    if let Some(l) = &s.response_linear {
-        series.push(
-            Series::new(
-                x,
-                floor(cut(l)),
-                Style::Dashed {
-                    color: Rgb(200, 30, 30),
-                    width: 2,
-                    dash: 8,
-                    gap: 5,
-                },
-            )
-            .with_label("linear |H|² S_F"),
-        );
-    }
+    series.push(
+        Series::new(
+            x,
+            floor(cut(&s.response_linear)),
+            Style::Dashed {
+                color: Rgb(200, 30, 30),
+                width: 2,
+                dash: 8,
+                gap: 5,
+            },
+        )
+        .with_label("linear |H|² × sampled forcing"),
+    );
     let figure = Figure {
         log_y: true,
         legend: LegendPosition::UpperRight,

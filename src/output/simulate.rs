@@ -112,7 +112,7 @@ pub fn sea_stats_csv(stats: &[VariableStats]) -> Vec<u8> {
 }
 
 /// `sea_spectrum.csv`: `omega,omega_rad_s,S_F_target,S_F,S_y,S_y_linear` (densities per unit
-/// of `omega`; the target and linear columns empty where undefined).
+/// of `omega`; the target column empty where undefined).
 pub fn sea_spectrum_csv(s: &SeaSpectra) -> Vec<u8> {
     let at = |v: &Option<Vec<f64>>, i: usize| opt(v.as_ref().map(|v| v[i]));
     let rows = (0..s.omega.len()).map(|i| {
@@ -122,7 +122,7 @@ pub fn sea_spectrum_csv(s: &SeaSpectra) -> Vec<u8> {
             at(&s.forcing_target, i),
             num(s.forcing[i]),
             num(s.response[i]),
-            at(&s.response_linear, i),
+            num(s.response_linear[i]),
         ]
     });
     csv_bytes(

@@ -300,8 +300,10 @@ pub struct SeaSpectra {
     /// The sampled density of the response `y`.
     pub response: Vec<f64>,
     /// The linear prediction `|H(ω)|² S_F(ω)`, `H = 1/(α1 − ω² + iγω)` (Eq 17 linearised
-    /// about y = 0), from the target `S_F` (`None` where there is none).
-    pub response_linear: Option<Vec<f64>>,
+    /// about y = 0), from the sampled forcing bin by bin (so that the record's own scatter,
+    /// the beating of close components, cancels: a deviation from `response` is the
+    /// nonlinearity or the offset Δ, not the sampling).
+    pub response_linear: Vec<f64>,
 }
 
 /// What a run under `[wave] spectrum` adds to its [`Simulation`].
@@ -377,15 +379,13 @@ pub fn sea_response(
         t
     });
     let p = spec.model.duffing();
-    let linear = target.as_ref().map(|t| {
-        let l: Vec<f64> = sy
-            .omega
-            .iter()
-            .zip(t)
-            .map(|(&w, s)| linear_gain_squared(p.gamma, p.alpha1, w) * s)
-            .collect();
-        block_mean(&l, bins, 1.0)
-    });
+    let linear: Vec<f64> = sy
+        .omega
+        .iter()
+        .zip(&sf.power)
+        .map(|(&w, s)| linear_gain_squared(p.gamma, p.alpha1, w) * s)
+        .collect();
+    let linear = block_mean(&linear, bins, 1.0 / sy.d_omega);
     let omega = block_mean(&sy.omega, bins, 1.0);
     let spectra = SeaSpectra {
         block_bins: bins,
