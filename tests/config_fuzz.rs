@@ -48,7 +48,7 @@ const CHARS: [char; 16] = [
 fn shipped() -> Vec<(PathBuf, String)> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs");
     let mut out = Vec::new();
-    for dir in ["paper", "abkowitz", "ships"] {
+    for dir in ["paper", "abkowitz", "ships", "seas"] {
         let mut files: Vec<PathBuf> = std::fs::read_dir(root.join(dir))
             .unwrap()
             .map(|e| e.unwrap().path())

@@ -704,6 +704,7 @@ mod set_round_trip {
                 "abkowitz",
                 &[Command::Turn, Command::Trial, Command::Compare][..],
             ),
+            ("seas", &[Command::Params, Command::Simulate][..]),
         ] {
             let mut files: Vec<PathBuf> = std::fs::read_dir(root.join(dir))
                 .unwrap()

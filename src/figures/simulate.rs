@@ -66,7 +66,7 @@ pub fn sea(
     dir: &Path,
     formats: &[Format],
     title: &str,
-    r: &crate::run::simulate::SeaResponse,
+    r: &crate::waves::response::SeaResponse,
 ) -> Result<(), PlotError> {
     use super::chart::{Figure, LegendPosition, Rgb, Series, Style};
     let s = &r.spectra;

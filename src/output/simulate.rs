@@ -5,10 +5,9 @@
 use super::sweep::{POINCARE_FILE, POINCARE_HEADER, poincare_row};
 use super::{OutputError, csv_bytes, num, push_num, write_atomic};
 use crate::analysis::spectrum::Spectrum;
-use crate::config::SeaRun;
 use crate::integrate::Stats;
-use crate::run::simulate::{SeaResponse, SeaSpectra, VariableStats};
 use crate::ship::Reduced;
+use crate::waves::response::{SeaResponse, SeaSpectra, VariableStats};
 use serde::Serialize;
 use std::path::Path;
 
@@ -292,9 +291,9 @@ pub struct StatsRecord {
 }
 
 impl SeaRecord {
-    /// The record of `sea` and its response `r`.
-    pub fn new(sea: &SeaRun, r: &SeaResponse) -> Self {
-        let spec = sea.sea.as_ref();
+    /// The record of the response `r`.
+    pub fn new(r: &SeaResponse) -> Self {
+        let d = &r.description;
         let stats = r
             .stats
             .iter()
@@ -317,22 +316,19 @@ impl SeaRecord {
             })
             .collect();
         Self {
-            spectrum: sea.kind.name(),
-            hs_m: spec.map(|s| s.hs_m),
-            tp_s: sea.spectrum.map(|s| s.peak_period()),
-            gamma: sea
-                .spectrum
-                .filter(|s| s.kind() == crate::waves::SpectrumKind::Jonswap)
-                .map(|s| s.gamma()),
-            heading_deg: spec.map(|s| s.heading_deg),
-            speed_mps: sea.speed_mps,
-            components: sea.realisation.len(),
-            seed: spec.map(|s| s.realisation.seed),
-            omega_range_rad_s: sea.wave_range().map(|(a, b)| [a, b]),
-            realised_hs_m: sea.realisation.significant_height(),
-            force_per_m: sea.force_per_m,
-            seconds_per_t: sea.seconds_per_t,
-            reference_omega: sea.reference_omega,
+            spectrum: d.spectrum,
+            hs_m: d.hs_m,
+            tp_s: d.tp_s,
+            gamma: d.gamma,
+            heading_deg: d.heading_deg,
+            speed_mps: d.speed_mps,
+            components: d.components,
+            seed: d.seed,
+            omega_range_rad_s: d.omega_range_rad_s,
+            realised_hs_m: d.realised_hs_m,
+            force_per_m: d.force_per_m,
+            seconds_per_t: d.seconds_per_t,
+            reference_omega: d.reference_omega,
             stats,
         }
     }

@@ -13,7 +13,8 @@ use crate::integrate::{
     integrate,
 };
 use crate::models::{Duffing, Forced, IrregularDuffing, IrregularReducedYaw, NomotoPd, ReducedYaw};
-use crate::waves::{ResponseStats, StatsError, WaveError, response_stats};
+pub use crate::waves::response::{SeaDescription, SeaResponse, SeaSpectra, VariableStats};
+use crate::waves::{StatsError, WaveError, response_stats};
 use std::f64::consts::TAU;
 
 /// What a simulation produced, in the coordinates of Eq 17 (`t` nondimensional, `y`, `y'`).
@@ -268,60 +269,6 @@ pub fn equation_name(e: Equation) -> &'static str {
     }
 }
 
-/// One variable's statistics under a sea.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
-pub struct VariableStats {
-    /// The column it is computed from: `y`, `r_deg_s`, `eta_m` or `wave_moment_F`.
-    pub variable: &'static str,
-    /// The statistics; periods in seconds.
-    #[serde(flatten)]
-    pub stats: ResponseStats,
-}
-
-/// The forcing and response spectra of a run under a sea: the sampled spectrum (Hann window,
-/// mean removed; densities `power / Δω`) averaged over blocks of [`SeaSpectra::block_bins`]
-/// consecutive bins (the realisation is a line spectrum: a long record resolves its
-/// components, so a density is read over bands holding several of them), the target and the
-/// linear prediction averaged over the same bins.
-#[derive(Debug, Clone, PartialEq)]
-pub struct SeaSpectra {
-    /// Bins per block.
-    pub block_bins: usize,
-    /// Frequency in Eq 17's units (rad per unit of Eq 17's time): the block's mean bin
-    /// frequency.
-    pub omega: Vec<f64>,
-    /// The same in rad/s (encounter frequency).
-    pub omega_rad_s: Vec<f64>,
-    /// The target forcing density `S_F(ω) = (F/f)² S_e(ω/T)/T` (`None` for `regular` and in
-    /// following seas beyond the monotone branch).
-    pub forcing_target: Option<Vec<f64>>,
-    /// The sampled density of the forcing `F(t)`.
-    pub forcing: Vec<f64>,
-    /// The sampled density of the response `y`.
-    pub response: Vec<f64>,
-    /// The linear prediction `|H(ω)|² S_F(ω)`, `H = 1/(α1 − ω² + iγω)` (Eq 17 linearised
-    /// about y = 0), from the sampled forcing bin by bin (so that the record's own scatter,
-    /// the beating of close components, cancels: a deviation from `response` is the
-    /// nonlinearity or the offset Δ, not the sampling).
-    pub response_linear: Vec<f64>,
-}
-
-/// What a run under `[wave] spectrum` adds to its [`Simulation`].
-#[derive(Debug, Clone, PartialEq)]
-pub struct SeaResponse {
-    /// The elevation η at each sample, m.
-    pub eta_m: Vec<f64>,
-    /// Eq 17's forcing `F(t) = (F/f) η` at each sample.
-    pub moment: Vec<f64>,
-    /// Statistics of `y`, `r_deg_s` (ship-derived), `eta_m`, `wave_moment_F` over the
-    /// recorded window (whole reference periods: the closing sample left out).
-    pub stats: Vec<VariableStats>,
-    /// Forcing and response spectra.
-    pub spectra: SeaSpectra,
-    /// Seconds per unit of Eq 17's time.
-    pub seconds_per_t: f64,
-}
-
 /// `|H(ω)|²` of Eq 17 linearised about `y = 0`: `1 / ((α1 − ω²)² + (γ ω)²)`.
 pub fn linear_gain_squared(gamma: f64, alpha1: f64, omega: f64) -> f64 {
     let re = alpha1 - omega * omega;
@@ -396,12 +343,31 @@ pub fn sea_response(
         response_linear: linear,
         omega,
     };
+    let given = sea.sea.as_ref();
+    let description = SeaDescription {
+        spectrum: sea.kind.name(),
+        hs_m: given.map(|s| s.hs_m),
+        tp_s: sea.spectrum.map(|s| s.peak_period()),
+        gamma: sea
+            .spectrum
+            .filter(|s| s.kind() == crate::waves::SpectrumKind::Jonswap)
+            .map(|s| s.gamma()),
+        heading_deg: given.map(|s| s.heading_deg),
+        speed_mps: sea.speed_mps,
+        components: sea.realisation.len(),
+        seed: given.map(|s| s.realisation.seed),
+        omega_range_rad_s: sea.wave_range().map(|(a, b)| [a, b]),
+        realised_hs_m: sea.realisation.significant_height(),
+        force_per_m: sea.force_per_m,
+        seconds_per_t: sea.seconds_per_t,
+        reference_omega: sea.reference_omega,
+    };
     Ok(Some(SeaResponse {
         eta_m,
         moment,
         stats,
         spectra,
-        seconds_per_t: sea.seconds_per_t,
+        description,
     }))
 }
 

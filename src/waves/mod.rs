@@ -23,6 +23,7 @@
 //! following seas, 90° = beam seas from starboard.
 
 pub mod realisation;
+pub mod response;
 pub mod rng;
 pub mod sea;
 pub mod spectrum;

@@ -120,11 +120,7 @@ pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
         },
         results: Results {
             stats: sim.stats,
-            sea: spec
-                .sea
-                .as_ref()
-                .zip(sea.as_ref())
-                .map(|(s, r)| SeaRecord::new(s, r)),
+            sea: sea.as_ref().map(SeaRecord::new),
         },
         config: config_text,
         machine: Machine::here(t0.elapsed().as_secs_f64(), None),
