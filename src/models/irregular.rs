@@ -104,3 +104,23 @@ impl OdeSystem<2> for IrregularReducedYaw {
         self.base.rhs_with_cos(x, self.wave.value(t))
     }
 }
+
+impl crate::lyapunov::Linearised<2> for IrregularDuffing {
+    #[inline(always)]
+    fn jacobian(&self, _t: f64, x: &State<2>) -> nalgebra::Matrix2<f64> {
+        self.base.jacobian(x)
+    }
+    fn constant_divergence(&self) -> Option<f64> {
+        Some(-self.base.p.gamma)
+    }
+}
+
+impl crate::lyapunov::Linearised<2> for IrregularReducedYaw {
+    #[inline(always)]
+    fn jacobian(&self, t: f64, x: &State<2>) -> nalgebra::Matrix2<f64> {
+        crate::lyapunov::Linearised::jacobian(&self.base, t, x)
+    }
+    fn constant_divergence(&self) -> Option<f64> {
+        crate::lyapunov::Linearised::constant_divergence(&self.base)
+    }
+}

@@ -4,15 +4,18 @@
 //! The model and method are matched once here; the integration itself is generic
 //! (`run_generic`), so the inner loop is monomorphized for each (model, method) pair.
 
+use crate::analysis::spectrum::{SpectrumError, SpectrumOptions, power_spectrum_uniform};
 use crate::config::raw::Equation;
-use crate::config::{ModelSpec, RunSpec};
+use crate::config::{ModelSpec, RunSpec, SeaRun};
 use crate::integrate::Method;
 use crate::integrate::{
     Dop853, Dopri5, DriveOptions, IntegrationError, OdeSystem, Rk4, Sampler, State, Stats, Stepper,
     integrate,
 };
 use crate::lyapunov::{Exponents, Linearised, LyapunovError, Spectrum, spectrum};
-use crate::models::{Duffing, Forced, NomotoPd, ReducedYaw};
+use crate::models::{Duffing, Forced, IrregularDuffing, IrregularReducedYaw, NomotoPd, ReducedYaw};
+pub use crate::waves::response::{SeaDescription, SeaResponse, SeaSpectra, VariableStats};
+use crate::waves::{StatsError, WaveError, response_stats};
 use std::f64::consts::TAU;
 
 /// What a simulation produced, in the coordinates of Eq 17 (`t` nondimensional, `y`, `y'`).
@@ -102,6 +105,18 @@ pub enum SimulateError {
         /// Ω.
         omega: f64,
     },
+    /// The sea's forcing could not be built (validation makes this unreachable from a config).
+    #[error("the wave forcing: {0}")]
+    Wave(#[from] WaveError),
+    /// The statistics of the response could not be computed.
+    #[error("response statistics: {0}")]
+    Stats(#[from] StatsError),
+    /// The spectra of the response could not be computed.
+    #[error("response spectrum: {0}")]
+    Spectrum(#[from] SpectrumError),
+    /// An equation that does not run under `[wave] spectrum` (eq10).
+    #[error("{0} does not run under an irregular sea ([wave] spectrum); use eq17 or eq15")]
+    NotUnderSea(&'static str),
 }
 
 /// How to map between Eq 17's coordinates and the integrated model's.
@@ -138,12 +153,19 @@ impl Coordinates {
 }
 
 /// Runs `yawdyn simulate`'s integration of the run config `spec` at forcing frequency `omega`.
+///
+/// With `[wave] spectrum` ([`RunSpec::sea`]) the forcing is the realised sea's
+/// ([`IrregularDuffing`], [`IrregularReducedYaw`]) and `omega` only the reference frequency
+/// of the time span.
 pub fn run(spec: &RunSpec, omega: f64) -> Result<Simulation, SimulateError> {
+    if let Some(sea) = &spec.sea {
+        return run_sea(spec, sea, omega);
+    }
     let p = spec.model.duffing();
     match spec.equation {
         Equation::Eq17 => {
             let m = Duffing::new(p, omega);
-            dispatch(spec, &m, omega, Coordinates::IDENTITY)
+            dispatch(spec, &m, m.forcing_period(), omega, Coordinates::IDENTITY)
         }
         Equation::Eq15 | Equation::Eq10 => {
             // Validation guarantees a ship for eq15 / eq10.
@@ -152,14 +174,10 @@ pub fn run(spec: &RunSpec, omega: f64) -> Result<Simulation, SimulateError> {
             };
             let r = &s.chain.reduced;
             let w = s.chain.duffing.omega;
-            let coords = Coordinates {
-                time_scale: 1.0 / w,
-                shift: r.a14 / (3.0 * r.a15),
-                gain: r.b13_per_f,
-            };
+            let coords = ship_coordinates(s);
             if spec.equation == Equation::Eq15 {
                 let m = ReducedYaw::new(r, s.f, omega * w);
-                dispatch(spec, &m, omega, coords)
+                dispatch(spec, &m, m.forcing_period(), omega, coords)
             } else {
                 // Eq 10: the linear limit of Eq 15 about r = 0 (H(r) = r/K).
                 let n = &s.chain.nomoto;
@@ -176,20 +194,54 @@ pub fn run(spec: &RunSpec, omega: f64) -> Result<Simulation, SimulateError> {
                     shift: 0.0,
                     ..coords
                 };
-                dispatch(spec, &m, omega, lin)
+                dispatch(spec, &m, m.forcing_period(), omega, lin)
             }
         }
     }
 }
 
-fn dispatch<M: Linearised<2> + Forced>(
+/// Eq 15's coordinates against Eq 17's: `t' = t/ω`, `y = (r + a14/(3 a15)) b13/f`.
+fn ship_coordinates(s: &crate::config::ShipModel) -> Coordinates {
+    let r = &s.chain.reduced;
+    Coordinates {
+        time_scale: 1.0 / s.chain.duffing.omega,
+        shift: r.a14 / (3.0 * r.a15),
+        gain: r.b13_per_f,
+    }
+}
+
+/// [`run`] under the sea `sea`: Eq 17 or Eq 15 with the realised forcing.
+fn run_sea(spec: &RunSpec, sea: &SeaRun, omega: f64) -> Result<Simulation, SimulateError> {
+    let period = TAU / omega;
+    match (spec.equation, &spec.model) {
+        (Equation::Eq17, _) => {
+            let m = IrregularDuffing::new(spec.model.duffing(), sea.eq17_forcing()?);
+            dispatch(spec, &m, period, omega, Coordinates::IDENTITY)
+        }
+        (Equation::Eq15, ModelSpec::Ship(s)) => {
+            let w = s.chain.duffing.omega;
+            let wave = match sea.eq15_forcing() {
+                Some(f) => f?,
+                None => return Err(SimulateError::NotShipDerived("eq15")),
+            };
+            let m =
+                IrregularReducedYaw::new(&ReducedYaw::new(&s.chain.reduced, s.f, omega * w), wave);
+            // The period in prime time as `ReducedYaw::forcing_period` computes it.
+            dispatch(spec, &m, TAU / (omega * w), omega, ship_coordinates(s))
+        }
+        (Equation::Eq15, ModelSpec::Duffing(_)) => Err(SimulateError::NotShipDerived("eq15")),
+        (Equation::Eq10, _) => Err(SimulateError::NotUnderSea("eq10")),
+    }
+}
+
+fn dispatch<M: Linearised<2>>(
     spec: &RunSpec,
     model: &M,
+    period_model: f64,
     omega: f64,
     coords: Coordinates,
 ) -> Result<Simulation, SimulateError> {
     let ig = &spec.integrator;
-    let period_model = model.forcing_period();
     let fail = |e: IntegrationError, method: &'static str| SimulateError::Integration {
         source: e,
         equation: equation_name(spec.equation),
@@ -202,15 +254,18 @@ fn dispatch<M: Linearised<2> + Forced>(
     let mut sim = match ig.method {
         Method::Rk4 => {
             let mut st = Rk4::new(h).map_err(|e| fail(e, "rk4"))?;
-            run_generic(spec, model, &mut st, omega, coords, &drive).map_err(|e| fail(e, "rk4"))
+            run_generic(spec, model, &mut st, period_model, omega, coords, &drive)
+                .map_err(|e| fail(e, "rk4"))
         }
         Method::Dopri5 => {
             let mut st = Dopri5::new(tol).map_err(|e| fail(e, "dopri5"))?;
-            run_generic(spec, model, &mut st, omega, coords, &drive).map_err(|e| fail(e, "dopri5"))
+            run_generic(spec, model, &mut st, period_model, omega, coords, &drive)
+                .map_err(|e| fail(e, "dopri5"))
         }
         Method::Dop853 => {
             let mut st = Dop853::new(tol).map_err(|e| fail(e, "dop853"))?;
-            run_generic(spec, model, &mut st, omega, coords, &drive).map_err(|e| fail(e, "dop853"))
+            run_generic(spec, model, &mut st, period_model, omega, coords, &drive)
+                .map_err(|e| fail(e, "dop853"))
         }
     }?;
     if spec.lyapunov.is_some() {
@@ -224,18 +279,21 @@ fn dispatch<M: Linearised<2> + Forced>(
             Method::Rk4 => exponents(
                 spec,
                 model,
+                period_model,
                 &mut Rk4::<6>::new(h).map_err(|e| lyap(e.into()))?,
                 coords,
             ),
             Method::Dopri5 => exponents(
                 spec,
                 model,
+                period_model,
                 &mut Dopri5::<6>::new(tol).map_err(|e| lyap(e.into()))?,
                 coords,
             ),
             Method::Dop853 => exponents(
                 spec,
                 model,
+                period_model,
                 &mut Dop853::<6>::new(tol).map_err(|e| lyap(e.into()))?,
                 coords,
             ),
@@ -246,9 +304,10 @@ fn dispatch<M: Linearised<2> + Forced>(
 }
 
 /// The Lyapunov spectrum of the simulation's run (same start, span and method).
-fn exponents<M: Linearised<2> + Forced, St: Stepper<6>>(
+fn exponents<M: Linearised<2>, St: Stepper<6>>(
     spec: &RunSpec,
     model: &M,
+    period_model: f64,
     stepper: &mut St,
     coords: Coordinates,
 ) -> Result<SimulatedExponents, LyapunovError> {
@@ -262,7 +321,7 @@ fn exponents<M: Linearised<2> + Forced, St: Stepper<6>>(
         model,
         stepper,
         &coords.to_model(spec.initial),
-        model.forcing_period(),
+        period_model,
         t.transient_periods,
         t.record_periods,
         &opts,
@@ -282,17 +341,17 @@ fn run_generic<M, St>(
     spec: &RunSpec,
     model: &M,
     stepper: &mut St,
+    tm: f64,
     omega: f64,
     coords: Coordinates,
     drive: &DriveOptions,
 ) -> Result<Simulation, IntegrationError>
 where
-    M: OdeSystem<2> + Forced,
+    M: OdeSystem<2>,
     St: Stepper<2>,
 {
     let t = &spec.time;
     let period = TAU / omega;
-    let tm = model.forcing_period();
     let t_rec = t.transient_periods as f64 * tm;
     let t_end = (t.transient_periods + t.record_periods) as f64 * tm;
     let n_samples = (t.record_periods * t.samples_per_period + 1) as usize;
@@ -322,4 +381,127 @@ pub fn equation_name(e: Equation) -> &'static str {
         Equation::Eq15 => "eq15",
         Equation::Eq10 => "eq10",
     }
+}
+
+/// `|H(ω)|²` of Eq 17 linearised about `y = 0`: `1 / ((α1 − ω²)² + (γ ω)²)`.
+pub fn linear_gain_squared(gamma: f64, alpha1: f64, omega: f64) -> f64 {
+    let re = alpha1 - omega * omega;
+    let im = gamma * omega;
+    1.0 / (re * re + im * im)
+}
+
+/// The elevation, moment, statistics and spectra of `sim`, a run of `spec` under its sea.
+/// `None` without `[wave] spectrum`.
+pub fn sea_response(
+    spec: &RunSpec,
+    sim: &Simulation,
+) -> Result<Option<SeaResponse>, SimulateError> {
+    let Some(sea) = &spec.sea else {
+        return Ok(None);
+    };
+    let forcing = sea.eq17_forcing()?;
+    let eta_m: Vec<f64> = sim.samples.iter().map(|s| sea.elevation(s.0)).collect();
+    let moment: Vec<f64> = sim.samples.iter().map(|s| forcing.value(s.0)).collect();
+    let n = sim.samples.len().saturating_sub(1);
+    let dt = sim.period / spec.time.samples_per_period as f64;
+    let dt_s = dt * sea.seconds_per_t;
+    let y: Vec<f64> = sim.samples[..n].iter().map(|s| s.1[0]).collect();
+    let mut stats = vec![VariableStats {
+        variable: "y",
+        stats: response_stats(&y, dt_s, sea.threshold_y)?,
+    }];
+    if let Some(s) = spec.model.ship() {
+        let unit = s.ship.time_unit_s();
+        let r: Vec<f64> = y
+            .iter()
+            .map(|&v| (s.chain.reduced.r_from_y(v) / unit).to_degrees())
+            .collect();
+        stats.push(VariableStats {
+            variable: "r_deg_s",
+            stats: response_stats(&r, dt_s, sea.threshold_deg_s)?,
+        });
+    }
+    stats.push(VariableStats {
+        variable: "eta_m",
+        stats: response_stats(&eta_m[..n], dt_s, None)?,
+    });
+    stats.push(VariableStats {
+        variable: "wave_moment_F",
+        stats: response_stats(&moment[..n], dt_s, None)?,
+    });
+
+    let opts = SpectrumOptions::default();
+    let sy = power_spectrum_uniform(&y, dt, sim.omega, &opts)?;
+    let sf = power_spectrum_uniform(&moment[..n], dt, sim.omega, &opts)?;
+    let bins = block_bins(sea, sy.d_omega);
+    let density = |p: &[f64]| block_mean(p, bins, 1.0 / sy.d_omega);
+    let target = sea.forcing_density().map(|d| {
+        let t: Vec<f64> = sy.omega.iter().map(|&w| d(w)).collect();
+        t
+    });
+    let p = spec.model.duffing();
+    let linear: Vec<f64> = sy
+        .omega
+        .iter()
+        .zip(&sf.power)
+        .map(|(&w, s)| linear_gain_squared(p.gamma, p.alpha1, w) * s)
+        .collect();
+    let linear = block_mean(&linear, bins, 1.0 / sy.d_omega);
+    let omega = block_mean(&sy.omega, bins, 1.0);
+    let spectra = SeaSpectra {
+        block_bins: bins,
+        omega_rad_s: omega.iter().map(|w| w / sea.seconds_per_t).collect(),
+        forcing_target: target.map(|t| block_mean(&t, bins, 1.0)),
+        forcing: density(&sf.power),
+        response: density(&sy.power),
+        response_linear: linear,
+        omega,
+    };
+    let given = sea.sea.as_ref();
+    let description = SeaDescription {
+        spectrum: sea.kind.name(),
+        hs_m: given.map(|s| s.hs_m),
+        tp_s: sea.spectrum.map(|s| s.peak_period()),
+        gamma: sea
+            .spectrum
+            .filter(|s| s.kind() == crate::waves::SpectrumKind::Jonswap)
+            .map(|s| s.gamma()),
+        heading_deg: given.map(|s| s.heading_deg),
+        speed_mps: sea.speed_mps,
+        components: sea.realisation.len(),
+        seed: given.map(|s| s.realisation.seed),
+        omega_range_rad_s: sea.wave_range().map(|(a, b)| [a, b]),
+        realised_hs_m: sea.realisation.significant_height(),
+        force_per_m: sea.force_per_m,
+        seconds_per_t: sea.seconds_per_t,
+        reference_omega: sea.reference_omega,
+    };
+    Ok(Some(SeaResponse {
+        eta_m,
+        moment,
+        stats,
+        spectra,
+        description,
+    }))
+}
+
+/// Bins per block of [`SeaSpectra`]: blocks about two realisation bands wide (the bands'
+/// mean width in Eq 17 frequency, `(ω_e,max − ω_e,min) T / N`), at least one bin; one bin
+/// for `regular`.
+fn block_bins(sea: &SeaRun, d_omega: f64) -> usize {
+    if !sea.is_irregular() {
+        return 1;
+    }
+    let r = &sea.realisation;
+    let (lo, hi) = r.omega_range;
+    let band = (hi - lo) * sea.eq17_scale / r.len() as f64;
+    ((2.0 * band / d_omega).round() as usize).max(1)
+}
+
+/// The means of consecutive blocks of `bins` values (the last block may be shorter), times
+/// `scale`.
+fn block_mean(v: &[f64], bins: usize, scale: f64) -> Vec<f64> {
+    v.chunks(bins.max(1))
+        .map(|c| scale * c.iter().sum::<f64>() / c.len() as f64)
+        .collect()
 }
