@@ -270,7 +270,7 @@ fn a_diverging_point_becomes_a_failure_row_and_the_sweep_goes_on() {
         assert_eq!(rows[0], SUMMARY_HEADER);
         assert_eq!(rows.len(), 4);
         assert!(rows[1].starts_with("-0.5,"), "{}", rows[1]);
-        assert!(rows[1].contains(",,NaN,NaN,"), "{}", rows[1]);
+        assert!(rows[1].contains(",,diverged,NaN,NaN,"), "{}", rows[1]);
         assert!(
             rows[1].contains(",diverged,trajectory diverged at t = "),
             "{}",

@@ -3,6 +3,8 @@
 //! ```toml
 //! [lyapunov]
 //! enabled = true      # default: true for simulate, false for sweep
+//!                     # (on by default, a record shorter than `blocks` periods gets one block
+//!                     # per period, and none below 2 periods; asked for, it is an error)
 //! qr_per_period = 1   # re-orthonormalisations per forcing period (1..=10000)
 //! blocks = 10         # blocks of the recorded window for the standard errors (2..=1000)
 //! ```
@@ -33,12 +35,20 @@ pub(super) fn lyapunov_spec(
             ))
         }
     };
-    let opts = LyapunovOptions {
+    let mut opts = LyapunovOptions {
         qr_per_period: int("qr_per_period", rl.qr_per_period, 1, 10_000)?,
         blocks: int("blocks", rl.blocks, 10, 1000)?,
     };
     if !rl.enabled.unwrap_or(default_on) {
         return Ok(None);
+    }
+    if rl.enabled.is_none() && rl.blocks.is_none() && record < opts.blocks as u64 {
+        // On by default only: a short record gets fewer blocks (down to 2), or no exponents,
+        // rather than an error for a config that asked for none.
+        if record < 2 {
+            return Ok(None);
+        }
+        opts.blocks = record as u32;
     }
     if record < opts.blocks as u64 {
         let key = if rl.blocks.is_some() {

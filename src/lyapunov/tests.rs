@@ -117,7 +117,15 @@ fn the_linear_oscillator_has_both_exponents_at_minus_half_gamma() {
         s.sum() + gamma
     );
     assert_eq!(s.running.len(), 200);
-    assert_eq!(s.running.last().unwrap().1, s.exponents);
+    // The last running estimate is the final one (over the measured span, not n T: rounding).
+    let last = s.running.last().unwrap().1;
+    for j in 0..2 {
+        assert!(
+            (last[j] - s.exponents[j]).abs() <= 1e-14,
+            "{last:?} vs {:?}",
+            s.exponents
+        );
+    }
 }
 
 /// `tr J = −γ`: the two exponents, computed from independent QR diagonals, sum to −γ up to the
