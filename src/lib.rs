@@ -17,6 +17,8 @@
 //!    [`run`]: the thin layer that turns a spec into library calls (the only library module
 //!    that reads `config`); [`output`]: the CSV tables and `run.toml` of every command;
 //!    `figures` (feature `plot`, on by default): PNG and SVG figures.
+//! 7. [`reproduce`]: the paper's printed values and claims beside the computed ones, with
+//!    computed verdicts (`yawdyn reproduce`).
 
 // NaN-rejecting range checks are written `!(x > 0.0)` on purpose.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
@@ -31,6 +33,7 @@ pub mod hbm;
 pub mod integrate;
 pub mod models;
 pub mod output;
+pub mod reproduce;
 pub mod run;
 pub mod ship;
 pub mod simd;

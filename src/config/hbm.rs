@@ -10,7 +10,7 @@
 //! forcing_levels = [0.0143, 0.0358]   # F values, one curve each (default: the model's F)
 //! stability = true             # eigenvalues (single) or Floquet multipliers (multi, shooting)
 //! orbit_samples = 256          # shooting: samples per period for amplitude and harmonics
-//! overlay = "../sweep/summary.csv"    # optional: a sweep's amplitudes as red circles
+//! overlay = "../sweep/summary.csv"    # optional: a sweep's amplitudes as black open circles
 //! ds0 = 0.01                   # continuation: first, smallest and largest arclength step
 //! ds_min = 1e-8
 //! ds_max = 0.02

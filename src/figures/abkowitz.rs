@@ -187,6 +187,66 @@ fn spiral_panel(
     (figure, series)
 }
 
+/// The file stem of [`h_printed_vs_fit`].
+pub const H_COMPARISON_FILE: &str = "h_printed_vs_fit";
+
+/// Fig 2 beside the paper's Eq 12: the steady turns (rudder angle against yaw rate, as points),
+/// the least-squares fit `fit` and the paper's printed `printed` H(r), both in rad and drawn in
+/// degrees over the turns' range of r. The printed curve is clipped to the plot (it leaves the
+/// rudder range: its slope at r = 0 is 1.6, the turns' about 1/K).
+pub fn h_printed_vs_fit(
+    path: &Path,
+    turns: &[(f64, f64)],
+    fit: &crate::ship::ManeuveringCurve,
+    printed: &crate::ship::ManeuveringCurve,
+    title: &str,
+) -> Result<(), PlotError> {
+    let x = range(turns.iter().map(|p| p.0), 0.05);
+    let y = range(turns.iter().map(|p| p.1), 0.15);
+    let figure = Figure {
+        x_range: Some(x),
+        y_range: Some(y),
+        size: (1000, 760),
+        legend: LegendPosition::UpperLeft,
+        ..Figure::new(title, "yaw rate r\u{2032} = rL/U", "rudder angle δ (deg)")
+    };
+    let n = 400;
+    let curve = |h: &crate::ship::ManeuveringCurve| -> (Vec<f64>, Vec<f64>) {
+        (0..=n)
+            .map(|k| {
+                let r = x.0 + (x.1 - x.0) * k as f64 / n as f64;
+                let d = h.eval(r).to_degrees();
+                (r, if d >= y.0 && d <= y.1 { d } else { f64::NAN })
+            })
+            .unzip()
+    };
+    let (tx, ty): (Vec<f64>, Vec<f64>) = turns.iter().copied().unzip();
+    let (fx, fy) = curve(fit);
+    let (px, py) = curve(printed);
+    let series = vec![
+        Series::new(
+            tx,
+            ty,
+            Style::Markers {
+                color: Rgb::BLUE,
+                shape: MarkerShape::Circle,
+                size: 7,
+                width: 2,
+            },
+        )
+        .with_label("Abkowitz steady turns (Table 1)"),
+        Series::new(fx, fy, line(GREEN, 3)).with_label(format!(
+            "fit: a = {:.4}, b = {:.1e}, c = {:.4}, d = {:.1e}",
+            fit.a, fit.b, fit.c, fit.d
+        )),
+        Series::new(px, py, dashed(Rgb::BLACK, 3)).with_label(format!(
+            "paper Eq 12: a = {}, b = {}, c = {}, d = {}",
+            printed.a, printed.b, printed.c, printed.d
+        )),
+    ];
+    plot::draw(path, &figure, &series)
+}
+
 /// The hull outline of a ship of length `l` (m) at `(north, east)` with heading `psi`, as
 /// (east, north) points: a pointed bow and a square stern, beam l/7.
 fn outline(north: f64, east: f64, psi: f64, l: f64) -> Vec<(f64, f64)> {

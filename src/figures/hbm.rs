@@ -4,7 +4,8 @@
 //!
 //! Stable parts are blue solid lines, unstable parts red dashed lines (the paper's colours),
 //! parts without a stability verdict grey; folds are black open diamonds, period doublings
-//! green triangles, branch points magenta squares; a sweep's amplitudes are red open circles.
+//! green triangles, branch points magenta squares; a sweep's amplitudes are black open circles
+//! (red means unstable only).
 //! Each curve is labelled with its forcing F at its peak.
 
 use super::chart::{
@@ -236,7 +237,7 @@ pub fn frequency_response(
                 x,
                 y,
                 Style::Markers {
-                    color: Rgb::RED,
+                    color: Rgb::BLACK,
                     shape: MarkerShape::Circle,
                     size: 11,
                     width: 2,

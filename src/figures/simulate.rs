@@ -12,8 +12,13 @@ use std::path::Path;
 /// Largest ω/Ω shown in spectra: the forcing and its first few harmonics and subharmonics.
 const SPECTRUM_MAX_RATIO: f64 = 5.0;
 
+/// Forcing periods shown in the time histories: the last ones of the recorded window, so that
+/// a long record shows its waveform instead of a solid band (the CSV has every sample).
+pub const TIME_HISTORY_PERIODS: f64 = 12.0;
+
 /// Writes the four figures into `dir` in each of `formats`; `samples` and `poincare` are
-/// `(t, [y, y'])`, `title` names the run and `omega` is Ω.
+/// `(t, [y, y'])`, `title` names the run and `omega` is Ω. The time history shows the last
+/// [`TIME_HISTORY_PERIODS`] forcing periods; the phase plane and the spectrum use every sample.
 pub fn simulate(
     dir: &Path,
     formats: &[Format],
@@ -23,15 +28,25 @@ pub fn simulate(
     poincare: &[(f64, [f64; 2])],
     spectrum: &Spectrum,
 ) -> Result<(), PlotError> {
-    let t: Vec<f64> = samples.iter().map(|s| s.0).collect();
     let y: Vec<f64> = samples.iter().map(|s| s.1[0]).collect();
     let v: Vec<f64> = samples.iter().map(|s| s.1[1]).collect();
+    let t_end = samples.last().map_or(0.0, |s| s.0);
+    let t_from = t_end - TIME_HISTORY_PERIODS * std::f64::consts::TAU / omega;
+    let shown = samples.partition_point(|s| s.0 < t_from);
+    let recent = &samples[shown.saturating_sub(1)..];
+    let t: Vec<f64> = recent.iter().map(|s| s.0).collect();
+    let yt: Vec<f64> = recent.iter().map(|s| s.1[0]).collect();
+    let th_what = if shown > 0 {
+        format!("last {TIME_HISTORY_PERIODS} periods")
+    } else {
+        "time history".to_string()
+    };
     let py: Vec<f64> = poincare.iter().map(|s| s.1[0]).collect();
     let pv: Vec<f64> = poincare.iter().map(|s| s.1[1]).collect();
     let tag = format!("{title}, Ω = {omega}");
     for &f in formats {
         let file = |stem: &str| dir.join(format!("{stem}.{}", f.extension()));
-        let th = time_history_figure(&t, &y, format!("Time history — {tag}"));
+        let th = time_history_figure(&t, &yt, format!("Time history ({th_what}) — {tag}"));
         let pp = phase_plane_figure(&y, &v, &py, &pv, format!("Phase plane — {tag}"));
         let ps = spectrum_figure(
             spectrum,
@@ -50,7 +65,7 @@ pub fn simulate(
             1,
             3,
             &[
-                (short(th.0, "(a) time history"), th.1),
+                (short(th.0, &format!("(a) time history, {th_what}")), th.1),
                 (short(pp.0, "(b) phase plane, Poincaré points"), pp.1),
                 (short(ps.0, "(c) power spectrum"), ps.1),
             ],

@@ -3,8 +3,10 @@
 //! plain values (models, grids, options) and know nothing of TOML.
 //!
 //! - [`simulate`]: one time integration of a run config;
-//! - [`sweep`]: the ensemble of a `[sweep]` table, on the SIMD kernels or the reference path.
+//! - [`sweep`]: the ensemble of a `[sweep]` table, on the SIMD kernels or the reference path;
+//! - [`reproduce`]: the manifest of `yawdyn reproduce` and Table 3 (`params --sea-states`).
 
+pub mod reproduce;
 pub mod simulate;
 pub mod sweep;
 

@@ -81,6 +81,11 @@ pub enum Command {
     /// Sweep a parameter: bifurcation diagram, amplitude with forward/backward hysteresis.
     #[command(after_help = EXIT_CODES)]
     Sweep(crate::cmd_sweep::SweepArgs),
+    /// Every table and figure of the paper: the shipped paper configs run in parallel, and a
+    /// report (report.md, self-contained report.html) with printed and computed values and a
+    /// verdict per row.
+    #[command(after_help = EXIT_CODES)]
+    Reproduce(crate::cmd_reproduce::ReproduceArgs),
     /// Print a shell completion script (bash, zsh, fish, powershell, elvish) on stdout.
     Completions(crate::cmd_completions::CompletionsArgs),
     /// Print the man page yawdyn.1 on stdout, or write all pages into a directory (--out).
@@ -98,6 +103,7 @@ impl Command {
             Command::Compare(_) => "compare",
             Command::Hbm(_) => "hbm",
             Command::Sweep(_) => "sweep",
+            Command::Reproduce(_) => "reproduce",
             Command::Completions(_) => "completions",
             Command::Man(_) => "man",
         }
@@ -113,6 +119,7 @@ impl Command {
             Command::Compare(a) => &a.config,
             Command::Hbm(a) => &a.config,
             Command::Sweep(a) => &a.config,
+            Command::Reproduce(a) => &a.manifest,
             Command::Completions(_) | Command::Man(_) => return None,
         })
     }
@@ -171,6 +178,16 @@ pub struct ParamsArgs {
     /// Use the corrected sign of T3 (ERRATA 5) instead of Eq 28 as printed.
     #[arg(long)]
     pub corrected_t3: bool,
+    /// Print Table 3 for this ship: each sea state's wave heights, the wave amplitude f = H/2
+    /// and the forcing F = (F/f) f of Eq 17.
+    #[arg(long)]
+    pub sea_states: bool,
+    /// With --sea-states: print CSV (the columns of sea_states.csv) instead of text.
+    #[arg(long, requires = "sea_states")]
+    pub csv: bool,
+    /// With --sea-states: also write DIR/sea_states.csv.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
 }
 
 /// `yawdyn simulate`.

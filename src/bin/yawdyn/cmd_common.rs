@@ -33,6 +33,12 @@ pub fn out_dir(
 /// The output directory of this run, once [`out_dir`] has chosen it (for `--json`).
 static WRITTEN: std::sync::Mutex<Option<PathBuf>> = std::sync::Mutex::new(None);
 
+/// Sets the output directory of this run (for `--json`), for a command that writes into
+/// folders of its own (`reproduce`).
+pub fn set_written_dir(dir: &Path) {
+    *WRITTEN.lock().unwrap_or_else(|e| e.into_inner()) = Some(dir.to_path_buf());
+}
+
 /// The output directory of this run, if it has one.
 pub fn written_dir() -> Option<PathBuf> {
     WRITTEN.lock().unwrap_or_else(|e| e.into_inner()).clone()

@@ -26,7 +26,7 @@ pub struct HbmArgs {
     /// Output directory (default: [output] dir, else out/<config name>; see README).
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// A sweep summary.csv whose amplitudes are drawn as red circles (overrides [hbm] overlay).
+    /// A sweep summary.csv whose amplitudes are drawn as black circles (overrides [hbm] overlay).
     #[arg(long)]
     pub overlay: Option<PathBuf>,
     /// Print nothing but errors and warnings.

@@ -21,7 +21,9 @@ struct ShipRun {
     wave: Option<(f64, WaveSource)>,
 }
 
-pub fn run(a: &ParamsArgs) -> Result<(), Failure> {
+/// The parameter chain of `a.config`: its title, the ship chain (for ship-derived configs and
+/// ship files) and Eq 17's parameters.
+fn evaluate(a: &ParamsArgs) -> Result<(String, Option<ShipRun>, DuffingParams), Failure> {
     let loaded = crate::load_config(&a.config, Command::Params)?;
     let Task::Params(what) = &loaded.task else {
         unreachable!("a config loaded for params has a params task")
@@ -86,6 +88,19 @@ pub fn run(a: &ParamsArgs) -> Result<(), Failure> {
             }
         }
     };
+    Ok((title, ship_run, duffing))
+}
+
+pub fn run(a: &ParamsArgs) -> Result<(), Failure> {
+    if a.out.is_some() && !a.sea_states {
+        return Err(input(anyhow::anyhow!(
+            "--out applies to --sea-states (params prints the chain on stdout)"
+        )));
+    }
+    if a.sea_states {
+        return sea_states(a);
+    }
+    let (title, ship_run, duffing) = evaluate(a)?;
     if crate::json() {
         println!("{}", to_json(&title, ship_run.as_ref(), &duffing));
     } else {
@@ -93,6 +108,48 @@ pub fn run(a: &ParamsArgs) -> Result<(), Failure> {
     }
     Ok(())
 }
+
+/// The chain as `params --json` prints it (for `reproduce`).
+pub fn chain_json(a: &ParamsArgs) -> Result<String, Failure> {
+    let (title, ship_run, duffing) = evaluate(a)?;
+    Ok(to_json(&title, ship_run.as_ref(), &duffing))
+}
+
+/// Table 3 for the config's ship: F/f and the rows. Bad input when the config gives Eq 17's
+/// parameters directly (it has no F/f).
+pub fn sea_state_rows(
+    a: &ParamsArgs,
+) -> Result<(f64, Vec<yawdyn::run::reproduce::SeaStateRow>), Failure> {
+    let (_, ship_run, _) = evaluate(a)?;
+    let Some(s) = ship_run else {
+        return Err(input(anyhow::anyhow!(
+            "{}: --sea-states needs a ship (a ship file or a config with [ship]): F/f comes \
+             from its parameter chain; this config gives Eq 17's parameters directly",
+            a.config.display()
+        )));
+    };
+    let per_f = s.chain.duffing.F_per_f;
+    Ok((per_f, yawdyn::run::reproduce::sea_state_table(per_f)))
+}
+
+/// `params --sea-states`: Table 3 as text, as CSV on stdout (`--csv`), or as
+/// `DIR/sea_states.csv` (`--out DIR`, the text still printed).
+fn sea_states(a: &ParamsArgs) -> Result<(), Failure> {
+    use yawdyn::run::reproduce::{sea_state_csv, sea_state_text};
+    let (per_f, rows) = sea_state_rows(a)?;
+    if let Some(dir) = &a.out {
+        yawdyn::output::prepare_dir(dir).map_err(input)?;
+        yawdyn::output::write_atomic(&dir.join(SEA_STATES_FILE), &sea_state_csv(&rows))?;
+    }
+    if a.csv {
+        crate::write_stdout(&sea_state_csv(&rows))
+    } else {
+        crate::write_stdout(sea_state_text(&rows, per_f).as_bytes())
+    }
+}
+
+/// The file `params --sea-states --out DIR` writes.
+pub const SEA_STATES_FILE: &str = "sea_states.csv";
 
 fn to_json(title: &str, s: Option<&ShipRun>, d: &DuffingParams) -> String {
     let mut v = json!({ "title": title });

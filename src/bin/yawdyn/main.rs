@@ -12,6 +12,7 @@ mod cmd_completions;
 mod cmd_hbm;
 mod cmd_man;
 mod cmd_params;
+mod cmd_reproduce;
 mod cmd_simulate;
 mod cmd_sweep;
 mod cmd_trial;
@@ -88,12 +89,31 @@ fn chain(e: &anyhow::Error) -> String {
 /// The `--set` overrides of this process, parsed once in [`run`].
 static OVERRIDES: std::sync::OnceLock<Vec<yawdyn::config::Override>> = std::sync::OnceLock::new();
 
-/// The `--set` arguments as given, for the run record.
+thread_local! {
+    /// Overrides of the command running on this thread, after the command line's (`reproduce`
+    /// runs each item's config with its own; see [`with_overrides`]).
+    static EXTRA: std::cell::RefCell<Vec<yawdyn::config::Override>> =
+        const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// Runs `f` with `extra` overrides applied to every config it loads on this thread (and
+/// recorded by [`override_texts`]); the previous ones are restored after, so nested runs on
+/// one rayon thread see their own.
+pub fn with_overrides<T>(extra: Vec<yawdyn::config::Override>, f: impl FnOnce() -> T) -> T {
+    let old = EXTRA.with(|e| e.replace(extra));
+    let out = f();
+    EXTRA.with(|e| *e.borrow_mut() = old);
+    out
+}
+
+/// The `--set` arguments as given (and this thread's [`with_overrides`]), for the run record.
 pub fn override_texts() -> Vec<String> {
-    OVERRIDES
+    let mut v: Vec<String> = OVERRIDES
         .get()
         .map(|o| o.iter().map(|o| o.text.clone()).collect())
-        .unwrap_or_default()
+        .unwrap_or_default();
+    EXTRA.with(|e| v.extend(e.borrow().iter().map(|o| o.text.clone())));
+    v
 }
 
 /// `--json`: the summary as one line of JSON on stdout, nothing else there.
@@ -123,6 +143,7 @@ pub fn load_config_with(
     extra: &[yawdyn::config::Override],
 ) -> Result<yawdyn::config::Spec, Failure> {
     let mut overrides = OVERRIDES.get().cloned().unwrap_or_default();
+    EXTRA.with(|e| overrides.extend_from_slice(&e.borrow()));
     overrides.extend_from_slice(extra);
     let overrides = &overrides;
     let options = yawdyn::config::LoadOptions {
@@ -155,6 +176,7 @@ fn run(cli: args::Cli) -> Result<(), Failure> {
         args::Command::Compare(a) => cmd_compare::run(&a),
         args::Command::Hbm(a) => cmd_hbm::run(&a),
         args::Command::Sweep(a) => cmd_sweep::run(&a),
+        args::Command::Reproduce(a) => cmd_reproduce::run(&a),
         args::Command::Completions(a) => return cmd_completions::run(&a),
         args::Command::Man(a) => return cmd_man::run(&a),
     }?;

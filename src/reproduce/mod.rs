@@ -1,0 +1,1058 @@
+//! `yawdyn reproduce`: the paper's printed numbers and claims, as data, beside the values the
+//! shipped configs compute, with a verdict computed by comparing them.
+//!
+//! The manifest (`configs/paper/reproduce.toml`, read by [`crate::run::reproduce`]) lists one
+//! [`Section`] per table or figure of the paper. A section names the runs it needs
+//! ([`Item`]: a command and a config), the [`Check`]s (a printed value or claim against a
+//! [`Source`], a value read back from the run's output files) and the [`Claim`]s (a period
+//! named at one Ω, checked on the run's Poincaré points). This module knows nothing of configs:
+//! it reads the output folders the commands wrote ([`evaluate`]) and renders the report
+//! ([`report`]).
+//!
+//! Verdicts ([`Verdict`]):
+//! - a printed number is *reproduced* when the computed value rounds to it at the printed
+//!   number of decimals (`|computed − printed| ≤ ½·10^−d`, plus 1e-12 relative for the binary
+//!   representation); a relation (`<`, `>`, `=`) when it holds;
+//! - *reproduced after erratum N* when the check depends on an erratum: either the computed
+//!   value matches the printed one only under the erratum's reading (the check has `erratum`
+//!   and no `expected`), or it matches the erratum's corrected value (`expected`);
+//! - *not reproduced* otherwise, with the computed value and the difference as evidence.
+
+pub mod report;
+
+use crate::analysis::period::{PeriodOptions, Periodicity, detect_period};
+use serde::Deserialize;
+use std::collections::{BTreeMap, BTreeSet};
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+/// The manifest: every section of the report.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Manifest {
+    /// The report's title.
+    pub title: String,
+    /// The errata the checks cite, by number: the text quoted in the report.
+    #[serde(default)]
+    pub errata: BTreeMap<String, String>,
+    /// The sections, in report order.
+    pub section: Vec<Section>,
+}
+
+/// One table or figure of the paper.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Section {
+    /// Short name, also accepted by `--only` (`table2`, `fig6`).
+    pub name: String,
+    /// Heading.
+    pub title: String,
+    /// What the paper prints or claims, in words.
+    pub paper: String,
+    /// Figures shown in the section: `item/file` relative to the report folder.
+    #[serde(default)]
+    pub figures: Vec<String>,
+    /// A remark shown under the tables.
+    #[serde(default)]
+    pub note: Option<String>,
+    /// The runs the section needs.
+    pub item: Vec<Item>,
+    /// Printed values and claims read from the runs' output files.
+    #[serde(default)]
+    pub check: Vec<Check>,
+    /// Periods named at one Ω.
+    #[serde(default)]
+    pub claim: Vec<Claim>,
+}
+
+/// One run: a command on a config, written into `DIR/<name>/`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Item {
+    /// Folder name, unique over the manifest; also accepted by `--only`.
+    pub name: String,
+    /// The command.
+    pub command: ItemCommand,
+    /// The config, relative to the manifest.
+    pub config: PathBuf,
+    /// `--set` overrides of this run (e.g. Fig 6's caption value of α2).
+    #[serde(default)]
+    pub set: Vec<String>,
+    /// Further overrides under `--quick` (fewer points, shorter transients).
+    #[serde(default)]
+    pub quick: Vec<String>,
+}
+
+/// What an [`Item`] runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ItemCommand {
+    /// `yawdyn params --json`, written as `params.json`.
+    Params,
+    /// `yawdyn params --sea-states`, written as `sea_states.csv`.
+    SeaStates,
+    /// `yawdyn turn`.
+    Turn,
+    /// `yawdyn hbm`.
+    Hbm,
+    /// `yawdyn sweep`.
+    Sweep,
+    /// `yawdyn simulate`.
+    Simulate,
+}
+
+impl ItemCommand {
+    /// The command's name.
+    pub fn name(self) -> &'static str {
+        match self {
+            ItemCommand::Params => "params",
+            ItemCommand::SeaStates => "params --sea-states",
+            ItemCommand::Turn => "turn",
+            ItemCommand::Hbm => "hbm",
+            ItemCommand::Sweep => "sweep",
+            ItemCommand::Simulate => "simulate",
+        }
+    }
+}
+
+/// A printed value or claim against a value read from a run's outputs.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Check {
+    /// The run whose outputs [`Check::value`] reads.
+    pub item: String,
+    /// Row label.
+    pub what: String,
+    /// As printed in the paper (a number with its digits, or the claim in words for a
+    /// relation).
+    pub printed: String,
+    /// The value after the erratum, when the erratum corrects the printed number.
+    #[serde(default)]
+    pub expected: Option<String>,
+    /// The erratum the check depends on.
+    #[serde(default)]
+    pub erratum: Option<u32>,
+    /// The computed value.
+    pub value: Source,
+    /// A relation instead of a printed number: `<`, `>` (against `than` or `bound`), `=`
+    /// (against `equals`).
+    #[serde(default)]
+    pub op: Option<Op>,
+    /// The right-hand side of `<` / `>`, read from outputs.
+    #[serde(default)]
+    pub than: Option<Source>,
+    /// The right-hand side of `<` / `>`, a number.
+    #[serde(default)]
+    pub bound: Option<f64>,
+    /// The right-hand side of `=`, as text.
+    #[serde(default)]
+    pub equals: Option<String>,
+    /// A remark shown in the row.
+    #[serde(default)]
+    pub note: Option<String>,
+}
+
+/// A relation of a [`Check`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+pub enum Op {
+    /// Less than.
+    #[serde(rename = "<")]
+    Less,
+    /// Greater than.
+    #[serde(rename = ">")]
+    Greater,
+    /// Equal as text.
+    #[serde(rename = "=")]
+    Equal,
+}
+
+impl fmt::Display for Op {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Op::Less => "<",
+            Op::Greater => ">",
+            Op::Equal => "=",
+        })
+    }
+}
+
+/// Where a computed value is read: a file of a run's output folder, by dotted `key` (JSON or
+/// TOML) or by `column` of the CSV rows that match `where`, reduced to one value.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Source {
+    /// The run (default: the check's).
+    #[serde(default)]
+    pub item: Option<String>,
+    /// File name in the run's folder (`params.json`, `run.toml`, `summary.csv`).
+    pub file: String,
+    /// JSON / TOML: dotted path (`nomoto.T1`, `fit.a`).
+    #[serde(default)]
+    pub key: Option<String>,
+    /// CSV: rows whose columns equal these values (numerically when both parse as numbers).
+    #[serde(default, rename = "where")]
+    pub filter: BTreeMap<String, String>,
+    /// CSV: the column read.
+    #[serde(default)]
+    pub column: Option<String>,
+    /// CSV: how the matching rows become one value (default `first`).
+    #[serde(default)]
+    pub reduce: Reduce,
+}
+
+/// How CSV rows become one value.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Reduce {
+    /// The first matching row's value.
+    #[default]
+    First,
+    /// The largest value.
+    Max,
+    /// The smallest value.
+    Min,
+    /// The number of matching rows.
+    Count,
+    /// The distinct values, sorted (numerically when all are numbers), joined by ", ".
+    Distinct,
+}
+
+/// A period named at one Ω (Figs 5-11): checked on the Poincaré points of the run's
+/// `poincare.csv` at the grid value nearest to `omega`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Claim {
+    /// The run (a `simulate` or `sweep` item).
+    pub item: String,
+    /// Ω the paper names.
+    pub omega: f64,
+    /// The claim as the paper words it.
+    pub printed: String,
+    /// The period claimed, in forcing periods; 0 for chaotic (no period up to 16).
+    pub period: usize,
+    /// The erratum the claim depends on.
+    #[serde(default)]
+    pub erratum: Option<u32>,
+    /// A remark shown in the row.
+    #[serde(default)]
+    pub note: Option<String>,
+}
+
+/// A manifest that is not consistent.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct ManifestError(pub String);
+
+impl Manifest {
+    /// Checks names, references and the shape of every check; `Err` names the section and row.
+    pub fn validate(&self) -> Result<(), ManifestError> {
+        let err = |s: String| Err(ManifestError(s));
+        let mut names = BTreeSet::new();
+        let mut items = BTreeMap::new();
+        for s in &self.section {
+            if !names.insert(s.name.clone()) {
+                return err(format!("section name `{}` is used twice", s.name));
+            }
+            if s.item.is_empty() {
+                return err(format!("section `{}` has no [[section.item]]", s.name));
+            }
+            for i in &s.item {
+                if i.name.is_empty()
+                    || !i
+                        .name
+                        .chars()
+                        .all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c))
+                    || i.name.starts_with('.')
+                {
+                    return err(format!(
+                        "item name `{}` (section `{}`): use letters, digits, `-`, `_`, `.`",
+                        i.name, s.name
+                    ));
+                }
+                if items.insert(i.name.clone(), i.command).is_some() {
+                    return err(format!("item name `{}` is used twice", i.name));
+                }
+            }
+        }
+        for s in &self.section {
+            if names.contains(&s.name) && items.contains_key(&s.name) {
+                let own = s.item.iter().any(|i| i.name == s.name);
+                if !own {
+                    return err(format!(
+                        "`{}` names a section and an item of another section",
+                        s.name
+                    ));
+                }
+            }
+            let known = |item: &str, what: &str| -> Result<(), ManifestError> {
+                if s.item.iter().any(|i| i.name == item) || items.contains_key(item) {
+                    Ok(())
+                } else {
+                    Err(ManifestError(format!(
+                        "section `{}`, {what}: no item `{item}`",
+                        s.name
+                    )))
+                }
+            };
+            let erratum = |n: Option<u32>, what: &str| -> Result<(), ManifestError> {
+                match n {
+                    Some(n) if !self.errata.contains_key(&n.to_string()) => {
+                        Err(ManifestError(format!(
+                            "section `{}`, {what}: erratum {n} is not in [errata]",
+                            s.name
+                        )))
+                    }
+                    _ => Ok(()),
+                }
+            };
+            for c in &s.check {
+                let what = format!("check `{}`", c.what);
+                known(&c.item, &what)?;
+                erratum(c.erratum, &what)?;
+                c.value.validate(&s.name, &what)?;
+                if let Some(t) = &c.than {
+                    t.validate(&s.name, &what)?;
+                    if let Some(i) = &t.item {
+                        known(i, &what)?;
+                    }
+                }
+                if let Some(i) = &c.value.item {
+                    known(i, &what)?;
+                }
+                let shape_ok = match c.op {
+                    None => {
+                        c.printed.trim().parse::<f64>().is_ok()
+                            && c.expected
+                                .as_deref()
+                                .is_none_or(|e| e.trim().parse::<f64>().is_ok())
+                            && c.than.is_none()
+                            && c.bound.is_none()
+                            && c.equals.is_none()
+                    }
+                    Some(Op::Less | Op::Greater) => {
+                        (c.than.is_some() != c.bound.is_some()) && c.equals.is_none()
+                    }
+                    Some(Op::Equal) => c.equals.is_some() && c.than.is_none() && c.bound.is_none(),
+                };
+                if !shape_ok {
+                    return err(format!(
+                        "section `{}`, {what}: without `op`, `printed` (and `expected`) must be \
+                         numbers; `op = \"<\"`/`\">\"` needs one of `than`, `bound`; `op = \
+                         \"=\"` needs `equals`",
+                        s.name
+                    ));
+                }
+            }
+            for c in &s.claim {
+                let what = format!("claim at Omega = {}", c.omega);
+                known(&c.item, &what)?;
+                erratum(c.erratum, &what)?;
+                match items.get(&c.item) {
+                    Some(ItemCommand::Simulate | ItemCommand::Sweep) => {}
+                    _ => {
+                        return err(format!(
+                            "section `{}`, {what}: item `{}` is not a simulate or sweep run",
+                            s.name, c.item
+                        ));
+                    }
+                }
+                if !(c.omega.is_finite() && c.omega > 0.0) || c.period > 16 {
+                    return err(format!(
+                        "section `{}`, {what}: Omega must be > 0 and period in 0..=16",
+                        s.name
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Every item, with the section it belongs to.
+    pub fn items(&self) -> impl Iterator<Item = (&Section, &Item)> {
+        self.section
+            .iter()
+            .flat_map(|s| s.item.iter().map(move |i| (s, i)))
+    }
+
+    /// The names `--only` accepts: sections and items.
+    pub fn names(&self) -> Vec<String> {
+        let mut v: Vec<String> = self.section.iter().map(|s| s.name.clone()).collect();
+        for (_, i) in self.items() {
+            if !v.contains(&i.name) {
+                v.push(i.name.clone());
+            }
+        }
+        v
+    }
+
+    /// The items `only` selects (all for `None`): a section name selects its items, an item
+    /// name the item; the items the selected checks compare against are added. `Err` names an
+    /// unknown name.
+    pub fn select(&self, only: Option<&[String]>) -> Result<BTreeSet<String>, ManifestError> {
+        let mut sel = BTreeSet::new();
+        match only {
+            None => sel.extend(self.items().map(|(_, i)| i.name.clone())),
+            Some(names) => {
+                for n in names {
+                    if let Some(s) = self.section.iter().find(|s| &s.name == n) {
+                        sel.extend(s.item.iter().map(|i| i.name.clone()));
+                    } else if self.items().any(|(_, i)| &i.name == n) {
+                        sel.insert(n.clone());
+                    } else {
+                        return Err(ManifestError(format!(
+                            "--only: unknown name `{n}`; known: {}",
+                            self.names().join(", ")
+                        )));
+                    }
+                }
+            }
+        }
+        for s in &self.section {
+            for c in &s.check {
+                if sel.contains(&c.item) {
+                    for src in [Some(&c.value), c.than.as_ref()].into_iter().flatten() {
+                        if let Some(i) = &src.item {
+                            sel.insert(i.clone());
+                        }
+                    }
+                }
+            }
+        }
+        Ok(sel)
+    }
+}
+
+impl Source {
+    fn validate(&self, section: &str, what: &str) -> Result<(), ManifestError> {
+        let csv = self.file.ends_with(".csv");
+        let ok = if csv {
+            self.key.is_none() && (self.column.is_some() || self.reduce == Reduce::Count)
+        } else {
+            self.key.is_some()
+                && self.column.is_none()
+                && self.filter.is_empty()
+                && self.reduce == Reduce::First
+                && (self.file.ends_with(".json") || self.file.ends_with(".toml"))
+        };
+        if ok && !self.file.contains(['/', '\\']) && !self.file.starts_with('.') {
+            Ok(())
+        } else {
+            Err(ManifestError(format!(
+                "section `{section}`, {what}: a source is a file name in the run's folder: a \
+                 .json/.toml file with `key`, or a .csv file with `column` (and `where`, \
+                 `reduce`)"
+            )))
+        }
+    }
+}
+
+/// A computed value.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Value {
+    /// A number.
+    Num(f64),
+    /// Text (e.g. the distinct periods "1, 2, 3").
+    Text(String),
+}
+
+impl fmt::Display for Value {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Value::Num(x) => f.write_str(&fmt_num(*x)),
+            Value::Text(s) => f.write_str(s),
+        }
+    }
+}
+
+/// A number for the report: integers without a decimal point, others to 6 significant digits
+/// (trailing zeros dropped).
+pub fn fmt_num(x: f64) -> String {
+    if x.is_finite() && x.fract() == 0.0 && x.abs() < 1e15 {
+        return format!("{x:.0}");
+    }
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let e = x.abs().log10().floor() as i32;
+    if !(-4..6).contains(&e) {
+        return format!("{x:.5e}");
+    }
+    let decimals = (5 - e).max(0) as usize;
+    let s = format!("{x:.decimals$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
+
+/// Why a value could not be read.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct ReadError(pub String);
+
+/// The verdict of one row.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Verdict {
+    /// The printed value or claim, to the printed digits.
+    Reproduced,
+    /// Reproduced under the reading (or with the correction) of erratum N.
+    AfterErratum(u32),
+    /// Not reproduced (the evidence is in the row).
+    NotReproduced,
+}
+
+impl fmt::Display for Verdict {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Verdict::Reproduced => f.write_str("reproduced"),
+            Verdict::AfterErratum(n) => write!(f, "reproduced after erratum {n}"),
+            Verdict::NotReproduced => f.write_str("not reproduced"),
+        }
+    }
+}
+
+/// Whether `computed` rounds to `printed` at the printed number of decimals.
+pub fn matches_printed(computed: f64, printed: &str) -> bool {
+    let p = printed.trim();
+    let Ok(v) = p.parse::<f64>() else {
+        return false;
+    };
+    let mantissa = p.split(['e', 'E']).next().unwrap_or(p);
+    let exp: i32 = p
+        .split(['e', 'E'])
+        .nth(1)
+        .and_then(|e| e.parse().ok())
+        .unwrap_or(0);
+    let decimals = mantissa.split('.').nth(1).map_or(0, str::len) as i32;
+    let half = 0.5 * 10f64.powi(exp - decimals);
+    (computed - v).abs() <= half * (1.0 + 1e-9) + 1e-12 * v.abs()
+}
+
+/// One evaluated check.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CheckRow {
+    /// The run.
+    pub item: String,
+    /// Label.
+    pub what: String,
+    /// As printed (for a relation: the claim and the relation tested).
+    pub printed: String,
+    /// The computed value (or the reason it could not be read).
+    pub computed: String,
+    /// computed − printed (or the two sides of the relation).
+    pub difference: String,
+    /// The verdict.
+    pub verdict: Verdict,
+    /// The erratum cited.
+    pub erratum: Option<u32>,
+    /// A remark.
+    pub note: Option<String>,
+}
+
+/// One evaluated period claim. The report's columns come from [`ClaimRow::columns`], the one
+/// place to add a column (e.g. λ1 ± its standard error once `simulate` reports it).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ClaimRow {
+    /// The run.
+    pub item: String,
+    /// Ω the paper names.
+    pub omega: f64,
+    /// The Ω of the run's points used (the nearest grid value of a sweep).
+    pub omega_used: f64,
+    /// The claim.
+    pub printed: String,
+    /// The detected periodicity (`None` when the points could not be read).
+    pub computed: Option<Periodicity>,
+    /// The Poincaré points: one period's points, or a summary of a non-periodic set.
+    pub points: String,
+    /// The verdict.
+    pub verdict: Verdict,
+    /// The erratum cited.
+    pub erratum: Option<u32>,
+    /// A remark (or why the points could not be read).
+    pub note: Option<String>,
+}
+
+impl ClaimRow {
+    /// The column headers of [`ClaimRow::columns`].
+    pub const HEADERS: [&'static str; 7] = [
+        "run",
+        "Ω (paper)",
+        "Ω (run)",
+        "paper",
+        "computed",
+        "Poincaré points (y, ẏ)",
+        "verdict",
+    ];
+
+    /// The row's cells, in the order of [`ClaimRow::HEADERS`].
+    pub fn columns(&self) -> Vec<String> {
+        vec![
+            self.item.clone(),
+            fmt_num(self.omega),
+            fmt_num(self.omega_used),
+            self.printed.clone(),
+            match self.computed {
+                Some(Periodicity::Periodic(p)) => format!("period {p}"),
+                Some(Periodicity::NotPeriodic) => "not periodic up to 16".into(),
+                None => "-".into(),
+            },
+            self.points.clone(),
+            self.verdict.to_string(),
+        ]
+    }
+}
+
+/// One evaluated section.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SectionReport {
+    /// Short name.
+    pub name: String,
+    /// Heading.
+    pub title: String,
+    /// What the paper prints or claims.
+    pub paper: String,
+    /// The runs: (name, command, config as given).
+    pub items: Vec<(String, &'static str, String, Vec<String>)>,
+    /// The checks.
+    pub checks: Vec<CheckRow>,
+    /// The claims.
+    pub claims: Vec<ClaimRow>,
+    /// The errata cited, with their text.
+    pub errata: Vec<(u32, String)>,
+    /// The figures that exist, relative to the report folder.
+    pub figures: Vec<String>,
+    /// A remark.
+    pub note: Option<String>,
+}
+
+impl SectionReport {
+    /// The verdicts of every row.
+    pub fn verdicts(&self) -> impl Iterator<Item = Verdict> + '_ {
+        self.checks
+            .iter()
+            .map(|c| c.verdict)
+            .chain(self.claims.iter().map(|c| c.verdict))
+    }
+}
+
+/// The report: every selected section, evaluated.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Report {
+    /// Title.
+    pub title: String,
+    /// Sections, in manifest order.
+    pub sections: Vec<SectionReport>,
+}
+
+/// Evaluates the sections whose items are in `selected`, reading the output folders under
+/// `dir` (`dir/<item>/`). Checks and claims on unselected items are left out. A value that
+/// cannot be read is a `not reproduced` row that says why.
+pub fn evaluate(manifest: &Manifest, selected: &BTreeSet<String>, dir: &Path) -> Report {
+    let mut sections = Vec::new();
+    for s in &manifest.section {
+        if !s.item.iter().any(|i| selected.contains(&i.name)) {
+            continue;
+        }
+        let checks: Vec<CheckRow> = s
+            .check
+            .iter()
+            .filter(|c| selected.contains(&c.item))
+            .map(|c| check_row(c, dir))
+            .collect();
+        let claims: Vec<ClaimRow> = s
+            .claim
+            .iter()
+            .filter(|c| selected.contains(&c.item))
+            .map(|c| claim_row(c, dir))
+            .collect();
+        let mut cited: BTreeSet<u32> = BTreeSet::new();
+        cited.extend(checks.iter().filter_map(|c| c.erratum));
+        cited.extend(claims.iter().filter_map(|c| c.erratum));
+        let errata = cited
+            .into_iter()
+            .map(|n| {
+                let text = manifest.errata.get(&n.to_string()).cloned();
+                (n, text.unwrap_or_default())
+            })
+            .collect();
+        let figures = s
+            .figures
+            .iter()
+            .filter(|f| {
+                let item = f.split('/').next().unwrap_or("");
+                selected.contains(item) && dir.join(f).is_file()
+            })
+            .cloned()
+            .collect();
+        let items = s
+            .item
+            .iter()
+            .filter(|i| selected.contains(&i.name))
+            .map(|i| {
+                (
+                    i.name.clone(),
+                    i.command.name(),
+                    i.config.display().to_string(),
+                    i.set.clone(),
+                )
+            })
+            .collect();
+        sections.push(SectionReport {
+            name: s.name.clone(),
+            title: s.title.clone(),
+            paper: s.paper.clone(),
+            items,
+            checks,
+            claims,
+            errata,
+            figures,
+            note: s.note.clone(),
+        });
+    }
+    Report {
+        title: manifest.title.clone(),
+        sections,
+    }
+}
+
+fn check_row(c: &Check, dir: &Path) -> CheckRow {
+    let mut row = CheckRow {
+        item: c.item.clone(),
+        what: c.what.clone(),
+        printed: c.printed.clone(),
+        computed: String::new(),
+        difference: String::new(),
+        verdict: Verdict::NotReproduced,
+        erratum: c.erratum,
+        note: c.note.clone(),
+    };
+    let value = match read(&c.value, &c.item, dir) {
+        Ok(v) => v,
+        Err(e) => {
+            row.computed = "-".into();
+            row.difference = format!("cannot read: {e}");
+            return row;
+        }
+    };
+    row.computed = value.to_string();
+    let holds = match (c.op, &value) {
+        (None, Value::Num(x)) => {
+            let printed: f64 = c.printed.trim().parse().unwrap_or(f64::NAN);
+            row.difference = fmt_diff(x - printed);
+            if matches_printed(*x, &c.printed) {
+                row.verdict = match c.erratum {
+                    Some(n) if c.expected.is_none() => Verdict::AfterErratum(n),
+                    _ => Verdict::Reproduced,
+                };
+                return row;
+            }
+            if let (Some(e), Some(n)) = (&c.expected, c.erratum)
+                && matches_printed(*x, e)
+            {
+                row.difference = format!("{} (erratum {n} gives {e})", row.difference);
+                row.verdict = Verdict::AfterErratum(n);
+                return row;
+            }
+            false
+        }
+        (None, Value::Text(_)) => {
+            row.difference = "not a number".into();
+            false
+        }
+        (Some(op @ (Op::Less | Op::Greater)), Value::Num(x)) => {
+            let rhs = match (&c.than, c.bound) {
+                (Some(t), _) => read(t, &c.item, dir),
+                (None, Some(b)) => Ok(Value::Num(b)),
+                (None, None) => Err(ReadError("no right-hand side".into())),
+            };
+            match rhs {
+                Ok(Value::Num(y)) => {
+                    row.difference = format!("{} {op} {}", fmt_num(*x), fmt_num(y));
+                    if op == Op::Less { *x < y } else { *x > y }
+                }
+                Ok(v) => {
+                    row.difference = format!("right-hand side `{v}` is not a number");
+                    false
+                }
+                Err(e) => {
+                    row.difference = format!("cannot read the right-hand side: {e}");
+                    false
+                }
+            }
+        }
+        (Some(Op::Less | Op::Greater), Value::Text(_)) => {
+            row.difference = "not a number".into();
+            false
+        }
+        (Some(Op::Equal), v) => {
+            let want = c.equals.clone().unwrap_or_default();
+            row.difference = format!("`{v}` = `{want}`");
+            v.to_string() == want
+        }
+    };
+    if holds {
+        row.verdict = c.erratum.map_or(Verdict::Reproduced, Verdict::AfterErratum);
+    } else if c.op.is_some() {
+        row.difference = format!("{} does not hold", row.difference);
+    }
+    row
+}
+
+fn fmt_diff(d: f64) -> String {
+    if d == 0.0 {
+        "0".into()
+    } else {
+        format!("{d:+.2e}")
+    }
+}
+
+/// Reads a source from `dir/<item>/<file>` (`item` from the source, else `default_item`).
+pub fn read(src: &Source, default_item: &str, dir: &Path) -> Result<Value, ReadError> {
+    let item = src.item.as_deref().unwrap_or(default_item);
+    let path = dir.join(item).join(&src.file);
+    let text = std::fs::read_to_string(&path)
+        .map_err(|e| ReadError(format!("{item}/{}: {e}", src.file)))?;
+    if src.file.ends_with(".csv") {
+        return read_csv(&text, src).map_err(|e| ReadError(format!("{item}/{}: {e}", src.file)));
+    }
+    let json: serde_json::Value = if src.file.ends_with(".json") {
+        serde_json::from_str(&text).map_err(|e| ReadError(format!("{item}/{}: {e}", src.file)))?
+    } else {
+        let t: toml::Value =
+            toml::from_str(&text).map_err(|e| ReadError(format!("{item}/{}: {e}", src.file)))?;
+        serde_json::to_value(t).map_err(|e| ReadError(e.to_string()))?
+    };
+    let key = src.key.as_deref().unwrap_or("");
+    let mut v = &json;
+    for part in key.split('.') {
+        v = v
+            .get(part)
+            .ok_or_else(|| ReadError(format!("{item}/{}: no key `{key}`", src.file)))?;
+    }
+    Ok(match v {
+        serde_json::Value::Number(n) => Value::Num(n.as_f64().unwrap_or(f64::NAN)),
+        serde_json::Value::String(s) => Value::Text(s.clone()),
+        other => Value::Text(other.to_string()),
+    })
+}
+
+fn cell_eq(a: &str, b: &str) -> bool {
+    match (a.trim().parse::<f64>(), b.trim().parse::<f64>()) {
+        (Ok(x), Ok(y)) => x == y,
+        _ => a.trim() == b.trim(),
+    }
+}
+
+fn read_csv(text: &str, src: &Source) -> Result<Value, String> {
+    let mut r = csv::Reader::from_reader(text.as_bytes());
+    let header = r.headers().map_err(|e| e.to_string())?.clone();
+    let index = |name: &str| {
+        header
+            .iter()
+            .position(|h| h == name)
+            .ok_or_else(|| format!("no column `{name}`"))
+    };
+    let filters: Vec<(usize, &String)> = src
+        .filter
+        .iter()
+        .map(|(k, v)| index(k).map(|i| (i, v)))
+        .collect::<Result<_, _>>()?;
+    let col = src.column.as_deref().map(index).transpose()?;
+    let mut cells = Vec::new();
+    for rec in r.records() {
+        let rec = rec.map_err(|e| e.to_string())?;
+        if filters
+            .iter()
+            .all(|(i, v)| rec.get(*i).is_some_and(|c| cell_eq(c, v)))
+        {
+            cells.push(col.and_then(|i| rec.get(i)).unwrap_or("").to_string());
+        }
+    }
+    if src.reduce == Reduce::Count {
+        return Ok(Value::Num(cells.len() as f64));
+    }
+    if cells.is_empty() {
+        return Err(format!("no row matches {:?}", src.filter));
+    }
+    let nums: Option<Vec<f64>> = cells.iter().map(|c| c.trim().parse().ok()).collect();
+    let parse = |c: &str| {
+        c.trim()
+            .parse::<f64>()
+            .map_or_else(|_| Value::Text(c.to_string()), Value::Num)
+    };
+    Ok(match src.reduce {
+        Reduce::First => parse(&cells[0]),
+        Reduce::Max | Reduce::Min => {
+            let nums = nums.ok_or("a value is not a number")?;
+            let it = nums.into_iter().filter(|x| !x.is_nan());
+            Value::Num(if src.reduce == Reduce::Max {
+                it.fold(f64::NEG_INFINITY, f64::max)
+            } else {
+                it.fold(f64::INFINITY, f64::min)
+            })
+        }
+        Reduce::Distinct => {
+            let mut d: Vec<String> = match nums {
+                Some(mut n) => {
+                    n.sort_by(f64::total_cmp);
+                    n.dedup();
+                    n.into_iter().map(fmt_num).collect()
+                }
+                None => {
+                    let mut c = cells.clone();
+                    c.sort();
+                    c.dedup();
+                    c
+                }
+            };
+            d.dedup();
+            Value::Text(d.join(", "))
+        }
+        Reduce::Count => unreachable!("handled above"),
+    })
+}
+
+/// The Poincaré points of `dir/<item>/poincare.csv` at the `param` nearest to `omega`.
+pub fn poincare_near(dir: &Path, item: &str, omega: f64) -> Result<(f64, Vec<[f64; 2]>), String> {
+    let path = dir.join(item).join("poincare.csv");
+    let text = std::fs::read_to_string(&path).map_err(|e| format!("{item}/poincare.csv: {e}"))?;
+    let mut r = csv::Reader::from_reader(text.as_bytes());
+    let mut rows: Vec<(f64, [f64; 2])> = Vec::new();
+    let header = r.headers().map_err(|e| e.to_string())?.clone();
+    let idx = |n: &str| {
+        header
+            .iter()
+            .position(|h| h == n)
+            .ok_or_else(|| format!("{item}/poincare.csv: no column `{n}`"))
+    };
+    let (ip, iy, iyd) = (idx("param")?, idx("y")?, idx("ydot")?);
+    for rec in r.records() {
+        let rec = rec.map_err(|e| e.to_string())?;
+        let num = |i: usize| rec.get(i).and_then(|c| c.parse::<f64>().ok());
+        if let (Some(p), Some(y), Some(yd)) = (num(ip), num(iy), num(iyd)) {
+            rows.push((p, [y, yd]));
+        }
+    }
+    let best = rows
+        .iter()
+        .map(|r| r.0)
+        .min_by(|a, b| (a - omega).abs().total_cmp(&(b - omega).abs()))
+        .ok_or_else(|| format!("{item}/poincare.csv has no points"))?;
+    let pts = rows
+        .into_iter()
+        .filter(|r| r.0 == best)
+        .map(|r| r.1)
+        .collect();
+    Ok((best, pts))
+}
+
+fn claim_row(c: &Claim, dir: &Path) -> ClaimRow {
+    let mut row = ClaimRow {
+        item: c.item.clone(),
+        omega: c.omega,
+        omega_used: f64::NAN,
+        printed: c.printed.clone(),
+        computed: None,
+        points: "-".into(),
+        verdict: Verdict::NotReproduced,
+        erratum: c.erratum,
+        note: c.note.clone(),
+    };
+    let (omega_used, pts) = match poincare_near(dir, &c.item, c.omega) {
+        Ok(x) => x,
+        Err(e) => {
+            row.note = Some(format!("cannot read the Poincaré points: {e}"));
+            return row;
+        }
+    };
+    row.omega_used = omega_used;
+    let p = detect_period(&pts, &PeriodOptions::default());
+    row.computed = Some(p);
+    row.points = match p {
+        Periodicity::Periodic(n) => {
+            let mut last: Vec<[f64; 2]> = pts[pts.len().saturating_sub(n)..].to_vec();
+            last.sort_by(|a, b| a[0].total_cmp(&b[0]));
+            last.iter()
+                .map(|q| format!("({:.4}, {:.4})", q[0], q[1]))
+                .collect::<Vec<_>>()
+                .join(" ")
+        }
+        Periodicity::NotPeriodic => {
+            let (lo, hi) = pts.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, q| {
+                (a.0.min(q[0]), a.1.max(q[0]))
+            });
+            format!("{} points, y in [{lo:.4}, {hi:.4}]", pts.len())
+        }
+    };
+    let ok = match p {
+        Periodicity::Periodic(n) => n == c.period,
+        Periodicity::NotPeriodic => c.period == 0,
+    };
+    if ok {
+        row.verdict = c.erratum.map_or(Verdict::Reproduced, Verdict::AfterErratum);
+    }
+    row
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn printed_digits() {
+        assert!(matches_printed(3.404289, "3.4043"));
+        assert!(!matches_printed(3.40424, "3.4043"));
+        assert!(matches_printed(0.01066, "0.01"));
+        assert!(!matches_printed(0.0227, "0.0228"));
+        assert!(matches_printed(0.02275, "0.0228"));
+        assert!(matches_printed(-0.406437, "-0.4064"));
+        assert!(!matches_printed(0.406437, "-0.4064"));
+        assert!(matches_printed(0.0895, "0.09"));
+        assert!(matches_printed(3.0, "3"));
+        assert!(matches_printed(-5.7e-4, "-5.7e-4"));
+        assert!(!matches_printed(-5.8e-4, "-5.7e-4"));
+    }
+
+    #[test]
+    fn numbers_for_the_report() {
+        assert_eq!(fmt_num(3.0), "3");
+        assert_eq!(fmt_num(3.404289215797731), "3.40429");
+        assert_eq!(fmt_num(0.02269948807858493), "0.0226995");
+        assert_eq!(fmt_num(-0.00057), "-0.00057");
+        assert_eq!(fmt_num(4e-15), "4.00000e-15");
+    }
+
+    fn source(file: &str, column: &str, reduce: Reduce) -> Source {
+        Source {
+            item: None,
+            file: file.into(),
+            key: None,
+            filter: BTreeMap::new(),
+            column: Some(column.into()),
+            reduce,
+        }
+    }
+
+    #[test]
+    fn csv_queries() {
+        let text = "param,period,amplitude\n0.5,1,2.0\n0.6,2,3.5\n0.7,1,1.0\n0.8,0,4.0\n";
+        let mut s = source("s.csv", "amplitude", Reduce::Max);
+        assert_eq!(read_csv(text, &s), Ok(Value::Num(4.0)));
+        s.reduce = Reduce::Min;
+        assert_eq!(read_csv(text, &s), Ok(Value::Num(1.0)));
+        s.filter.insert("period".into(), "1".into());
+        s.reduce = Reduce::Count;
+        assert_eq!(read_csv(text, &s), Ok(Value::Num(2.0)));
+        let d = source("s.csv", "period", Reduce::Distinct);
+        assert_eq!(read_csv(text, &d), Ok(Value::Text("0, 1, 2".into())));
+        let mut f = source("s.csv", "amplitude", Reduce::First);
+        f.filter.insert("param".into(), "0.60".into());
+        assert_eq!(read_csv(text, &f), Ok(Value::Num(3.5)));
+        f.filter.insert("param".into(), "0.9".into());
+        assert!(read_csv(text, &f).is_err());
+        let bad = source("s.csv", "nope", Reduce::First);
+        assert!(read_csv(text, &bad).unwrap_err().contains("nope"));
+    }
+}
