@@ -104,6 +104,13 @@ fn quick_report_has_every_section_figure_and_record() {
         assert!(dir.join(item).is_dir(), "{item}/ missing");
     }
     assert!(dir.join("fig6b/summary.csv").is_file());
+    // Fig 3(a): both forcings' sweeps (forward and backward, 21 points each in --quick) over
+    // the HBM curves.
+    let overlay = std::fs::read_to_string(dir.join("fig3/overlay_summary.csv")).unwrap();
+    assert_eq!(overlay.lines().count(), 1 + 2 * 2 * 21);
+    assert_eq!(overlay.matches("param,").count(), 1);
+    let hbm_run = std::fs::read_to_string(dir.join("fig3/run.toml")).unwrap();
+    assert!(hbm_run.contains("overlay_summary.csv"), "{hbm_run}");
     assert!(dir.join("fig6b/run.toml").is_file());
     let run: toml::Table = std::fs::read_to_string(dir.join("run.toml"))
         .unwrap()
@@ -294,6 +301,23 @@ fn bad_input_exits_2_before_any_work() {
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("no item `fig4c`"));
+    assert!(!dir.exists());
+
+    // An overlay that is not a sweep.
+    let text = std::fs::read_to_string(manifest())
+        .unwrap()
+        .replace("overlay = [\"fig3-sweep-smooth\"", "overlay = [\"fig4a\"");
+    let bad = tmp.path().join("bad-overlay.toml");
+    std::fs::write(&bad, text).unwrap();
+    let out = yawdyn()
+        .args(["reproduce", "--manifest"])
+        .arg(&bad)
+        .arg("--out")
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("`fig4a` is not a sweep item"));
     assert!(!dir.exists());
 }
 

@@ -181,13 +181,6 @@ pub fn frequency_response(
     for r in responses {
         let rs = runs(&r.points, |p| Some((p.omega, p.amplitude)));
         class_series(&rs, &mut series, &mut labelled);
-        if let Some(pk) = r.peak {
-            figure.notes.push(Note::new(
-                pk.omega,
-                pk.amplitude,
-                format!("F = {}", r.params.forcing),
-            ));
-        }
     }
     let marks: [(SpecialKind, &str, Rgb, MarkerShape); 3] = [
         (SpecialKind::Fold, "fold", Rgb::BLACK, MarkerShape::Diamond),
@@ -252,7 +245,141 @@ pub fn frequency_response(
             message: "nothing to plot: no response point and no sweep point".into(),
         });
     }
+    // Each curve's "F = ..." label near its peak, in free space: no curve, marker, legend or
+    // other label under it.
+    let labels: Vec<((f64, f64), String)> = responses
+        .iter()
+        .filter_map(|r| {
+            r.peak.map(|pk| {
+                (
+                    (pk.omega, pk.amplitude),
+                    format!("F = {}", r.params.forcing),
+                )
+            })
+        })
+        .collect();
+    let legend_rows = series.iter().filter(|s| s.label.is_some()).count();
+    let mut layout = LabelLayout::new(&figure, &series, legend_rows);
+    for ((x, y), text) in labels {
+        let (ax, ay) = layout.place((x, y), &text);
+        if ((ax - x) * layout.sx).hypot((ay - y) * layout.sy) > 45.0 {
+            // A thin leader from the peak to a label placed away from it.
+            series.push(Series::new(
+                vec![x, ax],
+                vec![y, ay],
+                Style::Line {
+                    color: Rgb(90, 90, 90),
+                    width: 1,
+                },
+            ));
+        }
+        figure.notes.push(Note::new(ax, ay, text));
+    }
     plot::draw(path, &figure, &series)
+}
+
+/// Places text labels of a [`Figure`] in free space, in pixel estimates of its axes (the house
+/// style's margins and legend font): a label's box must not cover a data point (or the middle
+/// of a segment between two), the legend, another label or the axes' edge.
+struct LabelLayout {
+    x0: f64,
+    y0: f64,
+    /// Pixels per data unit.
+    sx: f64,
+    sy: f64,
+    width: f64,
+    height: f64,
+    /// Occupied points, in pixels from the axes' lower left corner.
+    points: Vec<(f64, f64)>,
+    /// Occupied boxes (x0, y0, x1, y1), pixels.
+    boxes: Vec<(f64, f64, f64, f64)>,
+}
+
+impl LabelLayout {
+    /// Axes area of a figure of `size`: about 88 % of the width and 80 % of the height.
+    fn new(figure: &Figure, series: &[Series<'_>], legend_rows: usize) -> Self {
+        let (w, h) = (f64::from(figure.size.0), f64::from(figure.size.1));
+        let (width, height) = (0.86 * w, 0.78 * h);
+        let (x0, x1) = figure.x_range.unwrap_or((0.0, 1.0));
+        let (y0, y1) = figure.y_range.unwrap_or((0.0, 1.0));
+        let (sx, sy) = (width / (x1 - x0), height / (y1 - y0));
+        let mut points = Vec::new();
+        for s in series {
+            let px: Vec<(f64, f64)> =
+                s.x.iter()
+                    .zip(s.y.iter())
+                    .map(|(x, y)| ((x - x0) * sx, (y - y0) * sy))
+                    .collect();
+            for (k, &p) in px.iter().enumerate() {
+                if !(p.0.is_finite() && p.1.is_finite()) {
+                    continue;
+                }
+                points.push(p);
+                if let Some(&q) = px.get(k + 1)
+                    && q.0.is_finite()
+                    && q.1.is_finite()
+                {
+                    // Fill long segments so that a label cannot sit on a line between points.
+                    let n = (((q.0 - p.0).hypot(q.1 - p.1)) / 6.0).ceil() as usize;
+                    for j in 1..n.min(400) {
+                        let t = j as f64 / n as f64;
+                        points.push((p.0 + t * (q.0 - p.0), p.1 + t * (q.1 - p.1)));
+                    }
+                }
+            }
+        }
+        // The legend in the upper left corner: about 36 px per row, 330 px wide.
+        let legend = (
+            0.0,
+            height - 20.0 - 36.0 * legend_rows as f64,
+            360.0,
+            height,
+        );
+        Self {
+            x0,
+            y0,
+            sx,
+            sy,
+            width,
+            height,
+            points,
+            boxes: vec![legend],
+        }
+    }
+
+    /// The anchor of `text` nearest to `near` (data units) whose box is free; `near` itself
+    /// when none is. The box is taken.
+    fn place(&mut self, near: (f64, f64), text: &str) -> (f64, f64) {
+        let (bw, bh) = (11.5 * text.chars().count() as f64 + 8.0, 26.0);
+        let p = ((near.0 - self.x0) * self.sx, (near.1 - self.y0) * self.sy);
+        let mut candidates: Vec<(f64, f64)> = Vec::new();
+        for i in -14..=14 {
+            for j in -12..=4 {
+                candidates.push((p.0 + 20.0 * f64::from(i), p.1 + 20.0 * f64::from(j)));
+            }
+        }
+        candidates.sort_by(|a, b| {
+            let d = |q: &(f64, f64)| (q.0 - p.0).hypot(1.5 * (q.1 - p.1));
+            d(a).total_cmp(&d(b))
+        });
+        let free = |a: &(f64, f64)| {
+            let bx = (a.0, a.1, a.0 + bw, a.1 + bh);
+            bx.0 >= 0.0
+                && bx.1 >= 0.0
+                && bx.2 <= self.width
+                && bx.3 <= self.height
+                && !self.points.iter().any(|q| {
+                    q.0 >= bx.0 - 4.0 && q.0 <= bx.2 + 4.0 && q.1 >= bx.1 - 4.0 && q.1 <= bx.3 + 4.0
+                })
+                && !self
+                    .boxes
+                    .iter()
+                    .any(|o| bx.0 < o.2 && o.0 < bx.2 && bx.1 < o.3 && o.1 < bx.3)
+        };
+        let a = candidates.into_iter().find(free).unwrap_or(p);
+        self.boxes.push((a.0, a.1, a.0 + bw, a.1 + bh));
+        (a.0 / self.sx + self.x0, a.1 / self.sy + self.y0)
+    }
 }
 
 /// Draws the stability of each response against Ω (one panel per forcing level): the real

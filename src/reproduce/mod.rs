@@ -81,6 +81,10 @@ pub struct Item {
     /// Further overrides under `--quick` (fewer points, shorter transients).
     #[serde(default)]
     pub quick: Vec<String>,
+    /// An `hbm` item: the `sweep` items whose amplitudes are drawn over its curves (their
+    /// `summary.csv` rows, joined into `overlay_summary.csv`); they run first.
+    #[serde(default)]
+    pub overlay: Vec<String>,
 }
 
 /// What an [`Item`] runs.
@@ -274,6 +278,17 @@ impl Manifest {
                 }
             }
         }
+        for (s, i) in self.items() {
+            for o in &i.overlay {
+                if i.command != ItemCommand::Hbm || items.get(o) != Some(&ItemCommand::Sweep) {
+                    return err(format!(
+                        "section `{}`, item `{}`: `overlay` belongs to an hbm item and names \
+                         sweep items; `{o}` is not a sweep item",
+                        s.name, i.name
+                    ));
+                }
+            }
+        }
         for s in &self.section {
             if names.contains(&s.name) && items.contains_key(&s.name) {
                 let own = s.item.iter().any(|i| i.name == s.name);
@@ -405,6 +420,11 @@ impl Manifest {
                         )));
                     }
                 }
+            }
+        }
+        for (_, i) in self.items() {
+            if sel.contains(&i.name) {
+                sel.extend(i.overlay.iter().cloned());
             }
         }
         for s in &self.section {
@@ -914,12 +934,13 @@ fn read_csv(text: &str, src: &Source) -> Result<Value, String> {
     })
 }
 
-/// The Poincaré points of `dir/<item>/poincare.csv` at the `param` nearest to `omega`.
+/// The Poincaré points of `dir/<item>/poincare.csv` at the `param` nearest to `omega` (of the
+/// first sweep direction listed there, for a forward-and-backward sweep).
 pub fn poincare_near(dir: &Path, item: &str, omega: f64) -> Result<(f64, Vec<[f64; 2]>), String> {
     let path = dir.join(item).join("poincare.csv");
     let text = std::fs::read_to_string(&path).map_err(|e| format!("{item}/poincare.csv: {e}"))?;
     let mut r = csv::Reader::from_reader(text.as_bytes());
-    let mut rows: Vec<(f64, [f64; 2])> = Vec::new();
+    let mut rows: Vec<(f64, String, [f64; 2])> = Vec::new();
     let header = r.headers().map_err(|e| e.to_string())?.clone();
     let idx = |n: &str| {
         header
@@ -928,24 +949,26 @@ pub fn poincare_near(dir: &Path, item: &str, omega: f64) -> Result<(f64, Vec<[f6
             .ok_or_else(|| format!("{item}/poincare.csv: no column `{n}`"))
     };
     let (ip, iy, iyd) = (idx("param")?, idx("y")?, idx("ydot")?);
+    let id = idx("direction").ok();
     for rec in r.records() {
         let rec = rec.map_err(|e| e.to_string())?;
         let num = |i: usize| rec.get(i).and_then(|c| c.parse::<f64>().ok());
+        let direction = id.and_then(|i| rec.get(i)).unwrap_or("").to_string();
         if let (Some(p), Some(y), Some(yd)) = (num(ip), num(iy), num(iyd)) {
-            rows.push((p, [y, yd]));
+            rows.push((p, direction, [y, yd]));
         }
     }
     let best = rows
         .iter()
-        .map(|r| r.0)
-        .min_by(|a, b| (a - omega).abs().total_cmp(&(b - omega).abs()))
+        .min_by(|a, b| (a.0 - omega).abs().total_cmp(&(b.0 - omega).abs()))
+        .map(|r| (r.0, r.1.clone()))
         .ok_or_else(|| format!("{item}/poincare.csv has no points"))?;
     let pts = rows
         .into_iter()
-        .filter(|r| r.0 == best)
-        .map(|r| r.1)
+        .filter(|r| r.0 == best.0 && r.1 == best.1)
+        .map(|r| r.2)
         .collect();
-    Ok((best, pts))
+    Ok((best.0, pts))
 }
 
 fn claim_row(c: &Claim, dir: &Path) -> ClaimRow {

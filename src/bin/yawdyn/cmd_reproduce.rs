@@ -140,8 +140,38 @@ fn prepare<'a>(
     Ok(jobs)
 }
 
-fn run_job(job: &Job) -> Result<(), Failure> {
+/// The file an item with `overlay` gets: its sweeps' `summary.csv` rows, joined.
+const OVERLAY_FILE: &str = "overlay_summary.csv";
+
+/// Joins the `summary.csv` of each sweep of `job.item.overlay` (one header) into
+/// `job.dir/overlay_summary.csv`; `None` when the item has no overlay.
+fn join_overlay(job: &Job, root: &Path) -> Result<Option<PathBuf>, Failure> {
+    if job.item.overlay.is_empty() {
+        return Ok(None);
+    }
+    let mut out = String::new();
+    for (k, o) in job.item.overlay.iter().enumerate() {
+        let text = std::fs::read_to_string(root.join(o).join("summary.csv"))
+            .map_err(|e| Failure::Run(anyhow::anyhow!("{o}/summary.csv: {e}")))?;
+        let mut lines = text.lines();
+        let header = lines.next().unwrap_or_default();
+        if k == 0 {
+            out.push_str(header);
+            out.push('\n');
+        }
+        for l in lines {
+            out.push_str(l);
+            out.push('\n');
+        }
+    }
+    let path = job.dir.join(OVERLAY_FILE);
+    yawdyn::output::write_atomic(&path, out.as_bytes())?;
+    Ok(Some(path))
+}
+
+fn run_job(job: &Job, root: &Path) -> Result<(), Failure> {
     yawdyn::output::prepare_dir(&job.dir)?;
+    let overlay = join_overlay(job, root)?;
     let out = Some(job.dir.clone());
     let config = job.config.clone();
     crate::with_overrides(job.overrides.clone(), || match job.item.command {
@@ -181,7 +211,7 @@ fn run_job(job: &Job) -> Result<(), Failure> {
         ItemCommand::Hbm => crate::cmd_hbm::run(&crate::cmd_hbm::HbmArgs {
             config,
             out,
-            overlay: None,
+            overlay,
             quiet: true,
         }),
         ItemCommand::Sweep => crate::cmd_sweep::run(&crate::cmd_sweep::SweepArgs {
@@ -284,31 +314,45 @@ pub fn run(a: &ReproduceArgs) -> Result<(), Failure> {
     let (_mp, bars) = bars(&jobs, a.quiet);
     let plain = !a.quiet && !std::io::stderr().is_terminal();
     let n = jobs.len();
-    let outcomes: Vec<Result<(), String>> = jobs
-        .par_iter()
-        .zip(bars.par_iter())
-        .map(|(job, pb)| {
-            pb.enable_steady_tick(std::time::Duration::from_millis(200));
-            pb.set_message(format!(
-                "running: yawdyn {} {}",
-                job.item.command.name(),
-                job.config.display()
-            ));
-            let t = Instant::now();
-            let r = run_job(job).map_err(|e| match e {
-                Failure::Input(e) | Failure::Run(e) => format!("{e:#}"),
-            });
-            let secs = t.elapsed().as_secs_f64();
-            let msg = match &r {
-                Ok(()) => format!("done in {secs:.2} s"),
-                Err(e) => format!("FAILED: {e}"),
-            };
-            if plain {
-                eprintln!("reproduce: {} {msg}", job.item.name);
-            }
-            pb.finish_with_message(msg);
-            r
-        })
+    // Items that draw other items' results (`overlay`) run after the others.
+    let run_one = |(job, pb): (&Job, &ProgressBar)| {
+        pb.enable_steady_tick(std::time::Duration::from_millis(200));
+        pb.set_message(format!(
+            "running: yawdyn {} {}",
+            job.item.command.name(),
+            job.config.display()
+        ));
+        let t = Instant::now();
+        let r = run_job(job, &dir).map_err(|e| match e {
+            Failure::Input(e) | Failure::Run(e) => format!("{e:#}"),
+        });
+        let secs = t.elapsed().as_secs_f64();
+        let msg = match &r {
+            Ok(()) => format!("done in {secs:.2} s"),
+            Err(e) => format!("FAILED: {e}"),
+        };
+        if plain {
+            eprintln!("reproduce: {} {msg}", job.item.name);
+        }
+        pb.finish_with_message(msg);
+        r
+    };
+    let mut outcomes: Vec<Option<Result<(), String>>> = vec![None; n];
+    for phase in [false, true] {
+        let done: Vec<(usize, Result<(), String>)> = jobs
+            .par_iter()
+            .zip(bars.par_iter())
+            .enumerate()
+            .filter(|(_, (j, _))| j.item.overlay.is_empty() != phase)
+            .map(|(i, jb)| (i, run_one(jb)))
+            .collect();
+        for (i, r) in done {
+            outcomes[i] = Some(r);
+        }
+    }
+    let outcomes: Vec<Result<(), String>> = outcomes
+        .into_iter()
+        .map(|o| o.unwrap_or_else(|| Err("not run".into())))
         .collect();
     let failed: Vec<String> = jobs
         .iter()
