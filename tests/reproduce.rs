@@ -232,6 +232,17 @@ fn report_is_byte_identical_across_runs_and_threads() {
     }
 }
 
+/// `reproduce --manifest MANIFEST --out DIR`.
+fn with_manifest(manifest: &Path, dir: &Path) -> std::process::Output {
+    yawdyn()
+        .args(["reproduce", "--manifest"])
+        .arg(manifest)
+        .arg("--out")
+        .arg(dir)
+        .output()
+        .unwrap()
+}
+
 #[test]
 fn bad_input_exits_2_before_any_work() {
     let tmp = tempfile::tempdir().unwrap();
@@ -273,13 +284,7 @@ fn bad_input_exits_2_before_any_work() {
         "title = \"t\"\n[[section]]\nname = \"x\"\ntitel = 1\n",
     )
     .unwrap();
-    let out = yawdyn()
-        .args(["reproduce", "--manifest"])
-        .arg(&bad)
-        .arg("--out")
-        .arg(&dir)
-        .output()
-        .unwrap();
+    let out = with_manifest(&bad, &dir);
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("bad.toml:"), "{err}");
@@ -292,13 +297,7 @@ fn bad_input_exits_2_before_any_work() {
     // (validated before the configs are looked up, so the copy may live anywhere)
     let bad = tmp.path().join("bad-ref.toml");
     std::fs::write(&bad, text).unwrap();
-    let out = yawdyn()
-        .args(["reproduce", "--manifest"])
-        .arg(&bad)
-        .arg("--out")
-        .arg(&dir)
-        .output()
-        .unwrap();
+    let out = with_manifest(&bad, &dir);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("no item `fig4c`"));
     assert!(!dir.exists());
@@ -309,13 +308,7 @@ fn bad_input_exits_2_before_any_work() {
         .replace("overlay = [\"fig3-sweep-smooth\"", "overlay = [\"fig4a\"");
     let bad = tmp.path().join("bad-overlay.toml");
     std::fs::write(&bad, text).unwrap();
-    let out = yawdyn()
-        .args(["reproduce", "--manifest"])
-        .arg(&bad)
-        .arg("--out")
-        .arg(&dir)
-        .output()
-        .unwrap();
+    let out = with_manifest(&bad, &dir);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("`fig4a` is not a sweep item"));
     assert!(!dir.exists());

@@ -325,7 +325,81 @@ pub fn track(
             s
         });
     }
+    series.extend(imo_marks(track, units));
     plot::draw(path, &figure, &series)
+}
+
+/// The IMO turning-circle measures drawn on a track that turns through 180° (none otherwise):
+/// the advance along the original course from the rudder execute to the 90° point, the
+/// transfer across it to that point, and the tactical diameter across it to the 180° point,
+/// each a dimension line labelled with its value (the measures of
+/// [`crate::abkowitz::trials::turning_measures`], in metres).
+fn imo_marks(track: &[TrackPoint], units: &Units) -> Vec<Series<'static>> {
+    let Ok(m) = crate::abkowitz::trials::turning_measures(track, 2.0 * std::f64::consts::PI) else {
+        return Vec::new();
+    };
+    let (Some(adv), Some(tr), Some(td), Some(p0)) =
+        (m.advance, m.transfer, m.tactical_diameter, track.first())
+    else {
+        return Vec::new();
+    };
+    let (sn, cs) = p0.psi.sin_cos();
+    // A point `a` along the original course and `c` across it (towards the turn), as
+    // (east, north) metres.
+    let at = |a: f64, c: f64| {
+        let x = p0.x + a * cs - m.direction * c * sn;
+        let y = p0.y + a * sn + m.direction * c * cs;
+        (units.metres(y), units.metres(x))
+    };
+    let seg = |from: (f64, f64), to: (f64, f64), color: Rgb, label: String| {
+        Series::new(
+            vec![from.0, to.0],
+            vec![from.1, to.1],
+            Style::Dashed {
+                color,
+                width: 3,
+                dash: 14,
+                gap: 7,
+            },
+        )
+        .with_label(label)
+    };
+    let orange = Rgb(230, 120, 0);
+    let purple = Rgb(120, 50, 160);
+    let p90 = at(adv, tr);
+    // The dimension line of the tactical diameter stands at the 180° point (interpolated
+    // between the samples around the crossing).
+    let along = |p: &TrackPoint| (p.x - p0.x) * cs + (p.y - p0.y) * sn;
+    let turned = |p: &TrackPoint| m.direction * (p.psi - p0.psi);
+    let Some(k) = track
+        .windows(2)
+        .position(|w| turned(&w[1]) >= std::f64::consts::PI)
+    else {
+        return Vec::new();
+    };
+    let (a, b) = (&track[k], &track[k + 1]);
+    let t = ((std::f64::consts::PI - turned(a)) / (turned(b) - turned(a))).clamp(0.0, 1.0);
+    let a180 = along(a) + t * (along(b) - along(a));
+    vec![
+        seg(
+            at(0.0, 0.0),
+            at(adv, 0.0),
+            GREEN,
+            format!("advance {:.0} m", units.metres(adv)),
+        ),
+        seg(
+            at(adv, 0.0),
+            p90,
+            orange,
+            format!("transfer {:.0} m", units.metres(tr)),
+        ),
+        seg(
+            at(a180, 0.0),
+            at(a180, td),
+            purple,
+            format!("tactical diameter {:.0} m", units.metres(td)),
+        ),
+    ]
 }
 
 /// A short decimal: integers without a fraction, otherwise 3 significant digits.
