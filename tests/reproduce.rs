@@ -13,10 +13,7 @@ fn repo(p: &str) -> PathBuf {
 }
 
 fn manifest() -> String {
-    repo("configs/paper/reproduce.toml")
-        .to_str()
-        .unwrap()
-        .to_string()
+    repo("configs/reproduce.toml").to_str().unwrap().to_string()
 }
 
 /// Runs `reproduce --manifest <shipped> --out DIR ARGS` and returns report.md.

@@ -46,7 +46,10 @@ pub fn simulate(
     let tag = format!("{title}, Ω = {omega}");
     for &f in formats {
         let file = |stem: &str| dir.join(format!("{stem}.{}", f.extension()));
-        let th = time_history_figure(&t, &yt, format!("Time history ({th_what}) — {tag}"));
+        let mut th = time_history_figure(&t, &yt, format!("Time history ({th_what}) — {tag}"));
+        if shown > 0 {
+            th.0.x_label = format!("{} ({th_what})", th.0.x_label);
+        }
         let pp = phase_plane_figure(&y, &v, &py, &pv, format!("Phase plane — {tag}"));
         let ps = spectrum_figure(
             spectrum,
@@ -65,7 +68,7 @@ pub fn simulate(
             1,
             3,
             &[
-                (short(th.0, &format!("(a) time history, {th_what}")), th.1),
+                (short(th.0, "(a) time history"), th.1),
                 (short(pp.0, "(b) phase plane, Poincaré points"), pp.1),
                 (short(ps.0, "(c) power spectrum"), ps.1),
             ],

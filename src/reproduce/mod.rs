@@ -1,7 +1,7 @@
 //! `yawdyn reproduce`: the paper's printed numbers and claims, as data, beside the values the
 //! shipped configs compute, with a verdict computed by comparing them.
 //!
-//! The manifest (`configs/paper/reproduce.toml`, read by [`crate::run::reproduce`]) lists one
+//! The manifest (`configs/reproduce.toml`, read by [`crate::run::reproduce`]) lists one
 //! [`Section`] per table or figure of the paper. A section names the runs it needs
 //! ([`Item`]: a command and a config), the [`Check`]s (a printed value or claim against a
 //! [`Source`], a value read back from the run's output files) and the [`Claim`]s (a period

@@ -1,5 +1,5 @@
 //! The config-reading parts of `yawdyn reproduce` and `yawdyn params --sea-states`: the
-//! manifest (`configs/paper/reproduce.toml`) parsed and checked into a
+//! manifest (`configs/reproduce.toml`) parsed and checked into a
 //! [`crate::reproduce::Manifest`], and Table 3 (`configs/sea_states.toml`) mapped through a
 //! ship's F/f.
 
@@ -221,7 +221,7 @@ mod tests {
 
     #[test]
     fn shipped_manifest_loads() {
-        let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/paper/reproduce.toml");
+        let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/reproduce.toml");
         let m = load_manifest(&p).unwrap();
         assert!(m.manifest.section.len() >= 10);
     }

@@ -1,4 +1,4 @@
-//! `yawdyn reproduce`: every run of the manifest (`configs/paper/reproduce.toml`), one folder
+//! `yawdyn reproduce`: every run of the manifest (`configs/reproduce.toml`), one folder
 //! each, then `report.md`, `report.html` and `run.toml`.
 //!
 //! Each run is the command's own body (`cmd_sweep::run`, `cmd_hbm::run`, ...) on its config
@@ -22,7 +22,7 @@ use yawdyn::reproduce::{Item, ItemCommand};
 use yawdyn::run::reproduce::{LoadedManifest, load_manifest, sea_state_csv};
 
 /// The default manifest, relative to the working directory (the repository root).
-pub const DEFAULT_MANIFEST: &str = "configs/paper/reproduce.toml";
+pub const DEFAULT_MANIFEST: &str = "configs/reproduce.toml";
 
 /// `yawdyn reproduce`.
 #[derive(Debug, Args)]
