@@ -55,6 +55,37 @@ fn rk4(c: &mut Criterion) {
     g.finish();
 }
 
+/// The RK4 kernel with the Lyapunov observer (tangent dynamics in the lanes, QR per period) on
+/// the workload of [`rk4`], beside the plain kernel (issue 11's bound: at most 2.5x per step).
+fn rk4_lyapunov(c: &mut Criterion) {
+    let pts = points(80);
+    let opts = Rk4Options {
+        transient: 20,
+        record: 10,
+        lyapunov: Some(yawdyn::lyapunov::LyapunovOptions {
+            qr_per_period: 1,
+            blocks: 5,
+        }),
+        ..Rk4Options::default()
+    };
+    let pool = one_thread();
+    let mut g = c.benchmark_group("simd_rk4_lyapunov_bif_80x30periods");
+    g.sample_size(10)
+        .warm_up_time(Duration::from_millis(300))
+        .measurement_time(Duration::from_secs(2));
+    g.throughput(Throughput::Elements(80 * 30 * 200));
+    for k in Kernel::available() {
+        let mut out = vec![PointResult::default(); pts.len()];
+        g.bench_with_input(BenchmarkId::from_parameter(k.name()), &k, |b, &k| {
+            b.iter(|| {
+                pool.install(|| sweep_rk4_with(k, black_box(&pts), [0.0, 0.0], &opts, &mut out))
+                    .unwrap()
+            })
+        });
+    }
+    g.finish();
+}
+
 fn dp5(c: &mut Criterion) {
     // Enough points per lane that the refill keeps the lanes busy (with one point per lane
     // the slowest, low-Ω lanes would dominate).
@@ -91,6 +122,6 @@ criterion_group! {
     name = benches;
     // No HTML plots: they need a registered font (plotters without system fonts) and CI time.
     config = Criterion::default().without_plots();
-    targets = rk4, dp5
+    targets = rk4, rk4_lyapunov, dp5
 }
 criterion_main!(benches);
