@@ -14,6 +14,9 @@
 //!   so CSV readers type the column as float; `NaN`, `inf`, `-inf` for non-finite values.
 //! - [`prepare_dir`]: the output directory is created and checked writable before any work.
 //! - [`record`]: the `run.toml` every command writes.
+//! - [`journal`], [`rundir`], [`shard`]: what makes a long sweep survive: every finished point
+//!   journalled exactly (resume, shards, merge), the output directory locked while a run works
+//!   in it, the new set of files staged beside a complete earlier one and swapped in as a set.
 //!
 //! The tables: [`sweep`] (`summary.csv`, `poincare.csv`), [`branch`] (`branch.csv`,
 //! `special_points.csv`), [`simulate`] (`timeseries.csv`, `poincare.csv`, `spectrum.csv`),
@@ -22,7 +25,10 @@
 pub mod abkowitz;
 pub mod branch;
 pub mod dir;
+pub mod journal;
 pub mod record;
+pub mod rundir;
+pub mod shard;
 pub mod simulate;
 mod sink;
 pub mod sweep;

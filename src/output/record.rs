@@ -31,6 +31,10 @@ pub struct Producer {
     pub command: String,
     /// The config path as given.
     pub config_path: String,
+    /// Sweeps: the hash of the config text, its `--set` overrides and the ship file
+    /// ([`ConfigText::hash`]), which `--resume` and `merge` compare.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub config_hash: Option<String>,
 }
 
 impl Producer {
@@ -41,6 +45,7 @@ impl Producer {
             version: VERSION,
             command: command.into(),
             config_path: config_path.display().to_string(),
+            config_hash: None,
         }
     }
 }
@@ -79,6 +84,18 @@ impl ConfigText {
             ship_text,
             overrides: overrides.to_vec(),
         })
+    }
+}
+
+impl ConfigText {
+    /// The identity of the inputs: [`super::journal::config_hash`] of the config text, the
+    /// overrides and the ship file's text (FNV-1a 64, 16 hex digits).
+    pub fn hash(&self) -> String {
+        let mut parts: Vec<&str> = vec![&self.text, "overrides"];
+        parts.extend(self.overrides.iter().map(String::as_str));
+        parts.push("ship");
+        parts.push(self.ship_text.as_deref().unwrap_or(""));
+        super::journal::config_hash(parts)
     }
 }
 

@@ -9,4 +9,4 @@ pub mod simulate;
 pub mod sweep;
 
 pub use simulate::{SimulateError, Simulation, equation_name};
-pub use sweep::{ConfigRun, run_config, run_config_info};
+pub use sweep::{ConfigRun, kernel_name, run_config, run_config_info, run_config_part};

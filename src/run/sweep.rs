@@ -5,8 +5,8 @@ use crate::config::{RunSpec, SweepSpec};
 use crate::integrate::{Dop853, Dopri5, IntegrationError, Method};
 use crate::models::{Duffing, Forced};
 use crate::sweep::{
-    BatchSolver, Dp5Kernel, ReferenceRk4, Rk4Kernel, StepperSolver, SweepOptions, SweepPoint,
-    SweepResult, run,
+    BatchSolver, Dp5Kernel, Part, ReferenceRk4, Rk4Kernel, StepperSolver, SweepOptions, SweepPoint,
+    SweepResult, run_part,
 };
 
 /// A sweep's result and how it was computed.
@@ -47,6 +47,56 @@ pub fn run_config_info<CB>(
 where
     CB: Fn(&SweepPoint) + Sync,
 {
+    run_config_part(spec, sweep, Part::all(sweep.grid.len()), on_point)
+}
+
+/// Which batch solver a sweep runs on.
+#[derive(Debug, Clone, Copy)]
+enum Choice {
+    Rk4Simd(crate::simd::Kernel),
+    Rk4Reference,
+    Dp5Simd(crate::simd::Kernel),
+    Dp5Reference,
+    Dop853,
+}
+
+fn choice(spec: &RunSpec, sweep: &SweepSpec) -> Choice {
+    let ig = spec.integrator;
+    let simd = sweep.kernel.kernel_for(sweep.mode, ig.method);
+    // The RK4 kernel has no step limit: a sweep that would hit it takes the reference path,
+    // which reports MaxStepsExceeded per point.
+    let rk4_steps = (sweep.point.transient_periods as u64 + sweep.point.record_periods as u64)
+        .saturating_mul(ig.steps_per_period);
+    match (ig.method, simd) {
+        (Method::Rk4, Some(k)) if rk4_steps <= ig.drive.max_steps => Choice::Rk4Simd(k),
+        (Method::Rk4, _) => Choice::Rk4Reference,
+        (Method::Dopri5, Some(k)) => Choice::Dp5Simd(k),
+        (Method::Dopri5, None) => Choice::Dp5Reference,
+        (Method::Dop853, _) => Choice::Dop853,
+    }
+}
+
+/// The kernel a sweep of `spec` will run on, known before it runs (the name
+/// [`ConfigRun::kernel`] reports): a resumed run or a shard must use the same one.
+pub fn kernel_name(spec: &RunSpec, sweep: &SweepSpec) -> &'static str {
+    match choice(spec, sweep) {
+        Choice::Rk4Simd(k) | Choice::Dp5Simd(k) => k.name(),
+        Choice::Rk4Reference | Choice::Dp5Reference | Choice::Dop853 => "reference",
+    }
+}
+
+/// [`run_config_info`] over a part of the grid (a shard, and the points an interrupted run
+/// already has): see [`crate::sweep::run_part`]. `on_point` sees the new points only; the
+/// result holds the part's points, done and new.
+pub fn run_config_part<CB>(
+    spec: &RunSpec,
+    sweep: &SweepSpec,
+    part: Part,
+    on_point: &CB,
+) -> Result<ConfigRun, IntegrationError>
+where
+    CB: Fn(&SweepPoint) + Sync,
+{
     let family = sweep.family(spec);
     let make = |v: f64| family.model(v).map_err(|e| e.to_string());
     let mut opts = SweepOptions {
@@ -56,39 +106,36 @@ where
     };
     opts.point.drive = spec.integrator.drive;
     let ig = spec.integrator;
-    let simd = sweep.kernel.kernel_for(sweep.mode, ig.method);
-    // The RK4 kernel has no step limit: a sweep that would hit it takes the reference path,
-    // which reports MaxStepsExceeded per point.
-    let rk4_steps = (opts.point.transient_periods as u64 + opts.point.record_periods as u64)
-        .saturating_mul(ig.steps_per_period);
     let grid = &sweep.grid;
     let result = |result: SweepResult, kernel| ConfigRun { result, kernel };
-    Ok(match (ig.method, simd) {
-        (Method::Rk4, Some(k)) if rk4_steps <= opts.point.drive.max_steps => {
+    Ok(match choice(spec, sweep) {
+        Choice::Rk4Simd(k) => {
             let solver = Rk4Kernel::new(k, ig.steps_per_period)?;
-            result(run(grid, &make, &solver, &opts, on_point), solver.kernel())
+            let r = run_part(grid, part, &make, &solver, &opts, on_point);
+            result(r, solver.kernel())
         }
-        (Method::Rk4, _) => {
+        Choice::Rk4Reference => {
             let solver = ReferenceRk4::new(ig.steps_per_period as usize)?;
-            let r = run(grid, &make, &solver, &opts, on_point);
+            let r = run_part(grid, part, &make, &solver, &opts, on_point);
             result(r, BatchSolver::<Duffing>::kernel(&solver))
         }
-        (Method::Dopri5, Some(k)) => {
+        Choice::Dp5Simd(k) => {
             let solver = Dp5Kernel::new(k, ig.adaptive)?;
-            result(run(grid, &make, &solver, &opts, on_point), solver.kernel())
+            let r = run_part(grid, part, &make, &solver, &opts, on_point);
+            result(r, solver.kernel())
         }
-        (Method::Dopri5, None) => {
+        Choice::Dp5Reference => {
             let solver = StepperSolver::new("dopri5", move |m: &Duffing| {
                 Dopri5::new(ig.adaptive_for_period(m.forcing_period()))
             });
-            let r = run(grid, &make, &solver, &opts, on_point);
+            let r = run_part(grid, part, &make, &solver, &opts, on_point);
             result(r, BatchSolver::<Duffing>::kernel(&solver))
         }
-        (Method::Dop853, _) => {
+        Choice::Dop853 => {
             let solver = StepperSolver::new("dop853", move |m: &Duffing| {
                 Dop853::new(ig.adaptive_for_period(m.forcing_period()))
             });
-            let r = run(grid, &make, &solver, &opts, on_point);
+            let r = run_part(grid, part, &make, &solver, &opts, on_point);
             result(r, BatchSolver::<Duffing>::kernel(&solver))
         }
     })

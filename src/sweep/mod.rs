@@ -52,4 +52,6 @@ pub use point::{
     PointError, PointOptions, PointOptionsError, PointResult, ReferenceRk4, Response,
     StepperSolver, rk4_aligned,
 };
-pub use run::{BatchSolver, Direction, Mode, SweepOptions, SweepPoint, SweepResult, run};
+pub use run::{
+    BatchSolver, Direction, Mode, Part, SweepOptions, SweepPoint, SweepResult, run, run_part,
+};

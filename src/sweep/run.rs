@@ -244,7 +244,7 @@ impl<'a, CB: Fn(&SweepPoint) + Sync + ?Sized> Ordered<'a, CB> {
 /// batch.
 fn independent_chunk<M, MF, P>(
     grid: &Grid,
-    range: std::ops::Range<usize>,
+    range: Vec<usize>,
     make: &MF,
     solver: &P,
     opts: &SweepOptions,
@@ -255,7 +255,7 @@ where
 {
     let mut models = Vec::with_capacity(range.len());
     let mut built = Vec::with_capacity(range.len());
-    for i in range.clone() {
+    for &i in &range {
         match make(grid.value(i)) {
             Ok(m) => {
                 models.push(m);
@@ -271,6 +271,7 @@ where
     }
     .into_iter();
     range
+        .into_iter()
         .zip(built)
         .map(|(i, b)| SweepPoint {
             index: i,
@@ -287,7 +288,8 @@ where
 
 /// A continuation pass over `order` (grid indices): a chunk of one point carried along the
 /// grid, each point from the previous point's final state; a failed point is followed by a
-/// restart from `opts.x0`.
+/// restart from `opts.x0`. Points in `done` are not recomputed; the pass continues from them.
+#[allow(clippy::too_many_arguments)]
 fn follow<M, MF, P, CB>(
     grid: &Grid,
     order: impl Iterator<Item = usize>,
@@ -296,6 +298,7 @@ fn follow<M, MF, P, CB>(
     solver: &P,
     opts: &SweepOptions,
     sink: &CB,
+    done: &Done,
 ) -> Vec<SweepPoint>
 where
     MF: Fn(f64) -> Result<M, String> + Sync + ?Sized,
@@ -305,6 +308,15 @@ where
     let out = Ordered::new(sink, grid.len());
     let mut x = opts.x0;
     for (k, i) in order.enumerate() {
+        if let Some(p) = done.get(&(direction, i)) {
+            // Computed by an earlier run: the pass goes on from its final state.
+            x = match &p.result.outcome {
+                Ok(r) => r.final_state,
+                Err(_) => opts.x0,
+            };
+            out.done(k, Vec::new());
+            continue;
+        }
         let param = grid.value(i);
         let result = match make(param) {
             Ok(m) => solver.solve_point(&m, &x, &opts.point),
@@ -327,6 +339,30 @@ where
     out.into_points()
 }
 
+/// Points computed earlier (by pass and grid index), which [`run_part`] does not recompute.
+type Done = BTreeMap<(Direction, usize), SweepPoint>;
+
+/// The part of a sweep that [`run_part`] computes: the grid indices `range` (a shard), less the
+/// points already `done` (an interrupted run being resumed).
+#[derive(Debug, Clone, Default)]
+pub struct Part {
+    /// Grid indices of this part (`0..grid.len()` for the whole sweep).
+    pub range: std::ops::Range<usize>,
+    /// Points computed earlier, returned as they are and not given to the sink again. Points
+    /// outside `range` or of a pass the mode does not run are ignored.
+    pub done: Vec<SweepPoint>,
+}
+
+impl Part {
+    /// The whole grid of `n` points, nothing done.
+    pub fn all(n: usize) -> Self {
+        Self {
+            range: 0..n,
+            done: Vec::new(),
+        }
+    }
+}
+
 /// Runs a sweep over `grid`: for each value `v`, the model `make(v)` is integrated by `solver`
 /// with `opts.point`; `on_point` sees every point, in its pass's grid order, as soon as it and
 /// the points before it are done (use it for progress and partial files; it is called from the
@@ -347,28 +383,76 @@ where
     P: BatchSolver<M>,
     CB: Fn(&SweepPoint) + Sync + ?Sized,
 {
+    run_part(grid, Part::all(grid.len()), make, solver, opts, on_point)
+}
+
+/// [`run`] over a part of the grid: the indices `part.range`, without recomputing
+/// `part.done`. The result holds the part's points (done and new) in the order of [`run`];
+/// `on_point` sees the new ones only. Independent chunks stay aligned to the whole grid's
+/// (`k * chunk_len`), and a forward or backward pass continues from a done point's final state
+/// exactly as from a computed one, so a part, or a resumed run, gives the same points as the
+/// whole sweep.
+pub fn run_part<M, MF, P, CB>(
+    grid: &Grid,
+    part: Part,
+    make: &MF,
+    solver: &P,
+    opts: &SweepOptions,
+    on_point: &CB,
+) -> SweepResult
+where
+    MF: Fn(f64) -> Result<M, String> + Sync + ?Sized,
+    P: BatchSolver<M>,
+    CB: Fn(&SweepPoint) + Sync + ?Sized,
+{
     let n = grid.len();
-    let forward = || follow(grid, 0..n, Direction::Forward, make, solver, opts, on_point);
-    let backward = || {
-        let mut v = follow(
+    let (lo, hi) = (part.range.start.min(n), part.range.end.min(n));
+    let dirs = opts.mode.directions();
+    let done: Done = part
+        .done
+        .into_iter()
+        .filter(|p| (lo..hi).contains(&p.index) && dirs.contains(&p.direction))
+        .map(|p| ((p.direction, p.index), p))
+        .collect();
+    let forward = || {
+        follow(
             grid,
-            (0..n).rev(),
+            lo..hi,
+            Direction::Forward,
+            make,
+            solver,
+            opts,
+            on_point,
+            &done,
+        )
+    };
+    let backward = || {
+        follow(
+            grid,
+            (lo..hi).rev(),
             Direction::Backward,
             make,
             solver,
             opts,
             on_point,
-        );
-        v.reverse();
-        v
+            &done,
+        )
     };
-    let points = match opts.mode {
+    let mut points = match opts.mode {
         Mode::Independent => {
             let c = solver.chunk_len().max(1);
-            let out = Ordered::new(on_point, n);
-            (0..n.div_ceil(c)).into_par_iter().for_each(|k| {
-                let range = k * c..((k + 1) * c).min(n);
-                out.done(k, independent_chunk(grid, range, make, solver, opts));
+            let out = Ordered::new(on_point, hi - lo);
+            let (k0, k1) = (lo / c, hi.div_ceil(c));
+            (k0..k1).into_par_iter().for_each(|k| {
+                let todo: Vec<usize> = ((k * c).max(lo)..((k + 1) * c).min(hi))
+                    .filter(|i| !done.contains_key(&(Direction::Independent, *i)))
+                    .collect();
+                let pts = if todo.is_empty() {
+                    Vec::new()
+                } else {
+                    independent_chunk(grid, todo, make, solver, opts)
+                };
+                out.done(k - k0, pts);
             });
             out.into_points()
         }
@@ -380,6 +464,9 @@ where
             f
         }
     };
+    points.extend(done.into_values());
+    // Pass order (Direction's order is Mode::directions'), then increasing index.
+    points.sort_by_key(|p| (p.direction, p.index));
     SweepResult {
         mode: opts.mode,
         points,

@@ -57,3 +57,42 @@ pub fn figure_formats(formats: &[FigureFormat], quiet: bool) -> Vec<FigureFormat
     }
     Vec::new()
 }
+
+/// Takes the lock of the output directory `dir` (a second run into it is refused: exit 2),
+/// noting a stale lock taken over, and finishes the swap of a run killed while it replaced
+/// its files ([`output::rundir::recover`]).
+pub fn lock_dir(dir: &Path, quiet: bool) -> Result<output::rundir::DirLock, Failure> {
+    let lock = output::rundir::DirLock::acquire(dir).map_err(input)?;
+    if let (Some(pid), false) = (lock.took_over, quiet) {
+        eprintln!(
+            "note: took over the stale lock of process {pid}, which no longer runs ({})",
+            lock.path().display()
+        );
+    }
+    if output::rundir::recover(dir)? && !quiet {
+        eprintln!(
+            "note: finished replacing the files of an earlier run in {} that was stopped while \
+             it replaced them",
+            dir.display()
+        );
+    }
+    Ok(lock)
+}
+
+/// What a SIGINT or SIGTERM does: `on_signal` runs on a thread of its own (it flushes what
+/// the run has and says how to continue), then the process exits with 128 + the signal
+/// number (130, 143).
+pub fn on_interrupt<F>(on_signal: F) -> Result<(), Failure>
+where
+    F: Fn(&'static str) + Send + 'static,
+{
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    let mut signals = signal_hook::iterator::Signals::new([SIGINT, SIGTERM])?;
+    std::thread::spawn(move || {
+        if let Some(sig) = signals.forever().next() {
+            on_signal(if sig == SIGINT { "SIGINT" } else { "SIGTERM" });
+            std::process::exit(128 + sig);
+        }
+    });
+    Ok(())
+}

@@ -1,19 +1,32 @@
 //! `yawdyn sweep`: a parameter sweep (bifurcation diagram, frequency response with
-//! hysteresis) and its CSVs, figures and `run.toml`.
+//! hysteresis) and its CSVs, figures and `run.toml`; resumable (`--resume`), shardable
+//! (`--shard K/N`, joined by `yawdyn merge`), one run per output directory at a time.
+//!
+//! The run in progress lives in `DIR/.yawdyn-run/`: the journal of finished points and the
+//! staged files (the `.partial` tables while it works); the finished set replaces the folder's
+//! files as a set ([`yawdyn::output::rundir`]).
 
-use crate::cmd_common::{figure_formats, out_dir};
-use crate::progress::progress_bar;
+use crate::cmd_common::{figure_formats, lock_dir, on_interrupt, out_dir};
+use crate::progress::Progress;
 use crate::{Failure, input};
+use anyhow::anyhow;
 use clap::Args;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
 use std::time::Instant;
-use yawdyn::config::{self, Task};
+use yawdyn::config::{self, RunSpec, Spec, SweepSpec, Task};
 use yawdyn::integrate::Method;
 use yawdyn::output::Command;
+use yawdyn::output::journal::{self, Identity, JOURNAL_FILE, Journal};
 use yawdyn::output::record::{ConfigText, Machine, Producer, RunRecord};
+use yawdyn::output::rundir;
+use yawdyn::output::shard::{MANIFEST_FILE, Manifest, ShardInfo, parse_shard, shard_range};
 use yawdyn::output::sweep::{PartialWriter, PoincareClock, Resolved, Results, Totals};
-use yawdyn::run::run_config_info;
-use yawdyn::sweep::{Grid, ReferenceRk4, SweepParameter};
+use yawdyn::run::{kernel_name, run_config_part};
+use yawdyn::sweep::{Grid, Mode, Part, ReferenceRk4, SweepParameter, SweepResult};
+
+/// The program's full version (with its git commit), which journals and shards record.
+pub const FULL_VERSION: &str = env!("YAWDYN_VERSION");
 
 /// `yawdyn sweep`.
 #[derive(Debug, Args)]
@@ -26,15 +39,58 @@ pub struct SweepArgs {
     /// No progress bar, no summary line; only errors.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Continue the interrupted run in the output directory: only its missing points are
+    /// computed, and the files are those of an uninterrupted run. Refused when the directory's
+    /// run had another config (text, --set overrides, ship file), version or kernel.
+    #[arg(long)]
+    pub resume: bool,
+    /// Compute only the K-th of N index-contiguous parts of the grid (1 <= K <= N; independent
+    /// sweeps): the output directory then holds that shard (shard.toml, points.journal and its
+    /// rows), joined with the others by `yawdyn merge`.
+    #[arg(long, value_name = "K/N", value_parser = parse_shard_arg)]
+    pub shard: Option<(usize, usize)>,
 }
 
-pub fn run(a: &SweepArgs) -> Result<(), Failure> {
-    // Everything that can be wrong with the input is checked before any work.
-    let loaded = crate::load_config(&a.config, config::Command::Sweep)?;
-    let Task::Sweep { run: spec, sweep } = &loaded.task else {
+fn parse_shard_arg(s: &str) -> Result<(usize, usize), String> {
+    parse_shard(s)
+}
+
+/// A loaded sweep config and what its run records.
+pub struct Loaded<'a> {
+    /// The config path as given.
+    pub config: &'a Path,
+    /// The whole spec.
+    pub spec: &'a Spec,
+    /// Its run part.
+    pub run: &'a RunSpec,
+    /// Its sweep.
+    pub sweep: &'a SweepSpec,
+    /// `[config]` of run.toml.
+    pub text: ConfigText,
+}
+
+impl Loaded<'_> {
+    /// The Poincaré clock of the sweep's tables.
+    pub fn clock(&self) -> PoincareClock {
+        PoincareClock {
+            first_period: self.sweep.point.transient_periods,
+            omega: (self.sweep.parameter != SweepParameter::Omega)
+                .then_some(self.sweep.omega)
+                .flatten(),
+        }
+    }
+}
+
+/// Loads and checks a sweep config: everything that can be wrong with it is found before any
+/// work. `extra` overrides apply after the command line's (`merge` passes the shards').
+pub fn load(
+    path: &Path,
+    extra: &[yawdyn::config::Override],
+) -> Result<(Spec, Vec<String>), Failure> {
+    let loaded = crate::load_config_with(path, config::Command::Sweep, extra)?;
+    let Task::Sweep { run: spec, .. } = &loaded.task else {
         unreachable!("a config loaded for sweep has a sweep task")
     };
-    let common = &loaded.common;
     let ig = &spec.integrator;
     match ig.method {
         Method::Rk4 => {
@@ -46,13 +102,73 @@ pub fn run(a: &SweepArgs) -> Result<(), Failure> {
             ig.adaptive_for_period(1.0).validate().map_err(input)?;
         }
     }
-    let ship_file = spec.model.ship().and_then(|s| s.ship_file.clone());
-    let config_text = ConfigText::new(
-        &common.source.text,
-        &crate::override_texts(),
-        ship_file.as_deref(),
-    )
-    .map_err(input)?;
+    let mut overrides = crate::override_texts();
+    overrides.extend(extra.iter().map(|o| o.text.clone()));
+    Ok((loaded, overrides))
+}
+
+impl<'a> Loaded<'a> {
+    /// The parts of `spec` (a sweep config loaded by [`load`]).
+    pub fn new(config: &'a Path, spec: &'a Spec, overrides: &[String]) -> Result<Self, Failure> {
+        let Task::Sweep { run, sweep } = &spec.task else {
+            unreachable!("a config loaded for sweep has a sweep task")
+        };
+        let ship_file = run.model.ship().and_then(|s| s.ship_file.clone());
+        let text = ConfigText::new(&spec.common.source.text, overrides, ship_file.as_deref())
+            .map_err(input)?;
+        Ok(Self {
+            config,
+            spec,
+            run,
+            sweep,
+            text,
+        })
+    }
+
+    /// The journal identity of a run over the grid indices `range`.
+    pub fn identity(&self, range: (usize, usize)) -> Identity {
+        Identity {
+            version: FULL_VERSION.to_string(),
+            config_hash: self.text.hash(),
+            kernel: kernel_name(self.run, self.sweep).to_string(),
+            grid: self.sweep.grid.len(),
+            range,
+            mode: self.sweep.mode.name().to_string(),
+        }
+    }
+}
+
+/// The journal and what the interrupt handler reports.
+struct Live {
+    journal: Mutex<Journal>,
+    saved: std::sync::atomic::AtomicU64,
+}
+
+pub fn run(a: &SweepArgs) -> Result<(), Failure> {
+    // Everything that can be wrong with the input is checked before any work.
+    let (spec, overrides) = load(&a.config, &[])?;
+    let cfg = Loaded::new(&a.config, &spec, &overrides)?;
+    let (sweep, common) = (cfg.sweep, &spec.common);
+    let n = sweep.grid.len();
+    let range = match a.shard {
+        None => 0..n,
+        Some((k, of)) => {
+            if sweep.mode != Mode::Independent {
+                return Err(input(anyhow!(
+                    "--shard {k}/{of}: only independent sweeps can be cut into shards (this \
+                     one is mode = \"{}\", where each point starts from the previous one's \
+                     state); run it whole",
+                    sweep.mode
+                )));
+            }
+            if of > n {
+                return Err(input(anyhow!(
+                    "--shard {k}/{of}: more shards than the grid's {n} points"
+                )));
+            }
+            shard_range(n, k, of)
+        }
+    };
     let dir = out_dir(
         a.out.as_deref(),
         common.output_dir.as_deref(),
@@ -60,27 +176,253 @@ pub fn run(a: &SweepArgs) -> Result<(), Failure> {
         &common.source.text,
         Command::Sweep,
     )?;
-    let clock = PoincareClock {
-        first_period: sweep.point.transient_periods,
-        omega: (sweep.parameter != SweepParameter::Omega)
-            .then_some(sweep.omega)
-            .flatten(),
-    };
-    let writer = PartialWriter::create(&dir, clock).map_err(input)?;
+    let lock = lock_dir(&dir, a.quiet)?;
+    let identity = cfg.identity((range.start, range.end));
+    let journal_path = rundir::work_dir(&dir).join(JOURNAL_FILE);
+    let resume_hint = resume_command(a, &dir);
 
-    let pb = progress_bar(sweep.total_points() as u64, a.quiet);
-    let t0 = Instant::now();
-    let run = run_config_info(spec, sweep, &|p| {
+    // The points an interrupted run left, when resuming; else a fresh journal.
+    let mut done = Vec::new();
+    let journal = if a.resume && journal_path.is_file() {
+        let c = journal::read(&journal_path).map_err(|e| {
+            input(anyhow!(
+                "cannot resume {}: {e}; run without --resume to start over",
+                dir.display()
+            ))
+        })?;
+        if let Some(why) = c.identity.mismatch(&identity) {
+            return Err(input(anyhow!(
+                "cannot resume {}: its interrupted run was made with another config or program \
+                 ({why}); run without --resume to start over, or choose another --out",
+                dir.display()
+            )));
+        }
+        if c.torn && !a.quiet {
+            eprintln!(
+                "note: dropped the torn last row of {} (a point cut off when the run stopped; \
+                 it is computed again)",
+                journal_path.display()
+            );
+        }
+        done = c.points;
+        if !a.quiet {
+            eprintln!(
+                "resuming {}: {} of {} points are done",
+                dir.display(),
+                done.len(),
+                range.len() * sweep.mode.directions().len()
+            );
+        }
+        Journal::resume(&journal_path, c.valid_len)?
+    } else {
+        if a.resume {
+            if let Some(msg) = complete_result(&dir, &identity)? {
+                if !a.quiet {
+                    eprintln!("{msg}");
+                }
+                return Ok(());
+            }
+            if !a.quiet {
+                eprintln!(
+                    "note: no interrupted run in {}; starting from the first point",
+                    dir.display()
+                );
+            }
+        } else if journal_path.is_file() && !a.quiet {
+            eprintln!(
+                "note: discarding the interrupted run in {} (continue such a run with --resume)",
+                dir.display()
+            );
+        }
+        rundir::discard_work(&dir)?;
+        rundir::create_work(&dir)?;
+        Journal::create(&journal_path, &identity)?
+    };
+    let stage = rundir::stage_dir(&dir);
+    std::fs::create_dir_all(&stage).map_err(|e| yawdyn::output::OutputError::io(&stage, e))?;
+    let writer = PartialWriter::create(&stage, cfg.clock())?;
+    for p in &done {
         writer.record(p);
-        pb.inc(1);
+    }
+    let total = range.len() * sweep.mode.directions().len();
+    let live = Arc::new(Live {
+        journal: Mutex::new(journal),
+        saved: (done.len() as u64).into(),
+    });
+    {
+        let live = Arc::clone(&live);
+        let lock_path = lock.path().to_path_buf();
+        let dir = dir.clone();
+        let resume_hint = resume_hint.clone();
+        on_interrupt(move |sig| {
+            let mut j = live.journal.lock().unwrap_or_else(|e| e.into_inner());
+            let _ = j.sync();
+            let saved = live.saved.load(std::sync::atomic::Ordering::SeqCst);
+            let _ = std::fs::remove_file(&lock_path);
+            eprintln!(
+                "\ninterrupted by {sig}: {saved} of {total} points are saved in {}; continue \
+                 with: {resume_hint}",
+                dir.display()
+            );
+        })?;
+    }
+
+    let pb = Progress::new(total as u64, done.len() as u64, a.quiet);
+    let t0 = Instant::now();
+    let part = Part {
+        range: range.clone(),
+        done,
+    };
+    let run = run_config_part(cfg.run, sweep, part, &|p| {
+        writer.record(p);
+        let mut j = live.journal.lock().unwrap_or_else(|e| e.into_inner());
+        j.append(p);
+        if j.error().is_none() {
+            live.saved.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+        }
+        drop(j);
+        pb.inc();
     })
     .map_err(input)?;
+    pb.finish();
     let result = run.result;
-    pb.finish_and_clear();
+    // A write error: the journal keeps the points written whole; the folder's earlier result
+    // is untouched.
+    let failed = |e: yawdyn::output::OutputError| {
+        Failure::Run(anyhow!(
+            "{e}; the points finished before it are kept in {}: free space or fix the folder, \
+             then continue with: {resume_hint}",
+            rundir::work_dir(&dir).display()
+        ))
+    };
+    {
+        let mut j = live.journal.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some(e) = j.error() {
+            return Err(failed(yawdyn::output::OutputError::io(
+                j.path(),
+                std::io::Error::other(e.to_string()),
+            )));
+        }
+        j.sync().map_err(failed)?;
+    }
+    writer.finish(&result).map_err(failed)?;
+    let wall = t0.elapsed().as_secs_f64();
+    let shard = a.shard.map(|(k, of)| (k, of, range.clone()));
+    let totals = write_set(&stage, &cfg, &result, run.kernel, wall, a.quiet, shard).map_err(
+        |e| match e {
+            Failure::Run(e) => Failure::Run(
+                e.context(format!("the points are kept; continue with: {resume_hint}")),
+            ),
+            other => other,
+        },
+    )?;
+    if a.shard.is_some() {
+        std::fs::copy(&journal_path, stage.join(JOURNAL_FILE))
+            .map_err(|e| failed(yawdyn::output::OutputError::io(&journal_path, e)))?;
+    }
+    // The interrupt handler waits for the journal's lock: no signal ends the swap half way
+    // (and a kill -9 during it is finished by the next run into the folder).
+    let guard = live.journal.lock().unwrap_or_else(|e| e.into_inner());
+    rundir::commit(&dir).map_err(failed)?;
+    lock.release();
+    drop(guard);
+    if !a.quiet {
+        let ig = &cfg.run.integrator;
+        eprintln!(
+            "sweep{}: {} over {}, mode {}, {}: {} points ({} periodic, {} not periodic, {} \
+             diverged, {} failed); {}; kernel {}; {wall:.2} s -> {}",
+            a.shard
+                .map_or_else(String::new, |(k, of)| format!(" shard {k}/{of}")),
+            sweep.parameter,
+            sweep.grid,
+            sweep.mode,
+            ig.method.name(),
+            totals.points,
+            totals.periodic,
+            totals.not_periodic,
+            totals.diverged,
+            totals.failed,
+            totals.work,
+            run.kernel,
+            dir.display()
+        );
+    }
+    if totals.all_failed() {
+        return Err(Failure::Run(anyhow!(
+            "every point of the sweep failed ({} diverged, {} failed otherwise); the reasons are \
+             in {}",
+            totals.diverged,
+            totals.failed,
+            dir.join("summary.csv").display()
+        )));
+    }
+    Ok(())
+}
 
-    writer.finish(&result)?;
-    let totals = Totals::of(&result);
+/// The command that continues this run.
+fn resume_command(a: &SweepArgs, dir: &Path) -> String {
+    let mut s = String::from("yawdyn");
+    for o in crate::override_texts() {
+        s.push_str(&format!(" --set '{o}'"));
+    }
+    s.push_str(&format!(
+        " sweep {} --out {}",
+        a.config.display(),
+        dir.display()
+    ));
+    if let Some((k, of)) = a.shard {
+        s.push_str(&format!(" --shard {k}/{of}"));
+    }
+    s.push_str(" --resume");
+    s
+}
+
+/// `--resume` on a folder without an interrupted run: the message when it holds the complete
+/// result of this very run (nothing to do), an error when it holds another run's.
+fn complete_result(dir: &Path, identity: &Identity) -> Result<Option<String>, Failure> {
+    let rt = dir.join(yawdyn::output::record::RUN_FILE);
+    let Ok(text) = std::fs::read_to_string(&rt) else {
+        return Ok(None);
+    };
+    let t: toml::Table = text.parse().unwrap_or_default();
+    let producer = t.get("producer").and_then(|p| p.as_table());
+    let get = |k: &str| producer.and_then(|p| p.get(k)).and_then(|v| v.as_str());
+    let shard_ok = match rundir::has_result(dir).then(|| Manifest::read(dir)) {
+        Some(Ok(m)) => (m.shard.first, m.shard.end) == identity.range,
+        _ => identity.range == (0, identity.grid),
+    };
+    if get("config_hash") == Some(identity.config_hash.as_str())
+        && get("version") == Some(yawdyn::output::record::VERSION)
+        && shard_ok
+    {
+        return Ok(Some(format!(
+            "nothing to resume: {} holds the complete result of this run",
+            dir.display()
+        )));
+    }
+    Err(input(anyhow!(
+        "cannot resume {}: it holds the complete result of another run (another config, \
+         version or shard) and no interrupted run; run without --resume to replace it",
+        dir.display()
+    )))
+}
+
+/// Writes the final set of a sweep (or a shard, with its manifest) into `dir` (the staging
+/// folder): `summary.csv` and `poincare.csv`, the figures, `run.toml`. Returns the totals.
+pub fn write_set(
+    dir: &Path,
+    cfg: &Loaded<'_>,
+    result: &SweepResult,
+    kernel: &'static str,
+    wall: f64,
+    quiet: bool,
+    shard: Option<(usize, usize, std::ops::Range<usize>)>,
+) -> Result<Totals, Failure> {
+    let (spec, sweep, common) = (cfg.run, cfg.sweep, &cfg.spec.common);
+    yawdyn::output::sweep::write_final(dir, result, &cfg.clock())?;
+    let totals = Totals::of(result);
     let p = spec.model.duffing();
+    let ig = &spec.integrator;
     let adaptive = ig.method != Method::Rk4;
     let (range, points, values) = match &sweep.grid {
         Grid::Range { start, end, points } => (Some([*start, *end]), Some(*points), None),
@@ -107,7 +449,7 @@ pub fn run(a: &SweepArgs) -> Result<(), Failure> {
         forcing: p.forcing,
         omega: sweep.omega,
         method: ig.method.name(),
-        kernel: run.kernel,
+        kernel,
         steps_per_period: (!adaptive).then_some(ig.steps_per_period),
         rtol: adaptive.then_some(ig.adaptive.rtol),
         atol: adaptive.then_some(ig.adaptive.atol),
@@ -119,57 +461,55 @@ pub fn run(a: &SweepArgs) -> Result<(), Failure> {
         divergence_bound: sweep.point.drive.divergence_bound,
         max_steps: sweep.point.drive.max_steps,
     };
-    #[cfg(feature = "plot")]
-    for f in figure_formats(&common.figures, a.quiet) {
-        use yawdyn::figures::sweep::{AMPLITUDE_FILE, BIFURCATION_FILE, PlotOptions};
-        let opts = PlotOptions {
-            param_label: sweep.parameter.label().into(),
-            title: common.title.clone(),
-            ..PlotOptions::default()
+    if let Some((k, of, r)) = &shard {
+        let m = Manifest {
+            shard: ShardInfo {
+                index: *k,
+                count: *of,
+                first: r.start,
+                end: r.end,
+                grid_points: sweep.grid.len(),
+                mode: sweep.mode.name().into(),
+                version: FULL_VERSION.into(),
+                config_hash: cfg.text.hash(),
+                kernel: kernel.into(),
+                config: cfg.config.display().to_string(),
+                config_abs: std::path::absolute(cfg.config)
+                    .unwrap_or_else(|_| cfg.config.to_path_buf())
+                    .display()
+                    .to_string(),
+                overrides: cfg.text.overrides.clone(),
+            },
+            totals: toml::Table::try_from(&totals).unwrap_or_default(),
         };
-        let file = |stem: &str| dir.join(format!("{stem}.{}", f.extension()));
-        yawdyn::figures::sweep::bifurcation(&file(BIFURCATION_FILE), &result, &opts)?;
-        yawdyn::figures::sweep::amplitude(&file(AMPLITUDE_FILE), &result, &opts)?;
+        yawdyn::output::write_atomic(&dir.join(MANIFEST_FILE), m.to_toml().as_bytes())?;
+    } else {
+        #[cfg(feature = "plot")]
+        for f in figure_formats(&common.figures, quiet) {
+            use yawdyn::figures::sweep::{AMPLITUDE_FILE, BIFURCATION_FILE, PlotOptions};
+            let opts = PlotOptions {
+                param_label: sweep.parameter.label().into(),
+                title: common.title.clone(),
+                ..PlotOptions::default()
+            };
+            let file = |stem: &str| dir.join(format!("{stem}.{}", f.extension()));
+            yawdyn::figures::sweep::bifurcation(&file(BIFURCATION_FILE), result, &opts)?;
+            yawdyn::figures::sweep::amplitude(&file(AMPLITUDE_FILE), result, &opts)?;
+        }
+        #[cfg(not(feature = "plot"))]
+        figure_formats(&common.figures, quiet);
     }
-    #[cfg(not(feature = "plot"))]
-    figure_formats(&common.figures, a.quiet);
-    let wall = t0.elapsed().as_secs_f64();
+    let mut producer = Producer::new("sweep", cfg.config);
+    producer.config_hash = Some(cfg.text.hash());
     RunRecord {
-        producer: Producer::new("sweep", &a.config),
+        producer,
         resolved,
         results: Results {
             totals: totals.clone(),
         },
-        config: config_text,
-        machine: Machine::here(wall, Some(run.kernel)),
+        config: cfg.text.clone(),
+        machine: Machine::here(wall, Some(kernel)),
     }
-    .write(&dir)?;
-    if !a.quiet {
-        eprintln!(
-            "sweep: {} over {}, mode {}, {}: {} points ({} periodic, {} not periodic, {} \
-             diverged, {} failed); {}; kernel {}; {wall:.2} s -> {}",
-            sweep.parameter,
-            sweep.grid,
-            sweep.mode,
-            ig.method.name(),
-            totals.points,
-            totals.periodic,
-            totals.not_periodic,
-            totals.diverged,
-            totals.failed,
-            totals.work,
-            run.kernel,
-            dir.display()
-        );
-    }
-    if totals.all_failed() {
-        return Err(Failure::Run(anyhow::anyhow!(
-            "every point of the sweep failed ({} diverged, {} failed otherwise); the reasons are \
-             in {}",
-            totals.diverged,
-            totals.failed,
-            dir.join("summary.csv").display()
-        )));
-    }
-    Ok(())
+    .write(dir)?;
+    Ok(totals)
 }
