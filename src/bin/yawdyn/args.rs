@@ -81,6 +81,9 @@ pub enum Command {
     /// Sweep a parameter: bifurcation diagram, amplitude with forward/backward hysteresis.
     #[command(after_help = EXIT_CODES)]
     Sweep(crate::cmd_sweep::SweepArgs),
+    /// Join the shards of a sweep (`sweep --shard K/N`) into the unsharded run's output.
+    #[command(after_help = EXIT_CODES)]
+    Merge(crate::cmd_merge::MergeArgs),
     /// Print a shell completion script (bash, zsh, fish, powershell, elvish) on stdout.
     Completions(crate::cmd_completions::CompletionsArgs),
     /// Print the man page yawdyn.1 on stdout, or write all pages into a directory (--out).
@@ -98,6 +101,7 @@ impl Command {
             Command::Compare(_) => "compare",
             Command::Hbm(_) => "hbm",
             Command::Sweep(_) => "sweep",
+            Command::Merge(_) => "merge",
             Command::Completions(_) => "completions",
             Command::Man(_) => "man",
         }
@@ -113,7 +117,7 @@ impl Command {
             Command::Compare(a) => &a.config,
             Command::Hbm(a) => &a.config,
             Command::Sweep(a) => &a.config,
-            Command::Completions(_) | Command::Man(_) => return None,
+            Command::Completions(_) | Command::Man(_) | Command::Merge(_) => return None,
         })
     }
 }

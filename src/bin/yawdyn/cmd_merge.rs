@@ -1,0 +1,202 @@
+//! `yawdyn merge DIR... --out DIR`: joins the shards of one sweep (`sweep --shard K/N`) into the
+//! output of the unsharded run, byte for byte: the CSVs, the figures and `run.toml`'s totals.
+//!
+//! Checked before anything is written (exit 2): every folder is a finished shard; all have the
+//! same version, config hash, kernel, mode and grid; their index ranges cover the grid exactly
+//! once (the missing or overlapping indices are named); each shard's journal holds exactly its
+//! points; the config file still has the text the shards ran.
+
+use crate::cmd_common::{lock_dir, out_dir};
+use crate::cmd_sweep::{FULL_VERSION, Loaded, load, write_set};
+use crate::{Failure, input};
+use anyhow::anyhow;
+use clap::Args;
+use std::path::PathBuf;
+use std::time::Instant;
+use yawdyn::config::Override;
+use yawdyn::output::Command;
+use yawdyn::output::journal::{self, JOURNAL_FILE};
+use yawdyn::output::rundir;
+use yawdyn::output::shard::{Manifest, check_cover};
+use yawdyn::sweep::{SweepPoint, SweepResult};
+
+/// `yawdyn merge`.
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// The shard folders (written by `yawdyn sweep --shard K/N`), in any order.
+    #[arg(required = true, value_hint = clap::ValueHint::DirPath)]
+    pub shards: Vec<PathBuf>,
+    /// The folder of the merged output.
+    #[arg(long, required = true)]
+    pub out: PathBuf,
+    /// No summary line; only errors.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+pub fn run(a: &MergeArgs) -> Result<(), Failure> {
+    let t0 = Instant::now();
+    let mut manifests = Vec::new();
+    for d in &a.shards {
+        let m = Manifest::read(d).map_err(|e| {
+            input(anyhow!(
+                "{} is not a finished shard of `yawdyn sweep --shard K/N`: {e}",
+                d.display()
+            ))
+        })?;
+        manifests.push(m);
+    }
+    let first = manifests[0].shard.clone();
+    let name = |k: usize| a.shards[k].display().to_string();
+    let kernels: Vec<String> = manifests
+        .iter()
+        .enumerate()
+        .map(|(k, m)| format!("{} ({})", name(k), m.shard.kernel))
+        .collect();
+    if manifests.iter().any(|m| m.shard.kernel != first.kernel) {
+        return Err(input(anyhow!(
+            "the shards were computed by different kernels: {}; kernels round differently, so \
+             their points must not be mixed: rerun the odd shards with the kernel pinned \
+             (--set sweep.kernel=NAME, see docs/cluster.md)",
+            kernels.join(", ")
+        )));
+    }
+    for (k, m) in manifests.iter().enumerate() {
+        let s = &m.shard;
+        let differs = [
+            ("version", &s.version, &first.version),
+            ("config hash", &s.config_hash, &first.config_hash),
+            ("mode", &s.mode, &first.mode),
+        ]
+        .into_iter()
+        .find(|(_, x, y)| x != y)
+        .map(|(w, x, y)| format!("its {w} is {x}, {}'s is {y}", name(0)))
+        .or_else(|| {
+            (s.grid_points != first.grid_points).then(|| {
+                format!(
+                    "its grid has {} points, {}'s {}",
+                    s.grid_points,
+                    name(0),
+                    first.grid_points
+                )
+            })
+        });
+        if let Some(why) = differs {
+            return Err(input(anyhow!(
+                "{} is not a shard of the same run as {}: {why}",
+                name(k),
+                name(0)
+            )));
+        }
+    }
+    if first.version != FULL_VERSION {
+        return Err(input(anyhow!(
+            "the shards were made by yawdyn {}, this is {FULL_VERSION}: merge them with the \
+             program that made them",
+            first.version
+        )));
+    }
+    let parts: Vec<_> = manifests
+        .iter()
+        .enumerate()
+        .map(|(k, m)| (name(k), m.shard.first..m.shard.end))
+        .collect();
+    check_cover(first.grid_points, &parts).map_err(|e| input(anyhow!("cannot merge: {e}")))?;
+
+    // The config, as the shards ran it.
+    let extra = first
+        .overrides
+        .iter()
+        .map(|t| Override::parse(t).map_err(|e| input(anyhow!("shard override {t}: {e}"))))
+        .collect::<Result<Vec<_>, _>>()?;
+    if !crate::override_texts().is_empty() {
+        return Err(input(anyhow!(
+            "merge takes no --set: the shards' overrides ({}) are applied",
+            if first.overrides.is_empty() {
+                "none".to_string()
+            } else {
+                first.overrides.join(" ")
+            }
+        )));
+    }
+    let config_abs = PathBuf::from(&first.config_abs);
+    let (spec, overrides) = load(&config_abs, &extra)?;
+    let config_given = PathBuf::from(&first.config);
+    let cfg = Loaded::new(&config_given, &spec, &overrides)?;
+    if cfg.text.hash() != first.config_hash {
+        return Err(input(anyhow!(
+            "the config {} (or its ship file) has changed since the shards ran (hash {}, the \
+             shards' {}): restore it, or rerun the shards",
+            config_abs.display(),
+            cfg.text.hash(),
+            first.config_hash
+        )));
+    }
+    let passes = cfg.sweep.mode.directions().len();
+    let mut points: Vec<SweepPoint> = Vec::with_capacity(first.grid_points * passes);
+    for (k, m) in manifests.iter().enumerate() {
+        let path = a.shards[k].join(JOURNAL_FILE);
+        let c = journal::read(&path).map_err(input)?;
+        let want = m.shard.identity();
+        if let Some(why) = c.identity.mismatch(&want) {
+            return Err(input(anyhow!(
+                "{}: the journal does not match the shard's manifest ({why})",
+                path.display()
+            )));
+        }
+        let n = (m.shard.end - m.shard.first) * passes;
+        let inside = c
+            .points
+            .iter()
+            .all(|p| (m.shard.first..m.shard.end).contains(&p.index));
+        if c.torn || c.points.len() != n || !inside {
+            return Err(input(anyhow!(
+                "{}: {} points where the shard has {n} (indices {}..{}); the shard is incomplete \
+                 or damaged: rerun it with --resume",
+                path.display(),
+                c.points.len(),
+                m.shard.first,
+                m.shard.end
+            )));
+        }
+        points.extend(c.points);
+    }
+    points.sort_by_key(|p| (p.direction, p.index));
+    let result = SweepResult {
+        mode: cfg.sweep.mode,
+        points,
+    };
+
+    let dir = out_dir(
+        Some(&a.out),
+        None,
+        &config_given,
+        &spec.common.source.text,
+        Command::Sweep,
+    )?;
+    let lock = lock_dir(&dir, a.quiet)?;
+    rundir::discard_work(&dir)?;
+    rundir::create_work(&dir)?;
+    let stage = rundir::new_stage(&dir)?;
+    // run.toml's kernel is a name the program knows; one string per merge.
+    let kernel: &'static str = Box::leak(first.kernel.clone().into_boxed_str());
+    let wall = t0.elapsed().as_secs_f64();
+    let totals = write_set(&stage, &cfg, &result, kernel, wall, a.quiet, None)?;
+    rundir::commit(&dir)?;
+    lock.release();
+    if !a.quiet {
+        eprintln!(
+            "merge: {} shards, {} points ({} periodic, {} not periodic, {} diverged, {} \
+             failed); kernel {}; -> {}",
+            manifests.len(),
+            totals.points,
+            totals.periodic,
+            totals.not_periodic,
+            totals.diverged,
+            totals.failed,
+            first.kernel,
+            dir.display()
+        );
+    }
+    Ok(())
+}

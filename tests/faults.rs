@@ -1,0 +1,529 @@
+//! Runs that survive (issue 13): a sweep killed (SIGKILL, SIGTERM) at several points and
+//! resumed, a torn last row, shards merged, missing, duplicated or of mixed kernels, two runs
+//! into one folder, a write error during a run. Every resumed or merged output is compared
+//! byte for byte with an uninterrupted run, for 1 and 2 threads.
+
+use assert_cmd::cargo::CommandCargoExt;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+/// The files of a finished sweep that must be byte-identical.
+const FILES: [&str; 4] = [
+    "summary.csv",
+    "poincare.csv",
+    "bifurcation.png",
+    "amplitude.png",
+];
+
+/// An independent sweep long enough to be killed half way (fig6b's model, shorter windows).
+const INDEPENDENT: &str = r#"title = "faults: independent"
+[duffing]
+gamma = 0.05
+alpha1 = 0.1
+alpha2 = 0.5
+delta = 0.01
+F = 0.5
+[integrator]
+method = "rk4"
+steps_per_period = 200
+[sweep]
+parameter = "omega"
+range = [0.2, 2.0]
+points = 1600
+mode = "independent"
+transient_periods = 300
+record_periods = 60
+p_max = 16
+tolerance = 1e-6
+"#;
+
+/// Forward and backward passes: each point starts from the previous point's final state.
+const BOTH: &str = r#"title = "faults: both"
+[duffing]
+gamma = 0.0228
+alpha1 = 0.6457
+alpha2 = 0.0716
+delta = 0.0106
+F = 0.0358
+[integrator]
+method = "rk4"
+steps_per_period = 100
+[sweep]
+parameter = "omega"
+range = [0.6, 1.2]
+points = 80
+mode = "both"
+transient_periods = 150
+record_periods = 40
+p_max = 8
+tolerance = 1e-6
+"#;
+
+fn yawdyn() -> Command {
+    // cargo_bin honours the target runner (qemu-aarch64 in .ci/aarch64).
+    let mut c = Command::cargo_bin("yawdyn").unwrap();
+    c.env_remove("YAWDYN_FAULT_WRITE_AFTER")
+        .env_remove("YAWDYN_PROGRESS_SECS");
+    c
+}
+
+struct Case {
+    _tmp: tempfile::TempDir,
+    root: PathBuf,
+    config: PathBuf,
+}
+
+impl Case {
+    fn new(config_text: &str) -> Self {
+        let tmp = tempfile::tempdir().unwrap();
+        let root = tmp.path().to_path_buf();
+        let config = root.join("sweep.toml");
+        std::fs::write(&config, config_text).unwrap();
+        Self {
+            _tmp: tmp,
+            root,
+            config,
+        }
+    }
+
+    fn dir(&self, name: &str) -> PathBuf {
+        self.root.join(name)
+    }
+
+    fn sweep(&self, out: &Path, threads: usize, extra: &[&str]) -> Command {
+        let mut c = yawdyn();
+        c.arg("sweep")
+            .arg(&self.config)
+            .arg("--out")
+            .arg(out)
+            .args(extra)
+            .env("RAYON_NUM_THREADS", threads.to_string())
+            .stdin(Stdio::null());
+        c
+    }
+
+    fn run(&self, out: &Path, threads: usize, extra: &[&str]) -> Output {
+        self.sweep(out, threads, extra).output().unwrap()
+    }
+
+    /// The uninterrupted run, for comparison.
+    fn reference(&self, threads: usize) -> PathBuf {
+        let d = self.dir(&format!("reference-{threads}"));
+        let o = self.run(&d, threads, &["--quiet"]);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        d
+    }
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn journal(dir: &Path) -> PathBuf {
+    dir.join(".yawdyn-run").join("points.journal")
+}
+
+/// Whole point lines in the journal (the header not counted).
+fn journal_points(dir: &Path) -> usize {
+    std::fs::read(journal(dir))
+        .map(|b| b.iter().filter(|&&c| c == b'\n').count().saturating_sub(1))
+        .unwrap_or(0)
+}
+
+/// Waits until the journal of `dir` holds `n` points (or the child ended); whether it did.
+fn wait_for_points(child: &mut Child, dir: &Path, n: usize) -> bool {
+    let t0 = Instant::now();
+    while t0.elapsed() < Duration::from_secs(600) {
+        if journal_points(dir) >= n {
+            return true;
+        }
+        if child.try_wait().unwrap().is_some() {
+            return false;
+        }
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    panic!("no {n} points in {} after 600 s", dir.display());
+}
+
+/// Asserts that `dir` holds the same files as `reference`, byte for byte, and the same
+/// `run.toml` apart from `[machine]`.
+fn assert_same(reference: &Path, dir: &Path) {
+    for f in FILES {
+        let a = std::fs::read(reference.join(f)).unwrap();
+        let b = std::fs::read(dir.join(f)).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
+        assert!(
+            a == b,
+            "{f} differs between {} and {}",
+            reference.display(),
+            dir.display()
+        );
+    }
+    let record = |d: &Path| {
+        let text = std::fs::read_to_string(d.join("run.toml")).unwrap();
+        let mut t: toml::Table = text.parse().unwrap();
+        t.remove("machine");
+        t
+    };
+    assert_eq!(record(reference), record(dir));
+    assert!(
+        !dir.join(".yawdyn-run").exists(),
+        "the work area is removed"
+    );
+    assert!(!dir.join(".yawdyn.lock").exists(), "the lock is released");
+}
+
+fn no_final_files(dir: &Path) {
+    for f in FILES.iter().chain(&["run.toml"]) {
+        assert!(
+            !dir.join(f).exists(),
+            "{f} in {} before the run finished",
+            dir.display()
+        );
+    }
+}
+
+#[test]
+fn kill_9_at_several_points_then_resume_gives_the_uninterrupted_bytes() {
+    let case = Case::new(INDEPENDENT);
+    let reference = case.reference(2);
+    // (threads of the killed run, points done when it is killed, threads of the resumed run)
+    for (k, (t_run, at, t_resume)) in [(1, 1, 2), (2, 500, 1), (2, 1200, 2)]
+        .into_iter()
+        .enumerate()
+    {
+        let d = case.dir(&format!("killed-{k}"));
+        let mut child = case.sweep(&d, t_run, &["--quiet"]).spawn().unwrap();
+        let killed = wait_for_points(&mut child, &d, at);
+        child.kill().unwrap();
+        child.wait().unwrap();
+        if !killed {
+            // Finished before the kill point (a very fast machine): nothing to resume.
+            eprintln!("skipped: the run finished before {at} points were saved");
+            continue;
+        }
+        no_final_files(&d);
+        let saved = journal_points(&d);
+        assert!(saved >= at, "{saved} points saved, {at} were on disk");
+        let o = case.run(&d, t_resume, &["--resume"]);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        let e = stderr(&o);
+        assert!(e.contains("stale lock") && e.contains("resuming"), "{e}");
+        assert_same(&reference, &d);
+    }
+    // The reference with 1 thread is the same as with 2.
+    assert_same(&reference, &case.reference(1));
+}
+
+#[test]
+fn sigterm_stops_cleanly_and_the_run_resumes() {
+    let case = Case::new(INDEPENDENT);
+    let reference = case.reference(2);
+    let d = case.dir("terminated");
+    let mut child = case
+        .sweep(&d, 2, &[])
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    if !wait_for_points(&mut child, &d, 300) {
+        eprintln!("skipped: the run finished before the signal");
+        return;
+    }
+    let pid = child.id().to_string();
+    let k = Command::new("kill").args(["-TERM", &pid]).status().unwrap();
+    assert!(k.success());
+    let o = child.wait_with_output().unwrap();
+    if o.status.code() == Some(0) {
+        return; // finished before the signal arrived
+    }
+    assert_eq!(o.status.code(), Some(143), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(
+        e.contains("interrupted by SIGTERM") && e.contains("--resume"),
+        "{e}"
+    );
+    assert!(
+        !d.join(".yawdyn.lock").exists(),
+        "the lock is released on SIGTERM"
+    );
+    no_final_files(&d);
+    let o = case.run(&d, 1, &["--resume"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("stale lock"), "{}", stderr(&o));
+    assert_same(&reference, &d);
+}
+
+#[test]
+fn forward_and_backward_passes_resume_from_the_saved_final_states() {
+    let case = Case::new(BOTH);
+    let reference = case.reference(2);
+    let d = case.dir("killed");
+    let mut child = case.sweep(&d, 2, &["--quiet"]).spawn().unwrap();
+    let killed = wait_for_points(&mut child, &d, 50);
+    child.kill().unwrap();
+    child.wait().unwrap();
+    if killed {
+        assert!(journal_points(&d) < 160);
+        let o = case.run(&d, 1, &["--resume", "--quiet"]);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        assert_same(&reference, &d);
+    }
+    // Shards need independent points.
+    let o = case.run(&case.dir("shard"), 1, &["--shard", "1/2"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("independent"), "{}", stderr(&o));
+}
+
+#[test]
+fn a_torn_last_row_is_dropped_and_computed_again() {
+    let case = Case::new(INDEPENDENT);
+    let reference = case.reference(1);
+    let d = case.dir("torn");
+    let mut child = case.sweep(&d, 2, &["--quiet"]).spawn().unwrap();
+    if !wait_for_points(&mut child, &d, 200) {
+        child.wait().unwrap();
+        eprintln!("skipped: the run finished before the kill");
+        return;
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    // Half of a row, as a crash in the middle of a write leaves it.
+    let j = journal(&d);
+    let text = std::fs::read_to_string(&j).unwrap();
+    let last = text.lines().last().unwrap().to_string();
+    let mut f = std::fs::OpenOptions::new().append(true).open(&j).unwrap();
+    std::io::Write::write_all(&mut f, &last.as_bytes()[..last.len() / 2]).unwrap();
+    drop(f);
+    let o = case.run(&d, 2, &["--resume"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(stderr(&o).contains("torn last row"), "{}", stderr(&o));
+    assert_same(&reference, &d);
+}
+
+#[test]
+fn resume_refuses_another_config_and_a_complete_result_is_left_alone() {
+    let case = Case::new(INDEPENDENT);
+    let d = case.dir("other");
+    let mut child = case.sweep(&d, 1, &["--quiet"]).spawn().unwrap();
+    let killed = wait_for_points(&mut child, &d, 20);
+    child.kill().unwrap();
+    child.wait().unwrap();
+    if killed {
+        let o = case.run(&d, 1, &["--resume", "--set", "sweep.points=1601"]);
+        assert_eq!(o.status.code(), Some(2));
+        let e = stderr(&o);
+        assert!(e.contains("cannot resume") && e.contains("config"), "{e}");
+        assert!(journal_points(&d) >= 20, "the interrupted run is kept");
+    }
+    // A complete result, then a new run into the same folder killed half way: the complete
+    // result is still there, whole.
+    let reference = case.reference(2);
+    let before: Vec<Vec<u8>> = FILES
+        .iter()
+        .map(|f| std::fs::read(reference.join(f)).unwrap())
+        .collect();
+    let mut child = case
+        .sweep(&reference, 2, &["--quiet", "--set", "sweep.points=1500"])
+        .spawn()
+        .unwrap();
+    let killed = wait_for_points(&mut child, &reference, 100);
+    child.kill().unwrap();
+    child.wait().unwrap();
+    for (f, b) in FILES.iter().zip(&before).filter(|_| killed) {
+        assert!(
+            std::fs::read(reference.join(f)).unwrap() == *b,
+            "{f} changed"
+        );
+    }
+    // --resume on the complete result of this config: nothing to do.
+    let again = case.reference(1);
+    let o = case.run(&again, 1, &["--resume"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(stderr(&o).contains("nothing to resume"), "{}", stderr(&o));
+}
+
+#[test]
+fn a_second_run_into_a_busy_folder_is_refused_before_any_work() {
+    let case = Case::new(INDEPENDENT);
+    let reference = case.reference(2);
+    let d = case.dir("busy");
+    let mut first = case.sweep(&d, 1, &["--quiet"]).spawn().unwrap();
+    if !wait_for_points(&mut first, &d, 1) {
+        first.wait().unwrap();
+        eprintln!("skipped: the first run finished before the second started");
+        return;
+    }
+    let o = case.run(&d, 1, &["--quiet"]);
+    let done = first.try_wait().unwrap().is_some();
+    if !done {
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        let e = stderr(&o);
+        assert!(
+            e.contains("in use by yawdyn process") && e.contains(".yawdyn.lock"),
+            "{e}"
+        );
+        let o = case.run(&d, 1, &["--resume", "--quiet"]);
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    }
+    assert!(first.wait().unwrap().success());
+    assert_same(&reference, &d);
+}
+
+#[test]
+fn a_write_error_exits_1_with_the_path_and_leaves_a_resumable_folder() {
+    if !cfg!(debug_assertions) {
+        return; // the fault is injected by debug builds only
+    }
+    let case = Case::new(INDEPENDENT);
+    let reference = case.reference(2);
+    // Into a folder that holds an earlier complete result of another config.
+    let d = case.dir("full");
+    let o = case.run(&d, 2, &["--quiet", "--set", "sweep.points=40"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let before: Vec<Vec<u8>> = FILES
+        .iter()
+        .chain(&["run.toml"])
+        .map(|f| std::fs::read(d.join(f)).unwrap())
+        .collect();
+    let o = case
+        .sweep(&d, 2, &["--quiet"])
+        .env("YAWDYN_FAULT_WRITE_AFTER", "300")
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(
+        e.contains("points.journal")
+            && e.contains("injected write fault")
+            && e.contains("--resume"),
+        "{e}"
+    );
+    for (f, b) in FILES.iter().chain(&["run.toml"]).zip(&before) {
+        assert!(std::fs::read(d.join(f)).unwrap() == *b, "{f} changed");
+    }
+    assert!(!d.join(".yawdyn.lock").exists());
+    assert_eq!(journal_points(&d), 300, "the whole rows before the fault");
+    let o = case.run(&d, 1, &["--resume"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(stderr(&o).contains("torn last row"), "{}", stderr(&o));
+    assert_same(&reference, &d);
+}
+
+#[test]
+fn shards_merge_into_the_unsharded_bytes_and_bad_sets_are_refused() {
+    let case = Case::new(INDEPENDENT);
+    let reference = case.reference(1);
+    let shards: Vec<PathBuf> = (1..=4)
+        .map(|k| {
+            let d = case.dir(&format!("shard-{k}"));
+            let spec = format!("{k}/4");
+            let o = case.run(&d, 1 + k % 2, &["--quiet", "--shard", &spec]);
+            assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+            let m: toml::Table = std::fs::read_to_string(d.join("shard.toml"))
+                .unwrap()
+                .parse()
+                .unwrap();
+            assert_eq!(m["shard"]["index"].as_integer(), Some(k as i64));
+            assert_eq!(m["shard"]["grid_points"].as_integer(), Some(1600));
+            assert!(m["shard"]["kernel"].as_str().is_some());
+            assert!(m["totals"]["points"].as_integer() == Some(400));
+            d
+        })
+        .collect();
+    let merge = |dirs: &[&PathBuf], out: &Path| {
+        let mut c = yawdyn();
+        c.arg("merge").args(dirs).arg("--out").arg(out);
+        c.output().unwrap()
+    };
+    let all: Vec<&PathBuf> = vec![&shards[2], &shards[0], &shards[3], &shards[1]];
+    let out = case.dir("merged");
+    let o = merge(&all, &out);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert_same(&reference, &out);
+
+    // A shard missing: the indices are named.
+    let bad = case.dir("bad");
+    let o = merge(&[&shards[0], &shards[1], &shards[3]], &bad);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("missing") && stderr(&o).contains("800..=1199"),
+        "{}",
+        stderr(&o)
+    );
+    // A shard twice.
+    let o = merge(
+        &[&shards[0], &shards[1], &shards[1], &shards[2], &shards[3]],
+        &bad,
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("more than one") && stderr(&o).contains("400..=799"),
+        "{}",
+        stderr(&o)
+    );
+    // A shard of another config.
+    let other = case.dir("other");
+    let o = case.run(
+        &other,
+        1,
+        &[
+            "--quiet",
+            "--shard",
+            "2/4",
+            "--set",
+            "sweep.record_periods=61",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let o = merge(&[&shards[0], &other, &shards[2], &shards[3]], &bad);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("config hash"), "{}", stderr(&o));
+    // Mixed kernels.
+    let m = shards[3].join("shard.toml");
+    let text = std::fs::read_to_string(&m).unwrap();
+    let kernel = text
+        .lines()
+        .find(|l| l.starts_with("kernel"))
+        .unwrap()
+        .to_string();
+    std::fs::write(&m, text.replace(&kernel, "kernel = \"sse2x2\"")).unwrap();
+    let o = merge(&all, &bad);
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    assert!(
+        e.contains("different kernels") && e.contains("sse2x2"),
+        "{e}"
+    );
+    assert!(!bad.exists(), "nothing written for a refused merge");
+}
+
+#[test]
+fn plain_progress_lines_off_a_terminal() {
+    let case = Case::new(INDEPENDENT);
+    let d = case.dir("progress");
+    let o = case
+        .sweep(&d, 2, &["--set", "sweep.points=400"])
+        .env("YAWDYN_PROGRESS_SECS", "0")
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let e = stderr(&o);
+    let line = e
+        .lines()
+        .find(|l| l.starts_with("progress: "))
+        .unwrap_or_else(|| panic!("no progress line in\n{e}"));
+    assert!(
+        line.contains("/400 points") && line.contains("ETA"),
+        "{line}"
+    );
+    let o = case
+        .sweep(
+            &case.dir("quiet"),
+            2,
+            &["--quiet", "--set", "sweep.points=40"],
+        )
+        .env("YAWDYN_PROGRESS_SECS", "0")
+        .output()
+        .unwrap();
+    assert!(o.stderr.is_empty(), "{}", stderr(&o));
+}
