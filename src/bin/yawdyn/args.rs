@@ -24,7 +24,7 @@ const LONG_VERSION: &str = concat!(
 pub const EXIT_CODES: &str = "Exit codes:\n  0  success\n  1  the run failed (a diverging trajectory, a step-size underflow, a sweep in \
 which every point failed, an incomplete branch, an output that could not be written)\n  2  bad \
 input: usage or config error, or an output directory that is a file or not writable; \
-reported before any work";
+reported before any work\n  130, 143  a sweep stopped by SIGINT or SIGTERM (resume it with --resume)";
 
 /// Nonlinear yaw dynamics of ships: Abkowitz -> Nomoto -> Duffing-like yaw model, harmonic
 /// balance, time integration and bifurcation sweeps (Kambali & Nataraj 2022, corrected).

@@ -36,6 +36,17 @@ pub struct MergeArgs {
 
 pub fn run(a: &MergeArgs) -> Result<(), Failure> {
     let t0 = Instant::now();
+    let same = |a: &std::path::Path, b: &std::path::Path| match (a.canonicalize(), b.canonicalize())
+    {
+        (Ok(x), Ok(y)) => x == y,
+        _ => false,
+    };
+    if let Some(d) = a.shards.iter().find(|d| same(d, &a.out)) {
+        return Err(input(anyhow!(
+            "--out {} is one of the shards: merge into another folder",
+            d.display()
+        )));
+    }
     let mut manifests = Vec::new();
     for d in &a.shards {
         let m = Manifest::read(d).map_err(|e| {

@@ -258,7 +258,11 @@ pub fn run(a: &SweepArgs) -> Result<(), Failure> {
             let mut j = live.journal.lock().unwrap_or_else(|e| e.into_inner());
             let _ = j.sync();
             let saved = live.saved.load(std::sync::atomic::Ordering::SeqCst);
-            let _ = std::fs::remove_file(&lock_path);
+            // The lock is ours unless the run has finished and released it.
+            let mine = format!("pid={}\n", std::process::id());
+            if std::fs::read_to_string(&lock_path).is_ok_and(|t| t.starts_with(&mine)) {
+                let _ = std::fs::remove_file(&lock_path);
+            }
             eprintln!(
                 "\ninterrupted by {sig}: {saved} of {total} points are saved in {}; continue \
                  with: {resume_hint}",
@@ -283,7 +287,11 @@ pub fn run(a: &SweepArgs) -> Result<(), Failure> {
         drop(j);
         pb.inc();
     })
-    .map_err(input)?;
+    .map_err(|e| {
+        // Bad integrator options, found when the solver is built: nothing is left behind.
+        let _ = rundir::discard_work(&dir);
+        input(e)
+    })?;
     pb.finish();
     let result = run.result;
     // A write error: the journal keeps the points written whole; the folder's earlier result
