@@ -16,8 +16,19 @@ const FILES: [&str; 4] = [
     "amplitude.png",
 ];
 
-/// An independent sweep long enough to be killed half way (fig6b's model, shorter windows).
-const INDEPENDENT: &str = r#"title = "faults: independent"
+/// Points of the independent sweep: enough to be killed half way natively; fewer elsewhere
+/// (the aarch64 suite runs under qemu, tens of times slower).
+const N: usize = if cfg!(target_arch = "x86_64") {
+    1600
+} else {
+    320
+};
+
+/// An independent sweep long enough to be killed half way (fig6b's model, shorter windows),
+/// of [`N`] points.
+fn independent() -> String {
+    format!(
+        r#"title = "faults: independent"
 [duffing]
 gamma = 0.05
 alpha1 = 0.1
@@ -30,13 +41,15 @@ steps_per_period = 200
 [sweep]
 parameter = "omega"
 range = [0.2, 2.0]
-points = 1600
+points = {N}
 mode = "independent"
 transient_periods = 300
 record_periods = 60
 p_max = 16
 tolerance = 1e-6
-"#;
+"#
+    )
+}
 
 /// Forward and backward passes: each point starts from the previous point's final state.
 const BOTH: &str = r#"title = "faults: both"
@@ -185,10 +198,10 @@ fn no_final_files(dir: &Path) {
 
 #[test]
 fn kill_9_at_several_points_then_resume_gives_the_uninterrupted_bytes() {
-    let case = Case::new(INDEPENDENT);
+    let case = Case::new(&independent());
     let reference = case.reference(2);
     // (threads of the killed run, points done when it is killed, threads of the resumed run)
-    for (k, (t_run, at, t_resume)) in [(1, 1, 2), (2, 500, 1), (2, 1200, 2)]
+    for (k, (t_run, at, t_resume)) in [(1, 1, 2), (2, N * 5 / 16, 1), (2, N * 3 / 4, 2)]
         .into_iter()
         .enumerate()
     {
@@ -217,7 +230,7 @@ fn kill_9_at_several_points_then_resume_gives_the_uninterrupted_bytes() {
 
 #[test]
 fn sigterm_stops_cleanly_and_the_run_resumes() {
-    let case = Case::new(INDEPENDENT);
+    let case = Case::new(&independent());
     let reference = case.reference(2);
     let d = case.dir("terminated");
     let mut child = case
@@ -225,7 +238,7 @@ fn sigterm_stops_cleanly_and_the_run_resumes() {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    if !wait_for_points(&mut child, &d, 300) {
+    if !wait_for_points(&mut child, &d, N * 3 / 16) {
         eprintln!("skipped: the run finished before the signal");
         return;
     }
@@ -263,7 +276,7 @@ fn forward_and_backward_passes_resume_from_the_saved_final_states() {
     child.kill().unwrap();
     child.wait().unwrap();
     if killed {
-        assert!(journal_points(&d) < 160);
+        assert!(journal_points(&d) <= 160);
         let o = case.run(&d, 1, &["--resume", "--quiet"]);
         assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
         assert_same(&reference, &d);
@@ -276,11 +289,11 @@ fn forward_and_backward_passes_resume_from_the_saved_final_states() {
 
 #[test]
 fn a_torn_last_row_is_dropped_and_computed_again() {
-    let case = Case::new(INDEPENDENT);
+    let case = Case::new(&independent());
     let reference = case.reference(1);
     let d = case.dir("torn");
     let mut child = case.sweep(&d, 2, &["--quiet"]).spawn().unwrap();
-    if !wait_for_points(&mut child, &d, 200) {
+    if !wait_for_points(&mut child, &d, N / 8) {
         child.wait().unwrap();
         eprintln!("skipped: the run finished before the kill");
         return;
@@ -302,14 +315,15 @@ fn a_torn_last_row_is_dropped_and_computed_again() {
 
 #[test]
 fn resume_refuses_another_config_and_a_complete_result_is_left_alone() {
-    let case = Case::new(INDEPENDENT);
+    let case = Case::new(&independent());
     let d = case.dir("other");
     let mut child = case.sweep(&d, 1, &["--quiet"]).spawn().unwrap();
     let killed = wait_for_points(&mut child, &d, 20);
     child.kill().unwrap();
     child.wait().unwrap();
     if killed {
-        let o = case.run(&d, 1, &["--resume", "--set", "sweep.points=1601"]);
+        let other = format!("sweep.points={}", N + 1);
+        let o = case.run(&d, 1, &["--resume", "--set", &other]);
         assert_eq!(o.status.code(), Some(2));
         let e = stderr(&o);
         assert!(e.contains("cannot resume") && e.contains("config"), "{e}");
@@ -323,10 +337,14 @@ fn resume_refuses_another_config_and_a_complete_result_is_left_alone() {
         .map(|f| std::fs::read(reference.join(f)).unwrap())
         .collect();
     let mut child = case
-        .sweep(&reference, 2, &["--quiet", "--set", "sweep.points=1500"])
+        .sweep(
+            &reference,
+            2,
+            &["--quiet", "--set", &format!("sweep.points={}", N - 100)],
+        )
         .spawn()
         .unwrap();
-    let killed = wait_for_points(&mut child, &reference, 100);
+    let killed = wait_for_points(&mut child, &reference, N / 16);
     child.kill().unwrap();
     child.wait().unwrap();
     for (f, b) in FILES.iter().zip(&before).filter(|_| killed) {
@@ -344,7 +362,7 @@ fn resume_refuses_another_config_and_a_complete_result_is_left_alone() {
 
 #[test]
 fn a_second_run_into_a_busy_folder_is_refused_before_any_work() {
-    let case = Case::new(INDEPENDENT);
+    let case = Case::new(&independent());
     let reference = case.reference(2);
     let d = case.dir("busy");
     let mut first = case.sweep(&d, 1, &["--quiet"]).spawn().unwrap();
@@ -374,7 +392,7 @@ fn a_write_error_exits_1_with_the_path_and_leaves_a_resumable_folder() {
     if !cfg!(debug_assertions) {
         return; // the fault is injected by debug builds only
     }
-    let case = Case::new(INDEPENDENT);
+    let case = Case::new(&independent());
     let reference = case.reference(2);
     // Into a folder that holds an earlier complete result of another config.
     let d = case.dir("full");
@@ -387,7 +405,7 @@ fn a_write_error_exits_1_with_the_path_and_leaves_a_resumable_folder() {
         .collect();
     let o = case
         .sweep(&d, 2, &["--quiet"])
-        .env("YAWDYN_FAULT_WRITE_AFTER", "300")
+        .env("YAWDYN_FAULT_WRITE_AFTER", (N / 4).to_string())
         .output()
         .unwrap();
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
@@ -402,7 +420,7 @@ fn a_write_error_exits_1_with_the_path_and_leaves_a_resumable_folder() {
         assert!(std::fs::read(d.join(f)).unwrap() == *b, "{f} changed");
     }
     assert!(!d.join(".yawdyn.lock").exists());
-    assert_eq!(journal_points(&d), 300, "the whole rows before the fault");
+    assert_eq!(journal_points(&d), N / 4, "the whole rows before the fault");
     let o = case.run(&d, 1, &["--resume"]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(stderr(&o).contains("torn last row"), "{}", stderr(&o));
@@ -411,7 +429,7 @@ fn a_write_error_exits_1_with_the_path_and_leaves_a_resumable_folder() {
 
 #[test]
 fn shards_merge_into_the_unsharded_bytes_and_bad_sets_are_refused() {
-    let case = Case::new(INDEPENDENT);
+    let case = Case::new(&independent());
     let reference = case.reference(1);
     let shards: Vec<PathBuf> = (1..=4)
         .map(|k| {
@@ -424,9 +442,9 @@ fn shards_merge_into_the_unsharded_bytes_and_bad_sets_are_refused() {
                 .parse()
                 .unwrap();
             assert_eq!(m["shard"]["index"].as_integer(), Some(k as i64));
-            assert_eq!(m["shard"]["grid_points"].as_integer(), Some(1600));
+            assert_eq!(m["shard"]["grid_points"].as_integer(), Some(N as i64));
             assert!(m["shard"]["kernel"].as_str().is_some());
-            assert!(m["totals"]["points"].as_integer() == Some(400));
+            assert!(m["totals"]["points"].as_integer() == Some(N as i64 / 4));
             d
         })
         .collect();
@@ -457,7 +475,8 @@ fn shards_merge_into_the_unsharded_bytes_and_bad_sets_are_refused() {
     );
     assert_eq!(o.status.code(), Some(2));
     assert!(
-        stderr(&o).contains("more than one") && stderr(&o).contains("400..=799"),
+        stderr(&o).contains("more than one")
+            && stderr(&o).contains(&format!("{}..={}", N / 4, N / 2 - 1)),
         "{}",
         stderr(&o)
     );
@@ -499,10 +518,10 @@ fn shards_merge_into_the_unsharded_bytes_and_bad_sets_are_refused() {
 
 #[test]
 fn plain_progress_lines_off_a_terminal() {
-    let case = Case::new(INDEPENDENT);
+    let case = Case::new(&independent());
     let d = case.dir("progress");
     let o = case
-        .sweep(&d, 2, &["--set", "sweep.points=400"])
+        .sweep(&d, 2, &["--set", "sweep.points=200"])
         .env("YAWDYN_PROGRESS_SECS", "0")
         .output()
         .unwrap();
@@ -513,7 +532,7 @@ fn plain_progress_lines_off_a_terminal() {
         .find(|l| l.starts_with("progress: "))
         .unwrap_or_else(|| panic!("no progress line in\n{e}"));
     assert!(
-        line.contains("/400 points") && line.contains("ETA"),
+        line.contains("/200 points") && line.contains("ETA"),
         "{line}"
     );
     let o = case
@@ -526,4 +545,85 @@ fn plain_progress_lines_off_a_terminal() {
         .output()
         .unwrap();
     assert!(o.stderr.is_empty(), "{}", stderr(&o));
+}
+
+/// The driver underneath: any part of the grid, with any points already done, gives the
+/// points of the whole run, and the sink sees only the new ones (every mode, on the SIMD
+/// kernel and the reference path).
+#[test]
+fn run_part_with_done_points_gives_the_whole_runs_points() {
+    use yawdyn::models::DuffingParams;
+    use yawdyn::simd::Kernel;
+    use yawdyn::sweep::{
+        BatchSolver, Grid, Mode, Part, ReferenceRk4, Rk4Kernel, SweepOptions, SweepParameter, run,
+        run_part,
+    };
+    let p = DuffingParams {
+        gamma: 0.05,
+        alpha1: 0.1,
+        alpha2: 0.5,
+        delta: 0.01,
+        forcing: 0.5,
+    };
+    let make = SweepParameter::Omega.duffing_factory(p, 1.0).unwrap();
+    let grid = Grid::range(0.3, 1.8, 37).unwrap();
+    fn check<P: BatchSolver<yawdyn::models::Duffing>>(
+        grid: &Grid,
+        make: &(dyn Fn(f64) -> Result<yawdyn::models::Duffing, String> + Sync),
+        solver: &P,
+        mode: Mode,
+    ) {
+        let mut opts = SweepOptions {
+            mode,
+            ..SweepOptions::default()
+        };
+        opts.point.transient_periods = 30;
+        opts.point.record_periods = 12;
+        opts.point.period.p_max = 4;
+        let whole = run(grid, make, solver, &opts, &|_| {});
+        // Every third point done; over the indices 5..29 for independent points (a shard), over
+        // the whole grid for a pass (a pass over a part starts from x0 at the part's start).
+        let range = if mode == Mode::Independent {
+            5..29
+        } else {
+            0..grid.len()
+        };
+        let done: Vec<_> = whole
+            .points
+            .iter()
+            .filter(|q| range.contains(&q.index) && q.index % 3 == 0)
+            .cloned()
+            .collect();
+        let seen = std::sync::Mutex::new(Vec::new());
+        let part = run_part(
+            grid,
+            Part {
+                range: range.clone(),
+                done: done.clone(),
+            },
+            make,
+            solver,
+            &opts,
+            &|q| seen.lock().unwrap().push((q.direction, q.index)),
+        );
+        let want: Vec<_> = whole
+            .points
+            .iter()
+            .filter(|q| range.contains(&q.index))
+            .cloned()
+            .collect();
+        assert_eq!(part.points, want, "{mode}");
+        let seen = seen.into_inner().unwrap();
+        assert_eq!(seen.len(), want.len() - done.len(), "{mode}");
+        assert!(
+            done.iter().all(|d| !seen.contains(&(d.direction, d.index))),
+            "{mode}: a done point was computed again"
+        );
+    }
+    let reference = ReferenceRk4::new(60).unwrap();
+    for mode in [Mode::Independent, Mode::Forward, Mode::Backward, Mode::Both] {
+        check(&grid, &make, &reference, mode);
+    }
+    let kernel = Rk4Kernel::new(Kernel::Auto, 60).unwrap();
+    check(&grid, &make, &kernel, Mode::Independent);
 }

@@ -390,8 +390,9 @@ where
 /// `part.done`. The result holds the part's points (done and new) in the order of [`run`];
 /// `on_point` sees the new ones only. Independent chunks stay aligned to the whole grid's
 /// (`k * chunk_len`), and a forward or backward pass continues from a done point's final state
-/// exactly as from a computed one, so a part, or a resumed run, gives the same points as the
-/// whole sweep.
+/// exactly as from a computed one, so a resumed run gives the same points as the whole sweep,
+/// and so does a part of an independent sweep (a pass over a part starts from `opts.x0` at
+/// the part's first point).
 pub fn run_part<M, MF, P, CB>(
     grid: &Grid,
     part: Part,

@@ -96,3 +96,248 @@ where
     });
     Ok(())
 }
+
+/// A resumable run in an output directory, the same for every command that computes an
+/// ensemble of points (`sweep`; `map` and `basins` to come): the folder's lock, the journal of
+/// finished points (continued with `--resume`, else fresh), the interrupt handler, the staging
+/// folder, and the swap of the finished set.
+pub struct Session {
+    dir: PathBuf,
+    lock: Option<output::rundir::DirLock>,
+    live: std::sync::Arc<Live>,
+    /// The points an interrupted run left (when resuming).
+    pub done: Vec<yawdyn::sweep::SweepPoint>,
+    resume_hint: String,
+}
+
+/// What [`Session::open`] found.
+pub enum Opened {
+    /// A run to do.
+    Run(Session),
+    /// `--resume` on a folder holding the complete result of this very run: the message.
+    Complete(String),
+}
+
+/// The journal, and what the interrupt handler reports.
+struct Live {
+    journal: Mutex<output::journal::Journal>,
+    saved: std::sync::atomic::AtomicU64,
+}
+
+impl Session {
+    /// Takes `dir`'s lock and opens its journal for a run of `identity` over `total` points:
+    /// with `resume`, the interrupted run's journal (refused, exit 2, when its identity differs);
+    /// else a fresh one (an interrupted run is discarded, with a note). `resume_hint` is the
+    /// command that continues this run, for the messages. Installs the SIGINT/SIGTERM handler.
+    pub fn open(
+        dir: &Path,
+        identity: &output::journal::Identity,
+        total: usize,
+        resume: bool,
+        quiet: bool,
+        resume_hint: String,
+    ) -> Result<Opened, Failure> {
+        use output::journal::{self, JOURNAL_FILE, Journal};
+        use output::rundir;
+        let lock = lock_dir(dir, quiet)?;
+        let path = rundir::work_dir(dir).join(JOURNAL_FILE);
+        let mut done = Vec::new();
+        let journal = if resume && path.is_file() {
+            let c = journal::read(&path).map_err(|e| {
+                input(anyhow::anyhow!(
+                    "cannot resume {}: {e}; run without --resume to start over",
+                    dir.display()
+                ))
+            })?;
+            if let Some(why) = c.identity.mismatch(identity) {
+                return Err(input(anyhow::anyhow!(
+                    "cannot resume {}: its interrupted run was made with another config or \
+                     program ({why}); run without --resume to start over, or choose another \
+                     --out",
+                    dir.display()
+                )));
+            }
+            if c.torn && !quiet {
+                eprintln!(
+                    "note: dropped the torn last row of {} (a point cut off when the run \
+                     stopped; it is computed again)",
+                    path.display()
+                );
+            }
+            done = c.points;
+            if !quiet {
+                eprintln!(
+                    "resuming {}: {} of {total} points are done",
+                    dir.display(),
+                    done.len(),
+                );
+            }
+            Journal::resume(&path, c.valid_len)?
+        } else {
+            if resume {
+                if let Some(msg) = complete_result(dir, identity)? {
+                    return Ok(Opened::Complete(msg));
+                }
+                if !quiet {
+                    eprintln!(
+                        "note: no interrupted run in {}; starting from the first point",
+                        dir.display()
+                    );
+                }
+            } else if path.is_file() && !quiet {
+                eprintln!(
+                    "note: discarding the interrupted run in {} (continue such a run with \
+                     --resume)",
+                    dir.display()
+                );
+            }
+            rundir::discard_work(dir)?;
+            rundir::create_work(dir)?;
+            Journal::create(&path, identity)?
+        };
+        let stage = rundir::stage_dir(dir);
+        std::fs::create_dir_all(&stage).map_err(|e| output::OutputError::io(&stage, e))?;
+        let live = std::sync::Arc::new(Live {
+            journal: Mutex::new(journal),
+            saved: (done.len() as u64).into(),
+        });
+        {
+            let live = std::sync::Arc::clone(&live);
+            let lock_path = lock.path().to_path_buf();
+            let dir = dir.to_path_buf();
+            let hint = resume_hint.clone();
+            on_interrupt(move |sig| {
+                let mut j = live.journal.lock().unwrap_or_else(|e| e.into_inner());
+                let _ = j.sync();
+                let saved = live.saved.load(std::sync::atomic::Ordering::SeqCst);
+                // The lock is ours unless the run has finished and released it.
+                let mine = format!("pid={}\n", std::process::id());
+                if std::fs::read_to_string(&lock_path).is_ok_and(|t| t.starts_with(&mine)) {
+                    let _ = std::fs::remove_file(&lock_path);
+                }
+                eprintln!(
+                    "\ninterrupted by {sig}: {saved} of {total} points are saved in {}; \
+                     continue with: {hint}",
+                    dir.display()
+                );
+            })?;
+        }
+        Ok(Opened::Run(Session {
+            dir: dir.to_path_buf(),
+            lock: Some(lock),
+            live,
+            done,
+            resume_hint,
+        }))
+    }
+
+    /// The staging folder: the `.partial` tables and the final set go there.
+    pub fn stage(&self) -> PathBuf {
+        output::rundir::stage_dir(&self.dir)
+    }
+
+    /// Journals a finished point (from the worker threads).
+    pub fn record(&self, p: &yawdyn::sweep::SweepPoint) {
+        let mut j = self.live.journal.lock().unwrap_or_else(|e| e.into_inner());
+        j.append(p);
+        if j.error().is_none() {
+            self.live
+                .saved
+                .fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+        }
+    }
+
+    /// A write error during the run: exit 1, with the path and the command that continues.
+    pub fn failed(&self, e: output::OutputError) -> Failure {
+        Failure::Run(anyhow::anyhow!(
+            "{e}; the points finished before it are kept in {}: free space or fix the folder, \
+             then continue with: {}",
+            output::rundir::work_dir(&self.dir).display(),
+            self.resume_hint
+        ))
+    }
+
+    /// [`Session::failed`] for an error from the writers of the final set.
+    pub fn failed_run(&self, e: Failure) -> Failure {
+        match e {
+            Failure::Run(e) => Failure::Run(e.context(format!(
+                "the points are kept; continue with: {}",
+                self.resume_hint
+            ))),
+            other => other,
+        }
+    }
+
+    /// Bad input found when the work starts (e.g. a solver option): the work area is removed,
+    /// exit 2.
+    pub fn bad_input<E: Into<anyhow::Error>>(&self, e: E) -> Failure {
+        let _ = output::rundir::discard_work(&self.dir);
+        input(e)
+    }
+
+    /// After the last point: the first journal write error, if any (exit 1), else the journal
+    /// synced.
+    pub fn finish_journal(&self) -> Result<(), Failure> {
+        let mut j = self.live.journal.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some(e) = j.error() {
+            let e = output::OutputError::io(j.path(), std::io::Error::other(e.to_string()));
+            return Err(self.failed(e));
+        }
+        j.sync().map_err(|e| self.failed(e))
+    }
+
+    /// Puts the journal into the final set (a shard's folder keeps its points for `merge`).
+    pub fn keep_journal(&self) -> Result<(), Failure> {
+        let j = output::rundir::work_dir(&self.dir).join(output::journal::JOURNAL_FILE);
+        std::fs::copy(&j, self.stage().join(output::journal::JOURNAL_FILE))
+            .map_err(|e| self.failed(output::OutputError::io(&j, e)))?;
+        Ok(())
+    }
+
+    /// Swaps the staged set into the folder and releases the lock. The interrupt handler waits
+    /// for the journal's lock, held here: no signal ends the swap half way (and a kill -9
+    /// during it is finished by the next run into the folder).
+    pub fn commit(mut self) -> Result<(), Failure> {
+        let guard = self.live.journal.lock().unwrap_or_else(|e| e.into_inner());
+        output::rundir::commit(&self.dir).map_err(|e| self.failed(e))?;
+        if let Some(l) = self.lock.take() {
+            l.release();
+        }
+        drop(guard);
+        Ok(())
+    }
+}
+
+/// `--resume` on a folder without an interrupted run: the message when it holds the complete
+/// result of this very run (nothing to do), an error when it holds another run's; `None` when
+/// it holds no result.
+fn complete_result(
+    dir: &Path,
+    identity: &output::journal::Identity,
+) -> Result<Option<String>, Failure> {
+    let rt = dir.join(output::record::RUN_FILE);
+    let Ok(text) = std::fs::read_to_string(&rt) else {
+        return Ok(None);
+    };
+    let t: toml::Table = text.parse().unwrap_or_default();
+    let producer = t.get("producer").and_then(|p| p.as_table());
+    let get = |k: &str| producer.and_then(|p| p.get(k)).and_then(|v| v.as_str());
+    let range = match output::shard::Manifest::read(dir) {
+        Ok(m) => (m.shard.first, m.shard.end),
+        Err(_) => (0, identity.grid),
+    };
+    if get("config_hash") == Some(identity.config_hash.as_str())
+        && get("version") == Some(output::record::VERSION)
+        && range == identity.range
+    {
+        return Ok(Some(format!(
+            "nothing to resume: {} holds the complete result of this run",
+            dir.display()
+        )));
+    }
+    Err(input(anyhow::anyhow!(
+        "cannot resume {}: it holds the complete result of another run (another config, \
+         version or shard) and no interrupted run; run without --resume to replace it",
+        dir.display()
+    )))
+}

@@ -6,20 +6,18 @@
 //! staged files (the `.partial` tables while it works); the finished set replaces the folder's
 //! files as a set ([`yawdyn::output::rundir`]).
 
-use crate::cmd_common::{figure_formats, lock_dir, on_interrupt, out_dir};
+use crate::cmd_common::{Opened, Session, figure_formats, out_dir};
 use crate::progress::Progress;
 use crate::{Failure, input};
 use anyhow::anyhow;
 use clap::Args;
 use std::path::{Path, PathBuf};
-use std::sync::{Arc, Mutex};
 use std::time::Instant;
 use yawdyn::config::{self, RunSpec, Spec, SweepSpec, Task};
 use yawdyn::integrate::Method;
 use yawdyn::output::Command;
-use yawdyn::output::journal::{self, Identity, JOURNAL_FILE, Journal};
+use yawdyn::output::journal::Identity;
 use yawdyn::output::record::{ConfigText, Machine, Producer, RunRecord};
-use yawdyn::output::rundir;
 use yawdyn::output::shard::{MANIFEST_FILE, Manifest, ShardInfo, parse_shard, shard_range};
 use yawdyn::output::sweep::{PartialWriter, PoincareClock, Resolved, Results, Totals};
 use yawdyn::run::{kernel_name, run_config_part};
@@ -138,12 +136,6 @@ impl<'a> Loaded<'a> {
     }
 }
 
-/// The journal and what the interrupt handler reports.
-struct Live {
-    journal: Mutex<Journal>,
-    saved: std::sync::atomic::AtomicU64,
-}
-
 pub fn run(a: &SweepArgs) -> Result<(), Failure> {
     // Everything that can be wrong with the input is checked before any work.
     let (spec, overrides) = load(&a.config, &[])?;
@@ -176,164 +168,52 @@ pub fn run(a: &SweepArgs) -> Result<(), Failure> {
         &common.source.text,
         Command::Sweep,
     )?;
-    let lock = lock_dir(&dir, a.quiet)?;
-    let identity = cfg.identity((range.start, range.end));
-    let journal_path = rundir::work_dir(&dir).join(JOURNAL_FILE);
-    let resume_hint = resume_command(a, &dir);
-
-    // The points an interrupted run left, when resuming; else a fresh journal.
-    let mut done = Vec::new();
-    let journal = if a.resume && journal_path.is_file() {
-        let c = journal::read(&journal_path).map_err(|e| {
-            input(anyhow!(
-                "cannot resume {}: {e}; run without --resume to start over",
-                dir.display()
-            ))
-        })?;
-        if let Some(why) = c.identity.mismatch(&identity) {
-            return Err(input(anyhow!(
-                "cannot resume {}: its interrupted run was made with another config or program \
-                 ({why}); run without --resume to start over, or choose another --out",
-                dir.display()
-            )));
-        }
-        if c.torn && !a.quiet {
-            eprintln!(
-                "note: dropped the torn last row of {} (a point cut off when the run stopped; \
-                 it is computed again)",
-                journal_path.display()
-            );
-        }
-        done = c.points;
-        if !a.quiet {
-            eprintln!(
-                "resuming {}: {} of {} points are done",
-                dir.display(),
-                done.len(),
-                range.len() * sweep.mode.directions().len()
-            );
-        }
-        Journal::resume(&journal_path, c.valid_len)?
-    } else {
-        if a.resume {
-            if let Some(msg) = complete_result(&dir, &identity)? {
-                if !a.quiet {
-                    eprintln!("{msg}");
-                }
-                return Ok(());
-            }
+    let total = range.len() * sweep.mode.directions().len();
+    let session = match Session::open(
+        &dir,
+        &cfg.identity((range.start, range.end)),
+        total,
+        a.resume,
+        a.quiet,
+        resume_command(a, &dir),
+    )? {
+        Opened::Run(s) => s,
+        Opened::Complete(msg) => {
             if !a.quiet {
-                eprintln!(
-                    "note: no interrupted run in {}; starting from the first point",
-                    dir.display()
-                );
+                eprintln!("{msg}");
             }
-        } else if journal_path.is_file() && !a.quiet {
-            eprintln!(
-                "note: discarding the interrupted run in {} (continue such a run with --resume)",
-                dir.display()
-            );
+            return Ok(());
         }
-        rundir::discard_work(&dir)?;
-        rundir::create_work(&dir)?;
-        Journal::create(&journal_path, &identity)?
     };
-    let stage = rundir::stage_dir(&dir);
-    std::fs::create_dir_all(&stage).map_err(|e| yawdyn::output::OutputError::io(&stage, e))?;
+    let stage = session.stage();
     let writer = PartialWriter::create(&stage, cfg.clock())?;
-    for p in &done {
+    for p in &session.done {
         writer.record(p);
     }
-    let total = range.len() * sweep.mode.directions().len();
-    let live = Arc::new(Live {
-        journal: Mutex::new(journal),
-        saved: (done.len() as u64).into(),
-    });
-    {
-        let live = Arc::clone(&live);
-        let lock_path = lock.path().to_path_buf();
-        let dir = dir.clone();
-        let resume_hint = resume_hint.clone();
-        on_interrupt(move |sig| {
-            let mut j = live.journal.lock().unwrap_or_else(|e| e.into_inner());
-            let _ = j.sync();
-            let saved = live.saved.load(std::sync::atomic::Ordering::SeqCst);
-            // The lock is ours unless the run has finished and released it.
-            let mine = format!("pid={}\n", std::process::id());
-            if std::fs::read_to_string(&lock_path).is_ok_and(|t| t.starts_with(&mine)) {
-                let _ = std::fs::remove_file(&lock_path);
-            }
-            eprintln!(
-                "\ninterrupted by {sig}: {saved} of {total} points are saved in {}; continue \
-                 with: {resume_hint}",
-                dir.display()
-            );
-        })?;
-    }
-
-    let pb = Progress::new(total as u64, done.len() as u64, a.quiet);
+    let pb = Progress::new(total as u64, session.done.len() as u64, a.quiet);
     let t0 = Instant::now();
     let part = Part {
         range: range.clone(),
-        done,
+        done: session.done.clone(),
     };
     let run = run_config_part(cfg.run, sweep, part, &|p| {
         writer.record(p);
-        let mut j = live.journal.lock().unwrap_or_else(|e| e.into_inner());
-        j.append(p);
-        if j.error().is_none() {
-            live.saved.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
-        }
-        drop(j);
+        session.record(p);
         pb.inc();
     })
-    .map_err(|e| {
-        // Bad integrator options, found when the solver is built: nothing is left behind.
-        let _ = rundir::discard_work(&dir);
-        input(e)
-    })?;
+    .map_err(|e| session.bad_input(e))?;
     pb.finish();
     let result = run.result;
-    // A write error: the journal keeps the points written whole; the folder's earlier result
-    // is untouched.
-    let failed = |e: yawdyn::output::OutputError| {
-        Failure::Run(anyhow!(
-            "{e}; the points finished before it are kept in {}: free space or fix the folder, \
-             then continue with: {resume_hint}",
-            rundir::work_dir(&dir).display()
-        ))
-    };
-    {
-        let mut j = live.journal.lock().unwrap_or_else(|e| e.into_inner());
-        if let Some(e) = j.error() {
-            return Err(failed(yawdyn::output::OutputError::io(
-                j.path(),
-                std::io::Error::other(e.to_string()),
-            )));
-        }
-        j.sync().map_err(failed)?;
-    }
-    writer.finish(&result).map_err(failed)?;
+    session.finish_journal()?;
+    writer.finish(&result).map_err(|e| session.failed(e))?;
     let wall = t0.elapsed().as_secs_f64();
     let shard = a.shard.map(|(k, of)| (k, of, range.clone()));
-    let totals = write_set(&stage, &cfg, &result, run.kernel, wall, a.quiet, shard).map_err(
-        |e| match e {
-            Failure::Run(e) => Failure::Run(
-                e.context(format!("the points are kept; continue with: {resume_hint}")),
-            ),
-            other => other,
-        },
-    )?;
+    let totals = write_set(&stage, &cfg, &result, run.kernel, wall, a.quiet, shard)
+        .map_err(|e| session.failed_run(e))?;
     if a.shard.is_some() {
-        std::fs::copy(&journal_path, stage.join(JOURNAL_FILE))
-            .map_err(|e| failed(yawdyn::output::OutputError::io(&journal_path, e)))?;
+        session.keep_journal()?;
     }
-    // The interrupt handler waits for the journal's lock: no signal ends the swap half way
-    // (and a kill -9 during it is finished by the next run into the folder).
-    let guard = live.journal.lock().unwrap_or_else(|e| e.into_inner());
-    rundir::commit(&dir).map_err(failed)?;
-    lock.release();
-    drop(guard);
+    session.commit()?;
     if !a.quiet {
         let ig = &cfg.run.integrator;
         eprintln!(
@@ -383,36 +263,6 @@ fn resume_command(a: &SweepArgs, dir: &Path) -> String {
     }
     s.push_str(" --resume");
     s
-}
-
-/// `--resume` on a folder without an interrupted run: the message when it holds the complete
-/// result of this very run (nothing to do), an error when it holds another run's.
-fn complete_result(dir: &Path, identity: &Identity) -> Result<Option<String>, Failure> {
-    let rt = dir.join(yawdyn::output::record::RUN_FILE);
-    let Ok(text) = std::fs::read_to_string(&rt) else {
-        return Ok(None);
-    };
-    let t: toml::Table = text.parse().unwrap_or_default();
-    let producer = t.get("producer").and_then(|p| p.as_table());
-    let get = |k: &str| producer.and_then(|p| p.get(k)).and_then(|v| v.as_str());
-    let shard_ok = match rundir::has_result(dir).then(|| Manifest::read(dir)) {
-        Some(Ok(m)) => (m.shard.first, m.shard.end) == identity.range,
-        _ => identity.range == (0, identity.grid),
-    };
-    if get("config_hash") == Some(identity.config_hash.as_str())
-        && get("version") == Some(yawdyn::output::record::VERSION)
-        && shard_ok
-    {
-        return Ok(Some(format!(
-            "nothing to resume: {} holds the complete result of this run",
-            dir.display()
-        )));
-    }
-    Err(input(anyhow!(
-        "cannot resume {}: it holds the complete result of another run (another config, \
-         version or shard) and no interrupted run; run without --resume to replace it",
-        dir.display()
-    )))
 }
 
 /// Writes the final set of a sweep (or a shard, with its manifest) into `dir` (the staging
