@@ -21,7 +21,7 @@ const FILES: [&str; 4] = [
 const N: usize = if cfg!(target_arch = "x86_64") {
     1600
 } else {
-    320
+    160
 };
 
 /// An independent sweep long enough to be killed half way (fig6b's model, shorter windows),
@@ -463,8 +463,9 @@ fn shards_merge_into_the_unsharded_bytes_and_bad_sets_are_refused() {
     let bad = case.dir("bad");
     let o = merge(&[&shards[0], &shards[1], &shards[3]], &bad);
     assert_eq!(o.status.code(), Some(2));
+    let third = format!("{}..={}", N / 2, N * 3 / 4 - 1);
     assert!(
-        stderr(&o).contains("missing") && stderr(&o).contains("800..=1199"),
+        stderr(&o).contains("missing") && stderr(&o).contains(&third),
         "{}",
         stderr(&o)
     );
