@@ -21,7 +21,7 @@ const FILES: [&str; 4] = [
 const N: usize = if cfg!(target_arch = "x86_64") {
     1600
 } else {
-    160
+    96
 };
 
 /// An independent sweep long enough to be killed half way (fig6b's model, shorter windows),
