@@ -340,7 +340,7 @@ fn resume_refuses_another_config_and_a_complete_result_is_left_alone() {
         .sweep(
             &reference,
             2,
-            &["--quiet", "--set", &format!("sweep.points={}", N - 100)],
+            &["--quiet", "--set", &format!("sweep.points={}", N - N / 16)],
         )
         .spawn()
         .unwrap();
