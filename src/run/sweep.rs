@@ -6,8 +6,8 @@ use crate::integrate::{Dop853, Dopri5, IntegrationError, Method, Rk4};
 use crate::lyapunov::LyapunovOptions;
 use crate::models::{Duffing, Forced};
 use crate::sweep::{
-    BatchSolver, Dp5Kernel, Grid, ReferenceRk4, Rk4Kernel, StepperSolver, SweepOptions, SweepPoint,
-    SweepResult, WithLyapunov, run,
+    BatchSolver, Dp5Kernel, Grid, Part, ReferenceRk4, Rk4Kernel, StepperSolver, SweepOptions,
+    SweepPoint, SweepResult, WithLyapunov, run_part,
 };
 
 /// A sweep's result and how it was computed.
@@ -48,6 +48,56 @@ pub fn run_config_info<CB>(
 where
     CB: Fn(&SweepPoint) + Sync,
 {
+    run_config_part(spec, sweep, Part::all(sweep.grid.len()), on_point)
+}
+
+/// Which batch solver a sweep runs on.
+#[derive(Debug, Clone, Copy)]
+enum Choice {
+    Rk4Simd(crate::simd::Kernel),
+    Rk4Reference,
+    Dp5Simd(crate::simd::Kernel),
+    Dp5Reference,
+    Dop853,
+}
+
+fn choice(spec: &RunSpec, sweep: &SweepSpec) -> Choice {
+    let ig = spec.integrator;
+    let simd = sweep.kernel.kernel_for(sweep.mode, ig.method);
+    // The RK4 kernel has no step limit: a sweep that would hit it takes the reference path,
+    // which reports MaxStepsExceeded per point.
+    let rk4_steps = (sweep.point.transient_periods as u64 + sweep.point.record_periods as u64)
+        .saturating_mul(ig.steps_per_period);
+    match (ig.method, simd) {
+        (Method::Rk4, Some(k)) if rk4_steps <= ig.drive.max_steps => Choice::Rk4Simd(k),
+        (Method::Rk4, _) => Choice::Rk4Reference,
+        (Method::Dopri5, Some(k)) => Choice::Dp5Simd(k),
+        (Method::Dopri5, None) => Choice::Dp5Reference,
+        (Method::Dop853, _) => Choice::Dop853,
+    }
+}
+
+/// The kernel a sweep of `spec` will run on, known before it runs (the name
+/// [`ConfigRun::kernel`] reports): a resumed run or a shard must use the same one.
+pub fn kernel_name(spec: &RunSpec, sweep: &SweepSpec) -> &'static str {
+    match choice(spec, sweep) {
+        Choice::Rk4Simd(k) | Choice::Dp5Simd(k) => k.name(),
+        Choice::Rk4Reference | Choice::Dp5Reference | Choice::Dop853 => "reference",
+    }
+}
+
+/// [`run_config_info`] over a part of the grid (a shard, and the points an interrupted run
+/// already has): see [`crate::sweep::run_part`]. `on_point` sees the new points only; the
+/// result holds the part's points, done and new.
+pub fn run_config_part<CB>(
+    spec: &RunSpec,
+    sweep: &SweepSpec,
+    part: Part,
+    on_point: &CB,
+) -> Result<ConfigRun, IntegrationError>
+where
+    CB: Fn(&SweepPoint) + Sync,
+{
     let family = sweep.family(spec);
     let make = |v: f64| family.model(v).map_err(|e| e.to_string());
     let mut opts = SweepOptions {
@@ -57,21 +107,17 @@ where
     };
     opts.point.drive = spec.integrator.drive;
     let ig = spec.integrator;
-    let simd = sweep.kernel.kernel_for(sweep.mode, ig.method);
-    // The RK4 kernel has no step limit: a sweep that would hit it takes the reference path,
-    // which reports MaxStepsExceeded per point.
-    let rk4_steps = (opts.point.transient_periods as u64 + opts.point.record_periods as u64)
-        .saturating_mul(ig.steps_per_period);
     let go = Go {
         grid: &sweep.grid,
+        part,
         make: &make,
         opts: &opts,
         on_point,
         ig,
         lyapunov: spec.lyapunov,
     };
-    Ok(match (ig.method, simd) {
-        (Method::Rk4, Some(k)) if rk4_steps <= opts.point.drive.max_steps => {
+    Ok(match choice(spec, sweep) {
+        Choice::Rk4Simd(k) => {
             let solver = Rk4Kernel::new(k, ig.steps_per_period)?;
             match spec.lyapunov {
                 // The tangent dynamics in the lanes (one QR per period).
@@ -79,12 +125,12 @@ where
                 _ => go.run(solver),
             }
         }
-        (Method::Rk4, _) => go.run(ReferenceRk4::new(ig.steps_per_period as usize)?),
-        (Method::Dopri5, Some(k)) => go.run(Dp5Kernel::new(k, ig.adaptive)?),
-        (Method::Dopri5, None) => go.run(StepperSolver::new("dopri5", move |m: &Duffing| {
+        Choice::Rk4Reference => go.run(ReferenceRk4::new(ig.steps_per_period as usize)?),
+        Choice::Dp5Simd(k) => go.run(Dp5Kernel::new(k, ig.adaptive)?),
+        Choice::Dp5Reference => go.run(StepperSolver::new("dopri5", move |m: &Duffing| {
             Dopri5::new(ig.adaptive_for_period(m.forcing_period()))
         })),
-        (Method::Dop853, _) => go.run(StepperSolver::new("dop853", move |m: &Duffing| {
+        Choice::Dop853 => go.run(StepperSolver::new("dop853", move |m: &Duffing| {
             Dop853::new(ig.adaptive_for_period(m.forcing_period()))
         })),
     })
@@ -93,6 +139,7 @@ where
 /// Everything of a sweep but its batch solver.
 struct Go<'a, MK, CB> {
     grid: &'a Grid,
+    part: Part,
     make: &'a MK,
     opts: &'a SweepOptions,
     on_point: &'a CB,
@@ -110,7 +157,7 @@ where
     fn run<B: BatchSolver<Duffing>>(&self, solver: B) -> ConfigRun {
         let kernel = solver.kernel();
         let result = match self.lyapunov {
-            None => run(self.grid, self.make, &solver, self.opts, self.on_point),
+            None => self.with(solver),
             Some(l) => {
                 let ig = self.ig;
                 match ig.method {
@@ -143,7 +190,14 @@ where
     }
 
     fn with<B: BatchSolver<Duffing>>(&self, solver: B) -> SweepResult {
-        run(self.grid, self.make, &solver, self.opts, self.on_point)
+        run_part(
+            self.grid,
+            self.part.clone(),
+            self.make,
+            &solver,
+            self.opts,
+            self.on_point,
+        )
     }
 
     /// Runs the sweep on `solver` as it is (it computes what `[lyapunov]` asks for itself).

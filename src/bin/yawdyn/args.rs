@@ -24,7 +24,7 @@ const LONG_VERSION: &str = concat!(
 pub const EXIT_CODES: &str = "Exit codes:\n  0  success\n  1  the run failed (a diverging trajectory, a step-size underflow, a sweep in \
 which every point failed, an incomplete branch, an output that could not be written)\n  2  bad \
 input: usage or config error, or an output directory that is a file or not writable; \
-reported before any work";
+reported before any work\n  130, 143  a sweep stopped by SIGINT or SIGTERM (resume it with --resume)";
 
 /// Nonlinear yaw dynamics of ships: Abkowitz -> Nomoto -> Duffing-like yaw model, harmonic
 /// balance, time integration and bifurcation sweeps (Kambali & Nataraj 2022, corrected).
@@ -86,6 +86,9 @@ pub enum Command {
     /// verdict per row.
     #[command(after_help = EXIT_CODES)]
     Reproduce(crate::cmd_reproduce::ReproduceArgs),
+    /// Join the shards of a sweep (`sweep --shard K/N`) into the unsharded run's output.
+    #[command(after_help = EXIT_CODES)]
+    Merge(crate::cmd_merge::MergeArgs),
     /// Print a shell completion script (bash, zsh, fish, powershell, elvish) on stdout.
     Completions(crate::cmd_completions::CompletionsArgs),
     /// Print the man page yawdyn.1 on stdout, or write all pages into a directory (--out).
@@ -104,6 +107,7 @@ impl Command {
             Command::Hbm(_) => "hbm",
             Command::Sweep(_) => "sweep",
             Command::Reproduce(_) => "reproduce",
+            Command::Merge(_) => "merge",
             Command::Completions(_) => "completions",
             Command::Man(_) => "man",
         }
@@ -120,7 +124,7 @@ impl Command {
             Command::Hbm(a) => &a.config,
             Command::Sweep(a) => &a.config,
             Command::Reproduce(a) => &a.manifest,
-            Command::Completions(_) | Command::Man(_) => return None,
+            Command::Completions(_) | Command::Man(_) | Command::Merge(_) => return None,
         })
     }
 }

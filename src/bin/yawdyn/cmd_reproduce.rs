@@ -218,6 +218,8 @@ fn run_job(job: &Job, root: &Path) -> Result<(), Failure> {
             config,
             out,
             quiet: true,
+            resume: false,
+            shard: None,
         }),
         ItemCommand::Simulate => crate::cmd_simulate::run(&crate::args::SimulateArgs {
             config,
