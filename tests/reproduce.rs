@@ -44,7 +44,7 @@ fn row<'a>(report: &'a str, run: &str, second: &str) -> &'a str {
 /// The verdict cell of a row (checks: 6th cell; claims: 7th).
 fn verdict(row: &str, claim: bool) -> &str {
     let cells: Vec<&str> = row.split(" | ").collect();
-    cells[if claim { 6 } else { 5 }].trim()
+    cells[if claim { 7 } else { 5 }].trim()
 }
 
 const SECTIONS: [&str; 10] = [

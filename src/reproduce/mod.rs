@@ -586,6 +586,9 @@ pub struct ClaimRow {
     pub computed: Option<Periodicity>,
     /// The Poincaré points: one period's points, or a summary of a non-periodic set.
     pub points: String,
+    /// The largest Lyapunov exponent with its standard error, when the run computed it
+    /// (`simulate` by default, a sweep with `[lyapunov] enabled`).
+    pub lambda1: Option<(f64, f64)>,
     /// The verdict.
     pub verdict: Verdict,
     /// The erratum cited.
@@ -596,12 +599,13 @@ pub struct ClaimRow {
 
 impl ClaimRow {
     /// The column headers of [`ClaimRow::columns`].
-    pub const HEADERS: [&'static str; 7] = [
+    pub const HEADERS: [&'static str; 8] = [
         "run",
         "Ω (paper)",
         "Ω (run)",
         "paper",
         "computed",
+        "λ1 ± stderr",
         "Poincaré points (y, ẏ)",
         "verdict",
     ];
@@ -616,6 +620,10 @@ impl ClaimRow {
             match self.computed {
                 Some(Periodicity::Periodic(p)) => format!("period {p}"),
                 Some(Periodicity::NotPeriodic) => "not periodic up to 16".into(),
+                None => "-".into(),
+            },
+            match self.lambda1 {
+                Some((l, se)) => format!("{l:.4} ± {se:.1e}"),
                 None => "-".into(),
             },
             self.points.clone(),
@@ -979,6 +987,7 @@ fn claim_row(c: &Claim, dir: &Path) -> ClaimRow {
         printed: c.printed.clone(),
         computed: None,
         points: "-".into(),
+        lambda1: None,
         verdict: Verdict::NotReproduced,
         erratum: c.erratum,
         note: c.note.clone(),
@@ -1009,14 +1018,49 @@ fn claim_row(c: &Claim, dir: &Path) -> ClaimRow {
             format!("{} points, y in [{lo:.4}, {hi:.4}]", pts.len())
         }
     };
+    row.lambda1 = lambda1_near(dir, &c.item, omega_used);
+    // A claim of chaos (period 0) needs λ1 significantly above 0 when the run computed it;
+    // without λ1 the absence of a period up to 16 is the only evidence.
+    let chaotic = row.lambda1.is_none_or(|(l, se)| {
+        l > crate::lyapunov::ZERO_SIGMAS * se + crate::lyapunov::LAMBDA_FLOOR
+    });
     let ok = match p {
         Periodicity::Periodic(n) => n == c.period,
-        Periodicity::NotPeriodic => c.period == 0,
+        Periodicity::NotPeriodic => c.period == 0 && chaotic,
     };
     if ok {
         row.verdict = c.erratum.map_or(Verdict::Reproduced, Verdict::AfterErratum);
     }
     row
+}
+
+/// λ1 and its standard error of run `item` at `omega`: `[lyapunov]` of a `simulate` run's
+/// `run.toml`, or the `summary.csv` row of a sweep nearest `omega` (when its exponents are
+/// finite).
+fn lambda1_near(dir: &Path, item: &str, omega: f64) -> Option<(f64, f64)> {
+    let folder = dir.join(item);
+    if let Ok(text) = std::fs::read_to_string(folder.join("run.toml"))
+        && let Ok(t) = toml::from_str::<toml::Value>(&text)
+        && let Some(l) = t.get("lyapunov")
+    {
+        let v = |k: &str| l.get(k).and_then(toml::Value::as_float);
+        return Some((v("lambda1")?, v("lambda1_stderr")?));
+    }
+    let mut rd = csv::Reader::from_path(folder.join("summary.csv")).ok()?;
+    let h = rd.headers().ok()?.clone();
+    let col = |n: &str| h.iter().position(|c| c == n);
+    let (cp, cl, cs) = (col("param")?, col("lambda1")?, col("lambda1_stderr")?);
+    let mut best: Option<(f64, f64, f64)> = None;
+    for r in rd.records().flatten() {
+        let num = |i: usize| r.get(i).and_then(|x| x.parse::<f64>().ok());
+        let (Some(w), Some(l), Some(se)) = (num(cp), num(cl), num(cs)) else {
+            continue;
+        };
+        if l.is_finite() && best.is_none_or(|b| (w - omega).abs() < (b.0 - omega).abs()) {
+            best = Some((w, l, se));
+        }
+    }
+    best.map(|(_, l, se)| (l, se))
 }
 
 #[cfg(test)]
