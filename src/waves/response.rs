@@ -43,7 +43,7 @@ pub struct SeaSpectra {
     pub response_linear: Vec<f64>,
 }
 
-/// What a run under `[wave] spectrum` adds to its [`Simulation`].
+/// What a run under `[wave] spectrum` adds to its simulation (`run::simulate::Simulation`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct SeaResponse {
     /// The elevation η at each sample, m.
