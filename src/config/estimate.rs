@@ -41,6 +41,10 @@ const FIELD_BYTES: f64 = 25.0;
 const POINCARE_ROW_BYTES: f64 = 75.0;
 /// A `summary.csv` row of a sweep, with a short reason.
 const SUMMARY_ROW_BYTES: f64 = 128.0;
+/// A `map.csv` row: eight floats, the regime and status words and a short reason.
+const MAP_ROW_BYTES: f64 = 256.0;
+/// A map cell held until the end (its result row and figure colours).
+const MAP_CELL_BYTES: f64 = 128.0;
 
 /// A run's estimated size and work (see the module docs for how each is counted).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -180,6 +184,7 @@ fn breakdown(task: &Task) -> Breakdown {
         Task::Params(_) | Task::Turn { .. } => Breakdown::none(),
         Task::Simulate { run, omega } => simulate(run, *omega),
         Task::Sweep { run, sweep } => sweep_figures(run, sweep),
+        Task::Map { run, map } => map_figures(run, map),
         Task::Hbm { hbm, .. } => hbm_figures(hbm),
         Task::Trial { trial, .. } => trial_figures(trial),
         Task::Compare { compare, .. } => compare_figures(compare),
@@ -311,6 +316,72 @@ fn sweep_figures(run: &super::RunSpec, sweep: &super::SweepSpec) -> Breakdown {
             amount: rows * POINCARE_ROW_BYTES + points * SUMMARY_ROW_BYTES,
             key: size_key,
             how: format!("{how} in poincare.csv, and summary.csv"),
+        },
+    }
+}
+
+fn map_figures(run: &super::RunSpec, map: &super::MapSpec) -> Breakdown {
+    use crate::sweep::SweepParameter as P;
+    let ig = &run.integrator;
+    let cells = map.cells() as f64;
+    let periods = (map.point.transient_periods as f64) + (map.point.record_periods as f64);
+    let max_steps = map.point.drive.max_steps as f64;
+    let at = |omega: f64| (periods * steps_per_period(ig, omega)).min(max_steps);
+    // Steps per cell: at the fixed Ω, or averaged over the Ω axis.
+    let per_cell = match (map.omega, ig.method) {
+        (Some(w), _) => at(w),
+        (None, Method::Rk4) => at(1.0),
+        (None, _) => {
+            let axis = if map.x.parameter == P::Omega {
+                &map.x.values
+            } else {
+                &map.y.values
+            };
+            axis.iter().map(|&w| at(w)).sum::<f64>() / axis.len() as f64
+        }
+    };
+    let cells_key: &'static [&'static str] = if map.x.len() >= map.y.len() {
+        &["map", "x", "points"]
+    } else {
+        &["map", "y", "points"]
+    };
+    let how = format!("{} cells ({} x {})", Num(cells), map.x.len(), map.y.len());
+    Breakdown {
+        work: Figure {
+            amount: per_cell * cells * evals_per_step(ig.method),
+            key: blame(&[
+                (cells_key, cells / 10_000.0),
+                (
+                    &["map", "transient_periods"],
+                    map.point.transient_periods as f64 / 500.0,
+                ),
+                (
+                    &["map", "record_periods"],
+                    map.point.record_periods as f64 / 200.0,
+                ),
+                (
+                    &["integrator", "steps_per_period"],
+                    ig.steps_per_period as f64 / 200.0,
+                ),
+            ]),
+            how: format!(
+                "{} steps ({how} x {periods} forcing periods) x {} evaluations per step",
+                Num((per_cell * cells).round()),
+                evals_per_step(ig.method)
+            ),
+        },
+        memory: Figure {
+            // The cells' rows, and one block of cells with their Poincare points in flight.
+            amount: cells * (MAP_CELL_BYTES + MAP_ROW_BYTES)
+                + super::map::MAP_BLOCK_CELLS as f64
+                    * (256.0 + 16.0 * map.point.record_periods as f64),
+            key: cells_key.to_vec(),
+            how: format!("{how}, about {} bytes each", MAP_CELL_BYTES + MAP_ROW_BYTES),
+        },
+        output: Figure {
+            amount: cells * MAP_ROW_BYTES,
+            key: cells_key.to_vec(),
+            how: format!("{how} in map.csv"),
         },
     }
 }

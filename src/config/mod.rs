@@ -12,6 +12,7 @@ pub mod abkowitz;
 mod estimate;
 pub mod hbm;
 mod lyapunov;
+pub mod map;
 pub mod raw;
 pub mod sea_state;
 mod source;
@@ -25,6 +26,7 @@ pub use estimate::{
     Estimate, FLOPS_PER_RHS_EVAL, MAX_MEMORY_BYTES, MAX_OUTPUT_BYTES, MAX_RHS_EVALS,
 };
 pub use hbm::HbmSpec;
+pub use map::MapSpec;
 pub use source::{ConfigError, MAX_CONFIG_BYTES, Override, Source};
 pub use spec::{IntegratorSpec, ModelSpec, RunSpec, ShipModel, TimeSpec, WaveSource};
 pub use sweep::SweepSpec;
@@ -44,6 +46,8 @@ pub enum Command {
     Simulate,
     /// `yawdyn sweep`: a run config with `[sweep]`.
     Sweep,
+    /// `yawdyn map`: a run config with `[map]`.
+    Map,
     /// `yawdyn hbm`: a run config (`[hbm]` optional).
     Hbm,
     /// `yawdyn turn`: a run config with `[ship]`, or a ship file.
@@ -61,6 +65,7 @@ impl Command {
             Command::Params => "params",
             Command::Simulate => "simulate",
             Command::Sweep => "sweep",
+            Command::Map => "map",
             Command::Hbm => "hbm",
             Command::Turn => "turn",
             Command::Trial => "trial",
@@ -130,6 +135,13 @@ pub enum Task {
         run: RunSpec,
         /// `[sweep]`.
         sweep: SweepSpec,
+    },
+    /// `yawdyn map`.
+    Map {
+        /// The model, integrator, initial state.
+        run: RunSpec,
+        /// `[map]`.
+        map: MapSpec,
     },
     /// `yawdyn hbm`.
     Hbm {
@@ -283,6 +295,14 @@ fn validate(src: Source, command: Command, options: LoadOptions) -> Result<Spec,
             run.lyapunov =
                 lyapunov::lyapunov_spec(&src, &raw, false, record, &["sweep", "record_periods"])?;
             Task::Sweep { run, sweep }
+        }
+        C::Map => {
+            let mut run = spec::run_spec(&src, &raw)?;
+            let map = map::map_spec(&src, &raw, &run, options.force)?;
+            let record = map.point.record_periods as u64;
+            run.lyapunov =
+                lyapunov::lyapunov_spec(&src, &raw, true, record, &["map", "record_periods"])?;
+            Task::Map { run, map }
         }
         C::Hbm => {
             let run = spec::run_spec(&src, &raw)?;

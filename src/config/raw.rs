@@ -40,6 +40,8 @@ pub struct RawConfig {
     pub hbm: Option<RawHbm>,
     /// The parameter sweep of `yawdyn sweep`.
     pub sweep: Option<RawSweep>,
+    /// The two-parameter map of `yawdyn map` ([`RawMap`]).
+    pub map: Option<RawMap>,
     /// Output options.
     pub output: Option<RawOutput>,
     /// Options of `yawdyn turn` ([`RawTurn`]).
@@ -346,6 +348,43 @@ pub struct RawSweep {
     pub tolerance: Option<f64>,
     /// "auto" (default), "scalar", "avx512", "avx2", "sse2" or "portable".
     pub kernel: Option<String>,
+}
+
+/// `[map]` as written.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawMap {
+    /// The horizontal axis.
+    pub x: Option<RawAxis>,
+    /// The vertical axis.
+    pub y: Option<RawAxis>,
+    /// Forcing periods discarded at each cell. Default 500.
+    pub transient_periods: Option<i64>,
+    /// Forcing periods recorded at each cell. Default 200.
+    pub record_periods: Option<i64>,
+    /// Largest period detected. Default 16.
+    pub p_max: Option<i64>,
+    /// Relative tolerance of the period detection. Default 1e-6.
+    pub tolerance: Option<f64>,
+    /// "auto" (default), "reference", "avx512", "avx2", "sse2" or "portable".
+    pub kernel: Option<String>,
+}
+
+/// One axis of `[map]`: `{ parameter = "omega", range = [a, b], points = n }` or
+/// `{ parameter = "F", values = [...] }`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawAxis {
+    /// The parameter's name (as in `[sweep] parameter`).
+    pub parameter: Option<String>,
+    /// `[start, end]` (with `points`).
+    pub range: Option<Vec<f64>>,
+    /// Number of values in `range` (>= 2).
+    pub points: Option<i64>,
+    /// Explicit, strictly increasing values (instead of `range` and `points`).
+    pub values: Option<Vec<f64>>,
+    /// "linear" (default) or "log" (geometric spacing of `range`).
+    pub spacing: Option<String>,
 }
 
 /// `[hbm]` as written.

@@ -71,114 +71,23 @@ pub(super) fn sweep_spec(
         )
     })?;
     let k = |n: &'static str| ["sweep", n];
-
     let name = raw.parameter.as_deref().unwrap_or("omega");
-    let parameter: SweepParameter = name
-        .parse()
-        .map_err(|e: crate::sweep::UnknownParameter| src.error(&k("parameter"), e.to_string()))?;
-    let ship = spec.model.ship().is_some();
-    use SweepParameter as P;
-    match (ship, parameter) {
-        (false, P::Kp | P::Kd | P::WaveAmplitude | P::WaveHeight) => {
-            return Err(src.error(
-                &k("parameter"),
-                format!(
-                    "`{name}` is a parameter of ship-derived runs ([ship]); with [duffing] \
-                         sweep one of omega, F, gamma, alpha1, alpha2, delta"
-                ),
-            ));
-        }
-        (true, P::Gamma | P::Alpha1 | P::Alpha2 | P::Delta) => {
-            return Err(src.error(
-                &k("parameter"),
-                format!(
-                    "`{name}` is computed by the ship's parameter chain in a ship-derived \
-                         run; sweep omega, F, kp, kd, wave_amplitude or wave_height, or give \
-                         Eq 17's parameters in [duffing]"
-                ),
-            ));
-        }
-        _ => {}
-    }
-
-    let grid = match (&raw.range, raw.points, &raw.values) {
-        (Some(_), _, Some(_)) | (None, Some(_), Some(_)) => {
-            return Err(src.error(
-                &k("values"),
-                "give either `range` with `points` or `values`, not both",
-            ));
-        }
-        (None, None, None) => {
-            return Err(src.error(
-                &["sweep"],
-                "missing the parameter values: `range = [start, end]` with `points = N`, \
-                     or `values = [...]`",
-            ));
-        }
-        (None, Some(_), None) => {
-            return Err(src.error(&k("points"), "`points` needs `range = [start, end]`"));
-        }
-        (Some(_), None, None) => {
-            return Err(src.error(
-                &k("range"),
-                "`range` needs `points` (the number of values, >= 1)",
-            ));
-        }
-        (Some(r), Some(n), None) => {
-            if r.len() != 2 {
-                return Err(src.error(
-                    &k("range"),
-                    format!("`range` must be [start, end] (got {} values)", r.len()),
-                ));
-            }
-            if n < 1 {
-                return Err(src.error(
-                    &k("points"),
-                    format!("{n} is out of range: the sweep needs at least 1 point"),
-                ));
-            }
-            if n > 100_000_000 {
-                return Err(src.error(
-                    &k("points"),
-                    format!("{n} is out of range: at most 100000000 points"),
-                ));
-            }
-            Grid::range(r[0], r[1], n as usize)
-                .map_err(|e| src.error(&k("range"), e.to_string()))?
-        }
-        (None, None, Some(v)) => {
-            Grid::list(v.clone()).map_err(|e| src.error(&k("values"), e.to_string()))?
-        }
-    };
+    let parameter = parameter_of(src, &k("parameter"), name, spec.model.ship().is_some())?;
+    let grid = grid_of(
+        src,
+        &["sweep"],
+        raw.range.as_deref(),
+        raw.points,
+        raw.values.as_deref(),
+        1,
+    )?;
     let grid_key = if raw.values.is_some() {
         k("values")
     } else {
         k("range")
     };
-    let (lo, _) = grid.bounds();
-    let need_positive = matches!(parameter, P::Omega);
-    let need_non_negative = matches!(
-        parameter,
-        P::Forcing | P::Gamma | P::WaveAmplitude | P::WaveHeight
-    );
-    if need_positive && !(lo > 0.0) {
-        return Err(src.error(
-            &grid_key,
-            format!(
-                "{name} must be > 0 at every point (the smallest value is {})",
-                Num(lo)
-            ),
-        ));
-    }
-    if need_non_negative && !(lo >= 0.0) {
-        return Err(src.error(
-            &grid_key,
-            format!(
-                "{name} must be >= 0 at every point (the smallest value is {})",
-                Num(lo)
-            ),
-        ));
-    }
+    check_values(src, &grid_key, parameter, &grid)?;
+    use SweepParameter as P;
 
     let omega = match (parameter, spec.omega) {
         (P::Omega, Some(_)) => {
@@ -196,6 +105,194 @@ pub(super) fn sweep_spec(
     if parameter == P::Omega {
         super::spec::check_h_min(src, &spec.integrator, grid.bounds().1)?;
     }
+    let point = point_options(
+        src,
+        "sweep",
+        config,
+        spec,
+        PeriodKeys {
+            transient_periods: raw.transient_periods,
+            record_periods: raw.record_periods,
+            p_max: raw.p_max,
+            tolerance: raw.tolerance,
+        },
+    )?;
+    let mode = raw.mode.unwrap_or(Mode::Independent);
+    let kernel = kernel_of(src, &k("kernel"), raw.kernel.as_deref(), mode, spec)?;
+    Ok(SweepSpec {
+        parameter,
+        grid,
+        mode,
+        point,
+        omega,
+        kernel,
+    })
+}
+
+/// The `[*] periods` keys of a sweep-like table (`[sweep]`, `[map]`) as written.
+pub(super) struct PeriodKeys {
+    pub transient_periods: Option<i64>,
+    pub record_periods: Option<i64>,
+    pub p_max: Option<i64>,
+    pub tolerance: Option<f64>,
+}
+
+/// The swept parameter `name` (under `key`), checked against the model (`ship`: a
+/// ship-derived run).
+pub(super) fn parameter_of(
+    src: &Source,
+    key: &[&str],
+    name: &str,
+    ship: bool,
+) -> Result<SweepParameter, ConfigError> {
+    let parameter: SweepParameter = name
+        .parse()
+        .map_err(|e: crate::sweep::UnknownParameter| src.error(key, e.to_string()))?;
+    use SweepParameter as P;
+    match (ship, parameter) {
+        (false, P::Kp | P::Kd | P::WaveAmplitude | P::WaveHeight) => Err(src.error(
+            key,
+            format!(
+                "`{name}` is a parameter of ship-derived runs ([ship]); with [duffing] \
+                     sweep one of omega, F, gamma, alpha1, alpha2, delta"
+            ),
+        )),
+        (true, P::Gamma | P::Alpha1 | P::Alpha2 | P::Delta) => Err(src.error(
+            key,
+            format!(
+                "`{name}` is computed by the ship's parameter chain in a ship-derived \
+                     run; sweep omega, F, kp, kd, wave_amplitude or wave_height, or give \
+                     Eq 17's parameters in [duffing]"
+            ),
+        )),
+        _ => Ok(parameter),
+    }
+}
+
+/// The grid of `range` with `points` (at least `min_points`), or of `values`, under the table
+/// `table` (`["sweep"]`, `["map", "x"]`).
+pub(super) fn grid_of(
+    src: &Source,
+    table: &[&str],
+    range: Option<&[f64]>,
+    points: Option<i64>,
+    values: Option<&[f64]>,
+    min_points: i64,
+) -> Result<Grid, ConfigError> {
+    let k = |n: &'static str| {
+        let mut v = table.to_vec();
+        v.push(n);
+        v
+    };
+    match (range, points, values) {
+        (Some(_), _, Some(_)) | (None, Some(_), Some(_)) => Err(src.error(
+            &k("values"),
+            "give either `range` with `points` or `values`, not both",
+        )),
+        (None, None, None) => Err(src.error(
+            table,
+            "missing the parameter values: `range = [start, end]` with `points = N`, \
+                     or `values = [...]`",
+        )),
+        (None, Some(_), None) => {
+            Err(src.error(&k("points"), "`points` needs `range = [start, end]`"))
+        }
+        (Some(_), None, None) => Err(src.error(
+            &k("range"),
+            format!("`range` needs `points` (the number of values, >= {min_points})"),
+        )),
+        (Some(r), Some(n), None) => {
+            if r.len() != 2 {
+                return Err(src.error(
+                    &k("range"),
+                    format!("`range` must be [start, end] (got {} values)", r.len()),
+                ));
+            }
+            if n < min_points {
+                let what = if min_points == 1 {
+                    "the sweep"
+                } else {
+                    "an axis"
+                };
+                return Err(src.error(
+                    &k("points"),
+                    format!(
+                        "{n} is out of range: {what} needs at least {min_points} point{}",
+                        if min_points == 1 { "" } else { "s" }
+                    ),
+                ));
+            }
+            if n > 100_000_000 {
+                return Err(src.error(
+                    &k("points"),
+                    format!("{n} is out of range: at most 100000000 points"),
+                ));
+            }
+            Grid::range(r[0], r[1], n as usize).map_err(|e| src.error(&k("range"), e.to_string()))
+        }
+        (None, None, Some(v)) => {
+            if (v.len() as i64) < min_points && !v.is_empty() {
+                return Err(src.error(
+                    &k("values"),
+                    format!(
+                        "{} values given: an axis needs at least {min_points}",
+                        v.len()
+                    ),
+                ));
+            }
+            Grid::list(v.to_vec()).map_err(|e| src.error(&k("values"), e.to_string()))
+        }
+    }
+}
+
+/// The values of `grid` (given under `key`) must suit `parameter`: Ω > 0; F, γ and the wave
+/// amplitude and height >= 0.
+pub(super) fn check_values(
+    src: &Source,
+    key: &[&str],
+    parameter: SweepParameter,
+    grid: &Grid,
+) -> Result<(), ConfigError> {
+    use SweepParameter as P;
+    let name = parameter.name();
+    let (lo, _) = grid.bounds();
+    let need_positive = matches!(parameter, P::Omega);
+    let need_non_negative = matches!(
+        parameter,
+        P::Forcing | P::Gamma | P::WaveAmplitude | P::WaveHeight
+    );
+    if need_positive && !(lo > 0.0) {
+        return Err(src.error(
+            key,
+            format!(
+                "{name} must be > 0 at every point (the smallest value is {})",
+                Num(lo)
+            ),
+        ));
+    }
+    if need_non_negative && !(lo >= 0.0) {
+        return Err(src.error(
+            key,
+            format!(
+                "{name} must be >= 0 at every point (the smallest value is {})",
+                Num(lo)
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// The point options of a sweep-like table `table` (`transient_periods` and `record_periods`
+/// there or in `[time]`, `p_max`, `tolerance`), with `[integrator]`'s divergence bound and
+/// step limit.
+pub(super) fn point_options(
+    src: &Source,
+    table: &'static str,
+    config: &RawConfig,
+    spec: &RunSpec,
+    keys: PeriodKeys,
+) -> Result<PointOptions, ConfigError> {
+    let k = |n: &'static str| [table, n];
     let time = config.time.clone().unwrap_or_default();
     let periods = |key: &'static str,
                    sweep_v: Option<i64>,
@@ -206,7 +303,7 @@ pub(super) fn sweep_spec(
         match (sweep_v, time_v) {
             (Some(_), Some(_)) => Err(src.error(
                 &k(key),
-                format!("`{key}` is given in both [sweep] and [time]; keep one"),
+                format!("`{key}` is given in both [{table}] and [time]; keep one"),
             )),
             (Some(v), None) => {
                 if v < min as i64 {
@@ -221,19 +318,19 @@ pub(super) fn sweep_spec(
     };
     let transient = periods(
         "transient_periods",
-        raw.transient_periods,
+        keys.transient_periods,
         time.transient_periods,
         500,
         1,
     )?;
     let record = periods(
         "record_periods",
-        raw.record_periods,
+        keys.record_periods,
         time.record_periods,
         200,
         2,
     )?;
-    let p_max = match raw.p_max {
+    let p_max = match keys.p_max {
         Some(p) if p < 1 => {
             return Err(src.error(&k("p_max"), format!("{p} is out of range: must be >= 1")));
         }
@@ -250,7 +347,7 @@ pub(super) fn sweep_spec(
             ),
         ));
     }
-    let tolerance = match raw.tolerance {
+    let tolerance = match keys.tolerance {
         Some(t) => {
             if !(0.0..1.0).contains(&t) {
                 return Err(src.error(
@@ -273,43 +370,49 @@ pub(super) fn sweep_spec(
     };
     point
         .validate()
-        .map_err(|e| src.error(&["sweep"], e.to_string()))?;
+        .map_err(|e| src.error(&[table], e.to_string()))?;
     if spec.integrator.method == Method::Rk4 && spec.integrator.steps_per_period < 4 {
         return Err(src.error(&["integrator", "steps_per_period"], "must be at least 4"));
     }
-    let mode = raw.mode.unwrap_or(Mode::Independent);
-    let kernel = match raw.kernel.as_deref() {
+    Ok(point)
+}
+
+/// The `kernel` key (under `key`) of a sweep in `mode` with `spec`'s method.
+pub(super) fn kernel_of(
+    src: &Source,
+    key: &[&str],
+    name: Option<&str>,
+    mode: Mode,
+    spec: &RunSpec,
+) -> Result<crate::sweep::KernelChoice, ConfigError> {
+    Ok(match name {
         None => crate::sweep::KernelChoice::Auto,
         Some(name) => {
-            let kc: crate::sweep::KernelChoice = name
-                .parse()
-                .map_err(|e: String| src.error(&k("kernel"), e))?;
+            let kc: crate::sweep::KernelChoice =
+                name.parse().map_err(|e: String| src.error(key, e))?;
             kc.check(mode, spec.integrator.method)
-                .map_err(|e| src.error(&k("kernel"), e))?;
+                .map_err(|e| src.error(key, e))?;
             kc
         }
-    };
-    Ok(SweepSpec {
-        parameter,
-        grid,
-        mode,
-        point,
-        omega,
-        kernel,
+    })
+}
+
+/// The ship-derived model of `run` as a family's base, if it is one.
+pub(crate) fn ship_base(run: &RunSpec) -> Option<ShipBase> {
+    run.model.ship().map(|s| ShipBase {
+        ship: s.ship.clone(),
+        autopilot: s.autopilot,
+        curve: s.curve,
+        options: s.options,
+        chain: s.chain,
+        f: s.f,
     })
 }
 
 impl SweepSpec {
     /// The model family of this sweep: the model of `run` with the swept parameter varied.
     pub fn family(&self, run: &RunSpec) -> Family {
-        let ship = run.model.ship().map(|s| ShipBase {
-            ship: s.ship.clone(),
-            autopilot: s.autopilot,
-            curve: s.curve,
-            options: s.options,
-            chain: s.chain,
-            f: s.f,
-        });
+        let ship = ship_base(run);
         Family::new(self.parameter, run.model.duffing(), self.omega, ship)
     }
 

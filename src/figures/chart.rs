@@ -119,6 +119,17 @@ pub enum Style {
         /// Side in pixels (1 = single pixels).
         size: u32,
     },
+    /// Filled rectangles of `width × height` data units centred on the points, clipped to the
+    /// axes (the cells of a two-parameter map; linear axes only). In the legend a square shows
+    /// the colour.
+    Cells {
+        /// Colour.
+        color: Rgb,
+        /// Width in x units.
+        width: f64,
+        /// Height in y units.
+        height: f64,
+    },
     /// Open markers.
     Markers {
         /// Colour.
@@ -1645,6 +1656,21 @@ fn render<DB: DrawingBackend>(
                 if let Style::Dots { color, size } = *style {
                     dots(area, mode, points.iter().map(|&q| to_px(q)), color, size)
                         .map_err(|e| err(&e))?;
+                } else if let Style::Cells {
+                    color,
+                    width,
+                    height,
+                } = *style
+                {
+                    let fill = color.to_plotters().filled();
+                    for &q in points {
+                        let x0 = (px_x(q.0 - 0.5 * width).floor() as i32).max(l);
+                        let x1 = (px_x(q.0 + 0.5 * width).ceil() as i32).min(r);
+                        let y0 = (px_y(q.1 + 0.5 * height).floor() as i32).max(t);
+                        let y1 = (px_y(q.1 - 0.5 * height).ceil() as i32).min(b);
+                        area.draw(&Rectangle::new([(x0, y0), (x1, y1)], fill))
+                            .map_err(|e| err(&e))?;
+                    }
                 } else {
                     for &q in points {
                         marker(area, mode, to_px(q), style).map_err(|e| err(&e))?;
@@ -1930,6 +1956,12 @@ fn marker<E: std::error::Error + Send + Sync>(
         Style::Points { color, radius } => {
             area.draw(&Circle::new(c, radius.max(1), color.to_plotters().filled()))?;
         }
+        Style::Cells { color, .. } => {
+            area.draw(&Rectangle::new(
+                [(c.0 - 6, c.1 - 6), (c.0 + 6, c.1 + 6)],
+                color.to_plotters().filled(),
+            ))?;
+        }
         Style::Dots { color, size } => {
             // The legend sample: a square large enough to show the colour.
             let half = (size.max(5) as i32 * 2).min(9) / 2 + 1;
@@ -2061,9 +2093,10 @@ fn draw_legend<E: std::error::Error + Send + Sync>(
                     stroke(area, mode, &piece, color, width)?;
                 }
             }
-            Style::Points { .. } | Style::Markers { .. } | Style::Dots { .. } => {
-                marker(area, mode, ((x0 + x1) / 2, cy), style)?
-            }
+            Style::Points { .. }
+            | Style::Markers { .. }
+            | Style::Dots { .. }
+            | Style::Cells { .. } => marker(area, mode, ((x0 + x1) / 2, cy), style)?,
         }
         text.draw(
             area,

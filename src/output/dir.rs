@@ -16,6 +16,8 @@ pub enum Command {
     Simulate,
     /// `yawdyn sweep`.
     Sweep,
+    /// `yawdyn map`.
+    Map,
     /// `yawdyn hbm`.
     Hbm,
     /// `yawdyn turn`.
@@ -28,9 +30,10 @@ pub enum Command {
 
 impl Command {
     /// Every command, in a fixed order.
-    pub const ALL: [Command; 6] = [
+    pub const ALL: [Command; 7] = [
         Command::Simulate,
         Command::Sweep,
+        Command::Map,
         Command::Hbm,
         Command::Turn,
         Command::Trial,
@@ -42,6 +45,7 @@ impl Command {
         match self {
             Command::Simulate => "simulate",
             Command::Sweep => "sweep",
+            Command::Map => "map",
             Command::Hbm => "hbm",
             Command::Turn => "turn",
             Command::Trial => "trial",

@@ -23,6 +23,7 @@ pub mod abkowitz;
 pub mod branch;
 pub mod dir;
 pub mod lyapunov;
+pub mod map;
 pub mod record;
 pub mod simulate;
 mod sink;

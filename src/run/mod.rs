@@ -3,8 +3,10 @@
 //! plain values (models, grids, options) and know nothing of TOML.
 //!
 //! - [`simulate`]: one time integration of a run config;
+//! - [`map`]: the two-parameter map of a `[map]` table, block by block on the sweep's engine;
 //! - [`sweep`]: the ensemble of a `[sweep]` table, on the SIMD kernels or the reference path.
 
+pub mod map;
 pub mod simulate;
 pub mod sweep;
 

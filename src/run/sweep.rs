@@ -50,21 +50,48 @@ where
 {
     let family = sweep.family(spec);
     let make = |v: f64| family.model(v).map_err(|e| e.to_string());
+    run_with(
+        spec,
+        &sweep.grid,
+        sweep.point,
+        sweep.mode,
+        sweep.kernel,
+        &make,
+        on_point,
+    )
+}
+
+/// The ensemble of `grid` with the models of `make`, started in `mode` with `point`'s options
+/// and `spec`'s integrator, initial state and `[lyapunov]`, on the kernel `kernel` picks: the
+/// engine of [`run_config_info`] (and of `yawdyn map`, whose grid is its cells' indices).
+pub(crate) fn run_with<MK, CB>(
+    spec: &RunSpec,
+    grid: &Grid,
+    point: crate::sweep::PointOptions,
+    mode: crate::sweep::Mode,
+    kernel: crate::sweep::KernelChoice,
+    make: &MK,
+    on_point: &CB,
+) -> Result<ConfigRun, IntegrationError>
+where
+    MK: Fn(f64) -> Result<Duffing, String> + Sync,
+    CB: Fn(&SweepPoint) + Sync,
+{
     let mut opts = SweepOptions {
-        mode: sweep.mode,
+        mode,
         x0: crate::integrate::State::<2>::new(spec.initial[0], spec.initial[1]),
-        point: sweep.point,
+        point,
     };
     opts.point.drive = spec.integrator.drive;
     let ig = spec.integrator;
-    let simd = sweep.kernel.kernel_for(sweep.mode, ig.method);
+    let simd = kernel.kernel_for(mode, ig.method);
     // The RK4 kernel has no step limit: a sweep that would hit it takes the reference path,
     // which reports MaxStepsExceeded per point.
     let rk4_steps = (opts.point.transient_periods as u64 + opts.point.record_periods as u64)
         .saturating_mul(ig.steps_per_period);
     let go = Go {
-        grid: &sweep.grid,
-        make: &make,
+        grid,
+        make,
         opts: &opts,
         on_point,
         ig,

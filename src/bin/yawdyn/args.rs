@@ -81,6 +81,9 @@ pub enum Command {
     /// Sweep a parameter: bifurcation diagram, amplitude with forward/backward hysteresis.
     #[command(after_help = EXIT_CODES)]
     Sweep(crate::cmd_sweep::SweepArgs),
+    /// Two-parameter regime map: periodicity, largest Lyapunov exponent and amplitude per cell.
+    #[command(after_help = EXIT_CODES)]
+    Map(crate::cmd_map::MapArgs),
     /// Print a shell completion script (bash, zsh, fish, powershell, elvish) on stdout.
     Completions(crate::cmd_completions::CompletionsArgs),
     /// Print the man page yawdyn.1 on stdout, or write all pages into a directory (--out).
@@ -98,6 +101,7 @@ impl Command {
             Command::Compare(_) => "compare",
             Command::Hbm(_) => "hbm",
             Command::Sweep(_) => "sweep",
+            Command::Map(_) => "map",
             Command::Completions(_) => "completions",
             Command::Man(_) => "man",
         }
@@ -113,6 +117,7 @@ impl Command {
             Command::Compare(a) => &a.config,
             Command::Hbm(a) => &a.config,
             Command::Sweep(a) => &a.config,
+            Command::Map(a) => &a.config,
             Command::Completions(_) | Command::Man(_) => return None,
         })
     }

@@ -11,6 +11,7 @@ mod cmd_compare;
 mod cmd_completions;
 mod cmd_hbm;
 mod cmd_man;
+mod cmd_map;
 mod cmd_params;
 mod cmd_simulate;
 mod cmd_sweep;
@@ -155,6 +156,7 @@ fn run(cli: args::Cli) -> Result<(), Failure> {
         args::Command::Compare(a) => cmd_compare::run(&a),
         args::Command::Hbm(a) => cmd_hbm::run(&a),
         args::Command::Sweep(a) => cmd_sweep::run(&a),
+        args::Command::Map(a) => cmd_map::run(&a),
         args::Command::Completions(a) => return cmd_completions::run(&a),
         args::Command::Man(a) => return cmd_man::run(&a),
     }?;

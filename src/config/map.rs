@@ -1,0 +1,451 @@
+//! `[map]`: the two-parameter regime map of `yawdyn map`.
+//!
+//! ```toml
+//! [map]
+//! x = { parameter = "omega", range = [0.2, 2.0], points = 200 }
+//! y = { parameter = "F", values = [0.05, 0.2, 0.5] }   # or range + points
+//! # y = { parameter = "F", range = [0.05, 0.6], points = 100, spacing = "log" }
+//! transient_periods = 500    # as in [sweep] (also in [time])
+//! record_periods = 200
+//! p_max = 16
+//! tolerance = 1e-6
+//! kernel = "auto"
+//! ```
+//!
+//! Each axis names one of the sweep's parameters ([`SweepParameter`]: omega, F, gamma, alpha1,
+//! alpha2, delta; ship-derived runs: omega, F, kp, kd, wave_amplitude, wave_height) with
+//! `range = [start, end]` and `points >= 2` (values by index: `start + i (end − start)/(n − 1)`,
+//! or with `spacing = "log"` `start (end/start)^(i/(n − 1))`, both ends exact) or an explicit,
+//! strictly increasing list `values` (at least 2). The two axes name different parameters, and
+//! not two that set the same coefficient (F, wave_amplitude and wave_height all set Eq 17's F).
+//!
+//! Cells are numbered row by row: cell `i = iy · nx + ix` is at `(x[ix], y[iy])`, so each row
+//! of the map (one y value) is a 1-D sweep over x. Every cell starts from `[initial]`. A map
+//! has at most [`MAX_MAP_CELLS`] cells unless loaded with `--force`. `[lyapunov]` is on by
+//! default for maps (λ1 per cell and the regime of [`crate::lyapunov::Regime`]).
+
+use super::raw::{RawAxis, RawConfig};
+use super::sweep::{PeriodKeys, check_values, grid_of, kernel_of, parameter_of, point_options};
+use super::{ConfigError, RunSpec, Source};
+use crate::sweep::{Grid, Mode, PointOptions, SweepParameter};
+
+/// The most cells a map may have without `--force` (2048 × 2048).
+pub const MAX_MAP_CELLS: u64 = 1 << 22;
+
+/// Cells run per call of the ensemble driver: only one block's Poincaré points are held at
+/// once, so a map's memory is bounded apart from its result rows.
+pub const MAP_BLOCK_CELLS: usize = 4096;
+
+/// How a `range` is divided.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Spacing {
+    /// Equal steps.
+    Linear,
+    /// Equal ratios (both ends > 0).
+    Log,
+}
+
+impl Spacing {
+    /// The name in configs.
+    pub fn name(self) -> &'static str {
+        match self {
+            Spacing::Linear => "linear",
+            Spacing::Log => "log",
+        }
+    }
+}
+
+/// One validated axis.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Axis {
+    /// The parameter.
+    pub parameter: SweepParameter,
+    /// The grid as given (`range`/`points` or `values`).
+    pub grid: Grid,
+    /// How `range` is divided (always linear for `values`).
+    pub spacing: Spacing,
+    /// The values, by index.
+    pub values: Vec<f64>,
+}
+
+impl Axis {
+    /// The number of values.
+    pub fn len(&self) -> usize {
+        self.values.len()
+    }
+
+    /// Whether the axis has no values (never, once validated).
+    pub fn is_empty(&self) -> bool {
+        self.values.is_empty()
+    }
+}
+
+/// A validated `[map]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MapSpec {
+    /// The horizontal axis.
+    pub x: Axis,
+    /// The vertical axis.
+    pub y: Axis,
+    /// What each cell integrates and records.
+    pub point: PointOptions,
+    /// The forcing frequency when neither axis is Ω.
+    pub omega: Option<f64>,
+    /// How cells are integrated (`kernel`; default auto).
+    pub kernel: crate::sweep::KernelChoice,
+}
+
+impl MapSpec {
+    /// The number of cells, `nx · ny`.
+    pub fn cells(&self) -> usize {
+        self.x.len() * self.y.len()
+    }
+
+    /// The axis indices `(ix, iy)` of cell `i` (row by row: `i = iy · nx + ix`).
+    pub fn cell(&self, i: usize) -> (usize, usize) {
+        (i % self.x.len(), i / self.x.len())
+    }
+
+    /// The parameter values `(x, y)` of cell `i`.
+    pub fn cell_values(&self, i: usize) -> (f64, f64) {
+        let (ix, iy) = self.cell(i);
+        (self.x.values[ix], self.y.values[iy])
+    }
+}
+
+/// Validates `[map]` against the model and the rest of the config.
+pub(super) fn map_spec(
+    src: &Source,
+    config: &RawConfig,
+    spec: &RunSpec,
+    force: bool,
+) -> Result<MapSpec, ConfigError> {
+    let raw = config.map.clone().ok_or_else(|| {
+        src.error(
+            &[],
+            "`yawdyn map` needs a [map] table: x = { parameter, range, points } and y = { ... }",
+        )
+    })?;
+    let ship = spec.model.ship().is_some();
+    let axis = |name: &'static str, a: &Option<RawAxis>| -> Result<Axis, ConfigError> {
+        let a = a.clone().ok_or_else(|| {
+            src.error(
+                &["map"],
+                format!(
+                    "missing the axis `{name}`: {name} = {{ parameter = \"omega\", range = \
+                     [start, end], points = N }} (or values = [...])"
+                ),
+            )
+        })?;
+        let key = |k: &'static str| ["map", name, k];
+        let pname = a.parameter.as_deref().ok_or_else(|| {
+            src.error(
+                &["map", name],
+                format!(
+                    "the axis `{name}` needs `parameter` (one of {})",
+                    SweepParameter::names()
+                ),
+            )
+        })?;
+        let parameter = parameter_of(src, &key("parameter"), pname, ship)?;
+        let table = ["map", name];
+        let grid = grid_of(
+            src,
+            &table,
+            a.range.as_deref(),
+            a.points,
+            a.values.as_deref(),
+            2,
+        )?;
+        let values_key = if a.values.is_some() {
+            key("values")
+        } else {
+            key("range")
+        };
+        check_values(src, &values_key, parameter, &grid)?;
+        let spacing = match a.spacing.as_deref() {
+            None | Some("linear") => Spacing::Linear,
+            Some("log") => Spacing::Log,
+            Some(other) => {
+                return Err(src.error(
+                    &key("spacing"),
+                    format!("unknown spacing {other:?}; expected \"linear\" or \"log\""),
+                ));
+            }
+        };
+        let values = match (&grid, spacing) {
+            (Grid::List(_), Spacing::Log) => {
+                return Err(src.error(
+                    &key("spacing"),
+                    "`spacing` divides a `range`; with `values` give the values themselves",
+                ));
+            }
+            (Grid::Range { start, end, points }, Spacing::Log) => {
+                if !(*start > 0.0) {
+                    return Err(src.error(
+                        &key("range"),
+                        format!(
+                            "spacing = \"log\" needs a range of positive values (start = {})",
+                            super::Num(*start)
+                        ),
+                    ));
+                }
+                log_values(*start, *end, *points)
+            }
+            (g, Spacing::Linear) => g.values(),
+        };
+        Ok(Axis {
+            parameter,
+            grid,
+            spacing,
+            values,
+        })
+    };
+    let x = axis("x", &raw.x)?;
+    let y = axis("y", &raw.y)?;
+    use SweepParameter as P;
+    let sets_f = |p| matches!(p, P::Forcing | P::WaveAmplitude | P::WaveHeight);
+    if x.parameter == y.parameter || (sets_f(x.parameter) && sets_f(y.parameter)) {
+        return Err(src.error(
+            &["map", "y", "parameter"],
+            format!(
+                "the axes must vary two different coefficients: x is {} and y is {}{}",
+                x.parameter,
+                y.parameter,
+                if x.parameter == y.parameter {
+                    ""
+                } else {
+                    " (both set Eq 17's forcing amplitude F)"
+                }
+            ),
+        ));
+    }
+    let has_omega = x.parameter == P::Omega || y.parameter == P::Omega;
+    let omega = match (has_omega, spec.omega) {
+        (true, Some(_)) => {
+            return Err(src.error(
+                &["forcing", "omega"],
+                "Omega is an axis of the map: remove `omega` from [forcing] (the values come \
+                 from [map])",
+            ));
+        }
+        (true, None) => None,
+        (false, Some(w)) => Some(w),
+        (false, None) => Some(super::spec::require_omega(src, spec)?),
+    };
+    for a in [&x, &y] {
+        if a.parameter == P::Omega {
+            let hi = a.values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            super::spec::check_h_min(src, &spec.integrator, hi)?;
+        }
+    }
+    let point = point_options(
+        src,
+        "map",
+        config,
+        spec,
+        PeriodKeys {
+            transient_periods: raw.transient_periods,
+            record_periods: raw.record_periods,
+            p_max: raw.p_max,
+            tolerance: raw.tolerance,
+        },
+    )?;
+    let kernel = kernel_of(
+        src,
+        &["map", "kernel"],
+        raw.kernel.as_deref(),
+        Mode::Independent,
+        spec,
+    )?;
+    let cells = x.len() as u64 * y.len() as u64;
+    if cells > MAX_MAP_CELLS && !force {
+        let name = if x.len() >= y.len() { "x" } else { "y" };
+        let key = if raw_axis(&raw, name).is_some_and(|a| a.values.is_some()) {
+            "values"
+        } else {
+            "points"
+        };
+        return Err(src.error(
+            &["map", name, key],
+            format!(
+                "the map has {cells} cells ({} x {}); the limit is {MAX_MAP_CELLS} \
+                 (MAX_MAP_CELLS, 2048 x 2048): lower the points, or pass --force to run it \
+                 anyway",
+                x.len(),
+                y.len()
+            ),
+        ));
+    }
+    Ok(MapSpec {
+        x,
+        y,
+        point,
+        omega,
+        kernel,
+    })
+}
+
+fn raw_axis<'a>(raw: &'a super::raw::RawMap, name: &str) -> Option<&'a RawAxis> {
+    if name == "x" {
+        raw.x.as_ref()
+    } else {
+        raw.y.as_ref()
+    }
+}
+
+/// `n >= 2` values from `a` to `b` (both > 0) in equal ratios, by index, both ends exact.
+fn log_values(a: f64, b: f64, n: usize) -> Vec<f64> {
+    let (la, lb) = (a.ln(), b.ln());
+    let last = (n - 1) as f64;
+    (0..n)
+        .map(|i| match i {
+            0 => a,
+            i if i == n - 1 => b,
+            i => (la + (lb - la) * (i as f64 / last)).exp(),
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::{Command, LoadOptions, Task, load_str_with_options};
+    use std::path::Path;
+
+    const DUFFING: &str =
+        "[duffing]\ngamma = 0.05\nalpha1 = 0.1\nalpha2 = 0.5\ndelta = 0.01\nF = 0.5\n";
+
+    fn load_opts(extra: &str, force: bool) -> Result<(RunSpec, MapSpec), ConfigError> {
+        let text = format!("{DUFFING}{extra}");
+        match load_str_with_options(
+            Path::new("t.toml"),
+            &text,
+            Command::Map,
+            LoadOptions { force },
+        )?
+        .task
+        {
+            Task::Map { run, map } => Ok((run, map)),
+            other => panic!("not a map task: {other:?}"),
+        }
+    }
+
+    fn err(extra: &str) -> String {
+        load_opts(extra, false).unwrap_err().to_string()
+    }
+
+    #[test]
+    fn a_map_table_and_its_cells() {
+        let (run, m) = load_opts(
+            "[map]\nx = { parameter = \"omega\", range = [0.2, 2.0], points = 10 }\n\
+             y = { parameter = \"F\", values = [0.1, 0.2, 0.5] }\nrecord_periods = 40\n",
+            false,
+        )
+        .unwrap();
+        assert_eq!(m.cells(), 30);
+        assert_eq!(m.x.values, Grid::range(0.2, 2.0, 10).unwrap().values());
+        assert_eq!(m.cell(13), (3, 1));
+        assert_eq!(m.cell_values(29), (2.0, 0.5));
+        assert_eq!(m.omega, None);
+        assert_eq!(m.point.record_periods, 40);
+        // Lyapunov exponents are on by default for maps.
+        assert!(run.lyapunov.is_some());
+    }
+
+    #[test]
+    fn log_spacing_has_exact_ends_and_equal_ratios() {
+        let v = log_values(0.01, 1.0, 5);
+        assert_eq!((v[0], v[4]), (0.01, 1.0));
+        for w in v.windows(2) {
+            assert!((w[1] / w[0] - 10f64.sqrt()).abs() < 1e-12, "{v:?}");
+        }
+        let (_, m) = load_opts(
+            "[forcing]\nomega = 1.0\n[map]\nx = { parameter = \"gamma\", range = [0.01, 1.0], \
+             points = 5, spacing = \"log\" }\ny = { parameter = \"F\", values = [0.1, 0.2] }\n",
+            false,
+        )
+        .unwrap();
+        assert_eq!(m.x.values, v);
+        assert_eq!(m.omega, Some(1.0));
+    }
+
+    #[test]
+    fn bad_map_tables_name_the_key() {
+        let om = "x = { parameter = \"omega\", range = [0.2, 2.0], points = 10 }\n";
+        let cases = [
+            (
+                "[map]\nx = { parameter = \"omega\", range = [0.2, 2.0], points = 1 }\ny = { parameter = \"F\", values = [0.1, 0.2] }\n".to_string(),
+                "map.x.points",
+                "at least 2",
+            ),
+            (
+                format!("[map]\n{om}y = {{ parameter = \"F\", values = [0.1] }}\n"),
+                "map.y.values",
+                "at least 2",
+            ),
+            (
+                format!("[map]\n{om}y = {{ parameter = \"omega\", values = [0.1, 0.2] }}\n"),
+                "map.y.parameter",
+                "two different",
+            ),
+            (
+                format!("[map]\n{om}y = {{ parameter = \"kp\", values = [0.1, 0.2] }}\n"),
+                "map.y.parameter",
+                "ship-derived",
+            ),
+            (
+                format!("[map]\n{om}y = {{ parameter = \"F\", values = [-0.1, 0.2] }}\n"),
+                "map.y.values",
+                ">= 0",
+            ),
+            (
+                format!("[map]\n{om}y = {{ parameter = \"F\", values = [0.1, 0.2], spacing = \"log\" }}\n"),
+                "map.y.spacing",
+                "range",
+            ),
+            (
+                format!("[map]\n{om}y = {{ parameter = \"F\", range = [0.1, 0.2], points = 3, spacing = \"cubic\" }}\n"),
+                "map.y.spacing",
+                "linear",
+            ),
+            (
+                format!("[map]\n{om}"),
+                "map",
+                "missing the axis `y`",
+            ),
+            (
+                format!("[forcing]\nomega = 1.0\n[map]\n{om}y = {{ parameter = \"F\", values = [0.1, 0.2] }}\n"),
+                "forcing.omega",
+                "axis of the map",
+            ),
+            (
+                format!("[map]\n{om}y = {{ parameter = \"F\", values = [0.1, 0.2] }}\np_max = 0\n"),
+                "map.p_max",
+                ">= 1",
+            ),
+            (
+                format!("[map]\n{om}y = {{ parameter = \"F\", values = [0.1, 0.2], step = 1 }}\n"),
+                "",
+                "unknown field",
+            ),
+            (
+                "[map]\nx = { parameter = \"omega\", range = [0.2, 2.0], points = 3000 }\ny = { parameter = \"F\", range = [0.1, 0.2], points = 2000 }\n".to_string(),
+                "map.x.points",
+                "MAX_MAP_CELLS",
+            ),
+        ];
+        for (extra, key, what) in &cases {
+            let e = err(extra);
+            assert!(e.contains(what), "{extra:?}: {e}");
+            if !key.is_empty() {
+                assert!(e.contains(&format!("key `{key}`")), "{extra:?}: {e}");
+            }
+            assert!(e.starts_with("t.toml:"), "{e}");
+        }
+        assert!(err("").contains("needs a [map] table"));
+        // --force lifts the cell limit.
+        let big = &cases.last().unwrap().0;
+        assert_eq!(load_opts(big, true).unwrap().1.cells(), 6_000_000);
+    }
+}

@@ -1,0 +1,296 @@
+//! The figures of `yawdyn map`: one filled rectangle per cell ([`Style::Cells`]) on the two
+//! parameter axes, coloured by
+//! - [`periodicity`]: the period 1..p_max (one colour each), quasi-periodic, chaotic,
+//!   undecided, diverged or failed, with a legend of the classes present;
+//! - [`lambda1`]: λ1 on a diverging blue–white–red scale centred on 0 (symmetric about 0 up to
+//!   the largest |λ1|), in [`SCALE_BINS`] bins with their ranges in the legend;
+//! - [`amplitude`]: the amplitude on a sequential scale from 0 to the largest amplitude.
+//!
+//! Each cell spans half-way to its neighbours (so uneven `values` fill the plane too); a
+//! log-spaced axis is drawn in log10 of the parameter. The legend sits right of the map, in
+//! room added to the x axis for it.
+
+use super::chart::{Figure, LegendPosition, PlotError, Rgb, Series, Style, draw};
+use crate::lyapunov::Regime;
+use crate::output::map::MapCell;
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// Stem of the periodicity map.
+pub const PERIODICITY_FILE: &str = "periodicity";
+/// Stem of the λ1 map.
+pub const LAMBDA1_FILE: &str = "lambda1";
+/// Stem of the amplitude map.
+pub const AMPLITUDE_FILE: &str = "amplitude";
+/// Bins of the continuous colour scales (λ1, amplitude).
+pub const SCALE_BINS: usize = 10;
+
+/// What the map figures draw.
+#[derive(Debug, Clone)]
+pub struct MapFigure<'a> {
+    /// Title.
+    pub title: String,
+    /// The x parameter's label.
+    pub x_label: String,
+    /// The y parameter's label.
+    pub y_label: String,
+    /// The x values, by index.
+    pub x: &'a [f64],
+    /// The y values, by index.
+    pub y: &'a [f64],
+    /// Draw x in log10.
+    pub x_log: bool,
+    /// Draw y in log10.
+    pub y_log: bool,
+    /// The largest period detected.
+    pub p_max: usize,
+    /// The cells, row by row (`i = iy · nx + ix`).
+    pub cells: &'a [MapCell],
+}
+
+/// Colours of periods 1, 2, ... (qualitative; period 1 a calm blue).
+const PERIOD_COLOURS: [Rgb; 12] = [
+    Rgb(31, 119, 180),
+    Rgb(255, 127, 14),
+    Rgb(44, 160, 44),
+    Rgb(148, 103, 189),
+    Rgb(140, 86, 75),
+    Rgb(227, 119, 194),
+    Rgb(188, 189, 34),
+    Rgb(23, 190, 207),
+    Rgb(174, 199, 232),
+    Rgb(255, 187, 120),
+    Rgb(152, 223, 138),
+    Rgb(197, 176, 213),
+];
+const QUASI: Rgb = Rgb(0, 90, 50);
+const CHAOTIC: Rgb = Rgb(20, 20, 20);
+const UNDECIDED: Rgb = Rgb(190, 190, 190);
+const DIVERGED: Rgb = Rgb(214, 39, 40);
+const FAILED: Rgb = Rgb(255, 200, 210);
+
+/// The colour of period `p` (periods above the palette repeat it, darkened).
+fn period_colour(p: usize) -> Rgb {
+    let c = PERIOD_COLOURS[(p - 1) % PERIOD_COLOURS.len()];
+    if p <= PERIOD_COLOURS.len() {
+        c
+    } else {
+        Rgb(c.0 / 2, c.1 / 2, c.2 / 2)
+    }
+}
+
+/// One axis in plot coordinates: each cell's centre and width.
+struct Cells {
+    centre: Vec<f64>,
+    width: Vec<f64>,
+    range: (f64, f64),
+}
+
+fn cells_of(values: &[f64], log: bool) -> Cells {
+    let c: Vec<f64> = values
+        .iter()
+        .map(|&v| if log { v.log10() } else { v })
+        .collect();
+    let n = c.len();
+    let mut edges = Vec::with_capacity(n + 1);
+    if n == 1 {
+        edges.extend([c[0] - 0.5, c[0] + 0.5]);
+    } else {
+        edges.push(c[0] - 0.5 * (c[1] - c[0]));
+        edges.extend(c.windows(2).map(|w| 0.5 * (w[0] + w[1])));
+        edges.push(c[n - 1] + 0.5 * (c[n - 1] - c[n - 2]));
+    }
+    Cells {
+        centre: edges.windows(2).map(|e| 0.5 * (e[0] + e[1])).collect(),
+        width: edges.windows(2).map(|e| e[1] - e[0]).collect(),
+        range: (edges[0], edges[n]),
+    }
+}
+
+/// Draws `m` with each cell in the class `class(cell)`: `(key, colour, legend label)`, the key
+/// ordering the legend.
+fn draw_classes(
+    path: &Path,
+    m: &MapFigure<'_>,
+    what: &str,
+    class: impl Fn(&MapCell) -> (usize, Rgb, String),
+) -> Result<(), PlotError> {
+    let (xs, ys) = (cells_of(m.x, m.x_log), cells_of(m.y, m.y_log));
+    let nx = m.x.len();
+    // Series by (class, cell width, cell height): one Style each.
+    type Key = (usize, u64, u64);
+    let mut groups: BTreeMap<Key, (Rgb, String, Vec<f64>, Vec<f64>)> = BTreeMap::new();
+    for (i, c) in m.cells.iter().enumerate() {
+        let (ix, iy) = (i % nx, i / nx);
+        if iy >= ys.centre.len() {
+            break;
+        }
+        let (k, colour, label) = class(c);
+        let key = (k, xs.width[ix].to_bits(), ys.width[iy].to_bits());
+        let g = groups
+            .entry(key)
+            .or_insert_with(|| (colour, label, Vec::new(), Vec::new()));
+        g.2.push(xs.centre[ix]);
+        g.3.push(ys.centre[iy]);
+    }
+    let mut labelled = std::collections::BTreeSet::new();
+    let series: Vec<Series<'_>> = groups
+        .into_iter()
+        .map(|((k, w, h), (color, label, x, y))| {
+            let s = Series::new(
+                x,
+                y,
+                Style::Cells {
+                    color,
+                    width: f64::from_bits(w),
+                    height: f64::from_bits(h),
+                },
+            );
+            if labelled.insert(k) {
+                s.with_label(label)
+            } else {
+                s
+            }
+        })
+        .collect();
+    let log = |l: &str, on: bool| {
+        if on {
+            format!("log10 {l}")
+        } else {
+            l.to_string()
+        }
+    };
+    let (x0, x1) = xs.range;
+    let figure = Figure {
+        title: if m.title.is_empty() {
+            what.to_string()
+        } else {
+            format!("{}: {what}", m.title)
+        },
+        x_label: log(&m.x_label, m.x_log),
+        y_label: log(&m.y_label, m.y_log),
+        // Room on the right for the legend.
+        x_range: Some((x0, x1 + 0.3 * (x1 - x0))),
+        y_range: Some(ys.range),
+        legend: LegendPosition::UpperRight,
+        ..Figure::default()
+    };
+    draw(path, &figure, &series)
+}
+
+/// The periodicity map (see the module docs).
+pub fn periodicity(path: &Path, m: &MapFigure<'_>) -> Result<(), PlotError> {
+    let extra = m.p_max + 1;
+    draw_classes(path, m, "periodicity", |c| match (c.regime, c.period) {
+        (Regime::Periodic, Some(p)) if p >= 1 => (p, period_colour(p), format!("period {p}")),
+        (Regime::QuasiPeriodic, _) => (extra, QUASI, "quasi-periodic".into()),
+        (Regime::Chaotic, _) => (extra + 1, CHAOTIC, "chaotic".into()),
+        (Regime::Diverged, _) => (extra + 3, DIVERGED, "diverged".into()),
+        (Regime::Failed, _) => (extra + 4, FAILED, "failed".into()),
+        _ => (extra + 2, UNDECIDED, "undecided".into()),
+    })
+}
+
+/// A number for a legend: three significant digits.
+fn short(v: f64) -> String {
+    format!("{v:.3}")
+}
+
+/// The bin of `v` in `SCALE_BINS` equal bins of `[lo, hi]`.
+fn bin(v: f64, lo: f64, hi: f64) -> usize {
+    let t = if hi > lo { (v - lo) / (hi - lo) } else { 0.5 };
+    ((t * SCALE_BINS as f64).floor().max(0.0) as usize).min(SCALE_BINS - 1)
+}
+
+fn lerp(a: Rgb, b: Rgb, t: f64) -> Rgb {
+    let f = |x: u8, y: u8| (x as f64 + (y as f64 - x as f64) * t).round() as u8;
+    Rgb(f(a.0, b.0), f(a.1, b.1), f(a.2, b.2))
+}
+
+/// The λ1 map (see the module docs); cells without λ1 are grey.
+pub fn lambda1(path: &Path, m: &MapFigure<'_>) -> Result<(), PlotError> {
+    let top = m
+        .cells
+        .iter()
+        .map(|c| c.lambda1.abs())
+        .filter(|v| v.is_finite())
+        .fold(0.0, f64::max)
+        .max(1e-6);
+    let (blue, white, red) = (Rgb(33, 102, 172), Rgb(247, 247, 247), Rgb(178, 24, 43));
+    draw_classes(path, m, "largest Lyapunov exponent", |c| {
+        if !c.lambda1.is_finite() {
+            return (SCALE_BINS, UNDECIDED, "no lambda1".into());
+        }
+        let k = bin(c.lambda1, -top, top);
+        // Bin centre in [-1, 1].
+        let t = (k as f64 + 0.5) / SCALE_BINS as f64 * 2.0 - 1.0;
+        let colour = if t < 0.0 {
+            lerp(white, blue, -t)
+        } else {
+            lerp(white, red, t)
+        };
+        let w = 2.0 * top / SCALE_BINS as f64;
+        let lo = -top + w * k as f64;
+        // Highest λ1 first in the legend.
+        (
+            SCALE_BINS - 1 - k,
+            colour,
+            format!("lambda1 {} .. {}", short(lo), short(lo + w)),
+        )
+    })
+}
+
+/// The amplitude map (see the module docs); failed cells are pink.
+pub fn amplitude(path: &Path, m: &MapFigure<'_>) -> Result<(), PlotError> {
+    let top = m
+        .cells
+        .iter()
+        .map(|c| c.amplitude)
+        .filter(|v| v.is_finite())
+        .fold(0.0, f64::max)
+        .max(1e-12);
+    let (low, mid, high) = (Rgb(255, 255, 204), Rgb(65, 182, 196), Rgb(37, 52, 148));
+    draw_classes(path, m, "amplitude", |c| {
+        if !c.amplitude.is_finite() {
+            return (SCALE_BINS, FAILED, "failed".into());
+        }
+        let k = bin(c.amplitude, 0.0, top);
+        let t = (k as f64 + 0.5) / SCALE_BINS as f64;
+        let colour = if t < 0.5 {
+            lerp(low, mid, 2.0 * t)
+        } else {
+            lerp(mid, high, 2.0 * t - 1.0)
+        };
+        let w = top / SCALE_BINS as f64;
+        let lo = w * k as f64;
+        (
+            SCALE_BINS - 1 - k,
+            colour,
+            format!("amplitude {} .. {}", short(lo), short(lo + w)),
+        )
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cells_fill_the_axis_also_for_uneven_values() {
+        let c = cells_of(&[0.0, 1.0, 3.0], false);
+        assert_eq!(c.range, (-0.5, 4.0));
+        assert_eq!(c.width, vec![1.0, 1.5, 2.0]);
+        assert_eq!(c.centre, vec![0.0, 1.25, 3.0]);
+        let l = cells_of(&[1.0, 10.0, 100.0], true);
+        assert_eq!(l.centre, vec![0.0, 1.0, 2.0]);
+    }
+
+    #[test]
+    fn scale_bins_cover_the_range() {
+        assert_eq!(bin(-1.0, -1.0, 1.0), 0);
+        assert_eq!(bin(1.0, -1.0, 1.0), SCALE_BINS - 1);
+        assert_eq!(bin(0.0, -1.0, 1.0), SCALE_BINS / 2);
+        assert_eq!(period_colour(1), PERIOD_COLOURS[0]);
+        assert_ne!(period_colour(13), period_colour(1));
+    }
+}

@@ -1,0 +1,325 @@
+//! `map.csv` of `yawdyn map`: one row per cell of a two-parameter map, in cell order (row by
+//! row: all x values at the first y, then the next y, ...), and the plain cell values the
+//! figures read. While the map runs, [`MapWriter`] appends every finished cell to
+//! `map.csv.partial` ([`RowSink`]); [`MapWriter::finish`] writes the ordered file atomically.
+//!
+//! Columns (see docs/outputs.md): `x,y,regime,period,lambda1,lambda1_stderr,amplitude,mean,
+//! max_abs_ydot,status,reason`. `period` is the detected period in forcing periods (0: none up
+//! to p_max; empty for a failed cell); `lambda1` and its standard error are per unit of Eq 17's
+//! time (NaN when not computed or failed); amplitude, mean and max |y'| as in a sweep's
+//! `summary.csv` (NaN for a failed cell).
+
+use super::{OutputError, RowSink, csv_field, push_num};
+use crate::integrate::Stats;
+use crate::lyapunov::Regime;
+use crate::sweep::PointResult;
+use serde::Serialize;
+use std::path::Path;
+use std::sync::Mutex;
+
+/// Header of `map.csv`.
+pub const MAP_HEADER: &str =
+    "x,y,regime,period,lambda1,lambda1_stderr,amplitude,mean,max_abs_ydot,status,reason";
+/// File name of the map table.
+pub const MAP_FILE: &str = "map.csv";
+
+/// One cell of a map, reduced to what `map.csv` and the figures need (the Poincaré points are
+/// dropped, so a map's memory does not grow with the recorded periods).
+#[derive(Debug, Clone, PartialEq)]
+pub struct MapCell {
+    /// The x value.
+    pub x: f64,
+    /// The y value.
+    pub y: f64,
+    /// The regime ([`Regime::Diverged`] / [`Regime::Failed`] for a failed cell).
+    pub regime: Regime,
+    /// The detected period (`Some(0)`: none up to p_max; `None`: the cell failed).
+    pub period: Option<usize>,
+    /// λ1 (NaN when not computed).
+    pub lambda1: f64,
+    /// Its standard error.
+    pub lambda1_stderr: f64,
+    /// `(max y − min y)/2` over the recorded window.
+    pub amplitude: f64,
+    /// Mean of y over the recorded window.
+    pub mean: f64,
+    /// max |y'| over the recorded window.
+    pub max_abs_ydot: f64,
+    /// `ok`, `diverged` or `failed`.
+    pub status: &'static str,
+    /// Why the cell failed (empty when it did not).
+    pub reason: String,
+    /// The cell's work.
+    pub stats: Stats,
+}
+
+impl MapCell {
+    /// The cell at `(x, y)` with the ensemble's result `r`.
+    pub fn of(x: f64, y: f64, r: &PointResult) -> Self {
+        let nan = f64::NAN;
+        match &r.outcome {
+            Ok(resp) => {
+                let (l1, se) = resp
+                    .lyapunov
+                    .map_or((nan, nan), |e| (e.lambda[0], e.stderr[0]));
+                Self {
+                    x,
+                    y,
+                    regime: resp.regime(),
+                    period: Some(resp.periodicity.period().unwrap_or(0)),
+                    lambda1: l1,
+                    lambda1_stderr: se,
+                    amplitude: resp.amplitude,
+                    mean: resp.mean,
+                    max_abs_ydot: resp.max_abs_ydot,
+                    status: r.status(),
+                    reason: String::new(),
+                    stats: r.stats,
+                }
+            }
+            Err(e) => Self {
+                x,
+                y,
+                regime: if e.status() == "diverged" {
+                    Regime::Diverged
+                } else {
+                    Regime::Failed
+                },
+                period: None,
+                lambda1: nan,
+                lambda1_stderr: nan,
+                amplitude: nan,
+                mean: nan,
+                max_abs_ydot: nan,
+                status: r.status(),
+                reason: e.to_string(),
+                stats: r.stats,
+            },
+        }
+    }
+}
+
+/// Appends the `map.csv` row of `c` (with its line break).
+pub fn map_row(out: &mut String, c: &MapCell) {
+    push_num(out, c.x);
+    out.push(',');
+    push_num(out, c.y);
+    out.push(',');
+    out.push_str(c.regime.name());
+    out.push(',');
+    if let Some(p) = c.period {
+        out.push_str(&p.to_string());
+    }
+    for v in [
+        c.lambda1,
+        c.lambda1_stderr,
+        c.amplitude,
+        c.mean,
+        c.max_abs_ydot,
+    ] {
+        out.push(',');
+        push_num(out, v);
+    }
+    out.push(',');
+    out.push_str(c.status);
+    out.push(',');
+    out.push_str(&csv_field(&c.reason));
+    out.push('\n');
+}
+
+/// The whole `map.csv` of `cells` (in cell order).
+pub fn map_csv(cells: &[MapCell]) -> String {
+    let mut s = String::with_capacity(160 * (cells.len() + 1));
+    s.push_str(MAP_HEADER);
+    s.push('\n');
+    for c in cells {
+        map_row(&mut s, c);
+    }
+    s
+}
+
+struct Partial {
+    sink: RowSink,
+    buf: String,
+}
+
+/// Appends finished cells to `map.csv.partial`; safe to call from the worker threads.
+pub struct MapWriter {
+    partial: Mutex<Partial>,
+}
+
+impl MapWriter {
+    /// Creates (truncates) `dir/map.csv.partial` with its header.
+    pub fn create(dir: &Path) -> Result<Self, OutputError> {
+        Ok(Self {
+            partial: Mutex::new(Partial {
+                sink: RowSink::create(&dir.join(MAP_FILE), MAP_HEADER)?,
+                buf: String::new(),
+            }),
+        })
+    }
+
+    /// Appends the row of `c` and flushes (the first error is kept for [`MapWriter::finish`]).
+    pub fn record(&self, c: &MapCell) {
+        let mut guard = self.partial.lock().unwrap_or_else(|e| e.into_inner());
+        let p = &mut *guard;
+        p.buf.clear();
+        map_row(&mut p.buf, c);
+        p.sink.append(&p.buf);
+    }
+
+    /// Writes the final `map.csv` of `cells` atomically and removes the partial file.
+    pub fn finish(self, cells: &[MapCell]) -> Result<(), OutputError> {
+        let p = self.partial.into_inner().unwrap_or_else(|e| e.into_inner());
+        p.sink.finish(map_csv(cells).as_bytes())
+    }
+}
+
+/// `[totals]` of a map's `run.toml`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct MapTotals {
+    /// Cells (rows of `map.csv`).
+    pub cells: usize,
+    /// Cells by regime.
+    pub periodic: usize,
+    /// Quasi-periodic cells.
+    pub quasi_periodic: usize,
+    /// Chaotic cells.
+    pub chaotic: usize,
+    /// Undecided cells.
+    pub undecided: usize,
+    /// Cells whose trajectory diverged.
+    pub diverged: usize,
+    /// Cells that failed otherwise.
+    pub failed: usize,
+    /// Work of all cells.
+    #[serde(flatten)]
+    pub work: Stats,
+}
+
+impl MapTotals {
+    /// The totals of `cells`.
+    pub fn of(cells: &[MapCell]) -> Self {
+        let mut t = MapTotals {
+            cells: cells.len(),
+            ..Self::default()
+        };
+        for c in cells {
+            t.work.add(&c.stats);
+            match c.regime {
+                Regime::Periodic => t.periodic += 1,
+                Regime::QuasiPeriodic => t.quasi_periodic += 1,
+                Regime::Chaotic => t.chaotic += 1,
+                Regime::Undecided => t.undecided += 1,
+                Regime::Diverged => t.diverged += 1,
+                Regime::Failed => t.failed += 1,
+            }
+        }
+        t
+    }
+
+    /// Whether every cell failed (or diverged).
+    pub fn all_failed(&self) -> bool {
+        self.cells > 0 && self.diverged + self.failed == self.cells
+    }
+}
+
+/// One axis in `[resolved]` of a map's `run.toml`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct AxisRecord {
+    /// The parameter's name.
+    pub parameter: &'static str,
+    /// `linear` or `log`.
+    pub spacing: &'static str,
+    /// The number of values.
+    pub points: usize,
+    /// The smallest value.
+    pub min: f64,
+    /// The largest value.
+    pub max: f64,
+}
+
+/// `[resolved]` of a map's `run.toml`: the inputs after validation and defaults.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MapResolved {
+    /// Figure title.
+    pub title: String,
+    /// `duffing` or `ship`.
+    pub model: &'static str,
+    /// Eq 17's coefficients at the base values (the axes replace two of them).
+    pub gamma: f64,
+    /// α1.
+    pub alpha1: f64,
+    /// α2.
+    pub alpha2: f64,
+    /// Δ.
+    pub delta: f64,
+    /// F.
+    pub forcing: f64,
+    /// The fixed Ω when neither axis is Ω.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub omega: Option<f64>,
+    /// The integration method.
+    pub method: &'static str,
+    /// The kernel that ran.
+    pub kernel: &'static str,
+    /// RK4 steps per forcing period.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub steps_per_period: Option<u64>,
+    /// Adaptive rtol.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rtol: Option<f64>,
+    /// Adaptive atol.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub atol: Option<f64>,
+    /// The initial state of every cell.
+    pub initial: [f64; 2],
+    /// Transient forcing periods.
+    pub transient_periods: u32,
+    /// Recorded forcing periods.
+    pub record_periods: u32,
+    /// Largest period detected.
+    pub p_max: usize,
+    /// Period detection tolerance.
+    pub tolerance: f64,
+    /// Whether λ1 was computed.
+    pub lyapunov: bool,
+    /// The horizontal axis.
+    pub x: AxisRecord,
+    /// The vertical axis.
+    pub y: AxisRecord,
+}
+
+/// The result tables of a map's `run.toml`.
+#[derive(Debug, Clone, Serialize)]
+pub struct MapResults {
+    /// `[totals]`.
+    pub totals: MapTotals,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sweep::PointError;
+
+    #[test]
+    fn failed_cells_are_rows_with_their_reason() {
+        let r = PointResult::failed(PointError::Model("chain, fails".into()));
+        let c = MapCell::of(0.5, 1.0, &r);
+        assert_eq!(
+            (c.regime, c.period, c.status),
+            (Regime::Failed, None, "failed")
+        );
+        let s = map_csv(&[c.clone(), c]);
+        let lines: Vec<&str> = s.lines().collect();
+        assert_eq!(lines[0], MAP_HEADER);
+        assert_eq!(
+            lines[1],
+            "0.5,1.0,failed,,NaN,NaN,NaN,NaN,NaN,failed,\"invalid model at this point: chain, fails\""
+        );
+        assert_eq!(lines.len(), 3);
+        let t = MapTotals::of(&[MapCell::of(0.5, 1.0, &r)]);
+        assert!(t.all_failed());
+        assert_eq!(t.failed, 1);
+    }
+}

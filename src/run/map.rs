@@ -1,0 +1,150 @@
+//! A two-parameter map from a validated run config: the cells run on the sweep's engine
+//! ([`super::sweep::run_with`]: the SIMD kernels when the method allows, the Lyapunov observer
+//! when `[lyapunov]` asks for it) with a grid of cell indices, in blocks of
+//! [`MAP_BLOCK_CELLS`] so that only one block's Poincaré points are held at once. Each cell is
+//! reduced to a [`MapCell`] as it finishes.
+//!
+//! Cell `i` is at `(x[i % nx], y[i / nx])` ([`MapSpec::cell`]); its model is the run's model
+//! with the two axis parameters set: the ship's chain inputs (kp, kd, wave amplitude or height)
+//! first, through the parameter chain, then Eq 17's coefficients (Ω, F, γ, α1, α2, Δ) as a 1-D
+//! sweep sets them, so that a row of the map is bit for bit the 1-D sweep over x at that y.
+
+use crate::config::map::MAP_BLOCK_CELLS;
+use crate::config::{MapSpec, RunSpec};
+use crate::integrate::IntegrationError;
+use crate::models::{Duffing, DuffingParams};
+use crate::output::map::MapCell;
+use crate::ship::{Autopilot, Chain};
+use crate::sweep::{FamilyError, Grid, Mode, ShipBase, SweepParameter, SweepPoint};
+
+/// A map's cells (in cell order) and the kernel that ran.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MapRun {
+    /// One per cell, in cell order.
+    pub cells: Vec<MapCell>,
+    /// The kernel that ran ([`super::ConfigRun::kernel`]).
+    pub kernel: &'static str,
+}
+
+/// The models of a map's cells.
+#[derive(Debug, Clone)]
+pub struct CellModels {
+    x: SweepParameter,
+    y: SweepParameter,
+    base: DuffingParams,
+    omega: Option<f64>,
+    ship: Option<ShipBase>,
+}
+
+impl CellModels {
+    /// The models of `map` over the run config `run`.
+    pub fn new(run: &RunSpec, map: &MapSpec) -> Self {
+        Self {
+            x: map.x.parameter,
+            y: map.y.parameter,
+            base: run.model.duffing(),
+            omega: map.omega,
+            ship: crate::config::sweep::ship_base(run),
+        }
+    }
+
+    /// Eq 17 at `x`, `y` (see the module docs for the order).
+    pub fn model(&self, x: f64, y: f64) -> Result<Duffing, String> {
+        use SweepParameter as P;
+        let axes = [(self.x, x), (self.y, y)];
+        let mut p = self.base;
+        if axes.iter().any(|(q, _)| !q.is_eq17()) {
+            let first = axes.iter().find(|(q, _)| !q.is_eq17()).map(|a| a.0);
+            let s = self
+                .ship
+                .as_ref()
+                .ok_or_else(|| FamilyError::NotShipDerived(first.unwrap_or(P::Kp)).to_string())?;
+            let (mut autopilot, mut f, mut rebuild) = (s.autopilot, s.f, None);
+            for &(q, v) in &axes {
+                match q {
+                    P::Kp => {
+                        autopilot = Autopilot { kp: v, ..autopilot };
+                        rebuild = rebuild.or(Some((q, v)));
+                    }
+                    P::Kd => {
+                        autopilot = Autopilot { kd: v, ..autopilot };
+                        rebuild = rebuild.or(Some((q, v)));
+                    }
+                    P::WaveAmplitude => f = v,
+                    P::WaveHeight => f = v / 2.0,
+                    _ => {}
+                }
+            }
+            let chain = match rebuild {
+                None => s.chain,
+                Some((parameter, value)) => Chain::new(&s.ship, &autopilot, &s.curve, &s.options)
+                    .map_err(|source| {
+                    FamilyError::Chain {
+                        parameter,
+                        value,
+                        source,
+                    }
+                    .to_string()
+                })?,
+            };
+            p = chain.duffing_params(f);
+        }
+        // Ω is overwritten below when it is an axis.
+        let mut omega = self.omega.unwrap_or(f64::NAN);
+        for &(q, v) in &axes {
+            if q.is_eq17() {
+                let m = q.apply(p, omega, v).map_err(|e| e.to_string())?;
+                (p, omega) = (m.p, m.omega);
+            }
+        }
+        if !(omega.is_finite() && omega > 0.0) {
+            return Err(FamilyError::NoOmega.to_string());
+        }
+        Ok(Duffing::new(p, omega))
+    }
+}
+
+/// Runs every cell of `map` over the run config `spec`; `on_cell(i, cell)` sees each cell as it
+/// finishes, in cell order.
+pub fn run_map<CB>(spec: &RunSpec, map: &MapSpec, on_cell: &CB) -> Result<MapRun, IntegrationError>
+where
+    CB: Fn(usize, &MapCell) + Sync,
+{
+    let models = CellModels::new(spec, map);
+    let n = map.cells();
+    let mut cells = Vec::with_capacity(n);
+    let mut kernel = "reference";
+    let mut start = 0;
+    while start < n {
+        let end = (start + MAP_BLOCK_CELLS).min(n);
+        // Indices up to 2^53 are exact as f64.
+        let Ok(grid) = Grid::list((start..end).map(|i| i as f64).collect()) else {
+            unreachable!("cell indices are finite and increasing")
+        };
+        let make = |v: f64| {
+            let (x, y) = map.cell_values(v as usize);
+            models.model(x, y)
+        };
+        let cell_of = |p: &SweepPoint| {
+            let i = p.param as usize;
+            let (x, y) = map.cell_values(i);
+            (i, MapCell::of(x, y, &p.result))
+        };
+        let run = super::sweep::run_with(
+            spec,
+            &grid,
+            map.point,
+            Mode::Independent,
+            map.kernel,
+            &make,
+            &|p: &SweepPoint| {
+                let (i, c) = cell_of(p);
+                on_cell(i, &c);
+            },
+        )?;
+        kernel = run.kernel;
+        cells.extend(run.result.points.iter().map(|p| cell_of(p).1));
+        start = end;
+    }
+    Ok(MapRun { cells, kernel })
+}
