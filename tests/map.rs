@@ -1,0 +1,188 @@
+//! `yawdyn map`: a row of a two-parameter map is the 1-D sweep at that value, the cells do not
+//! depend on the thread count, failing cells are rows, and bad `[map]` tables are refused
+//! (exit 2) before any work.
+
+use assert_cmd::Command;
+use std::path::Path;
+use yawdyn::config::{self, Task};
+use yawdyn::output::map::map_csv;
+use yawdyn::run::map::run_map;
+
+fn yawdyn() -> Command {
+    Command::cargo_bin("yawdyn").unwrap()
+}
+
+const FIG6: &str = "[duffing]\ngamma = 0.05\nalpha1 = 0.1\nalpha2 = 0.5\ndelta = 0.01\nF = 0.3\n\
+                    [integrator]\nmethod = \"rk4\"\nsteps_per_period = 100\n";
+
+const MAP: &str = "[map]\nx = { parameter = \"omega\", range = [0.3, 1.9], points = 9 }\n\
+                   y = { parameter = \"F\", values = [0.2, 0.5] }\n\
+                   transient_periods = 150\nrecord_periods = 40\np_max = 8\n";
+
+fn load_map(text: &str) -> (config::RunSpec, config::MapSpec) {
+    match config::load_str(Path::new("t.toml"), text, config::Command::Map)
+        .unwrap()
+        .task
+    {
+        Task::Map { run, map } => (run, map),
+        other => panic!("not a map task: {other:?}"),
+    }
+}
+
+#[test]
+fn the_row_f_05_is_the_omega_sweep_at_f_05() {
+    let (run, map) = load_map(&format!("{FIG6}{MAP}"));
+    assert!(run.lyapunov.is_some(), "maps compute lambda1 by default");
+    let cells = run_map(&run, &map, &|_, _| {}).unwrap().cells;
+    assert_eq!(cells.len(), 18);
+    // The same model at F = 0.5 swept over the same Omega values.
+    let sweep_text = format!(
+        "{}[lyapunov]\nenabled = true\n[sweep]\nparameter = \"omega\"\nrange = [0.3, 1.9]\n\
+         points = 9\ntransient_periods = 150\nrecord_periods = 40\np_max = 8\n",
+        FIG6.replace("F = 0.3", "F = 0.5")
+    );
+    let (srun, sweep) =
+        match config::load_str(Path::new("s.toml"), &sweep_text, config::Command::Sweep)
+            .unwrap()
+            .task
+        {
+            Task::Sweep { run, sweep } => (run, sweep),
+            other => panic!("{other:?}"),
+        };
+    let points = yawdyn::run::run_config(&srun, &sweep, &|_| {})
+        .unwrap()
+        .points;
+    let row = &cells[9..];
+    let mut periods = Vec::new();
+    for (c, p) in row.iter().zip(&points) {
+        let r = p.result.outcome.as_ref().unwrap();
+        assert_eq!((c.x, c.y), (p.param, 0.5));
+        assert_eq!(c.period, Some(r.periodicity.period().unwrap_or(0)));
+        assert_eq!(c.regime, r.regime());
+        let l1 = r.lyapunov.unwrap().lambda[0];
+        assert!((c.lambda1 - l1).abs() <= 1e-12, "{} vs {l1}", c.lambda1);
+        assert_eq!(c.amplitude, r.amplitude);
+        assert_eq!(c.max_abs_ydot, r.max_abs_ydot);
+        periods.push(c.period.unwrap());
+    }
+    // Not a trivial row: more than one period on it.
+    periods.sort_unstable();
+    periods.dedup();
+    assert!(periods.len() > 1, "{periods:?}");
+}
+
+#[test]
+fn cells_do_not_depend_on_the_thread_count() {
+    let (run, map) = load_map(&format!("{FIG6}{MAP}"));
+    let on = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| map_csv(&run_map(&run, &map, &|_, _| {}).unwrap().cells))
+    };
+    assert_eq!(on(1), on(3));
+}
+
+#[test]
+fn a_map_writes_its_table_record_and_figures_and_keeps_failed_cells() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = dir.path().join("m.toml");
+    // A divergence bound that the large-F cells exceed: failed rows among good ones.
+    let text = format!(
+        "{}divergence_bound = 1.5\n[map]\nx = {{ parameter = \"omega\", values = [0.4, 0.7, 1.0] }}\n\
+         y = {{ parameter = \"F\", values = [0.05, 0.6] }}\ntransient_periods = 100\n\
+         record_periods = 20\np_max = 4\n",
+        FIG6
+    );
+    std::fs::write(&cfg, &text).unwrap();
+    let out = dir.path().join("out");
+    let o = yawdyn()
+        .args(["map", cfg.to_str().unwrap(), "--out", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(err.contains("map: omega x F (3 x 2 cells)"), "{err}");
+    let csv = std::fs::read_to_string(out.join("map.csv")).unwrap();
+    let rows: Vec<&str> = csv.lines().skip(1).collect();
+    assert_eq!(rows.len(), 6);
+    assert!(rows[..3].iter().all(|r| r.contains(",ok,")), "{csv}");
+    assert!(rows[3..].iter().any(|r| r.contains(",diverged,")), "{csv}");
+    assert!(rows[0].starts_with("0.4,0.05,"), "{csv}");
+    assert!(!out.join("map.csv.partial").exists());
+    let record: toml::Table = std::fs::read_to_string(out.join("run.toml"))
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert_eq!(record["producer"]["command"].as_str(), Some("map"));
+    assert_eq!(record["totals"]["cells"].as_integer(), Some(6));
+    assert_eq!(record["resolved"]["x"]["parameter"].as_str(), Some("omega"));
+    for f in ["periodicity.png", "lambda1.png", "amplitude.png"] {
+        assert!(out.join(f).is_file(), "{f}");
+    }
+
+    // Every cell failing: exit 1, the rows still written.
+    let all = text.replace("divergence_bound = 1.5", "divergence_bound = 0.001");
+    std::fs::write(&cfg, all).unwrap();
+    let o = yawdyn()
+        .args([
+            "map",
+            cfg.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(String::from_utf8_lossy(&o.stderr).contains("every cell of the map failed"));
+    let csv = std::fs::read_to_string(out.join("map.csv")).unwrap();
+    assert_eq!(csv.lines().filter(|l| l.contains(",diverged,")).count(), 6);
+}
+
+#[test]
+fn bad_map_tables_exit_2_before_any_work() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases = [
+        (
+            "[map]\nx = { parameter = \"omega\", range = [0.2, 2.0], points = 1 }\n\
+             y = { parameter = \"F\", values = [0.1, 0.2] }\n",
+            "map.x.points",
+        ),
+        (
+            "[map]\nx = { parameter = \"F\", values = [0.1, 0.2] }\n\
+             y = { parameter = \"F\", values = [0.3, 0.4] }\n[forcing]\nomega = 1.0\n",
+            "map.y.parameter",
+        ),
+        (
+            "[map]\nx = { parameter = \"omega\", values = [0.5, 1.0] }\n\
+             y = { parameter = \"kd\", values = [0.1, 0.2] }\n",
+            "map.y.parameter",
+        ),
+        (
+            "[map]\nx = { parameter = \"omega\", range = [0.2, 2.0], points = 4000 }\n\
+             y = { parameter = \"F\", range = [0.1, 0.6], points = 2000 }\n",
+            "map.x.points",
+        ),
+    ];
+    for (i, (table, key)) in cases.iter().enumerate() {
+        let cfg = dir.path().join(format!("bad{i}.toml"));
+        std::fs::write(&cfg, format!("{FIG6}{table}")).unwrap();
+        let out = dir.path().join(format!("out{i}"));
+        let o = yawdyn()
+            .args(["map", cfg.to_str().unwrap(), "--out", out.to_str().unwrap()])
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{table}: {err}");
+        assert!(err.contains(&format!("key `{key}`")), "{table}: {err}");
+        assert!(err.contains(&format!("bad{i}.toml:")), "{err}");
+        assert!(!out.exists(), "nothing written for bad input");
+    }
+}
