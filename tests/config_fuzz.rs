@@ -11,10 +11,11 @@ use proptest::sample::Index;
 use std::path::{Path, PathBuf};
 use yawdyn::config::{Command, load_str};
 
-const COMMANDS: [Command; 7] = [
+const COMMANDS: [Command; 8] = [
     Command::Params,
     Command::Simulate,
     Command::Sweep,
+    Command::Map,
     Command::Hbm,
     Command::Turn,
     Command::Trial,
@@ -48,7 +49,7 @@ const CHARS: [char; 16] = [
 fn shipped() -> Vec<(PathBuf, String)> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs");
     let mut out = Vec::new();
-    for dir in ["paper", "abkowitz", "ships", "seas"] {
+    for dir in ["paper", "abkowitz", "ships", "seas", "maps"] {
         let mut files: Vec<PathBuf> = std::fs::read_dir(root.join(dir))
             .unwrap()
             .map(|e| e.unwrap().path())

@@ -163,6 +163,22 @@ pub(super) fn map_spec(
             key("range")
         };
         check_values(src, &values_key, parameter, &grid)?;
+        // The other axis has at least 2 values: refuse before the values are made.
+        if grid.len() as u64 > MAX_MAP_CELLS / 2 && !force {
+            let k = if a.values.is_some() {
+                "values"
+            } else {
+                "points"
+            };
+            return Err(src.error(
+                &key(k),
+                format!(
+                    "{} values on one axis make more than {MAX_MAP_CELLS} cells (MAX_MAP_CELLS, \
+                     2048 x 2048): lower the points, or pass --force to run it anyway",
+                    grid.len()
+                ),
+            ));
+        }
         let spacing = match a.spacing.as_deref() {
             None | Some("linear") => Spacing::Linear,
             Some("log") => Spacing::Log,

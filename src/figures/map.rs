@@ -170,7 +170,7 @@ fn draw_classes(
         x_label: log(&m.x_label, m.x_log),
         y_label: log(&m.y_label, m.y_log),
         // Room on the right for the legend.
-        x_range: Some((x0, x1 + 0.3 * (x1 - x0))),
+        x_range: Some((x0, x1 + 0.42 * (x1 - x0))),
         y_range: Some(ys.range),
         legend: LegendPosition::UpperRight,
         ..Figure::default()
@@ -219,7 +219,7 @@ pub fn lambda1(path: &Path, m: &MapFigure<'_>) -> Result<(), PlotError> {
     let (blue, white, red) = (Rgb(33, 102, 172), Rgb(247, 247, 247), Rgb(178, 24, 43));
     draw_classes(path, m, "largest Lyapunov exponent", |c| {
         if !c.lambda1.is_finite() {
-            return (SCALE_BINS, UNDECIDED, "no lambda1".into());
+            return (SCALE_BINS, UNDECIDED, "no λ1".into());
         }
         let k = bin(c.lambda1, -top, top);
         // Bin centre in [-1, 1].
@@ -235,7 +235,7 @@ pub fn lambda1(path: &Path, m: &MapFigure<'_>) -> Result<(), PlotError> {
         (
             SCALE_BINS - 1 - k,
             colour,
-            format!("lambda1 {} .. {}", short(lo), short(lo + w)),
+            format!("λ1 {} .. {}", short(lo), short(lo + w)),
         )
     })
 }
