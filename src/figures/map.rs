@@ -235,7 +235,7 @@ pub fn lambda1(path: &Path, m: &MapFigure<'_>) -> Result<(), PlotError> {
         (
             SCALE_BINS - 1 - k,
             colour,
-            format!("λ1 {} .. {}", short(lo), short(lo + w)),
+            format!("{} .. {}", short(lo), short(lo + w)),
         )
     })
 }
@@ -266,7 +266,7 @@ pub fn amplitude(path: &Path, m: &MapFigure<'_>) -> Result<(), PlotError> {
         (
             SCALE_BINS - 1 - k,
             colour,
-            format!("amplitude {} .. {}", short(lo), short(lo + w)),
+            format!("{} .. {}", short(lo), short(lo + w)),
         )
     })
 }
