@@ -13,7 +13,7 @@ fn repo(p: &str) -> PathBuf {
 }
 
 /// Every subcommand users run (the completions and the man pages must know them all).
-const SUBCOMMANDS: [&str; 9] = [
+const SUBCOMMANDS: [&str; 10] = [
     "params",
     "simulate",
     "turn",
@@ -21,6 +21,7 @@ const SUBCOMMANDS: [&str; 9] = [
     "compare",
     "hbm",
     "sweep",
+    "map",
     "completions",
     "man",
 ];
