@@ -148,3 +148,77 @@ where
     }
     Ok(MapRun { cells, kernel })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ship::{ChainOptions, ManeuveringCurve, PdLaw};
+    use crate::sweep::Family;
+
+    fn ship_models(x: SweepParameter, y: SweepParameter) -> (CellModels, ShipBase) {
+        let ship = crate::abkowitz::presets::container_paper();
+        let autopilot = Autopilot {
+            kp: 1.9,
+            kd: 0.1986,
+            law: PdLaw::Paper,
+        };
+        let (curve, options) = (ManeuveringCurve::PAPER, ChainOptions::default());
+        let chain = Chain::new(&ship, &autopilot, &curve, &options).unwrap();
+        let base = ShipBase {
+            ship,
+            autopilot,
+            curve,
+            options,
+            chain,
+            f: 0.5,
+        };
+        let m = CellModels {
+            x,
+            y,
+            base: chain.duffing_params(0.5),
+            omega: Some(0.9),
+            ship: Some(base.clone()),
+        };
+        (m, base)
+    }
+
+    #[test]
+    fn chain_inputs_then_eq17_coefficients() {
+        use SweepParameter as P;
+        // kp x kd: the chain at both gains.
+        let (m, b) = ship_models(P::Kp, P::Kd);
+        let ap = Autopilot {
+            kp: 2.5,
+            kd: 0.3,
+            ..b.autopilot
+        };
+        let want = Chain::new(&b.ship, &ap, &b.curve, &b.options)
+            .unwrap()
+            .duffing_params(0.5);
+        assert_eq!(m.model(2.5, 0.3).unwrap(), Duffing::new(want, 0.9));
+        // Omega x kd: the 1-D kd family at that Omega, bit for bit.
+        let (m, b) = ship_models(P::Omega, P::Kd);
+        let fam = Family::new(P::Kd, b.chain.duffing_params(0.5), Some(1.3), Some(b));
+        assert_eq!(m.model(1.3, 0.3).unwrap(), fam.model(0.3).unwrap());
+        // wave_height x kp: f = H/2 on the chain at kp.
+        let (m, b) = ship_models(P::WaveHeight, P::Kp);
+        let fam = Family::new(
+            P::Kp,
+            b.chain.duffing_params(1.5),
+            Some(0.9),
+            Some(b.clone()),
+        );
+        let fam_f = Family::new(
+            P::Kp,
+            b.chain.duffing_params(0.5),
+            Some(0.9),
+            Some(ShipBase { f: 1.5, ..b }),
+        );
+        assert_eq!(m.model(3.0, 2.2).unwrap(), fam_f.model(2.2).unwrap());
+        assert_ne!(m.model(3.0, 2.2).unwrap(), fam.model(1.9).unwrap());
+        // Without a ship, a chain input is a model error of the cell, not a panic.
+        let (mut m, _) = ship_models(P::Omega, P::Kp);
+        m.ship = None;
+        assert!(m.model(1.0, 2.0).unwrap_err().contains("ship-derived"));
+    }
+}
