@@ -187,6 +187,66 @@ fn spiral_panel(
     (figure, series)
 }
 
+/// The file stem of [`h_printed_vs_fit`].
+pub const H_COMPARISON_FILE: &str = "h_printed_vs_fit";
+
+/// Fig 2 beside the paper's Eq 12: the steady turns (rudder angle against yaw rate, as points),
+/// the least-squares fit `fit` and the paper's printed `printed` H(r), both in rad and drawn in
+/// degrees over the turns' range of r. The printed curve is clipped to the plot (it leaves the
+/// rudder range: its slope at r = 0 is 1.6, the turns' about 1/K).
+pub fn h_printed_vs_fit(
+    path: &Path,
+    turns: &[(f64, f64)],
+    fit: &crate::ship::ManeuveringCurve,
+    printed: &crate::ship::ManeuveringCurve,
+    title: &str,
+) -> Result<(), PlotError> {
+    let x = range(turns.iter().map(|p| p.0), 0.05);
+    let y = range(turns.iter().map(|p| p.1), 0.15);
+    let figure = Figure {
+        x_range: Some(x),
+        y_range: Some(y),
+        size: (1000, 760),
+        legend: LegendPosition::UpperLeft,
+        ..Figure::new(title, "yaw rate r\u{2032} = rL/U", "rudder angle δ (deg)")
+    };
+    let n = 400;
+    let curve = |h: &crate::ship::ManeuveringCurve| -> (Vec<f64>, Vec<f64>) {
+        (0..=n)
+            .map(|k| {
+                let r = x.0 + (x.1 - x.0) * k as f64 / n as f64;
+                let d = h.eval(r).to_degrees();
+                (r, if d >= y.0 && d <= y.1 { d } else { f64::NAN })
+            })
+            .unzip()
+    };
+    let (tx, ty): (Vec<f64>, Vec<f64>) = turns.iter().copied().unzip();
+    let (fx, fy) = curve(fit);
+    let (px, py) = curve(printed);
+    let series = vec![
+        Series::new(
+            tx,
+            ty,
+            Style::Markers {
+                color: Rgb::BLUE,
+                shape: MarkerShape::Circle,
+                size: 7,
+                width: 2,
+            },
+        )
+        .with_label("Abkowitz steady turns (Table 1)"),
+        Series::new(fx, fy, line(GREEN, 3)).with_label(format!(
+            "fit: a = {:.4}, b = {:.1e}, c = {:.4}, d = {:.1e}",
+            fit.a, fit.b, fit.c, fit.d
+        )),
+        Series::new(px, py, dashed(Rgb::BLACK, 3)).with_label(format!(
+            "paper Eq 12: a = {}, b = {}, c = {}, d = {}",
+            printed.a, printed.b, printed.c, printed.d
+        )),
+    ];
+    plot::draw(path, &figure, &series)
+}
+
 /// The hull outline of a ship of length `l` (m) at `(north, east)` with heading `psi`, as
 /// (east, north) points: a pointed bow and a square stern, beam l/7.
 fn outline(north: f64, east: f64, psi: f64, l: f64) -> Vec<(f64, f64)> {
@@ -265,7 +325,81 @@ pub fn track(
             s
         });
     }
+    series.extend(imo_marks(track, units));
     plot::draw(path, &figure, &series)
+}
+
+/// The IMO turning-circle measures drawn on a track that turns through 180° (none otherwise):
+/// the advance along the original course from the rudder execute to the 90° point, the
+/// transfer across it to that point, and the tactical diameter across it to the 180° point,
+/// each a dimension line labelled with its value (the measures of
+/// [`crate::abkowitz::trials::turning_measures`], in metres).
+fn imo_marks(track: &[TrackPoint], units: &Units) -> Vec<Series<'static>> {
+    let Ok(m) = crate::abkowitz::trials::turning_measures(track, 2.0 * std::f64::consts::PI) else {
+        return Vec::new();
+    };
+    let (Some(adv), Some(tr), Some(td), Some(p0)) =
+        (m.advance, m.transfer, m.tactical_diameter, track.first())
+    else {
+        return Vec::new();
+    };
+    let (sn, cs) = p0.psi.sin_cos();
+    // A point `a` along the original course and `c` across it (towards the turn), as
+    // (east, north) metres.
+    let at = |a: f64, c: f64| {
+        let x = p0.x + a * cs - m.direction * c * sn;
+        let y = p0.y + a * sn + m.direction * c * cs;
+        (units.metres(y), units.metres(x))
+    };
+    let seg = |from: (f64, f64), to: (f64, f64), color: Rgb, label: String| {
+        Series::new(
+            vec![from.0, to.0],
+            vec![from.1, to.1],
+            Style::Dashed {
+                color,
+                width: 3,
+                dash: 14,
+                gap: 7,
+            },
+        )
+        .with_label(label)
+    };
+    let orange = Rgb(230, 120, 0);
+    let purple = Rgb(120, 50, 160);
+    let p90 = at(adv, tr);
+    // The dimension line of the tactical diameter stands at the 180° point (interpolated
+    // between the samples around the crossing).
+    let along = |p: &TrackPoint| (p.x - p0.x) * cs + (p.y - p0.y) * sn;
+    let turned = |p: &TrackPoint| m.direction * (p.psi - p0.psi);
+    let Some(k) = track
+        .windows(2)
+        .position(|w| turned(&w[1]) >= std::f64::consts::PI)
+    else {
+        return Vec::new();
+    };
+    let (a, b) = (&track[k], &track[k + 1]);
+    let t = ((std::f64::consts::PI - turned(a)) / (turned(b) - turned(a))).clamp(0.0, 1.0);
+    let a180 = along(a) + t * (along(b) - along(a));
+    vec![
+        seg(
+            at(0.0, 0.0),
+            at(adv, 0.0),
+            GREEN,
+            format!("advance {:.0} m", units.metres(adv)),
+        ),
+        seg(
+            at(adv, 0.0),
+            p90,
+            orange,
+            format!("transfer {:.0} m", units.metres(tr)),
+        ),
+        seg(
+            at(a180, 0.0),
+            at(a180, td),
+            purple,
+            format!("tactical diameter {:.0} m", units.metres(td)),
+        ),
+    ]
 }
 
 /// A short decimal: integers without a fraction, otherwise 3 significant digits.

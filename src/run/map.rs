@@ -1,5 +1,5 @@
 //! A two-parameter map from a validated run config: the cells run on the sweep's engine
-//! ([`super::sweep::run_with`]: the SIMD kernels when the method allows, the Lyapunov observer
+//! ([`super::sweep::run_made`]: the SIMD kernels when the method allows, the Lyapunov observer
 //! when `[lyapunov]` asks for it) with a grid of cell indices, in blocks of
 //! [`MAP_BLOCK_CELLS`] so that only one block's Poincaré points are held at once. Each cell is
 //! reduced to a [`MapCell`] as it finishes.
@@ -10,12 +10,12 @@
 //! sweep sets them, so that a row of the map is bit for bit the 1-D sweep over x at that y.
 
 use crate::config::map::MAP_BLOCK_CELLS;
-use crate::config::{MapSpec, RunSpec};
+use crate::config::{MapSpec, RunSpec, SweepSpec};
 use crate::integrate::IntegrationError;
 use crate::models::{Duffing, DuffingParams};
 use crate::output::map::MapCell;
 use crate::ship::{Autopilot, Chain};
-use crate::sweep::{FamilyError, Grid, Mode, ShipBase, SweepParameter, SweepPoint};
+use crate::sweep::{FamilyError, Grid, Mode, Part, ShipBase, SweepParameter, SweepPoint};
 
 /// A map's cells (in cell order) and the kernel that ran.
 #[derive(Debug, Clone, PartialEq)]
@@ -130,12 +130,18 @@ where
             let (x, y) = map.cell_values(i);
             (i, MapCell::of(x, y, &p.result))
         };
-        let run = super::sweep::run_with(
+        let sweep = SweepSpec {
+            parameter: map.x.parameter,
+            grid,
+            mode: Mode::Independent,
+            point: map.point,
+            omega: map.omega,
+            kernel: map.kernel,
+        };
+        let run = super::sweep::run_made(
             spec,
-            &grid,
-            map.point,
-            Mode::Independent,
-            map.kernel,
+            &sweep,
+            Part::all(sweep.grid.len()),
             &make,
             &|p: &SweepPoint| {
                 let (i, c) = cell_of(p);

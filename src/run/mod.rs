@@ -4,11 +4,13 @@
 //!
 //! - [`simulate`]: one time integration of a run config;
 //! - [`map`]: the two-parameter map of a `[map]` table, block by block on the sweep's engine;
-//! - [`sweep`]: the ensemble of a `[sweep]` table, on the SIMD kernels or the reference path.
+//! - [`sweep`]: the ensemble of a `[sweep]` table, on the SIMD kernels or the reference path;
+//! - [`reproduce`]: the manifest of `yawdyn reproduce` and Table 3 (`params --sea-states`).
 
 pub mod map;
+pub mod reproduce;
 pub mod simulate;
 pub mod sweep;
 
 pub use simulate::{SimulateError, Simulation, equation_name};
-pub use sweep::{ConfigRun, run_config, run_config_info};
+pub use sweep::{ConfigRun, kernel_name, run_config, run_config_info, run_config_part};

@@ -24,7 +24,7 @@ const LONG_VERSION: &str = concat!(
 pub const EXIT_CODES: &str = "Exit codes:\n  0  success\n  1  the run failed (a diverging trajectory, a step-size underflow, a sweep in \
 which every point failed, an incomplete branch, an output that could not be written)\n  2  bad \
 input: usage or config error, or an output directory that is a file or not writable; \
-reported before any work";
+reported before any work\n  130, 143  a sweep stopped by SIGINT or SIGTERM (resume it with --resume)";
 
 /// Nonlinear yaw dynamics of ships: Abkowitz -> Nomoto -> Duffing-like yaw model, harmonic
 /// balance, time integration and bifurcation sweeps (Kambali & Nataraj 2022, corrected).
@@ -84,6 +84,14 @@ pub enum Command {
     /// Two-parameter regime map: periodicity, largest Lyapunov exponent and amplitude per cell.
     #[command(after_help = EXIT_CODES)]
     Map(crate::cmd_map::MapArgs),
+    /// Every table and figure of the paper: the shipped paper configs run in parallel, and a
+    /// report (report.md, self-contained report.html) with printed and computed values and a
+    /// verdict per row.
+    #[command(after_help = EXIT_CODES)]
+    Reproduce(crate::cmd_reproduce::ReproduceArgs),
+    /// Join the shards of a sweep (`sweep --shard K/N`) into the unsharded run's output.
+    #[command(after_help = EXIT_CODES)]
+    Merge(crate::cmd_merge::MergeArgs),
     /// Print a shell completion script (bash, zsh, fish, powershell, elvish) on stdout.
     Completions(crate::cmd_completions::CompletionsArgs),
     /// Print the man page yawdyn.1 on stdout, or write all pages into a directory (--out).
@@ -102,6 +110,8 @@ impl Command {
             Command::Hbm(_) => "hbm",
             Command::Sweep(_) => "sweep",
             Command::Map(_) => "map",
+            Command::Reproduce(_) => "reproduce",
+            Command::Merge(_) => "merge",
             Command::Completions(_) => "completions",
             Command::Man(_) => "man",
         }
@@ -118,7 +128,8 @@ impl Command {
             Command::Hbm(a) => &a.config,
             Command::Sweep(a) => &a.config,
             Command::Map(a) => &a.config,
-            Command::Completions(_) | Command::Man(_) => return None,
+            Command::Reproduce(a) => &a.manifest,
+            Command::Completions(_) | Command::Man(_) | Command::Merge(_) => return None,
         })
     }
 }
@@ -176,6 +187,16 @@ pub struct ParamsArgs {
     /// Use the corrected sign of T3 (ERRATA 5) instead of Eq 28 as printed.
     #[arg(long)]
     pub corrected_t3: bool,
+    /// Print Table 3 for this ship: each sea state's wave heights, the wave amplitude f = H/2
+    /// and the forcing F = (F/f) f of Eq 17.
+    #[arg(long)]
+    pub sea_states: bool,
+    /// With --sea-states: print CSV (the columns of sea_states.csv) instead of text.
+    #[arg(long, requires = "sea_states")]
+    pub csv: bool,
+    /// With --sea-states: also write DIR/sea_states.csv.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
 }
 
 /// `yawdyn simulate`.
