@@ -27,6 +27,7 @@ pub mod branch;
 pub mod dir;
 pub mod journal;
 pub mod lyapunov;
+pub mod map;
 pub mod record;
 pub mod rundir;
 pub mod shard;

@@ -100,6 +100,23 @@ where
 {
     let family = sweep.family(spec);
     let make = |v: f64| family.model(v).map_err(|e| e.to_string());
+    run_made(spec, sweep, part, &make, on_point)
+}
+
+/// [`run_config_part`] with the models of `make` instead of the sweep's family (`sweep`
+/// gives the grid, mode, point options and kernel): the engine of `yawdyn map`, whose grid is
+/// its cells' indices.
+pub(crate) fn run_made<MK, CB>(
+    spec: &RunSpec,
+    sweep: &SweepSpec,
+    part: Part,
+    make: &MK,
+    on_point: &CB,
+) -> Result<ConfigRun, IntegrationError>
+where
+    MK: Fn(f64) -> Result<Duffing, String> + Sync,
+    CB: Fn(&SweepPoint) + Sync,
+{
     let mut opts = SweepOptions {
         mode: sweep.mode,
         x0: crate::integrate::State::<2>::new(spec.initial[0], spec.initial[1]),
@@ -110,7 +127,7 @@ where
     let go = Go {
         grid: &sweep.grid,
         part,
-        make: &make,
+        make,
         opts: &opts,
         on_point,
         ig,

@@ -81,6 +81,9 @@ pub enum Command {
     /// Sweep a parameter: bifurcation diagram, amplitude with forward/backward hysteresis.
     #[command(after_help = EXIT_CODES)]
     Sweep(crate::cmd_sweep::SweepArgs),
+    /// Two-parameter regime map: periodicity, largest Lyapunov exponent and amplitude per cell.
+    #[command(after_help = EXIT_CODES)]
+    Map(crate::cmd_map::MapArgs),
     /// Every table and figure of the paper: the shipped paper configs run in parallel, and a
     /// report (report.md, self-contained report.html) with printed and computed values and a
     /// verdict per row.
@@ -106,6 +109,7 @@ impl Command {
             Command::Compare(_) => "compare",
             Command::Hbm(_) => "hbm",
             Command::Sweep(_) => "sweep",
+            Command::Map(_) => "map",
             Command::Reproduce(_) => "reproduce",
             Command::Merge(_) => "merge",
             Command::Completions(_) => "completions",
@@ -123,6 +127,7 @@ impl Command {
             Command::Compare(a) => &a.config,
             Command::Hbm(a) => &a.config,
             Command::Sweep(a) => &a.config,
+            Command::Map(a) => &a.config,
             Command::Reproduce(a) => &a.manifest,
             Command::Completions(_) | Command::Man(_) | Command::Merge(_) => return None,
         })

@@ -1,0 +1,230 @@
+//! A two-parameter map from a validated run config: the cells run on the sweep's engine
+//! ([`super::sweep::run_made`]: the SIMD kernels when the method allows, the Lyapunov observer
+//! when `[lyapunov]` asks for it) with a grid of cell indices, in blocks of
+//! [`MAP_BLOCK_CELLS`] so that only one block's Poincaré points are held at once. Each cell is
+//! reduced to a [`MapCell`] as it finishes.
+//!
+//! Cell `i` is at `(x[i % nx], y[i / nx])` ([`MapSpec::cell`]); its model is the run's model
+//! with the two axis parameters set: the ship's chain inputs (kp, kd, wave amplitude or height)
+//! first, through the parameter chain, then Eq 17's coefficients (Ω, F, γ, α1, α2, Δ) as a 1-D
+//! sweep sets them, so that a row of the map is bit for bit the 1-D sweep over x at that y.
+
+use crate::config::map::MAP_BLOCK_CELLS;
+use crate::config::{MapSpec, RunSpec, SweepSpec};
+use crate::integrate::IntegrationError;
+use crate::models::{Duffing, DuffingParams};
+use crate::output::map::MapCell;
+use crate::ship::{Autopilot, Chain};
+use crate::sweep::{FamilyError, Grid, Mode, Part, ShipBase, SweepParameter, SweepPoint};
+
+/// A map's cells (in cell order) and the kernel that ran.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MapRun {
+    /// One per cell, in cell order.
+    pub cells: Vec<MapCell>,
+    /// The kernel that ran ([`super::ConfigRun::kernel`]).
+    pub kernel: &'static str,
+}
+
+/// The models of a map's cells.
+#[derive(Debug, Clone)]
+pub struct CellModels {
+    x: SweepParameter,
+    y: SweepParameter,
+    base: DuffingParams,
+    omega: Option<f64>,
+    ship: Option<ShipBase>,
+}
+
+impl CellModels {
+    /// The models of `map` over the run config `run`.
+    pub fn new(run: &RunSpec, map: &MapSpec) -> Self {
+        Self {
+            x: map.x.parameter,
+            y: map.y.parameter,
+            base: run.model.duffing(),
+            omega: map.omega,
+            ship: crate::config::sweep::ship_base(run),
+        }
+    }
+
+    /// Eq 17 at `x`, `y` (see the module docs for the order).
+    pub fn model(&self, x: f64, y: f64) -> Result<Duffing, String> {
+        use SweepParameter as P;
+        let axes = [(self.x, x), (self.y, y)];
+        let mut p = self.base;
+        if axes.iter().any(|(q, _)| !q.is_eq17()) {
+            let first = axes.iter().find(|(q, _)| !q.is_eq17()).map(|a| a.0);
+            let s = self
+                .ship
+                .as_ref()
+                .ok_or_else(|| FamilyError::NotShipDerived(first.unwrap_or(P::Kp)).to_string())?;
+            let (mut autopilot, mut f, mut rebuild) = (s.autopilot, s.f, None);
+            for &(q, v) in &axes {
+                match q {
+                    P::Kp => {
+                        autopilot = Autopilot { kp: v, ..autopilot };
+                        rebuild = rebuild.or(Some((q, v)));
+                    }
+                    P::Kd => {
+                        autopilot = Autopilot { kd: v, ..autopilot };
+                        rebuild = rebuild.or(Some((q, v)));
+                    }
+                    P::WaveAmplitude => f = v,
+                    P::WaveHeight => f = v / 2.0,
+                    _ => {}
+                }
+            }
+            let chain = match rebuild {
+                None => s.chain,
+                Some((parameter, value)) => Chain::new(&s.ship, &autopilot, &s.curve, &s.options)
+                    .map_err(|source| {
+                    FamilyError::Chain {
+                        parameter,
+                        value,
+                        source,
+                    }
+                    .to_string()
+                })?,
+            };
+            p = chain.duffing_params(f);
+        }
+        // Ω is overwritten below when it is an axis.
+        let mut omega = self.omega.unwrap_or(f64::NAN);
+        for &(q, v) in &axes {
+            if q.is_eq17() {
+                let m = q.apply(p, omega, v).map_err(|e| e.to_string())?;
+                (p, omega) = (m.p, m.omega);
+            }
+        }
+        if !(omega.is_finite() && omega > 0.0) {
+            return Err(FamilyError::NoOmega.to_string());
+        }
+        Ok(Duffing::new(p, omega))
+    }
+}
+
+/// Runs every cell of `map` over the run config `spec`; `on_cell(i, cell)` sees each cell as it
+/// finishes, in cell order.
+pub fn run_map<CB>(spec: &RunSpec, map: &MapSpec, on_cell: &CB) -> Result<MapRun, IntegrationError>
+where
+    CB: Fn(usize, &MapCell) + Sync,
+{
+    let models = CellModels::new(spec, map);
+    let n = map.cells();
+    let mut cells = Vec::with_capacity(n);
+    let mut kernel = "reference";
+    let mut start = 0;
+    while start < n {
+        let end = (start + MAP_BLOCK_CELLS).min(n);
+        // Indices up to 2^53 are exact as f64.
+        let Ok(grid) = Grid::list((start..end).map(|i| i as f64).collect()) else {
+            unreachable!("cell indices are finite and increasing")
+        };
+        let make = |v: f64| {
+            let (x, y) = map.cell_values(v as usize);
+            models.model(x, y)
+        };
+        let cell_of = |p: &SweepPoint| {
+            let i = p.param as usize;
+            let (x, y) = map.cell_values(i);
+            (i, MapCell::of(x, y, &p.result))
+        };
+        let sweep = SweepSpec {
+            parameter: map.x.parameter,
+            grid,
+            mode: Mode::Independent,
+            point: map.point,
+            omega: map.omega,
+            kernel: map.kernel,
+        };
+        let run = super::sweep::run_made(
+            spec,
+            &sweep,
+            Part::all(sweep.grid.len()),
+            &make,
+            &|p: &SweepPoint| {
+                let (i, c) = cell_of(p);
+                on_cell(i, &c);
+            },
+        )?;
+        kernel = run.kernel;
+        cells.extend(run.result.points.iter().map(|p| cell_of(p).1));
+        start = end;
+    }
+    Ok(MapRun { cells, kernel })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ship::{ChainOptions, ManeuveringCurve, PdLaw};
+    use crate::sweep::Family;
+
+    fn ship_models(x: SweepParameter, y: SweepParameter) -> (CellModels, ShipBase) {
+        let ship = crate::abkowitz::presets::container_paper();
+        let autopilot = Autopilot {
+            kp: 1.9,
+            kd: 0.1986,
+            law: PdLaw::Paper,
+        };
+        let (curve, options) = (ManeuveringCurve::PAPER, ChainOptions::default());
+        let chain = Chain::new(&ship, &autopilot, &curve, &options).unwrap();
+        let base = ShipBase {
+            ship,
+            autopilot,
+            curve,
+            options,
+            chain,
+            f: 0.5,
+        };
+        let m = CellModels {
+            x,
+            y,
+            base: chain.duffing_params(0.5),
+            omega: Some(0.9),
+            ship: Some(base.clone()),
+        };
+        (m, base)
+    }
+
+    #[test]
+    fn chain_inputs_then_eq17_coefficients() {
+        use SweepParameter as P;
+        // kp x kd: the chain at both gains.
+        let (m, b) = ship_models(P::Kp, P::Kd);
+        let ap = Autopilot {
+            kp: 2.5,
+            kd: 0.3,
+            ..b.autopilot
+        };
+        let want = Chain::new(&b.ship, &ap, &b.curve, &b.options)
+            .unwrap()
+            .duffing_params(0.5);
+        assert_eq!(m.model(2.5, 0.3).unwrap(), Duffing::new(want, 0.9));
+        // Omega x kd: the 1-D kd family at that Omega, bit for bit.
+        let (m, b) = ship_models(P::Omega, P::Kd);
+        let fam = Family::new(P::Kd, b.chain.duffing_params(0.5), Some(1.3), Some(b));
+        assert_eq!(m.model(1.3, 0.3).unwrap(), fam.model(0.3).unwrap());
+        // wave_height x kp: f = H/2 on the chain at kp.
+        let (m, b) = ship_models(P::WaveHeight, P::Kp);
+        let fam = Family::new(
+            P::Kp,
+            b.chain.duffing_params(1.5),
+            Some(0.9),
+            Some(b.clone()),
+        );
+        let fam_f = Family::new(
+            P::Kp,
+            b.chain.duffing_params(0.5),
+            Some(0.9),
+            Some(ShipBase { f: 1.5, ..b }),
+        );
+        assert_eq!(m.model(3.0, 2.2).unwrap(), fam_f.model(2.2).unwrap());
+        assert_ne!(m.model(3.0, 2.2).unwrap(), fam.model(1.9).unwrap());
+        // Without a ship, a chain input is a model error of the cell, not a panic.
+        let (mut m, _) = ship_models(P::Omega, P::Kp);
+        m.ship = None;
+        assert!(m.model(1.0, 2.0).unwrap_err().contains("ship-derived"));
+    }
+}
