@@ -1,5 +1,5 @@
 //! A two-parameter map from a validated run config: the cells run on the sweep's engine
-//! ([`super::sweep::run_made`]: the SIMD kernels when the method allows, the Lyapunov observer
+//! (`run::sweep::run_made`: the SIMD kernels when the method allows, the Lyapunov observer
 //! when `[lyapunov]` asks for it) with a grid of cell indices, in blocks of
 //! [`MAP_BLOCK_CELLS`] so that only one block's Poincaré points are held at once. Each cell is
 //! reduced to a [`MapCell`] as it finishes.
