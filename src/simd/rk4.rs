@@ -363,6 +363,13 @@ fn rk4_step_from<L: Lanes>(y: L, v: L, k1: L, p: &Prm<L>, gh: L, g1: L) -> (L, L
     // value dies at its last use (no register copies in the 3-operand FMA forms). For y' = v
     // the y sum telescopes onto the last stage: y4 = y + h v + (h²/2) k2, so
     // y + (v + 2 v2 + 2 v3 + v4) h/6 = y4 + (k1 + k3 − 2 k2) h²/6: 29 operations, not 30.
+    let (y1, v1, _) = rk4_stages(y, v, k1, p, gh, g1);
+    (y1, v1)
+}
+
+/// [`rk4_step_from`]'s step, also returning `y` at the four stages (for the tangent dynamics).
+#[inline(always)]
+fn rk4_stages<L: Lanes>(y: L, v: L, k1: L, p: &Prm<L>, gh: L, g1: L) -> (L, L, [L; 4]) {
     let two = L::splat(2.0);
     let y2 = v.mul_add(p.hh, y);
     let v2 = k1.mul_add(p.hh, v);
@@ -377,7 +384,7 @@ fn rk4_step_from<L: Lanes>(y: L, v: L, k1: L, p: &Prm<L>, gh: L, g1: L) -> (L, L
     let dy = two.neg_mul_add(k2, k1.add(k3));
     let k4 = accel(y4, v4, g1, p);
     let sv = sv.add(k4);
-    (dy.mul_add(p.hh6, y4), sv.mul_add(p.h6, v))
+    (dy.mul_add(p.hh6, y4), sv.mul_add(p.h6, v), [y, y2, y3, y4])
 }
 
 /// [`rk4_step_from`] with the tangent dynamics: the same step of the state (the same
@@ -398,20 +405,8 @@ fn rk4_tangent_step_from<L: Lanes>(
     g1: L,
 ) -> (L, L, [L; 4]) {
     let two = L::splat(2.0);
-    let y2 = v.mul_add(p.hh, y);
-    let v2 = k1.mul_add(p.hh, v);
-    let k2 = accel(y2, v2, gh, p);
-    let y3 = v2.mul_add(p.hh, y);
-    let v3 = k2.mul_add(p.hh, v);
-    let sv = k2.mul_add(two, k1);
-    let k3 = accel(y3, v3, gh, p);
-    let y4 = v3.mul_add(p.h, y);
-    let sv = k3.mul_add(two, sv);
-    let v4 = k3.mul_add(p.h, v);
-    let dy = two.neg_mul_add(k2, k1.add(k3));
-    let k4 = accel(y4, v4, g1, p);
-    let sv = sv.add(k4);
-    let s = [y, y2, y3, y4].map(|yy| a23.mul_add(yy.mul(yy), p.a1));
+    let (y1, v1, stages) = rk4_stages(y, v, k1, p, gh, g1);
+    let s = stages.map(|yy| a23.mul_add(yy.mul(yy), p.a1));
     let m = |s: L, a1: L, a2: L| s.mul_add(a1, p.gamma.mul(a2));
     let mut out = [L::splat(0.0); 4];
     for (c, (a1, a2)) in [(t[0], t[1]), (t[2], t[3])].into_iter().enumerate() {
@@ -432,7 +427,7 @@ fn rk4_tangent_step_from<L: Lanes>(
         out[2 * c] = da.neg_mul_add(p.hh6, a1_4);
         out[2 * c + 1] = sm.neg_mul_add(p.h6, a2);
     }
-    (dy.mul_add(p.hh6, y4), sv.mul_add(p.h6, v), out)
+    (y1, v1, out)
 }
 
 /// The root `s ∈ [0, 1]` of the derivative of the cubic Hermite interpolant through
