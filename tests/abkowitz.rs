@@ -354,6 +354,7 @@ fn reduced_model_against_the_full_model() {
         duration: 40.0,
         transient: 20.0,
         dt: 0.05,
+        lyapunov: None,
     };
     let mut f6 = Rk4::<6>::new(0.01).unwrap();
     let mut f2 = Rk4::<2>::new(0.01).unwrap();

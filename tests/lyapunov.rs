@@ -390,3 +390,141 @@ fn every_kernel_point_has_lambda1_plus_lambda2_equal_to_minus_gamma() {
         );
     }
 }
+
+/// The DP5 kernels with the tangent frame in the lanes: the same Poincaré points as without it
+/// bit for bit (the step size is controlled by the state alone), and the exponents of the
+/// reference path (the scalar Dormand–Prince stepper of the variational system controlling the
+/// state, [`yawdyn::integrate::Dopri5::controlling`]) to the integration tolerance on periodic
+/// points, where the two paths' trajectories differ by the controllers' rounding only; λ1 + λ2
+/// = −γ on every point.
+#[test]
+fn the_dp5_kernels_agree_with_the_reference_path() {
+    use yawdyn::integrate::{AdaptiveOptions, Dopri5};
+    use yawdyn::simd::Kernel;
+    use yawdyn::sweep::{Dp5Kernel, StepperSolver};
+    let grid = Grid::list(vec![0.5, 0.8, 1.25, 1.6, 1.9]).unwrap();
+    let make = SweepParameter::Omega.duffing_factory(fig6b(), 1.0).unwrap();
+    let mut opts = SweepOptions::default();
+    opts.point.transient_periods = 150;
+    opts.point.record_periods = 50;
+    let tol = AdaptiveOptions {
+        rtol: 1e-11,
+        atol: 1e-11,
+        ..AdaptiveOptions::default()
+    };
+    let for_period = move |m: &Duffing| AdaptiveOptions {
+        h_max: m.forcing_period() / 10.0,
+        ..tol
+    };
+    let reference = WithLyapunov::new(
+        StepperSolver::new("dopri5", move |m: &Duffing| Dopri5::new(for_period(m))),
+        move |m: &Duffing| Dopri5::<6>::new(for_period(m)).map(|s| s.controlling(2)),
+        LyapunovOptions::default(),
+    );
+    let reference = run(&grid, &make, &reference, &opts, &|_| {});
+    let mut compared = 0;
+    for k in Kernel::available() {
+        let plain = Dp5Kernel::new(k, tol).unwrap();
+        let tangent = plain.with_lyapunov(LyapunovOptions::default()).unwrap();
+        let a = run(&grid, &make, &plain, &opts, &|_| {});
+        let b = run(&grid, &make, &tangent, &opts, &|_| {});
+        for ((pa, pb), pr) in a.points.iter().zip(&b.points).zip(&reference.points) {
+            let (ra, rb, rr) = (
+                pa.result.outcome.as_ref().unwrap(),
+                pb.result.outcome.as_ref().unwrap(),
+                pr.result.outcome.as_ref().unwrap(),
+            );
+            assert_eq!(ra.poincare, rb.poincare, "{k:?} {}", pa.param);
+            assert_eq!(pa.result.stats, pb.result.stats, "{k:?} {}", pa.param);
+            assert_eq!(ra.periodicity, rr.periodicity, "{k:?} {}", pa.param);
+            let (eb, er) = (rb.lyapunov.unwrap(), rr.lyapunov.unwrap());
+            assert!(eb.sum_error.abs() <= 1e-8, "{k:?} {}: {eb:?}", pa.param);
+            if ra.periodicity.period().is_none() {
+                continue;
+            }
+            compared += 1;
+            for j in 0..2 {
+                assert!(
+                    (eb.lambda[j] - er.lambda[j]).abs() <= 1e-8,
+                    "{k:?} Omega {}: lambda{} {} vs reference {}",
+                    pa.param,
+                    j + 1,
+                    eb.lambda[j],
+                    er.lambda[j]
+                );
+            }
+        }
+    }
+    assert!(
+        compared >= 3 * Kernel::available().len(),
+        "{compared} periodic points compared"
+    );
+}
+
+/// A variational stepper controlling the state alone takes the steps of the state integrated
+/// alone: the same Poincaré points bit for bit, for Dormand–Prince and DOP853.
+#[test]
+fn a_stepper_controlling_the_state_takes_the_plain_runs_steps() {
+    use yawdyn::integrate::{AdaptiveOptions, Dop853, Dopri5, OdeSystem, Stepper};
+    use yawdyn::lyapunov::Variational;
+    let m = Duffing::new(fig6b(), 0.3255);
+    let tol = AdaptiveOptions {
+        rtol: 1e-9,
+        atol: 1e-9,
+        ..AdaptiveOptions::default()
+    };
+    fn poincare<S: OdeSystem<N>, St: Stepper<N>, const N: usize>(
+        sys: &S,
+        st: &mut St,
+        x0: State<N>,
+        period: f64,
+    ) -> Vec<[f64; 2]> {
+        st.init(sys, 0.0, &x0);
+        (1..=40)
+            .map(|n| {
+                let t = n as f64 * period;
+                while st.t() < t {
+                    st.step(sys, t).unwrap();
+                }
+                [st.x()[0], st.x()[1]]
+            })
+            .collect()
+    }
+    let p = m.forcing_period();
+    let var = Variational::<&Duffing, 2, 6>::new(&m);
+    let z0 = Variational::<&Duffing, 2, 6>::pack(
+        &State::<2>::new(0.0, 0.0),
+        &nalgebra::Matrix2::identity(),
+    );
+    let plain = poincare(
+        &m,
+        &mut Dopri5::<2>::new(tol).unwrap(),
+        State::<2>::new(0.0, 0.0),
+        p,
+    );
+    let controlled = poincare(
+        &var,
+        &mut Dopri5::<6>::new(tol).unwrap().controlling(2),
+        z0,
+        p,
+    );
+    let full = poincare(&var, &mut Dopri5::<6>::new(tol).unwrap(), z0, p);
+    assert_eq!(plain, controlled);
+    assert_ne!(
+        plain, full,
+        "the tangent components change the full norm's steps"
+    );
+    let plain = poincare(
+        &m,
+        &mut Dop853::<2>::new(tol).unwrap(),
+        State::<2>::new(0.0, 0.0),
+        p,
+    );
+    let controlled = poincare(
+        &var,
+        &mut Dop853::<6>::new(tol).unwrap().controlling(2),
+        z0,
+        p,
+    );
+    assert_eq!(plain, controlled);
+}

@@ -27,11 +27,25 @@
 //!
 //! The full model runs with an instantaneous, unlimited rudder and the paper's PD law on the
 //! yaw rate ([`YawRatePd`]) — the assumptions of the reduction.
+//!
+//! # Lyapunov exponents of both models
+//! With [`CompareOptions::lyapunov`], each amplitude also gets the Lyapunov spectrum of the full
+//! ship in its own state `[u, v, r]` ([`YawRateLoop`], three exponents) and of Eq 15 (two),
+//! each by RK4 of the variational equations with the comparison's step over the same window
+//! (the transient aligns the frame, the rest is averaged), from the same starting states as
+//! the time series; the reduced model in its shifted time. Both in per prime time unit. The
+//! QR count per wave period is at least `[lyapunov] qr_per_period` and large enough for the
+//! stiffest mode at the start ([`crate::lyapunov::qr_per_period_for`]): the ship's sway-yaw
+//! loop has a mode some 20 times faster than the wave.
 
+use super::closed_loop::YawRateLoop;
 use super::model::{Abkowitz, WaveMoment};
 use super::steering::{InstantRudder, ShipSystem, TrackPoint, YawRatePd};
 use super::trials::{Recorder, TrialError, simulate};
-use crate::integrate::{DriveOptions, OdeSystem, State, Stats, Stepper, integrate};
+use crate::integrate::{DriveOptions, OdeSystem, Rk4, State, Stats, Stepper, integrate};
+use crate::lyapunov::{
+    Linearised, LyapunovError, LyapunovOptions, Spectrum, qr_per_period_for, spectrum,
+};
 use crate::models::ReducedYaw;
 use crate::ship::{
     Autopilot, Chain, ChainError, ChainOptions, ManeuveringCurve, Ship, T3Convention,
@@ -50,6 +64,39 @@ pub enum CompareError {
     /// An option is out of range.
     #[error("{0}")]
     InvalidOption(String),
+    /// The Lyapunov exponents could not be computed.
+    #[error("Lyapunov exponents of the {model} model at f = {f}: {source}")]
+    Lyapunov {
+        /// `"full"` or `"reduced"`.
+        model: &'static str,
+        /// The amplitude.
+        f: f64,
+        /// Why.
+        source: LyapunovError,
+    },
+}
+
+/// The Lyapunov spectra of [`compare`] (see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CompareLyapunov {
+    /// QR interval and blocks.
+    pub options: LyapunovOptions,
+    /// The RK4 step of the variational equations (prime units).
+    pub step: f64,
+}
+
+/// The exponents of both models at one amplitude, largest first, per prime time unit, with
+/// their standard errors.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct RowExponents {
+    /// The full ship's three exponents (`[u, v, r]`).
+    pub full: [f64; 3],
+    /// Their standard errors.
+    pub full_stderr: [f64; 3],
+    /// Eq 15's two exponents.
+    pub reduced: [f64; 2],
+    /// Their standard errors.
+    pub reduced_stderr: [f64; 2],
 }
 
 /// Options of [`compare`].
@@ -72,6 +119,8 @@ pub struct CompareOptions {
     pub transient: f64,
     /// Sample interval (prime units).
     pub dt: f64,
+    /// The Lyapunov spectra of both models, when wanted.
+    pub lyapunov: Option<CompareLyapunov>,
 }
 
 /// The yaw-rate difference at one wave amplitude (prime units; deg/s via [`super::Units`]).
@@ -95,6 +144,8 @@ pub struct CompareRow {
     pub peak_reduced: f64,
     /// Largest |δ| of the full model's rudder after the transient (rad).
     pub peak_rudder: f64,
+    /// Both models' Lyapunov exponents ([`CompareOptions::lyapunov`]).
+    pub lyapunov: Option<RowExponents>,
 }
 
 /// Time series of both models at one amplitude, on the common time grid.
@@ -232,6 +283,39 @@ pub fn compare<S6: Stepper<6>, S2: Stepper<2>>(
             }
         }
         let c = count.max(1) as f64;
+        let lyapunov = match &opts.lyapunov {
+            None => None,
+            Some(l) => {
+                let full = YawRateLoop::new(p, opts.autopilot);
+                let x3 = State::<3>::new(x0[0], x0[1], x0[2]);
+                let sf = exponents_of::<_, 3, 12>(&full, &x3, opts, l, w).map_err(|source| {
+                    CompareError::Lyapunov {
+                        model: "full",
+                        f,
+                        source,
+                    }
+                })?;
+                let shifted = Shifted {
+                    sys: red,
+                    t0: shift,
+                };
+                let sr =
+                    exponents_of::<_, 2, 6>(&shifted, &State::<2>::new(0.0, rdot0), opts, l, w)
+                        .map_err(|source| CompareError::Lyapunov {
+                            model: "reduced",
+                            f,
+                            source,
+                        })?;
+                stats.add(&sf.stats);
+                stats.add(&sr.stats);
+                Some(RowExponents {
+                    full: sf.exponents,
+                    full_stderr: sf.stderr,
+                    reduced: sr.exponents,
+                    reduced_stderr: sr.stderr,
+                })
+            }
+        };
         rows.push(CompareRow {
             f,
             wave_moment: nw,
@@ -242,6 +326,7 @@ pub fn compare<S6: Stepper<6>, S2: Stepper<2>>(
             peak_full: pf,
             peak_reduced: pr,
             peak_rudder: pdelta,
+            lyapunov,
         });
         series.push(s);
     }
@@ -254,6 +339,60 @@ pub fn compare<S6: Stepper<6>, S2: Stepper<2>>(
         chain,
         stats,
     })
+}
+
+/// A system seen from the time origin `t0`: `x'(t) = f(t + t0, x)`.
+struct Shifted<S> {
+    sys: S,
+    t0: f64,
+}
+
+impl<S: OdeSystem<N>, const N: usize> OdeSystem<N> for Shifted<S> {
+    fn rhs(&self, t: f64, x: &State<N>) -> State<N> {
+        self.sys.rhs(t + self.t0, x)
+    }
+}
+
+impl<S: Linearised<N>, const N: usize> Linearised<N> for Shifted<S> {
+    fn jacobian(&self, t: f64, x: &State<N>) -> nalgebra::SMatrix<f64, N, N> {
+        self.sys.jacobian(t + self.t0, x)
+    }
+    fn constant_divergence(&self) -> Option<f64> {
+        self.sys.constant_divergence()
+    }
+}
+
+/// The spectrum of `sys` from `x0` over the comparison's window: whole wave periods, the
+/// transient's to align the frame, the rest averaged.
+fn exponents_of<S, const N: usize, const M: usize>(
+    sys: &S,
+    x0: &State<N>,
+    opts: &CompareOptions,
+    l: &CompareLyapunov,
+    w: f64,
+) -> Result<Spectrum<N>, LyapunovError>
+where
+    S: Linearised<N>,
+{
+    let period = std::f64::consts::TAU / w;
+    let transient = (opts.transient / period).round() as u64;
+    let total = (opts.duration / period).round() as u64;
+    let mut st = Rk4::<M>::new(l.step)?;
+    // The ship's fast modes need more QRs per wave period than Eq 17 ([`qr_per_period_for`]).
+    let options = LyapunovOptions {
+        qr_per_period: qr_per_period_for(&sys.jacobian(0.0, x0), period, l.options.qr_per_period),
+        ..l.options
+    };
+    spectrum::<S, Rk4<M>, N, M>(
+        sys,
+        &mut st,
+        x0,
+        period,
+        transient,
+        total.saturating_sub(transient).max(1),
+        &options,
+        &DriveOptions::default(),
+    )
 }
 
 #[cfg(test)]
@@ -289,6 +428,7 @@ mod tests {
             duration: 20.0,
             transient: 0.0,
             dt: 0.1,
+            lyapunov: None,
         };
         let mut f6 = Rk4::<6>::new(0.005).unwrap();
         let mut f2 = Rk4::<2>::new(0.005).unwrap();
@@ -297,6 +437,34 @@ mod tests {
             assert!(row.rms_full > 1e-3 * row.f, "{row:?}");
             assert!(row.peak_diff < 1e-7 * row.peak_full, "{row:?}");
         }
+        assert!(c.rows.iter().all(|r| r.lyapunov.is_none()));
+        // Linear and equivalent: the full ship's exponents are the frozen surge's 0 and Eq 15's
+        // two (the real parts of the same closed-loop poles), to the finite-time estimate's
+        // ln(cond)/t over 40 periods.
+        let lo = CompareOptions {
+            amplitudes: vec![0.5],
+            duration: 50.0 * std::f64::consts::PI,
+            transient: 10.0 * std::f64::consts::PI,
+            lyapunov: Some(CompareLyapunov {
+                options: LyapunovOptions {
+                    qr_per_period: 1,
+                    blocks: 4,
+                },
+                step: 0.005,
+            }),
+            ..opts.clone()
+        };
+        let cl = compare(&ship, &plant, &lo, &mut f6, &mut f2).unwrap();
+        let e = cl.rows[0].lyapunov.unwrap();
+        assert!(e.full[0].abs() <= 1e-9, "{e:?}");
+        for j in 0..2 {
+            let tol = 0.02 * e.reduced[j].abs() + 1e-3;
+            assert!((e.full[j + 1] - e.reduced[j]).abs() <= tol, "{e:?}");
+        }
+        assert!(
+            e.reduced[0] < 0.0 && e.reduced[1] < 5.0 * e.reduced[0],
+            "{e:?}"
+        );
         // Linear: the response scales with f.
         let ratio = c.rows[1].rms_full / c.rows[0].rms_full;
         assert!((ratio - 10.0).abs() < 1e-9, "{ratio}");

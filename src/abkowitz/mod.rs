@@ -10,11 +10,14 @@
 //! - [`steady`]: steady turns by Newton, their stability, the folds of an S-shaped curve.
 //! - [`fit`]: least squares of `δ = a r + b r² + c r³ + d`.
 //! - [`trials`]: turning circle and zig-zag runs and their measures from the track.
+//! - [`closed_loop`]: the ship under the PD law on the yaw rate as a system in `[u, v, r]` with
+//!   its Jacobian (the full ship's Lyapunov spectrum).
 //! - [`compare`](mod@compare): the reduced yaw model (Eq 15) against the full model, same autopilot and wave.
 //!
 //! Inputs are in the prime system (lengths in L, speeds in U, time in L/U, angles in rad);
 //! [`Units`] turns results into metres, seconds and degrees.
 
+pub mod closed_loop;
 pub mod compare;
 pub mod fit;
 pub mod model;
@@ -23,7 +26,11 @@ pub mod steady;
 pub mod steering;
 pub mod trials;
 
-pub use compare::{CompareError, CompareOptions, CompareRow, CompareSeries, Comparison, compare};
+pub use closed_loop::YawRateLoop;
+pub use compare::{
+    CompareError, CompareLyapunov, CompareOptions, CompareRow, CompareSeries, Comparison,
+    RowExponents, compare,
+};
 pub use fit::{FitError, HFit, LinearLimit, fit_h};
 pub use model::{Abkowitz, AbkowitzError, SurgeMode, WaveMoment, linear_part};
 pub use steady::{Fold, NewtonOptions, Spiral, SteadyError, SteadyTurn, SteadyTurns};

@@ -310,7 +310,7 @@ fn validate(src: Source, command: Command, options: LoadOptions) -> Result<Spec,
             Task::Hbm { run, hbm }
         }
         C::Compare => {
-            let run = spec::run_spec(&src, &raw)?;
+            let mut run = spec::run_spec(&src, &raw)?;
             let ship = run.model.ship().ok_or_else(|| {
                 src.error(
                     &["duffing"],
@@ -320,6 +320,13 @@ fn validate(src: Source, command: Command, options: LoadOptions) -> Result<Spec,
             })?;
             let omega = spec::require_omega(&src, &run)?;
             let compare = abkowitz::compare_spec(&src, &raw, ship.f)?;
+            run.lyapunov = lyapunov::lyapunov_spec(
+                &src,
+                &raw,
+                true,
+                compare.periods - compare.transient_periods,
+                &["compare", "periods"],
+            )?;
             crate::abkowitz::Abkowitz::new(&ship.ship, crate::abkowitz::SurgeMode::Frozen)
                 .map_err(|e| src.error(&["ship"], e.to_string()))?;
             Task::Compare {

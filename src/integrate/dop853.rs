@@ -214,6 +214,8 @@ const FAC_MAX: f64 = 6.0;
 pub struct Dop853<const N: usize> {
     opts: AdaptiveOptions,
     ctrl: Controller,
+    /// The leading components in the error norm and the initial-step heuristic.
+    controlled: usize,
     dense: bool,
     /// The proposed next step (never shortened by a clamp to `t_stop`).
     h: f64,
@@ -248,6 +250,7 @@ impl<const N: usize> Dop853<N> {
         Ok(Self {
             opts,
             ctrl: Controller::new(0.125 - 0.2 * BETA, BETA, FAC_MIN, FAC_MAX, &opts),
+            controlled: N,
             dense,
             h: 0.0,
             t: 0.0,
@@ -260,6 +263,13 @@ impl<const N: usize> Dop853<N> {
             r: [State::zeros(); 7],
             stats: Stats::default(),
         })
+    }
+
+    /// This stepper with the step size controlled by the first `k` components only; see
+    /// [`super::Dopri5::controlling`].
+    pub fn controlling(mut self, k: usize) -> Self {
+        self.controlled = k.clamp(1, N);
+        self
     }
 
     /// The options this stepper was built with.
@@ -372,7 +382,7 @@ impl<const N: usize> Stepper<N> for Dop853<N> {
 
     fn init<S: OdeSystem<N>>(&mut self, sys: &S, t0: f64, x0: &State<N>) {
         // The error estimate is O(h^8), as in Hairer's DOP853 (IORD = 8).
-        let (f, h, stats) = adaptive_start(sys, t0, x0, &self.opts, 7.0);
+        let (f, h, stats) = adaptive_start(sys, t0, x0, &self.opts, 7.0, self.controlled);
         self.stats = stats;
         self.t = t0;
         self.t_prev = t0;
@@ -488,7 +498,7 @@ impl<const N: usize> Stepper<N> for Dop853<N> {
                 + k[9] * ER10
                 + k[10] * ER11
                 + k[11] * ER12;
-            let err = error_853(&e5, &e3, h, &x, &x_new, &self.opts);
+            let err = error_853(&e5, &e3, h, &x, &x_new, &self.opts, self.controlled);
 
             if err <= 1.0 {
                 let h_next = self.ctrl.accept(h, err, rejected);
@@ -582,10 +592,11 @@ fn error_853<const N: usize>(
     x: &State<N>,
     x_new: &State<N>,
     opts: &AdaptiveOptions,
+    controlled: usize,
 ) -> f64 {
     let mut s5 = 0.0;
     let mut s3 = 0.0;
-    for i in 0..N {
+    for i in 0..controlled {
         let sk = opts.atol + opts.rtol * x[i].abs().max(x_new[i].abs());
         let a = e5[i] / sk;
         let b = e3[i] / sk;
@@ -596,7 +607,7 @@ fn error_853<const N: usize>(
     if !(deno > 0.0) {
         deno = 1.0;
     }
-    h.abs() * s5 / (N as f64 * deno).sqrt()
+    h.abs() * s5 / (controlled as f64 * deno).sqrt()
 }
 
 #[cfg(test)]

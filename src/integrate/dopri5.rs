@@ -120,22 +120,23 @@ impl Controller {
     }
 }
 
-/// Scaled RMS norm of the error vector `e`: `sqrt(mean((e_i / (atol + rtol max(|x_i|,
-/// |x_new_i|)))²))`.
+/// Scaled RMS norm of the first `controlled` components of the error vector `e`:
+/// `sqrt(mean((e_i / (atol + rtol max(|x_i|, |x_new_i|)))²))`.
 #[inline(always)]
 pub(super) fn error_norm<const N: usize>(
     e: &State<N>,
     x: &State<N>,
     x_new: &State<N>,
     opts: &AdaptiveOptions,
+    controlled: usize,
 ) -> f64 {
     let mut s = 0.0;
-    for i in 0..N {
+    for i in 0..controlled {
         let sk = opts.atol + opts.rtol * x[i].abs().max(x_new[i].abs());
         let r = e[i] / sk;
         s += r * r;
     }
-    (s / N as f64).sqrt()
+    (s / controlled as f64).sqrt()
 }
 
 /// Whether a proposed step `h` at time `t` is too small to go on with: below `h_min`, or so
@@ -180,6 +181,8 @@ pub(super) fn clamp_step(t: f64, h: f64, t_stop: f64) -> (f64, f64, bool) {
 pub struct Dopri5<const N: usize> {
     opts: AdaptiveOptions,
     ctrl: Controller,
+    /// The leading components in the error norm and the initial-step heuristic.
+    controlled: usize,
     /// The proposed next step (never shortened by a clamp to `t_stop`).
     h: f64,
     t: f64,
@@ -209,6 +212,7 @@ impl<const N: usize> Dopri5<N> {
         Ok(Self {
             opts,
             ctrl: Controller::new(0.2 - 0.75 * BETA, BETA, FAC_MIN, FAC_MAX, &opts),
+            controlled: N,
             h: 0.0,
             t: 0.0,
             t_prev: 0.0,
@@ -226,6 +230,16 @@ impl<const N: usize> Dopri5<N> {
     pub fn options(&self) -> &AdaptiveOptions {
         &self.opts
     }
+
+    /// This stepper with the step size controlled by the first `k` components only (clamped to
+    /// `1..=N`; all `N` by default): the error norm and the initial step ignore the rest. For
+    /// a variational system (the state, then its tangent vectors, [`crate::lyapunov`]) with
+    /// `k` = the state's dimension, the step sequence, and so the state's trajectory, are bit
+    /// for bit those of the state integrated alone, which the tangent vectors follow.
+    pub fn controlling(mut self, k: usize) -> Self {
+        self.controlled = k.clamp(1, N);
+        self
+    }
 }
 
 impl<const N: usize> Stepper<N> for Dopri5<N> {
@@ -235,7 +249,7 @@ impl<const N: usize> Stepper<N> for Dopri5<N> {
 
     fn init<S: OdeSystem<N>>(&mut self, sys: &S, t0: f64, x0: &State<N>) {
         // The error estimate is O(h^5), as in Hairer's DOPRI5 (IORD = 5).
-        let (f, h, stats) = adaptive_start(sys, t0, x0, &self.opts, 4.0);
+        let (f, h, stats) = adaptive_start(sys, t0, x0, &self.opts, 4.0, self.controlled);
         self.stats = stats;
         self.t = t0;
         self.t_prev = t0;
@@ -282,7 +296,7 @@ impl<const N: usize> Stepper<N> for Dopri5<N> {
             self.stats.rhs_evals += 6;
 
             let e = (k1 * E1 + k[1] * E3 + k[2] * E4 + k[3] * E5 + k[4] * E6 + k[5] * E7) * h;
-            let err = error_norm(&e, &x, &x_new, &self.opts);
+            let err = error_norm(&e, &x, &x_new, &self.opts, self.controlled);
 
             if err <= 1.0 {
                 let h_next = self.ctrl.accept(h, err, rejected);

@@ -389,6 +389,7 @@ pub(crate) fn adaptive_start<const N: usize, S: OdeSystem<N>>(
     x0: &State<N>,
     opts: &AdaptiveOptions,
     order: f64,
+    controlled: usize,
 ) -> (State<N>, f64, Stats) {
     let f = sys.rhs(t0, x0);
     let mut stats = Stats {
@@ -398,7 +399,16 @@ pub(crate) fn adaptive_start<const N: usize, S: OdeSystem<N>>(
     let h = if opts.h0 > 0.0 {
         opts.h0.min(opts.h_max)
     } else {
-        initial_step(sys, t0, x0, &f, order, opts, &mut stats.rhs_evals)
+        initial_step_of(
+            sys,
+            t0,
+            x0,
+            &f,
+            order,
+            opts,
+            controlled,
+            &mut stats.rhs_evals,
+        )
     };
     (f, h, stats)
 }
@@ -415,15 +425,31 @@ pub(crate) fn initial_step<const N: usize, S: OdeSystem<N>>(
     opts: &AdaptiveOptions,
     evals: &mut u64,
 ) -> f64 {
+    initial_step_of(sys, t0, x0, f0, order, opts, N, evals)
+}
+
+/// [`initial_step`] with its norms over the first `controlled` components only (see
+/// [`Dopri5::controlling`]).
+#[allow(clippy::too_many_arguments)]
+fn initial_step_of<const N: usize, S: OdeSystem<N>>(
+    sys: &S,
+    t0: f64,
+    x0: &State<N>,
+    f0: &State<N>,
+    order: f64,
+    opts: &AdaptiveOptions,
+    controlled: usize,
+    evals: &mut u64,
+) -> f64 {
     let sc = |x: f64| opts.atol + opts.rtol * x.abs();
     let mut d0 = 0.0;
     let mut d1 = 0.0;
-    for i in 0..N {
+    for i in 0..controlled {
         let s = sc(x0[i]);
         d0 += (x0[i] / s).powi(2);
         d1 += (f0[i] / s).powi(2);
     }
-    let n = N as f64;
+    let n = controlled as f64;
     d0 = (d0 / n).sqrt();
     d1 = (d1 / n).sqrt();
     let mut h0 = if d0 < 1e-5 || d1 < 1e-5 {
@@ -436,7 +462,7 @@ pub(crate) fn initial_step<const N: usize, S: OdeSystem<N>>(
     let f1 = sys.rhs(t0 + h0, &x1);
     *evals += 1;
     let mut d2 = 0.0;
-    for i in 0..N {
+    for i in 0..controlled {
         d2 += ((f1[i] - f0[i]) / sc(x0[i])).powi(2);
     }
     d2 = (d2 / n).sqrt() / h0;

@@ -389,6 +389,25 @@ pub fn estimate<const N: usize>(
     (lambda, stderr)
 }
 
+/// A QR count per forcing period for a system whose Jacobian is `j` (at a typical state): at
+/// least `min`, and enough that the fastest linear rate changes a tangent vector by at most a
+/// factor 100 between two QRs, `‖J‖∞ T / qr_per_period ≤ ln 100` (the row-sum norm bounds
+/// every eigenvalue's modulus), so
+/// that the frame neither collapses nor overflows when the exponents spread over many decades
+/// per period (the ship's fast sway-yaw mode against the wave period).
+pub fn qr_per_period_for<const N: usize>(j: &SMatrix<f64, N, N>, period: f64, min: u32) -> u32 {
+    let rho = j
+        .row_iter()
+        .map(|r| r.iter().map(|x| x.abs()).sum::<f64>())
+        .fold(0.0, f64::max);
+    let need = (rho * period / 100f64.ln()).ceil();
+    if need.is_finite() && need >= 1.0 {
+        (need.min(10_000.0) as u32).max(min)
+    } else {
+        min.max(1)
+    }
+}
+
 /// The re-orthonormalisation of a 2-D frame `(a, b)` (columns) by modified Gram–Schmidt in
 /// place, as [`orthonormalise`] does it, in the scalar form the SIMD kernels use per lane:
 /// returns `[ln r11, ln r22]`, or the index and relative size of a collapsed column.

@@ -120,10 +120,17 @@ pub fn write_compare_table(
         "peak_reduced_deg_s",
         "relative_rms_diff",
         "peak_rudder_deg",
+        "full_lambda1_per_s",
+        "full_lambda2_per_s",
+        "full_lambda3_per_s",
+        "full_lambda1_stderr_per_s",
+        "reduced_lambda1_per_s",
+        "reduced_lambda2_per_s",
+        "reduced_lambda1_stderr_per_s",
     ];
     let rows = results.iter().flat_map(|&(t3, c)| {
         c.rows.iter().map(move |r| {
-            vec![
+            let mut row = vec![
                 t3.to_string(),
                 num(r.f),
                 num(r.wave_moment),
@@ -139,7 +146,21 @@ pub fn write_compare_table(
                     0.0
                 }),
                 num(r.peak_rudder.to_degrees()),
-            ]
+            ];
+            // Per second: the exponents are per prime time unit L/U.
+            let per_s = |x: f64| num(x / u.time_s());
+            match &r.lyapunov {
+                Some(e) => row.extend(
+                    e.full
+                        .iter()
+                        .chain(&e.full_stderr[..1])
+                        .chain(&e.reduced)
+                        .chain(&e.reduced_stderr[..1])
+                        .map(|&x| per_s(x)),
+                ),
+                None => row.extend(std::iter::repeat_n(num(f64::NAN), 7)),
+            }
+            row
         })
     });
     write_atomic(&dir.join("compare.csv"), &csv_bytes(&header, rows))

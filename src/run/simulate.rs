@@ -287,14 +287,18 @@ fn dispatch<M: Linearised<2>>(
                 spec,
                 model,
                 period_model,
-                &mut Dopri5::<6>::new(tol).map_err(|e| lyap(e.into()))?,
+                &mut Dopri5::<6>::new(tol)
+                    .map_err(|e| lyap(e.into()))?
+                    .controlling(2),
                 coords,
             ),
             Method::Dop853 => exponents(
                 spec,
                 model,
                 period_model,
-                &mut Dop853::<6>::new(tol).map_err(|e| lyap(e.into()))?,
+                &mut Dop853::<6>::new(tol)
+                    .map_err(|e| lyap(e.into()))?
+                    .controlling(2),
                 coords,
             ),
         };

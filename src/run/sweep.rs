@@ -143,7 +143,14 @@ where
             }
         }
         Choice::Rk4Reference => go.run(ReferenceRk4::new(ig.steps_per_period as usize)?),
-        Choice::Dp5Simd(k) => go.run(Dp5Kernel::new(k, ig.adaptive)?),
+        Choice::Dp5Simd(k) => {
+            let solver = Dp5Kernel::new(k, ig.adaptive)?;
+            match spec.lyapunov {
+                // The tangent dynamics in the lanes (one QR per period).
+                Some(l) if l.qr_per_period == 1 => go.plain(solver.with_lyapunov(l)?),
+                _ => go.run(solver),
+            }
+        }
         Choice::Dp5Reference => go.run(StepperSolver::new("dopri5", move |m: &Duffing| {
             Dopri5::new(ig.adaptive_for_period(m.forcing_period()))
         })),
@@ -189,7 +196,9 @@ where
                     Method::Dopri5 => self.with(WithLyapunov::new(
                         solver,
                         move |m: &Duffing| {
+                            // The step size of the state alone: the plain run's steps.
                             Dopri5::<6>::new(ig.adaptive_for_period(m.forcing_period()))
+                                .map(|s| s.controlling(2))
                         },
                         l,
                     )),
@@ -197,6 +206,7 @@ where
                         solver,
                         move |m: &Duffing| {
                             Dop853::<6>::new(ig.adaptive_for_period(m.forcing_period()))
+                                .map(|s| s.controlling(2))
                         },
                         l,
                     )),

@@ -20,13 +20,23 @@
 //! straddles a period boundary, so none straddles the recorded window's ends either.
 //!
 //! A lane whose point finished or failed takes the next point of the chunk at once (refill).
+//!
+//! With [`Dp5Options::lyapunov`] (`TAN`), each lane also carries the two tangent vectors of the
+//! Lyapunov observer (`a' = J(t, y) a`, `J = [[0, 1], [−(α1 + 3 α2 y²), −γ]]`), integrated by
+//! the same Runge–Kutta stages as the state with `J` at each stage's `y`, and their FSAL
+//! stage. The step size is controlled by the state alone (as [`crate::integrate::Dopri5::controlling`]
+//! on the reference path), so the state's steps and bits are those of the plain kernel. At each
+//! period end (a step end) the frame is re-orthonormalised ([`crate::lyapunov::orthonormalise2`])
+//! and its FSAL stage recomputed from the new frame.
 
 use super::lanes::Lanes;
 use super::math::{cos, exp2, log2};
 use super::rk4::{MAX_LANES, hermite_root, next_valid_point, ydot_extremum};
 use super::{Dp5Options, PointResult, fail_point, finish_point, push_sample};
 use crate::integrate::{IntegrationError, State, Stats, initial_step};
+use crate::lyapunov::{Exponents, LyapunovError, estimate, orthonormalise2};
 use crate::models::Duffing;
+use crate::sweep::PointError;
 use crate::sweep::observe::WindowSummary;
 
 const EMPTY: usize = usize::MAX;
@@ -123,6 +133,19 @@ struct Slots {
     isum: [f64; MAX_LANES],
     evals0: [u64; MAX_LANES],
     point: [usize; MAX_LANES],
+    /// The tangent frame `(a, b)` (columns) of the Lyapunov observer, its FSAL stage, and
+    /// `3 α2`.
+    ta1: [f64; MAX_LANES],
+    ta2: [f64; MAX_LANES],
+    tb1: [f64; MAX_LANES],
+    tb2: [f64; MAX_LANES],
+    ka1: [f64; MAX_LANES],
+    ka2: [f64; MAX_LANES],
+    kb1: [f64; MAX_LANES],
+    kb2: [f64; MAX_LANES],
+    a23: [f64; MAX_LANES],
+    /// The stretchings `[ln r11, ln r22]` of each recorded period, per lane.
+    logs: [Vec<[f64; 2]>; MAX_LANES],
 }
 
 impl Slots {
@@ -155,6 +178,16 @@ impl Slots {
             isum: z,
             evals0: [0; MAX_LANES],
             point: [EMPTY; MAX_LANES],
+            ta1: z,
+            ta2: z,
+            tb1: z,
+            tb2: z,
+            ka1: z,
+            ka2: z,
+            kb1: z,
+            kb2: z,
+            a23: z,
+            logs: std::array::from_fn(|_| Vec::new()),
         }
     }
 
@@ -175,6 +208,15 @@ impl Slots {
             &mut self.omega,
             &mut self.hmax,
             &mut self.active,
+            &mut self.ta1,
+            &mut self.ta2,
+            &mut self.tb1,
+            &mut self.tb2,
+            &mut self.ka1,
+            &mut self.ka2,
+            &mut self.kb1,
+            &mut self.kb2,
+            &mut self.a23,
         ] {
             a[lane] = 0.0;
         }
@@ -231,6 +273,31 @@ impl Slots {
         self.isum[lane] = 0.0;
         self.evals0[lane] = evals;
         self.point[lane] = i;
+        if opts.lyapunov.is_some() {
+            // The frame starts as the identity.
+            (
+                self.ta1[lane],
+                self.ta2[lane],
+                self.tb1[lane],
+                self.tb2[lane],
+            ) = (1.0, 0.0, 0.0, 1.0);
+            self.a23[lane] = 3.0 * p.p.alpha2;
+            self.tangent_fsal(lane);
+            self.logs[lane].clear();
+            self.logs[lane].reserve(opts.record as usize);
+        }
+    }
+
+    /// The tangent frame's derivative `J(y) (a, b)` at the lane's state: the first stage of the
+    /// next step after a load or a QR.
+    fn tangent_fsal(&mut self, lane: usize) {
+        let y = self.y[lane];
+        let sy = self.a23[lane].mul_add(y * y, self.a1[lane]);
+        let g = self.gamma[lane];
+        self.ka1[lane] = self.ta2[lane];
+        self.ka2[lane] = -sy.mul_add(self.ta1[lane], g * self.ta2[lane]);
+        self.kb1[lane] = self.tb2[lane];
+        self.kb2[lane] = -sy.mul_add(self.tb1[lane], g * self.tb2[lane]);
     }
 
     fn stats(&self, lane: usize) -> Stats {
@@ -267,6 +334,38 @@ struct Consts<L> {
 fn accel<L: Lanes>(y: L, v: L, g: L, gamma: L, a1: L, a2: L) -> L {
     let a = a2.mul_add(y.mul(y), a1);
     a.neg_mul_add(y, gamma.neg_mul_add(v, g))
+}
+
+/// One tangent vector `(q1, q2)` through the Dormand–Prince stages of a step of size `h`, with
+/// its FSAL stage `(k1, k2)` and `sj[i] = α1 + 3 α2 y²` at the state's stages 2..=7 (stage 7 is
+/// the step's end): `q1' = q2`, `q2' = −(sj q1 + γ q2)`, as the state's `y' = v` and
+/// acceleration. Returns the vector at the step's end and its derivative there (the next FSAL
+/// stage).
+#[inline(always)]
+fn tangent_step<L: Lanes>(h: L, q: (L, L), k1: (L, L), sj: &[L; 6], gamma: L) -> (L, L, L, L) {
+    let d = |sj: L, q1: L, q2: L| L::splat(0.0).sub(sj.mul_add(q1, gamma.mul(q2)));
+    let (q1, q2) = q;
+    let (k1a, k1b) = k1;
+    let a2 = h.mul_add(k1a.mul(L::splat(A21)), q1);
+    let b2 = h.mul_add(k1b.mul(L::splat(A21)), q2);
+    let (k2a, k2b) = (b2, d(sj[0], a2, b2));
+    let a3 = h.mul_add(comb([k1a, k2a], [A31, A32]), q1);
+    let b3 = h.mul_add(comb([k1b, k2b], [A31, A32]), q2);
+    let (k3a, k3b) = (b3, d(sj[1], a3, b3));
+    let a4 = h.mul_add(comb([k1a, k2a, k3a], [A41, A42, A43]), q1);
+    let b4 = h.mul_add(comb([k1b, k2b, k3b], [A41, A42, A43]), q2);
+    let (k4a, k4b) = (b4, d(sj[2], a4, b4));
+    let a5 = h.mul_add(comb([k1a, k2a, k3a, k4a], [A51, A52, A53, A54]), q1);
+    let b5 = h.mul_add(comb([k1b, k2b, k3b, k4b], [A51, A52, A53, A54]), q2);
+    let (k5a, k5b) = (b5, d(sj[3], a5, b5));
+    let c6 = [A61, A62, A63, A64, A65];
+    let a6 = h.mul_add(comb([k1a, k2a, k3a, k4a, k5a], c6), q1);
+    let b6 = h.mul_add(comb([k1b, k2b, k3b, k4b, k5b], c6), q2);
+    let (k6a, k6b) = (b6, d(sj[4], a6, b6));
+    let c7 = [A71, A73, A74, A75, A76];
+    let an = h.mul_add(comb([k1a, k3a, k4a, k5a, k6a], c7), q1);
+    let bn = h.mul_add(comb([k1b, k3b, k4b, k5b, k6b], c7), q2);
+    (an, bn, bn, d(sj[5], an, bn))
 }
 
 #[inline(always)]
@@ -315,9 +414,9 @@ impl Events {
     }
 }
 
-/// One step attempt for the `L::W` lanes starting at `at`.
+/// One step attempt for the `L::W` lanes starting at `at` (with the tangent frame when `TAN`).
 #[inline(always)]
-fn attempt<L: Lanes>(s: &mut Slots, at: usize, k: &Consts<L>) -> Events {
+fn attempt<L: Lanes, const TAN: bool>(s: &mut Slots, at: usize, k: &Consts<L>) -> Events {
     // Plain macros, not closures: closures would be compiled without the entry point's
     // target features and could keep the intrinsics out of line.
     macro_rules! ld {
@@ -484,6 +583,23 @@ fn attempt<L: Lanes>(s: &mut Slots, at: usize, k: &Consts<L>) -> Events {
         }
     }
 
+    if TAN {
+        // The tangent frame through the same stages (J at each stage's y); kept on rejection.
+        let (a23, a1c) = (ld!(s.a23), a1);
+        let sj = [y2, y3, y4, y5, y6, yn].map(|yy| a23.mul_add(yy.mul(yy), a1c));
+        let (ta1, ta2, ka1, ka2) = (ld!(s.ta1), ld!(s.ta2), ld!(s.ka1), ld!(s.ka2));
+        let (na1, na2, nk1, nk2) = tangent_step(h, (ta1, ta2), (ka1, ka2), &sj, gamma);
+        st!(L::select(accept, na1, ta1), s.ta1);
+        st!(L::select(accept, na2, ta2), s.ta2);
+        st!(L::select(accept, nk1, ka1), s.ka1);
+        st!(L::select(accept, nk2, ka2), s.ka2);
+        let (tb1, tb2, kb1, kb2) = (ld!(s.tb1), ld!(s.tb2), ld!(s.kb1), ld!(s.kb2));
+        let (nb1, nb2, nk1, nk2) = tangent_step(h, (tb1, tb2), (kb1, kb2), &sj, gamma);
+        st!(L::select(accept, nb1, tb1), s.tb1);
+        st!(L::select(accept, nb2, tb2), s.tb2);
+        st!(L::select(accept, nk1, kb1), s.kb1);
+        st!(L::select(accept, nk2, kb2), s.kb2);
+    }
     st!(L::select(accept, yn, y), s.y);
     st!(L::select(accept, vn, v), s.v);
     st!(L::select(accept, k7y, k1y), s.k1y);
@@ -510,6 +626,15 @@ fn attempt<L: Lanes>(s: &mut Slots, at: usize, k: &Consts<L>) -> Events {
 /// Integrates every point of `job` with a group of `V` vectors of `L` lanes.
 #[inline(always)]
 pub(crate) fn run<L: Lanes, const V: usize>(job: Dp5Job<'_>) {
+    if job.opts.lyapunov.is_some() {
+        run_with::<L, V, true>(job)
+    } else {
+        run_with::<L, V, false>(job)
+    }
+}
+
+#[inline(always)]
+fn run_with<L: Lanes, const V: usize, const TAN: bool>(job: Dp5Job<'_>) {
     let nl = L::W * V;
     assert!(nl <= MAX_LANES, "group of {nl} lanes exceeds {MAX_LANES}");
     let Dp5Job {
@@ -549,7 +674,7 @@ pub(crate) fn run<L: Lanes, const V: usize>(job: Dp5Job<'_>) {
         }
         let mut ev = Events::default();
         for i in 0..V {
-            let e = attempt::<L>(&mut s, i * L::W, &k);
+            let e = attempt::<L, TAN>(&mut s, i * L::W, &k);
             ev.cross |= e.cross;
             ev.diverged |= e.diverged;
             ev.underflow |= e.underflow;
@@ -586,6 +711,34 @@ pub(crate) fn run<L: Lanes, const V: usize>(job: Dp5Job<'_>) {
                 if n > opts.transient {
                     push_sample(r, s.y[lane], s.v[lane]);
                 }
+                if TAN {
+                    // The Lyapunov observer: QR of the tangent frame at every period end.
+                    let mut a = [s.ta1[lane], s.ta2[lane]];
+                    let mut b = [s.tb1[lane], s.tb2[lane]];
+                    let qr = if a.iter().chain(&b).all(|x| x.is_finite()) {
+                        orthonormalise2(&mut a, &mut b)
+                            .map_err(|(j, r)| LyapunovError::TangentCollapse { t, j, r })
+                    } else {
+                        Err(LyapunovError::TangentOverflow { t })
+                    };
+                    match qr {
+                        Ok(logs) => {
+                            [s.ta1[lane], s.ta2[lane]] = a;
+                            [s.tb1[lane], s.tb2[lane]] = b;
+                            s.tangent_fsal(lane);
+                            if n > opts.transient {
+                                s.logs[lane].push(logs);
+                            }
+                        }
+                        Err(e) => {
+                            r.stats = s.stats(lane);
+                            r.outcome = Err(PointError::Lyapunov(e));
+                            s.point[lane] = EMPTY;
+                            s.active[lane] = 0.0;
+                            continue;
+                        }
+                    }
+                }
                 if n == total {
                     let window = opts.track_range.then(|| WindowSummary {
                         amplitude: 0.5 * (s.ymax[lane] - s.ymin[lane]),
@@ -594,6 +747,14 @@ pub(crate) fn run<L: Lanes, const V: usize>(job: Dp5Job<'_>) {
                     });
                     let end = [s.y[lane], s.v[lane]];
                     finish_point(r, end, window, s.stats(lane), &opts.period);
+                    if let (true, Some(l), Ok(resp)) = (TAN, &opts.lyapunov, &mut r.outcome) {
+                        let (lambda, stderr) = estimate(&s.logs[lane], s.period[lane], l.blocks);
+                        resp.lyapunov = Some(Exponents {
+                            lambda,
+                            stderr,
+                            sum_error: lambda[0] + lambda[1] + points[i].p.gamma,
+                        });
+                    }
                     s.point[lane] = EMPTY;
                     s.active[lane] = 0.0;
                     continue;

@@ -197,6 +197,11 @@ pub struct Dp5Options {
     pub period: PeriodOptions,
     /// Points per parallel chunk; 0 picks a multiple of the kernel's lane count. Default 0.
     pub chunk: usize,
+    /// The Lyapunov observer in the lanes: the two tangent vectors integrated by the same
+    /// steps as the state (the step size is controlled by the state alone, so the state's
+    /// trajectory is the plain kernel's bit for bit), QR at every period end. Needs
+    /// `qr_per_period = 1`. Default `None`.
+    pub lyapunov: Option<crate::lyapunov::LyapunovOptions>,
 }
 
 impl Default for Dp5Options {
@@ -211,6 +216,7 @@ impl Default for Dp5Options {
             track_range: true,
             period: PeriodOptions::default(),
             chunk: 0,
+            lyapunov: None,
         }
     }
 }
@@ -236,6 +242,17 @@ impl Dp5Options {
             return Err(KernelError::InvalidOption(
                 "max_steps = 0 must be at least 1".into(),
             ));
+        }
+        if let Some(l) = &self.lyapunov {
+            if l.qr_per_period != 1 {
+                return Err(KernelError::InvalidOption(format!(
+                    "the DP5 kernel re-orthonormalises once per period (qr_per_period = {} is \
+                     for the reference path)",
+                    l.qr_per_period
+                )));
+            }
+            crate::lyapunov::validate(l, self.record as u64)
+                .map_err(|e| KernelError::InvalidOption(e.to_string()))?;
         }
         check_bound(self.divergence_bound)
     }

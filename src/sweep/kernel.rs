@@ -214,6 +214,7 @@ impl BatchSolver<Duffing> for Rk4Kernel {
 pub struct Dp5Kernel {
     kernel: Kernel,
     tol: AdaptiveOptions,
+    lyapunov: Option<LyapunovOptions>,
 }
 
 impl Dp5Kernel {
@@ -224,6 +225,25 @@ impl Dp5Kernel {
         Ok(Self {
             kernel: supported(kernel)?,
             tol,
+            lyapunov: None,
+        })
+    }
+
+    /// The same kernel with the Lyapunov observer in the lanes (the tangent dynamics through
+    /// the same stages as the state, whose step size alone is controlled; QR at every period
+    /// end): each point's [`super::Response::lyapunov`], as [`super::WithLyapunov`] computes
+    /// it on the reference path with [`crate::integrate::Dopri5::controlling`] the state.
+    /// Needs `qr_per_period = 1`.
+    pub fn with_lyapunov(self, opts: LyapunovOptions) -> Result<Self, IntegrationError> {
+        if opts.qr_per_period != 1 {
+            return Err(IntegrationError::InvalidOption(format!(
+                "the DP5 kernel re-orthonormalises once per period, not {} times",
+                opts.qr_per_period
+            )));
+        }
+        Ok(Self {
+            lyapunov: Some(opts),
+            ..self
         })
     }
 }
@@ -248,6 +268,7 @@ impl BatchSolver<Duffing> for Dp5Kernel {
             track_range: true,
             period: opts.period,
             chunk: models.len().max(1),
+            lyapunov: self.lyapunov,
         };
         let mut out = vec![PointResult::default(); models.len()];
         match simd::sweep_dp5_with(self.kernel, models, [x0[0], x0[1]], &ko, &mut out) {

@@ -8,7 +8,7 @@ use clap::Args;
 use std::path::PathBuf;
 use std::time::Instant;
 use yawdyn::abkowitz::{
-    Abkowitz, CompareError, CompareOptions, Comparison, SurgeMode, Units, compare,
+    Abkowitz, CompareError, CompareLyapunov, CompareOptions, Comparison, SurgeMode, Units, compare,
 };
 use yawdyn::config::{self, Task};
 use yawdyn::integrate::Rk4;
@@ -95,6 +95,9 @@ pub fn run(a: &CompareArgs) -> Result<(), Failure> {
             duration: cs.periods as f64 * period,
             transient: cs.transient_periods as f64 * period,
             dt: period / cs.samples_per_period as f64,
+            lyapunov: run
+                .lyapunov
+                .map(|options| CompareLyapunov { options, step: h }),
         };
         match compare(&ship.ship, &plant, &o, &mut rk6, &mut rk2) {
             Ok(c) => results.push((t3, c)),
