@@ -184,6 +184,7 @@ fn breakdown(task: &Task) -> Breakdown {
         Task::Params(_) | Task::Turn { .. } => Breakdown::none(),
         Task::Simulate { run, omega } => simulate(run, *omega),
         Task::Sweep { run, sweep } => sweep_figures(run, sweep),
+        Task::Ensemble { run, ensemble } => ensemble_figures(run, ensemble),
         Task::Map { run, map } => map_figures(run, map),
         Task::Hbm { hbm, .. } => hbm_figures(hbm),
         Task::Trial { trial, .. } => trial_figures(trial),
@@ -243,6 +244,38 @@ fn simulate(run: &super::RunSpec, omega: f64) -> Breakdown {
             amount: samples * (row + 3.0 * FIELD_BYTES),
             key: size_key,
             how: format!("{how} in timeseries.csv and spectrum.csv"),
+        },
+    }
+}
+
+/// An ensemble: the work of one `simulate` run at the base sea's reference frequency (no
+/// spectrum, no CSV of samples) times the members; the samples of one member per thread in
+/// memory; a row of `members.csv` per member.
+fn ensemble_figures(run: &super::RunSpec, e: &super::EnsembleSpec) -> Breakdown {
+    let omega = run.omega.unwrap_or(1.0);
+    let one = simulate(run, omega);
+    let total = e.total() as f64;
+    let threads = rayon::current_num_threads().max(1) as f64;
+    let key = vec!["monte_carlo", "members"];
+    Breakdown {
+        work: Figure {
+            amount: one.work.amount * total,
+            key: key.clone(),
+            how: format!("{} members x ({})", e.total(), one.work.how),
+        },
+        memory: Figure {
+            amount: one.memory.amount * threads + total * 400.0,
+            key: one.memory.key,
+            how: format!(
+                "{} per thread, and {} member rows",
+                one.memory.how,
+                e.total()
+            ),
+        },
+        output: Figure {
+            amount: total * 24.0 * FIELD_BYTES,
+            key,
+            how: format!("{} rows in members.csv", e.total()),
         },
     }
 }

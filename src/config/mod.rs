@@ -9,6 +9,7 @@
 //! its validator in its own module (returning its part of [`Task`]), and a [`Command`].
 
 pub mod abkowitz;
+pub mod ensemble;
 mod estimate;
 pub mod hbm;
 mod lyapunov;
@@ -22,6 +23,7 @@ pub mod wave;
 
 pub use abkowitz::{CompareSpec, ShipData, TrialRudder, TrialSpec, TurnSpec};
 pub use check::Num;
+pub use ensemble::EnsembleSpec;
 pub use estimate::{
     Estimate, FLOPS_PER_RHS_EVAL, MAX_MEMORY_BYTES, MAX_OUTPUT_BYTES, MAX_RHS_EVALS,
 };
@@ -135,6 +137,14 @@ pub enum Task {
         run: RunSpec,
         /// `[sweep]`.
         sweep: SweepSpec,
+    },
+    /// `yawdyn sweep` on a config with `[monte_carlo]`: an ensemble of simulations under an
+    /// irregular sea.
+    Ensemble {
+        /// The model, integrator, initial state, time span and the base sea.
+        run: RunSpec,
+        /// `[monte_carlo]`.
+        ensemble: EnsembleSpec,
     },
     /// `yawdyn map`.
     Map {
@@ -287,6 +297,11 @@ fn validate(src: Source, command: Command, options: LoadOptions) -> Result<Spec,
             run.lyapunov =
                 lyapunov::lyapunov_spec(&src, &raw, true, record, &["time", "record_periods"])?;
             Task::Simulate { run, omega }
+        }
+        C::Sweep if raw.monte_carlo.is_some() => {
+            let run = spec::run_spec(&src, &raw)?;
+            let ensemble = ensemble::ensemble_spec(&src, &raw, &run, options.force)?;
+            Task::Ensemble { run, ensemble }
         }
         C::Sweep => {
             let mut run = spec::run_spec(&src, &raw)?;

@@ -42,6 +42,9 @@ pub struct RawConfig {
     pub sweep: Option<RawSweep>,
     /// The two-parameter map of `yawdyn map` ([`RawMap`]).
     pub map: Option<RawMap>,
+    /// The Monte Carlo ensemble of `yawdyn sweep` under an irregular sea
+    /// ([`super::ensemble::RawMonteCarlo`]).
+    pub monte_carlo: Option<super::ensemble::RawMonteCarlo>,
     /// Output options.
     pub output: Option<RawOutput>,
     /// Options of `yawdyn turn` ([`RawTurn`]).

@@ -170,12 +170,15 @@ pub(super) fn check_command(
     command: Command,
 ) -> Result<(), ConfigError> {
     let kind = raw.wave.as_ref().and_then(|w| w.spectrum);
+    // `yawdyn sweep` on a config with `[monte_carlo]` runs an ensemble of simulations.
+    let ensemble = command == Command::Sweep && raw.monte_carlo.is_some();
     match kind {
         Some(kind)
-            if !matches!(
-                command,
-                Command::Simulate | Command::Params | Command::Turn | Command::Trial
-            ) =>
+            if !ensemble
+                && !matches!(
+                    command,
+                    Command::Simulate | Command::Params | Command::Turn | Command::Trial
+                ) =>
         {
             Err(src.error(
                 &["wave", "spectrum"],
@@ -462,14 +465,8 @@ pub(super) fn sea_run(
             omega_max: w.omega_max_rad_s,
         },
     };
-    let spectrum = sea.spectrum().map_err(|e| wave_error(src, e))?;
-    let realisation = sea.realise(speed_mps).map_err(|e| wave_error(src, e))?;
-    let encounter = Encounter::new(speed_mps, sea.heading_deg).map_err(|e| wave_error(src, e))?;
-    // The time base: the peak's encounter frequency (the peak itself where the encounter
-    // frequency nearly vanishes, in following seas).
-    let wp = spectrum.peak_frequency();
-    let wpe = encounter.omega_e(wp).abs();
-    let reference_omega = if wpe > 0.1 * wp { wpe } else { wp } * seconds_per_t;
+    let (spectrum, realisation, reference_omega) =
+        realise(&sea, speed_mps, seconds_per_t).map_err(|e| wave_error(src, e))?;
     Ok(Some(Box::new(SeaRun {
         kind,
         sea: Some(sea),
@@ -484,6 +481,43 @@ pub(super) fn sea_run(
         threshold_y,
         threshold_deg_s,
     })))
+}
+
+/// The validated spectrum of `sea`, its realisation met at `speed_mps`, and the reference
+/// frequency of the time span in Eq 17 units (`seconds_per_t` seconds per unit): the peak's
+/// encounter frequency, or the peak itself where the encounter frequency nearly vanishes (in
+/// following seas).
+fn realise(
+    sea: &SeaSpec,
+    speed_mps: f64,
+    seconds_per_t: f64,
+) -> Result<(Spectrum, Realisation, f64), WaveError> {
+    let spectrum = sea.spectrum()?;
+    let realisation = sea.realise(speed_mps)?;
+    let encounter = Encounter::new(speed_mps, sea.heading_deg)?;
+    let wp = spectrum.peak_frequency();
+    let wpe = encounter.omega_e(wp).abs();
+    let reference_omega = if wpe > 0.1 * wp { wpe } else { wp } * seconds_per_t;
+    Ok((spectrum, realisation, reference_omega))
+}
+
+impl SeaRun {
+    /// The same run under another sea `sea` (e.g. another seed, Hs or Tp of a Monte Carlo
+    /// ensemble): the spectrum, the realisation and the reference frequency are made again;
+    /// the ship's speed, the time unit and F/f stay (with `[duffing]`, F/f = 2 F / Hs of the
+    /// config's own `hs_m`). `None` for `regular`, which has no spectrum to change.
+    pub fn with_sea(&self, sea: SeaSpec) -> Option<Result<SeaRun, WaveError>> {
+        self.sea.as_ref()?;
+        Some(realise(&sea, self.speed_mps, self.seconds_per_t).map(
+            |(spectrum, realisation, reference_omega)| SeaRun {
+                sea: Some(sea),
+                spectrum: Some(spectrum),
+                realisation,
+                reference_omega,
+                ..self.clone()
+            },
+        ))
+    }
 }
 
 /// RK4 under an irregular sea: the step must resolve the fastest component,

@@ -58,10 +58,11 @@ impl Command {
 /// commands. `config_text` that does not parse has no command tables.
 pub fn main_command(config_text: &str) -> Option<Command> {
     let table: toml::Table = config_text.parse().unwrap_or_default();
-    let held: Vec<Command> = Command::ALL
-        .into_iter()
-        .filter(|c| table.contains_key(c.name()))
-        .collect();
+    // `[monte_carlo]` is run by `yawdyn sweep`.
+    let holds = |c: Command| {
+        table.contains_key(c.name()) || (c == Command::Sweep && table.contains_key("monte_carlo"))
+    };
+    let held: Vec<Command> = Command::ALL.into_iter().filter(|&c| holds(c)).collect();
     match held.as_slice() {
         [] => Some(Command::Simulate),
         [one] => Some(*one),

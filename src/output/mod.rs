@@ -25,6 +25,7 @@
 pub mod abkowitz;
 pub mod branch;
 pub mod dir;
+pub mod ensemble;
 pub mod journal;
 pub mod lyapunov;
 pub mod map;

@@ -3,10 +3,13 @@
 //! plain values (models, grids, options) and know nothing of TOML.
 //!
 //! - [`simulate`]: one time integration of a run config;
+//! - [`ensemble`]: the Monte Carlo ensemble of a `[monte_carlo]` table, one `simulate` run
+//!   per member on the sweep's ensemble driver;
 //! - [`map`]: the two-parameter map of a `[map]` table, block by block on the sweep's engine;
 //! - [`sweep`]: the ensemble of a `[sweep]` table, on the SIMD kernels or the reference path;
 //! - [`reproduce`]: the manifest of `yawdyn reproduce` and Table 3 (`params --sea-states`).
 
+pub mod ensemble;
 pub mod map;
 pub mod reproduce;
 pub mod simulate;

@@ -31,7 +31,8 @@ pub const FULL_VERSION: &str = env!("YAWDYN_VERSION");
 /// `yawdyn sweep`.
 #[derive(Debug, Args)]
 pub struct SweepArgs {
-    /// The run config, with a [sweep] table.
+    /// The run config, with a [sweep] table (or [monte_carlo]: a Monte Carlo ensemble under an
+    /// irregular sea).
     pub config: PathBuf,
     /// Output directory (default: [output] dir, else out/<config name>; see README).
     #[arg(long)]
@@ -88,8 +89,9 @@ pub fn load(
     extra: &[yawdyn::config::Override],
 ) -> Result<(Spec, Vec<String>), Failure> {
     let loaded = crate::load_config_with(path, config::Command::Sweep, extra)?;
-    let Task::Sweep { run: spec, .. } = &loaded.task else {
-        unreachable!("a config loaded for sweep has a sweep task")
+    let spec = match &loaded.task {
+        Task::Sweep { run, .. } | Task::Ensemble { run, .. } => run,
+        _ => unreachable!("a config loaded for sweep has a sweep or ensemble task"),
     };
     let ig = &spec.integrator;
     match ig.method {
@@ -111,7 +113,11 @@ impl<'a> Loaded<'a> {
     /// The parts of `spec` (a sweep config loaded by [`load`]).
     pub fn new(config: &'a Path, spec: &'a Spec, overrides: &[String]) -> Result<Self, Failure> {
         let Task::Sweep { run, sweep } = &spec.task else {
-            unreachable!("a config loaded for sweep has a sweep task")
+            return Err(input(anyhow!(
+                "{}: a [monte_carlo] ensemble is run whole by `yawdyn sweep`, not sharded or \
+                 merged",
+                config.display()
+            )));
         };
         let ship_file = run.model.ship().and_then(|s| s.ship_file.clone());
         let text = ConfigText::new(&spec.common.source.text, overrides, ship_file.as_deref())
@@ -141,6 +147,9 @@ impl<'a> Loaded<'a> {
 pub fn run(a: &SweepArgs) -> Result<(), Failure> {
     // Everything that can be wrong with the input is checked before any work.
     let (spec, overrides) = load(&a.config, &[])?;
+    if matches!(spec.task, Task::Ensemble { .. }) {
+        return crate::cmd_ensemble::run(a, &spec, &overrides);
+    }
     let cfg = Loaded::new(&a.config, &spec, &overrides)?;
     let (sweep, common) = (cfg.sweep, &spec.common);
     let n = sweep.grid.len();

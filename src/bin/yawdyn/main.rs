@@ -9,6 +9,7 @@ mod args;
 mod cmd_common;
 mod cmd_compare;
 mod cmd_completions;
+mod cmd_ensemble;
 mod cmd_hbm;
 mod cmd_man;
 mod cmd_map;
