@@ -35,6 +35,7 @@ PAGE = ROOT / "docs" / "python.md"
 JOBS = [
     ("sweep", "configs/paper/fig6b.toml"),
     ("sweep", "configs/paper/fig5a.toml"),
+    ("sweep", "configs/seas/montecarlo-hs.toml"),
     ("hbm", "configs/paper/fig3.toml"),
     ("simulate", "configs/paper/fig5bcd.toml"),
     ("simulate", "configs/paper/table2.toml"),

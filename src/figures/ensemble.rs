@@ -119,13 +119,9 @@ pub fn exceedance(path: &Path, f: &ExceedanceFigure<'_>) -> Result<(), PlotError
         );
     }
     let mut fig = plot::Figure::new(
-        format!(
-            "{}: exceedance and large-branch probability ({} members per value, 95 % Wilson \
-             intervals)",
-            f.title, f.members
-        ),
+        format!("{}: {} members per value", f.title, f.members),
         f.x_label.clone(),
-        "probability",
+        "probability (95 % Wilson intervals)",
     );
     fig.y_range = Some((-0.03, 1.03));
     fig.x_range = Some((lo - 0.08 * span, hi + 0.08 * span));

@@ -78,7 +78,7 @@ pub fn run(a: &SweepArgs, spec: &Spec, overrides: &[String]) -> Result<(), Failu
             x,
             values: &out.values,
             exceed_label: format!("P(max |{sym}| > {}{unit})", e.threshold),
-            large_label: format!("P(large branch: a1/3 of {sym} > {}{unit})", e.large_branch),
+            large_label: format!("P(large branch: a₁/₃ of {sym} > {}{unit})", e.large_branch),
             members: e.members,
         };
         exceedance(
