@@ -34,7 +34,8 @@
 //! SplitMix64 started at `seed` (Steele, Lea & Flood 2014): distinct for distinct `k`, and
 //! the same at every value of `over` (common random numbers: the same K phase sets at every
 //! Hs, so that the differences between values are not seed noise; with a linear model the
-//! response then scales exactly with Hs). `[wave] seed` does not apply.
+//! response then scales exactly with Hs). `[wave] seed`, `threshold_y` and `threshold_deg_s`
+//! (simulate's) do not apply.
 //!
 //! **F/f.** The factor from elevation to Eq 17's forcing stays the config's: the chain's with
 //! `[ship]`, `2 F / hs_m` of `[wave]` with `[duffing]` (`[duffing] F` is the forcing of a
@@ -227,6 +228,30 @@ pub(super) fn ensemble_spec(
             "does not apply with [monte_carlo]: the members' seeds come from [monte_carlo] seed \
              (move it there)",
         ));
+    }
+    for (key, given) in [
+        (
+            "threshold_y",
+            config
+                .wave
+                .as_ref()
+                .is_some_and(|w| w.threshold_y.is_some()),
+        ),
+        (
+            "threshold_deg_s",
+            config
+                .wave
+                .as_ref()
+                .is_some_and(|w| w.threshold_deg_s.is_some()),
+        ),
+    ] {
+        if given {
+            return Err(src.error(
+                &["wave", key],
+                "does not apply with [monte_carlo]: the ensemble's limit is [monte_carlo] \
+                 threshold, on its `variable`",
+            ));
+        }
     }
     let members = match raw.members {
         None => {
@@ -551,6 +576,18 @@ mod tests {
                 assert!(e.contains(&format!("key `{key}`")), "{extra:?}: {e}");
             }
             assert!(e.starts_with("t.toml:"), "{e}");
+        }
+        // The simulate thresholds and seed of [wave] do not apply.
+        for key in ["threshold_y = 1.0", "seed = 3"] {
+            let text = format!(
+                "{}[monte_carlo]\nmembers = 2\n{ok}",
+                BASE.replace("components = 20\n", &format!("components = 20\n{key}\n"))
+            );
+            let e = crate::config::load_str(Path::new("t.toml"), &text, Command::Sweep)
+                .unwrap_err()
+                .to_string();
+            let name = key.split(' ').next().unwrap();
+            assert!(e.contains(&format!("key `wave.{name}`")), "{e}");
         }
         // --force lifts the size limit.
         let big = format!("[monte_carlo]\nmembers = 20000\n{ok}");

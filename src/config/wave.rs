@@ -184,7 +184,8 @@ pub(super) fn check_command(
                 &["wave", "spectrum"],
                 format!(
                     "`yawdyn {}` runs regular waves only; irregular seas (spectrum = \"{}\") run \
-                 with `yawdyn simulate` (remove `spectrum` for this command)",
+                 with `yawdyn simulate`, or as a Monte Carlo ensemble with `yawdyn sweep` and a \
+                 [monte_carlo] table (remove `spectrum` for this command)",
                     command.name(),
                     kind.name()
                 ),

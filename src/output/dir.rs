@@ -2,7 +2,8 @@
 //! never write into the same folder.
 //!
 //! The rule (also in README.md): a config's *main command* is the one whose table it holds
-//! (`[sweep]`, `[hbm]`, `[turn]`, `[trial]`, `[compare]`, `[simulate]`), or `simulate` when it
+//! (`[sweep]` or `[monte_carlo]` for `sweep`, `[hbm]`, `[turn]`, `[trial]`, `[compare]`,
+//! `[simulate]`), or `simulate` when it
 //! holds none of them. The main command writes to `out/<config name>`; any other command, and
 //! every command on a config holding tables of several commands, to
 //! `out/<config name>-<command>`. `--out` and `[output] dir` override the default.
@@ -114,6 +115,9 @@ mod tests {
             default_dir(p, plain, Command::Turn),
             Path::new("out/fig6b-turn")
         );
+        // `[monte_carlo]` is run by `sweep`.
+        let mc = "[duffing]\ngamma = 0.05\n[monte_carlo]\nmembers = 2\n";
+        assert_eq!(default_dir(p, mc, Command::Sweep), Path::new("out/fig6b"));
         // Tables of two commands: every command names itself.
         let both = "[sweep]\n[hbm]\n";
         assert_eq!(main_command(both), None);
