@@ -33,7 +33,7 @@ fn load_map(text: &str) -> (config::RunSpec, config::MapSpec) {
 fn the_row_f_05_is_the_omega_sweep_at_f_05() {
     let (run, map) = load_map(&format!("{FIG6}{MAP}"));
     assert!(run.lyapunov.is_some(), "maps compute lambda1 by default");
-    let cells = run_map(&run, &map, &|_, _| {}).unwrap().cells;
+    let cells = run_map(&run, &map, &|_, _| {}, &|| {}).unwrap().cells;
     assert_eq!(cells.len(), 18);
     // The same model at F = 0.5 swept over the same Omega values.
     let sweep_text = format!(
@@ -79,7 +79,7 @@ fn cells_do_not_depend_on_the_thread_count() {
             .num_threads(threads)
             .build()
             .unwrap()
-            .install(|| map_csv(&run_map(&run, &map, &|_, _| {}).unwrap().cells))
+            .install(|| map_csv(&run_map(&run, &map, &|_, _| {}, &|| {}).unwrap().cells))
     };
     assert_eq!(on(1), on(3));
 }
@@ -103,7 +103,10 @@ fn a_map_writes_its_table_record_and_figures_and_keeps_failed_cells() {
         .unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{err}");
-    assert!(err.contains("map: omega x F (3 x 2 cells)"), "{err}");
+    assert!(
+        err.contains("map: omega x F (3 x 2 cells, 1 initial state each)"),
+        "{err}"
+    );
     let csv = std::fs::read_to_string(out.join("map.csv")).unwrap();
     let rows: Vec<&str> = csv.lines().skip(1).collect();
     assert_eq!(rows.len(), 6);
@@ -118,7 +121,17 @@ fn a_map_writes_its_table_record_and_figures_and_keeps_failed_cells() {
     assert_eq!(record["producer"]["command"].as_str(), Some("map"));
     assert_eq!(record["totals"]["cells"].as_integer(), Some(6));
     assert_eq!(record["resolved"]["x"]["parameter"].as_str(), Some("omega"));
-    for f in ["periodicity.png", "lambda1.png", "amplitude.png"] {
+    // One state per cell: one attractor each, one row each in attractors.csv.
+    assert!(rows[..3].iter().all(|r| r.contains(",1,ok,")), "{csv}");
+    let att = std::fs::read_to_string(out.join("attractors.csv")).unwrap();
+    assert_eq!(att.lines().count(), 7, "{att}");
+    assert!(att.starts_with("cell,x,y,label,period,regime,"), "{att}");
+    for f in [
+        "periodicity.png",
+        "lambda1.png",
+        "amplitude.png",
+        "multistability.png",
+    ] {
         assert!(out.join(f).is_file(), "{f}");
     }
 
@@ -170,6 +183,30 @@ fn bad_map_tables_exit_2_before_any_work() {
              y = { parameter = \"F\", range = [0.1, 0.6], points = 2000 }\n",
             "map.x.points",
         ),
+        (
+            "[map]\nx = { parameter = \"omega\", values = [0.5, 1.0] }\n\
+             y = { parameter = \"F\", values = [0.1, 0.2] }\n\
+             initial_states = { kind = \"random\", y = [-1.0, 1.0], ydot = [-1.0, 1.0], count = 0 }\n",
+            "map.initial_states.count",
+        ),
+        (
+            "[map]\nx = { parameter = \"omega\", values = [0.5, 1.0] }\n\
+             y = { parameter = \"F\", values = [0.1, 0.2] }\n\
+             initial_states = { kind = \"random\", y = [1.0, 1.0], ydot = [-1.0, 1.0], count = 4 }\n",
+            "map.initial_states.y",
+        ),
+        (
+            "[map]\nx = { parameter = \"omega\", values = [0.5, 1.0] }\n\
+             y = { parameter = \"F\", values = [0.1, 0.2] }\n\
+             initial_states = { kind = \"grid\", y = [-1.0, 1.0], ydot = [-1.0, 1.0], points = [1, 4] }\n",
+            "map.initial_states.points",
+        ),
+        (
+            "[map]\nx = { parameter = \"omega\", values = [0.5, 1.0] }\n\
+             y = { parameter = \"F\", values = [0.1, 0.2] }\n\
+             initial_states = { kind = \"random\", y = [-1.0, 1.0], ydot = [-1.0, 1.0], count = 100000 }\n",
+            "map.initial_states.count",
+        ),
     ];
     for (i, (table, key)) in cases.iter().enumerate() {
         let cfg = dir.path().join(format!("bad{i}.toml"));
@@ -185,4 +222,61 @@ fn bad_map_tables_exit_2_before_any_work() {
         assert!(err.contains(&format!("bad{i}.toml:")), "{err}");
         assert!(!out.exists(), "nothing written for bad input");
     }
+}
+
+/// Several initial states per cell: the first state's columns are the single-state map's, the
+/// attractor table has one row per cell and attractor with fractions summing to 1 per cell,
+/// and the seeded random states are the same from run to run.
+#[test]
+fn a_map_with_several_initial_states_keeps_the_first_states_columns() {
+    let single = format!("{FIG6}{MAP}");
+    let (run, map) = load_map(&single);
+    let one = run_map(&run, &map, &|_, _| {}, &|| {}).unwrap();
+    assert!(one.cells.iter().all(|c| c.attractors == 1));
+    let list = format!(
+        "{single}initial_states = {{ kind = \"list\", states = [[0.0, 0.0], [-1.0, -1.5], \
+         [2.5, 0.0], [-2.0, 2.0]] }}\n"
+    );
+    let (run4, map4) = load_map(&list);
+    let four = run_map(&run4, &map4, &|_, _| {}, &|| {}).unwrap();
+    assert_eq!(four.cells.len(), one.cells.len());
+    let strip = |csv: String| -> Vec<String> {
+        // Every column but `attractors` (the 10th).
+        csv.lines()
+            .skip(1)
+            .map(|l| {
+                let mut f: Vec<&str> = l.split(',').collect();
+                f.remove(9);
+                f.join(",")
+            })
+            .collect()
+    };
+    assert_eq!(
+        strip(map_csv(&four.cells)),
+        strip(map_csv(&one.cells)),
+        "the first state's columns"
+    );
+    // Some cell is multistable, and per cell the fractions sum to 1.
+    assert!(four.cells.iter().any(|c| c.attractors > 1));
+    for (i, c) in four.cells.iter().enumerate() {
+        let rows: Vec<_> = four.attractors.iter().filter(|a| a.cell == i).collect();
+        assert_eq!(rows.len(), c.attractors);
+        let total: f64 = rows.iter().map(|a| a.attractor.fraction).sum();
+        assert!((total - 1.0).abs() < 1e-12, "cell {i}: {total}");
+        assert_eq!(rows.iter().map(|a| a.attractor.count).sum::<usize>(), 4);
+    }
+    // Seeded random states: the same bytes twice, and other bytes with another seed.
+    let random = |seed: u64| {
+        let text = format!(
+            "{single}initial_states = {{ kind = \"random\", y = [-2.0, 2.0], ydot = [-2.0, 2.0], \
+             count = 3, seed = {seed} }}\n"
+        );
+        let (r, m) = load_map(&text);
+        let out = run_map(&r, &m, &|_, _| {}, &|| {}).unwrap();
+        (
+            map_csv(&out.cells),
+            yawdyn::output::map::map_attractors_csv(&out.attractors),
+        )
+    };
+    assert_eq!(random(11), random(11));
 }

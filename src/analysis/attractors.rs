@@ -272,6 +272,95 @@ pub fn cluster(outcomes: &[Outcome], rtol: f64) -> (Vec<Attractor>, Vec<usize>) 
     (attractors, labels)
 }
 
+/// The initial states of a point (a map's cell, or a basins run): one state, a list, a grid of
+/// `y` × `ẏ` by index, or `K` seeded random states in a box. State `i` is computed from `i`
+/// alone, so the states need not be stored and any part of them can be run in any order.
+#[derive(Debug, Clone, PartialEq)]
+pub enum StateSet {
+    /// The listed states (at least one), in order.
+    List(Vec<[f64; 2]>),
+    /// `y.len() · ydot.len()` states; state `i = iv · ny + iy` is `(y[iy], ydot[iv])` (row by
+    /// row, the first state at both lower ends).
+    Grid {
+        /// The `y` values.
+        y: crate::sweep::Grid,
+        /// The `ẏ` values.
+        ydot: crate::sweep::Grid,
+    },
+    /// `count` states uniform in the box `[y0, y1) × [ẏ0, ẏ1)`: state `i`'s coordinates are
+    /// `y0 + (y1 − y0) u_{2i}`, `ẏ0 + (ẏ1 − ẏ0) u_{2i+1}`, where `u_n` is the `n`-th output
+    /// of SplitMix64 ([`splitmix64_at`]) seeded with `seed`, mapped to `[0, 1)` by its top 53
+    /// bits (`(x >> 11) · 2^-53`).
+    Random {
+        /// `[y0, y1]`.
+        y: [f64; 2],
+        /// `[ẏ0, ẏ1]`.
+        ydot: [f64; 2],
+        /// The number of states (>= 1).
+        count: usize,
+        /// The seed.
+        seed: u64,
+    },
+}
+
+impl StateSet {
+    /// The number of states.
+    pub fn len(&self) -> usize {
+        match self {
+            StateSet::List(v) => v.len(),
+            StateSet::Grid { y, ydot } => y.len() * ydot.len(),
+            StateSet::Random { count, .. } => *count,
+        }
+    }
+
+    /// Whether there are none (never, once validated).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// State `i` (`i < len`).
+    pub fn state(&self, i: usize) -> [f64; 2] {
+        match self {
+            StateSet::List(v) => v[i],
+            StateSet::Grid { y, ydot } => [y.value(i % y.len()), ydot.value(i / y.len())],
+            StateSet::Random { y, ydot, seed, .. } => {
+                let u =
+                    |n: u64| (splitmix64_at(*seed, n) >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
+                let n = 2 * i as u64;
+                [
+                    y[0] + (y[1] - y[0]) * u(n),
+                    ydot[0] + (ydot[1] - ydot[0]) * u(n + 1),
+                ]
+            }
+        }
+    }
+
+    /// The name in configs and `run.toml`: `list`, `grid` or `random`.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            StateSet::List(_) => "list",
+            StateSet::Grid { .. } => "grid",
+            StateSet::Random { .. } => "random",
+        }
+    }
+}
+
+/// SplitMix64's increment (the golden-ratio constant).
+const SPLITMIX_GAMMA: u64 = 0x9E37_79B9_7F4A_7C15;
+
+/// SplitMix64's output mixer (Steele, Lea and Flood 2014; Vigna's `splitmix64.c`).
+fn splitmix64_mix(mut z: u64) -> u64 {
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// Output number `n` (from 0) of SplitMix64 seeded with `seed`: the generator's state after
+/// `n + 1` steps is `seed + (n + 1) γ`, so any output is computed directly.
+pub fn splitmix64_at(seed: u64, n: u64) -> u64 {
+    splitmix64_mix(seed.wrapping_add(n.wrapping_add(1).wrapping_mul(SPLITMIX_GAMMA)))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -399,5 +488,74 @@ mod tests {
         assert_eq!(l1, vec![0, 1, 0]);
         assert_eq!(l2, vec![0, 1, 1]);
         assert_eq!(att[0].period, Some(1));
+    }
+
+    #[test]
+    fn splitmix64_gives_the_published_outputs() {
+        // rand_xoshiro's test `reference` (from Vigna's splitmix64.c).
+        let want = [
+            1985237415132408290u64,
+            2979275885539914483,
+            13511426838097143398,
+            8488337342461049707,
+            15141737807933549159,
+        ];
+        for (n, w) in want.iter().enumerate() {
+            assert_eq!(splitmix64_at(1477776061723855037, n as u64), *w);
+        }
+        // Rosetta Code's SplitMix64 task, seed 1234567.
+        let want = [
+            6457827717110365317u64,
+            3203168211198807973,
+            9817491932198370423,
+            4593380528125082431,
+            16408922859458223821,
+        ];
+        for (n, w) in want.iter().enumerate() {
+            assert_eq!(splitmix64_at(1234567, n as u64), *w);
+        }
+    }
+
+    #[test]
+    fn state_sets_by_index() {
+        let l = StateSet::List(vec![[0.0, 0.0], [1.0, -1.0]]);
+        assert_eq!((l.len(), l.state(1), l.kind()), (2, [1.0, -1.0], "list"));
+        let g = StateSet::Grid {
+            y: crate::sweep::Grid::range(-1.0, 1.0, 3).unwrap(),
+            ydot: crate::sweep::Grid::range(0.0, 2.0, 2).unwrap(),
+        };
+        assert_eq!(g.len(), 6);
+        assert_eq!(g.state(0), [-1.0, 0.0]);
+        assert_eq!(g.state(4), [0.0, 2.0]);
+        assert_eq!(g.state(5), [1.0, 2.0]);
+        let r = StateSet::Random {
+            y: [-2.0, 2.0],
+            ydot: [1.0, 1.5],
+            count: 1000,
+            seed: 7,
+        };
+        let s: Vec<[f64; 2]> = (0..r.len()).map(|i| r.state(i)).collect();
+        assert!(
+            s.iter()
+                .all(|p| (-2.0..2.0).contains(&p[0]) && (1.0..1.5).contains(&p[1]))
+        );
+        // Deterministic, and a different seed gives other states.
+        assert_eq!(r.state(17), s[17]);
+        let r2 = StateSet::Random {
+            y: [-2.0, 2.0],
+            ydot: [1.0, 1.5],
+            count: 1000,
+            seed: 8,
+        };
+        assert_ne!(r2.state(0), s[0]);
+        // Roughly uniform: the mean of y within 4 standard errors of 0.
+        let mean = s.iter().map(|p| p[0]).sum::<f64>() / 1000.0;
+        assert!(
+            mean.abs() < 4.0 * (16.0f64 / 12.0 / 1000.0).sqrt(),
+            "{mean}"
+        );
+        // The first state's y from the first output.
+        let u0 = (splitmix64_at(7, 0) >> 11) as f64 / (1u64 << 53) as f64;
+        assert_eq!(s[0][0], -2.0 + 4.0 * u0);
     }
 }

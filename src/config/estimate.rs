@@ -185,6 +185,7 @@ fn breakdown(task: &Task) -> Breakdown {
         Task::Simulate { run, omega } => simulate(run, *omega),
         Task::Sweep { run, sweep } => sweep_figures(run, sweep),
         Task::Map { run, map } => map_figures(run, map),
+        Task::Basins { run, basins } => basins_figures(run, basins),
         Task::Hbm { hbm, .. } => hbm_figures(hbm),
         Task::Trial { trial, .. } => trial_figures(trial),
         Task::Compare { compare, .. } => compare_figures(compare),
@@ -324,6 +325,8 @@ fn map_figures(run: &super::RunSpec, map: &super::MapSpec) -> Breakdown {
     use crate::sweep::SweepParameter as P;
     let ig = &run.integrator;
     let cells = map.cells() as f64;
+    // Every cell runs each of its initial states.
+    let runs = cells * map.states.len() as f64;
     let periods = (map.point.transient_periods as f64) + (map.point.record_periods as f64);
     let max_steps = map.point.drive.max_steps as f64;
     let at = |omega: f64| (periods * steps_per_period(ig, omega)).min(max_steps);
@@ -348,7 +351,7 @@ fn map_figures(run: &super::RunSpec, map: &super::MapSpec) -> Breakdown {
     let how = format!("{} cells ({} x {})", Num(cells), map.x.len(), map.y.len());
     Breakdown {
         work: Figure {
-            amount: per_cell * cells * evals_per_step(ig.method),
+            amount: per_cell * runs * evals_per_step(ig.method),
             key: blame(&[
                 (cells_key, cells / 10_000.0),
                 (
@@ -365,8 +368,10 @@ fn map_figures(run: &super::RunSpec, map: &super::MapSpec) -> Breakdown {
                 ),
             ]),
             how: format!(
-                "{} steps ({how} x {periods} forcing periods) x {} evaluations per step",
-                Num((per_cell * cells).round()),
+                "{} steps ({how} x {} initial states x {periods} forcing periods) x {} \
+                 evaluations per step",
+                Num((per_cell * runs).round()),
+                map.states.len(),
                 evals_per_step(ig.method)
             ),
         },
@@ -382,6 +387,40 @@ fn map_figures(run: &super::RunSpec, map: &super::MapSpec) -> Breakdown {
             amount: cells * MAP_ROW_BYTES,
             key: cells_key.to_vec(),
             how: format!("{how} in map.csv"),
+        },
+    }
+}
+
+/// A `basins.csv` row: six fields.
+const BASIN_ROW_BYTES: f64 = 128.0;
+
+fn basins_figures(run: &super::RunSpec, b: &super::BasinsSpec) -> Breakdown {
+    let ig = &run.integrator;
+    let n = b.states.len() as f64;
+    let periods = (b.point.transient_periods as f64) + (b.point.record_periods as f64);
+    let per_state = (periods * steps_per_period(ig, b.omega)).min(b.point.drive.max_steps as f64);
+    let key: &'static [&'static str] = &["basins", "y0", "points"];
+    let how = format!("{} initial states", Num(n));
+    Breakdown {
+        work: Figure {
+            amount: per_state * n * evals_per_step(ig.method),
+            key: key.to_vec(),
+            how: format!(
+                "{} steps ({how} x {periods} forcing periods) x {} evaluations per step",
+                Num((per_state * n).round()),
+                evals_per_step(ig.method)
+            ),
+        },
+        memory: Figure {
+            // Each state's reduced outcome (its period's Poincare points, box, regime).
+            amount: n * (BASIN_ROW_BYTES + 64.0 + 16.0 * b.point.period.p_max as f64),
+            key: key.to_vec(),
+            how: format!("{how}, their outcomes and rows"),
+        },
+        output: Figure {
+            amount: n * BASIN_ROW_BYTES,
+            key: key.to_vec(),
+            how: format!("{how} in basins.csv"),
         },
     }
 }

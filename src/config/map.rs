@@ -10,6 +10,9 @@
 //! p_max = 16
 //! tolerance = 1e-6
 //! kernel = "auto"
+//! # initial_states = { kind = "list", states = [[0.0, 0.0], [2.0, 0.0]] }
+//! # initial_states = { kind = "grid", y = [-2.0, 2.0], ydot = [-2.0, 2.0], points = [4, 4] }
+//! # initial_states = { kind = "random", y = [-2.0, 2.0], ydot = [-2.0, 2.0], count = 16, seed = 1 }
 //! ```
 //!
 //! Each axis names one of the sweep's parameters ([`SweepParameter`]: omega, F, gamma, alpha1,
@@ -20,17 +23,31 @@
 //! not two that set the same coefficient (F, wave_amplitude and wave_height all set Eq 17's F).
 //!
 //! Cells are numbered row by row: cell `i = iy · nx + ix` is at `(x[ix], y[iy])`, so each row
-//! of the map (one y value) is a 1-D sweep over x. Every cell starts from `[initial]`. A map
-//! has at most [`MAX_MAP_CELLS`] cells unless loaded with `--force`. `[lyapunov]` is on by
+//! of the map (one y value) is a 1-D sweep over x. Every cell starts from each of its initial
+//! states ([`StateSet`]): `[initial]`'s one state by default, or `initial_states`: a `list` of
+//! `[y, ydot]` pairs, a `grid` of `points = [ny, nydot]` values over the ranges `y` and `ydot`
+//! (by index, state `i = iv · ny + iy`; at least 2 points each, a non-empty range), or `count`
+//! states drawn uniformly in the box `y × ydot` (both sides of non-zero size) by SplitMix64 with
+//! `seed` (an integer >= 0, default 0; see [`StateSet::Random`]). The first state is the one
+//! whose results `map.csv` shows. A map has at most [`MAX_MAP_CELLS`] cells, at most
+//! [`MAX_CELL_STATES`] initial states and at most [`MAX_MAP_RUNS`] cells × states unless loaded
+//! with `--force`. `[lyapunov]` is on by
 //! default for maps (λ1 per cell and the regime of [`crate::lyapunov::Regime`]).
 
-use super::raw::{RawAxis, RawConfig};
+use super::raw::{RawAxis, RawConfig, RawInitialStates};
 use super::sweep::{PeriodKeys, check_values, grid_of, kernel_of, parameter_of, point_options};
 use super::{ConfigError, RunSpec, Source};
+use crate::analysis::attractors::StateSet;
 use crate::sweep::{Grid, Mode, PointOptions, SweepParameter};
 
 /// The most cells a map may have without `--force` (2048 × 2048).
 pub const MAX_MAP_CELLS: u64 = 1 << 22;
+
+/// The most initial states per cell without `--force`.
+pub const MAX_CELL_STATES: usize = 1 << 16;
+
+/// The most initial-value problems (cells × initial states) of a map without `--force`.
+pub const MAX_MAP_RUNS: u64 = 1 << 24;
 
 /// Cells run per call of the ensemble driver: only one block's Poincaré points are held at
 /// once, so a map's memory is bounded apart from its result rows.
@@ -93,6 +110,8 @@ pub struct MapSpec {
     pub omega: Option<f64>,
     /// How cells are integrated (`kernel`; default auto).
     pub kernel: crate::sweep::KernelChoice,
+    /// The initial states of every cell (`initial_states`; default `[initial]`'s one state).
+    pub states: StateSet,
 }
 
 impl MapSpec {
@@ -293,12 +312,190 @@ pub(super) fn map_spec(
             ),
         ));
     }
+    let states = match &raw.initial_states {
+        None => StateSet::List(vec![spec.initial]),
+        Some(r) => state_set(src, &["map", "initial_states"], r, force)?,
+    };
+    let runs = cells * states.len() as u64;
+    if runs > MAX_MAP_RUNS && !force {
+        return Err(src.error(
+            &["map", "initial_states"],
+            format!(
+                "{cells} cells x {} initial states = {runs} runs; the limit is {MAX_MAP_RUNS} \
+                 (MAX_MAP_RUNS): fewer cells or states, or pass --force to run it anyway",
+                states.len()
+            ),
+        ));
+    }
     Ok(MapSpec {
         x,
         y,
         point,
         omega,
         kernel,
+        states,
+    })
+}
+
+/// A validated `initial_states` table at `key` (see the module docs).
+fn state_set(
+    src: &Source,
+    key: &[&'static str],
+    r: &RawInitialStates,
+    force: bool,
+) -> Result<StateSet, ConfigError> {
+    let k = |n: &'static str| {
+        let mut v = key.to_vec();
+        v.push(n);
+        v
+    };
+    let kind = r.kind.as_deref().ok_or_else(|| {
+        src.error(
+            key,
+            "`initial_states` needs `kind`: \"list\", \"grid\" or \"random\"",
+        )
+    })?;
+    // The keys each kind takes.
+    let given = [
+        ("states", r.states.is_some()),
+        ("y", r.y.is_some()),
+        ("ydot", r.ydot.is_some()),
+        ("points", r.points.is_some()),
+        ("count", r.count.is_some()),
+        ("seed", r.seed.is_some()),
+    ];
+    let takes: &[&str] = match kind {
+        "list" => &["states"],
+        "grid" => &["y", "ydot", "points"],
+        "random" => &["y", "ydot", "count", "seed"],
+        other => {
+            return Err(src.error(
+                &k("kind"),
+                format!("unknown kind {other:?}; expected \"list\", \"grid\" or \"random\""),
+            ));
+        }
+    };
+    if let Some((name, _)) = given.iter().find(|(n, g)| *g && !takes.contains(n)) {
+        return Err(src.error(
+            key,
+            format!("kind = \"{kind}\" takes {}, not `{name}`", takes.join(", ")),
+        ));
+    }
+    let too_many = |n: usize, what: &'static str| -> Result<(), ConfigError> {
+        if n > MAX_CELL_STATES && !force {
+            return Err(src.error(
+                &k(what),
+                format!(
+                    "{n} initial states; the limit is {MAX_CELL_STATES} per cell \
+                     (MAX_CELL_STATES): lower it, or pass --force to run it anyway"
+                ),
+            ));
+        }
+        Ok(())
+    };
+    // A `[start, end]` pair of finite values with start < end.
+    let side = |name: &'static str, v: &Option<Vec<f64>>| -> Result<[f64; 2], ConfigError> {
+        let v = v.as_deref().ok_or_else(|| {
+            src.error(
+                key,
+                format!("kind = \"{kind}\" needs `{name} = [start, end]`"),
+            )
+        })?;
+        if v.len() != 2 || !v.iter().all(|x| x.is_finite()) {
+            return Err(src.error(
+                &k(name),
+                format!("`{name}` must be [start, end], two finite numbers"),
+            ));
+        }
+        if !(v[0] < v[1]) {
+            return Err(src.error(
+                &k(name),
+                format!(
+                    "the box has zero size or is inverted along {name}: [{}, {}]; give \
+                     start < end",
+                    super::Num(v[0]),
+                    super::Num(v[1])
+                ),
+            ));
+        }
+        Ok([v[0], v[1]])
+    };
+    Ok(match kind {
+        "list" => {
+            let v = r.states.as_deref().unwrap_or_default();
+            if v.is_empty() {
+                return Err(src.error(
+                    &k("states"),
+                    "kind = \"list\" needs `states = [[y, ydot], ...]` with at least 1 state",
+                ));
+            }
+            too_many(v.len(), "states")?;
+            let mut out = Vec::with_capacity(v.len());
+            for (i, p) in v.iter().enumerate() {
+                if p.len() != 2 || !p.iter().all(|x| x.is_finite()) {
+                    return Err(src.error(
+                        &k("states"),
+                        format!("states[{i}] must be [y, ydot], two finite numbers"),
+                    ));
+                }
+                out.push([p[0], p[1]]);
+            }
+            StateSet::List(out)
+        }
+        "grid" => {
+            let (y, ydot) = (side("y", &r.y)?, side("ydot", &r.ydot)?);
+            let pts = r
+                .points
+                .as_deref()
+                .ok_or_else(|| src.error(key, "kind = \"grid\" needs `points = [ny, nydot]`"))?;
+            if pts.len() != 2 || pts.iter().any(|&n| !(2..=100_000_000).contains(&n)) {
+                return Err(src.error(
+                    &k("points"),
+                    format!(
+                        "{pts:?} is out of range: `points = [ny, nydot]`, each at least 2 \
+                         (and at most 100000000)"
+                    ),
+                ));
+            }
+            too_many(pts[0] as usize * pts[1] as usize, "points")?;
+            let g = |s: [f64; 2], n: i64| {
+                Grid::range(s[0], s[1], n as usize)
+                    .map_err(|e| src.error(&k("points"), e.to_string()))
+            };
+            StateSet::Grid {
+                y: g(y, pts[0])?,
+                ydot: g(ydot, pts[1])?,
+            }
+        }
+        _ => {
+            let (y, ydot) = (side("y", &r.y)?, side("ydot", &r.ydot)?);
+            let count = r.count.ok_or_else(|| {
+                src.error(
+                    key,
+                    "kind = \"random\" needs `count` (the number of states, >= 1)",
+                )
+            })?;
+            if count < 1 {
+                return Err(src.error(
+                    &k("count"),
+                    format!("{count} is out of range: count must be >= 1"),
+                ));
+            }
+            too_many(usize::try_from(count).unwrap_or(usize::MAX), "count")?;
+            let seed = r.seed.unwrap_or(0);
+            if seed < 0 {
+                return Err(src.error(
+                    &k("seed"),
+                    format!("{seed} is out of range: the seed is an integer >= 0"),
+                ));
+            }
+            StateSet::Random {
+                y,
+                ydot,
+                count: count as usize,
+                seed: seed as u64,
+            }
+        }
     })
 }
 
@@ -463,5 +660,91 @@ mod tests {
         // --force lifts the cell limit.
         let big = &cases.last().unwrap().0;
         assert_eq!(load_opts(big, true).unwrap().1.cells(), 6_000_000);
+    }
+
+    #[test]
+    fn initial_states_tables() {
+        let axes = "[map]\nx = { parameter = \"omega\", values = [0.5, 1.0] }\n\
+                    y = { parameter = \"F\", values = [0.1, 0.2] }\n";
+        let (_, m) = load_opts(&format!("[initial]\ny = 0.5\n{axes}"), false).unwrap();
+        assert_eq!(m.states, StateSet::List(vec![[0.5, 0.0]]));
+        let (_, m) = load_opts(
+            &format!(
+                "{axes}initial_states = {{ kind = \"grid\", y = [-1.0, 1.0], ydot = [0.0, 2.0], \
+                 points = [3, 2] }}\n"
+            ),
+            false,
+        )
+        .unwrap();
+        assert_eq!((m.states.len(), m.states.state(5)), (6, [1.0, 2.0]));
+        let (_, m) = load_opts(
+            &format!(
+                "{axes}initial_states = {{ kind = \"random\", y = [-1.0, 1.0], ydot = [0.0, 2.0], \
+                 count = 5, seed = 3 }}\n"
+            ),
+            false,
+        )
+        .unwrap();
+        assert_eq!(m.states.len(), 5);
+        let cases = [
+            ("{ y = [0.0, 1.0] }", "map.initial_states", "needs `kind`"),
+            (
+                "{ kind = \"cloud\" }",
+                "map.initial_states.kind",
+                "unknown kind",
+            ),
+            (
+                "{ kind = \"list\", states = [] }",
+                "map.initial_states.states",
+                "at least 1",
+            ),
+            (
+                "{ kind = \"list\", states = [[1.0]] }",
+                "map.initial_states.states",
+                "states[0]",
+            ),
+            (
+                "{ kind = \"list\", states = [[1.0, 0.0]], count = 3 }",
+                "map.initial_states",
+                "not `count`",
+            ),
+            (
+                "{ kind = \"random\", y = [0.0, 1.0], ydot = [2.0, 2.0], count = 3 }",
+                "map.initial_states.ydot",
+                "zero size",
+            ),
+            (
+                "{ kind = \"random\", y = [0.0, 1.0], ydot = [0.0, 2.0], count = 0 }",
+                "map.initial_states.count",
+                ">= 1",
+            ),
+            (
+                "{ kind = \"random\", y = [0.0, 1.0], ydot = [0.0, 2.0], count = 2, seed = -1 }",
+                "map.initial_states.seed",
+                ">= 0",
+            ),
+            (
+                "{ kind = \"grid\", y = [0.0, 1.0], ydot = [0.0, 2.0], points = [2, 1] }",
+                "map.initial_states.points",
+                "at least 2",
+            ),
+            (
+                "{ kind = \"grid\", y = [0.0, 1.0], ydot = [0.0, 2.0], points = [300, 300] }",
+                "map.initial_states.points",
+                "MAX_CELL_STATES",
+            ),
+        ];
+        for (table, key, what) in cases {
+            let e = err(&format!("{axes}initial_states = {table}\n"));
+            assert!(e.contains(what), "{table}: {e}");
+            assert!(e.contains(&format!("key `{key}`")), "{table}: {e}");
+        }
+        // cells x states above MAX_MAP_RUNS.
+        let big = "[map]\nx = { parameter = \"omega\", range = [0.2, 2.0], points = 2000 }\n\
+                   y = { parameter = \"F\", range = [0.1, 0.6], points = 2000 }\n\
+                   initial_states = { kind = \"random\", y = [0.0, 1.0], ydot = [0.0, 1.0], count = 8 }\n";
+        let e = err(big);
+        assert!(e.contains("MAX_MAP_RUNS"), "{e}");
+        assert_eq!(load_opts(big, true).unwrap().1.states.len(), 8);
     }
 }

@@ -9,6 +9,7 @@
 //! its validator in its own module (returning its part of [`Task`]), and a [`Command`].
 
 pub mod abkowitz;
+pub mod basins;
 mod estimate;
 pub mod hbm;
 mod lyapunov;
@@ -21,6 +22,7 @@ pub mod sweep;
 pub mod wave;
 
 pub use abkowitz::{CompareSpec, ShipData, TrialRudder, TrialSpec, TurnSpec};
+pub use basins::BasinsSpec;
 pub use check::Num;
 pub use estimate::{
     Estimate, FLOPS_PER_RHS_EVAL, MAX_MEMORY_BYTES, MAX_OUTPUT_BYTES, MAX_RHS_EVALS,
@@ -48,6 +50,8 @@ pub enum Command {
     Sweep,
     /// `yawdyn map`: a run config with `[map]`.
     Map,
+    /// `yawdyn basins`: a run config with `[basins]` and `[forcing] omega`.
+    Basins,
     /// `yawdyn hbm`: a run config (`[hbm]` optional).
     Hbm,
     /// `yawdyn turn`: a run config with `[ship]`, or a ship file.
@@ -66,6 +70,7 @@ impl Command {
             Command::Simulate => "simulate",
             Command::Sweep => "sweep",
             Command::Map => "map",
+            Command::Basins => "basins",
             Command::Hbm => "hbm",
             Command::Turn => "turn",
             Command::Trial => "trial",
@@ -142,6 +147,13 @@ pub enum Task {
         run: RunSpec,
         /// `[map]`.
         map: MapSpec,
+    },
+    /// `yawdyn basins`.
+    Basins {
+        /// The model, integrator.
+        run: RunSpec,
+        /// `[basins]`.
+        basins: BasinsSpec,
     },
     /// `yawdyn hbm`.
     Hbm {
@@ -303,6 +315,14 @@ fn validate(src: Source, command: Command, options: LoadOptions) -> Result<Spec,
             run.lyapunov =
                 lyapunov::lyapunov_spec(&src, &raw, true, record, &["map", "record_periods"])?;
             Task::Map { run, map }
+        }
+        C::Basins => {
+            let mut run = spec::run_spec(&src, &raw)?;
+            let basins = basins::basins_spec(&src, &raw, &run, options.force)?;
+            let record = basins.point.record_periods as u64;
+            run.lyapunov =
+                lyapunov::lyapunov_spec(&src, &raw, true, record, &["basins", "record_periods"])?;
+            Task::Basins { run, basins }
         }
         C::Hbm => {
             let run = spec::run_spec(&src, &raw)?;

@@ -42,6 +42,8 @@ pub struct RawConfig {
     pub sweep: Option<RawSweep>,
     /// The two-parameter map of `yawdyn map` ([`RawMap`]).
     pub map: Option<RawMap>,
+    /// The basins of attraction of `yawdyn basins` ([`RawBasins`]).
+    pub basins: Option<RawBasins>,
     /// Output options.
     pub output: Option<RawOutput>,
     /// Options of `yawdyn turn` ([`RawTurn`]).
@@ -368,6 +370,60 @@ pub struct RawMap {
     pub tolerance: Option<f64>,
     /// "auto" (default), "reference", "avx512", "avx2", "sse2" or "portable".
     pub kernel: Option<String>,
+    /// The initial states of every cell (default: `[initial]`'s one state).
+    pub initial_states: Option<RawInitialStates>,
+}
+
+/// `[map] initial_states`: `{ kind = "list", states = [[y, ydot], ...] }`,
+/// `{ kind = "grid", y = [a, b], ydot = [c, d], points = [ny, nydot] }` or
+/// `{ kind = "random", y = [a, b], ydot = [c, d], count = K, seed = S }`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawInitialStates {
+    /// "list", "grid" or "random".
+    pub kind: Option<String>,
+    /// The states of a list.
+    pub states: Option<Vec<Vec<f64>>>,
+    /// The `y` range of a grid or random box.
+    pub y: Option<Vec<f64>>,
+    /// The `ydot` range of a grid or random box.
+    pub ydot: Option<Vec<f64>>,
+    /// A grid's points on `y` and on `ydot`.
+    pub points: Option<Vec<i64>>,
+    /// The number of random states.
+    pub count: Option<i64>,
+    /// The random states' seed (default 0).
+    pub seed: Option<i64>,
+}
+
+/// `[basins]` as written.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawBasins {
+    /// The `y(0)` axis of the grid of initial states.
+    pub y0: Option<RawStateAxis>,
+    /// The `y'(0)` axis.
+    pub ydot0: Option<RawStateAxis>,
+    /// Forcing periods discarded from each state. Default 500.
+    pub transient_periods: Option<i64>,
+    /// Forcing periods recorded. Default 200.
+    pub record_periods: Option<i64>,
+    /// Largest period detected. Default 16.
+    pub p_max: Option<i64>,
+    /// Relative tolerance of the period detection. Default 1e-6.
+    pub tolerance: Option<f64>,
+    /// "auto" (default), "reference", "avx512", "avx2", "sse2" or "portable".
+    pub kernel: Option<String>,
+}
+
+/// One axis of `[basins]`: `{ range = [a, b], points = n }`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawStateAxis {
+    /// `[start, end]`.
+    pub range: Option<Vec<f64>>,
+    /// Number of values (>= 2).
+    pub points: Option<i64>,
 }
 
 /// One axis of `[map]`: `{ parameter = "omega", range = [a, b], points = n }` or

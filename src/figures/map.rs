@@ -4,7 +4,8 @@
 //!   undecided, diverged or failed, with a legend of the classes present;
 //! - [`lambda1`]: λ1 on a diverging blue–white–red scale centred on 0 (symmetric about 0 up to
 //!   the largest |λ1|), in [`SCALE_BINS`] bins with their ranges in the legend;
-//! - [`amplitude`]: the amplitude on a sequential scale from 0 to the largest amplitude.
+//! - [`amplitude`]: the amplitude on a sequential scale from 0 to the largest amplitude;
+//! - [`multistability`]: the number of distinct attractors the cell's initial states reach.
 //!
 //! Each cell spans half-way to its neighbours (so uneven `values` fill the plane too); a
 //! log-spaced axis is drawn in log10 of the parameter. The legend sits right of the map, in
@@ -22,6 +23,8 @@ pub const PERIODICITY_FILE: &str = "periodicity";
 pub const LAMBDA1_FILE: &str = "lambda1";
 /// Stem of the amplitude map.
 pub const AMPLITUDE_FILE: &str = "amplitude";
+/// Stem of the multistability map.
+pub const MULTISTABILITY_FILE: &str = "multistability";
 /// Bins of the continuous colour scales (λ1, amplitude).
 pub const SCALE_BINS: usize = 10;
 
@@ -63,14 +66,14 @@ const PERIOD_COLOURS: [Rgb; 12] = [
     Rgb(152, 223, 138),
     Rgb(197, 176, 213),
 ];
-const QUASI: Rgb = Rgb(0, 90, 50);
-const CHAOTIC: Rgb = Rgb(20, 20, 20);
-const UNDECIDED: Rgb = Rgb(190, 190, 190);
-const DIVERGED: Rgb = Rgb(214, 39, 40);
-const FAILED: Rgb = Rgb(255, 200, 210);
+pub(crate) const QUASI: Rgb = Rgb(0, 90, 50);
+pub(crate) const CHAOTIC: Rgb = Rgb(20, 20, 20);
+pub(crate) const UNDECIDED: Rgb = Rgb(190, 190, 190);
+pub(crate) const DIVERGED: Rgb = Rgb(214, 39, 40);
+pub(crate) const FAILED: Rgb = Rgb(255, 200, 210);
 
 /// The colour of period `p` (periods above the palette repeat it, darkened).
-fn period_colour(p: usize) -> Rgb {
+pub(crate) fn period_colour(p: usize) -> Rgb {
     let c = PERIOD_COLOURS[(p - 1) % PERIOD_COLOURS.len()];
     if p <= PERIOD_COLOURS.len() {
         c
@@ -107,34 +110,55 @@ fn cells_of(values: &[f64], log: bool) -> Cells {
     }
 }
 
-/// Draws `m` with each cell in the class `class(cell)`: `(key, colour, legend label)`, the key
-/// ordering the legend.
-fn draw_classes(
+/// The frame of a grid of cells: title, axes and their values.
+pub(crate) struct CellGrid<'a> {
+    /// Title (the figure's name is appended).
+    pub title: &'a str,
+    /// The x label.
+    pub x_label: &'a str,
+    /// The y label.
+    pub y_label: &'a str,
+    /// The x values, by index.
+    pub x: &'a [f64],
+    /// The y values, by index.
+    pub y: &'a [f64],
+    /// Draw x in log10.
+    pub x_log: bool,
+    /// Draw y in log10.
+    pub y_log: bool,
+}
+
+/// Draws the cells of `g` (cell `i` at `(x[i % nx], y[i / nx])`, `n` cells), each in the class
+/// `class(i)`: `(key, colour, legend label)`, the key ordering the legend; `extra` series are
+/// drawn on top in plot coordinates.
+pub(crate) fn draw_cells(
     path: &Path,
-    m: &MapFigure<'_>,
+    g: &CellGrid<'_>,
     what: &str,
-    class: impl Fn(&MapCell) -> (usize, Rgb, String),
+    n: usize,
+    class: impl Fn(usize) -> (usize, Rgb, String),
+    extra: Vec<Series<'_>>,
 ) -> Result<(), PlotError> {
-    let (xs, ys) = (cells_of(m.x, m.x_log), cells_of(m.y, m.y_log));
-    let nx = m.x.len();
+    let (xs, ys) = (cells_of(g.x, g.x_log), cells_of(g.y, g.y_log));
+    let nx = g.x.len();
     // Series by (class, cell width, cell height): one Style each.
     type Key = (usize, u64, u64);
     let mut groups: BTreeMap<Key, (Rgb, String, Vec<f64>, Vec<f64>)> = BTreeMap::new();
-    for (i, c) in m.cells.iter().enumerate() {
+    for i in 0..n {
         let (ix, iy) = (i % nx, i / nx);
         if iy >= ys.centre.len() {
             break;
         }
-        let (k, colour, label) = class(c);
+        let (k, colour, label) = class(i);
         let key = (k, xs.width[ix].to_bits(), ys.width[iy].to_bits());
-        let g = groups
+        let e = groups
             .entry(key)
             .or_insert_with(|| (colour, label, Vec::new(), Vec::new()));
-        g.2.push(xs.centre[ix]);
-        g.3.push(ys.centre[iy]);
+        e.2.push(xs.centre[ix]);
+        e.3.push(ys.centre[iy]);
     }
     let mut labelled = std::collections::BTreeSet::new();
-    let series: Vec<Series<'_>> = groups
+    let mut series: Vec<Series<'_>> = groups
         .into_iter()
         .map(|((k, w, h), (color, label, x, y))| {
             let s = Series::new(
@@ -153,6 +177,7 @@ fn draw_classes(
             }
         })
         .collect();
+    series.extend(extra);
     let log = |l: &str, on: bool| {
         if on {
             format!("log10 {l}")
@@ -162,13 +187,13 @@ fn draw_classes(
     };
     let (x0, x1) = xs.range;
     let figure = Figure {
-        title: if m.title.is_empty() {
+        title: if g.title.is_empty() {
             what.to_string()
         } else {
-            format!("{}: {what}", m.title)
+            format!("{}: {what}", g.title)
         },
-        x_label: log(&m.x_label, m.x_log),
-        y_label: log(&m.y_label, m.y_log),
+        x_label: log(g.x_label, g.x_log),
+        y_label: log(g.y_label, g.y_log),
         // Room on the right for the legend.
         x_range: Some((x0, x1 + 0.42 * (x1 - x0))),
         y_range: Some(ys.range),
@@ -176,6 +201,53 @@ fn draw_classes(
         ..Figure::default()
     };
     draw(path, &figure, &series)
+}
+
+/// Draws `m` with each cell in the class `class(cell)` (see [`draw_cells`]).
+fn draw_classes(
+    path: &Path,
+    m: &MapFigure<'_>,
+    what: &str,
+    class: impl Fn(&MapCell) -> (usize, Rgb, String),
+) -> Result<(), PlotError> {
+    let g = CellGrid {
+        title: &m.title,
+        x_label: &m.x_label,
+        y_label: &m.y_label,
+        x: m.x,
+        y: m.y,
+        x_log: m.x_log,
+        y_log: m.y_log,
+    };
+    draw_cells(
+        path,
+        &g,
+        what,
+        m.cells.len(),
+        |i| class(&m.cells[i]),
+        Vec::new(),
+    )
+}
+
+/// The multistability map: the number of distinct attractors of each cell's initial states.
+pub fn multistability(path: &Path, m: &MapFigure<'_>) -> Result<(), PlotError> {
+    const COUNT: [Rgb; 5] = [
+        Rgb(222, 235, 247),
+        Rgb(253, 174, 97),
+        Rgb(215, 48, 39),
+        Rgb(117, 107, 177),
+        Rgb(40, 20, 80),
+    ];
+    draw_classes(path, m, "distinct attractors", |c| {
+        let n = c.attractors.max(1);
+        let k = n.min(COUNT.len());
+        let label = match n {
+            1 => "1 attractor".to_string(),
+            n if n >= COUNT.len() => format!("{} or more attractors", COUNT.len()),
+            n => format!("{n} attractors"),
+        };
+        (k, COUNT[k - 1], label)
+    })
 }
 
 /// The periodicity map (see the module docs).

@@ -3,12 +3,13 @@
 //!
 //! - [`chart`]: the figure API (a [`chart::Figure`] and its [`chart::Series`]) and its two
 //!   backends, chosen by the file's extension; [`font`]: the embedded DejaVu Sans.
-//! - [`simulate`], [`sweep`], [`map`], [`hbm`], [`abkowitz`]: each command's figures.
+//! - [`simulate`], [`sweep`], [`map`], [`basins`], [`hbm`], [`abkowitz`]: each command's figures.
 //!
 //! [`Format`] names the formats (`[output] figures = ["png", "svg"]`); [`paths`] gives the
 //! files of one figure.
 
 pub mod abkowitz;
+pub mod basins;
 pub mod chart;
 pub mod font;
 pub mod hbm;

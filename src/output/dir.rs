@@ -18,6 +18,8 @@ pub enum Command {
     Sweep,
     /// `yawdyn map`.
     Map,
+    /// `yawdyn basins`.
+    Basins,
     /// `yawdyn hbm`.
     Hbm,
     /// `yawdyn turn`.
@@ -30,10 +32,11 @@ pub enum Command {
 
 impl Command {
     /// Every command, in a fixed order.
-    pub const ALL: [Command; 7] = [
+    pub const ALL: [Command; 8] = [
         Command::Simulate,
         Command::Sweep,
         Command::Map,
+        Command::Basins,
         Command::Hbm,
         Command::Turn,
         Command::Trial,
@@ -46,6 +49,7 @@ impl Command {
             Command::Simulate => "simulate",
             Command::Sweep => "sweep",
             Command::Map => "map",
+            Command::Basins => "basins",
             Command::Hbm => "hbm",
             Command::Turn => "turn",
             Command::Trial => "trial",

@@ -4,11 +4,16 @@
 //! `map.csv.partial` ([`RowSink`]); [`MapWriter::finish`] writes the ordered file atomically.
 //!
 //! Columns (see docs/outputs.md): `x,y,regime,period,lambda1,lambda1_stderr,amplitude,mean,
-//! max_abs_ydot,status,reason`. `period` is the detected period in forcing periods (0: none up
+//! max_abs_ydot,attractors,status,reason`, all but `attractors` of the cell's first initial
+//! state; `attractors` is the number of distinct attractors its initial states reach
+//! ([`crate::analysis::attractors`]). `attractors.csv` ([`map_attractors_csv`]) has one row
+//! per cell and distinct attractor: `cell,x,y` and the columns of
+//! [`super::basins::ATTRACTOR_COLUMNS`]. `period` is the detected period in forcing periods (0: none up
 //! to p_max; empty for a failed cell); `lambda1` and its standard error are per unit of Eq 17's
 //! time (NaN when not computed or failed); amplitude, mean and max |y'| as in a sweep's
 //! `summary.csv` (NaN for a failed cell).
 
+use super::basins::{AttractorRow, push_attractor};
 use super::{OutputError, RowSink, csv_field, push_num};
 use crate::integrate::Stats;
 use crate::lyapunov::Regime;
@@ -18,8 +23,8 @@ use std::path::Path;
 use std::sync::Mutex;
 
 /// Header of `map.csv`.
-pub const MAP_HEADER: &str =
-    "x,y,regime,period,lambda1,lambda1_stderr,amplitude,mean,max_abs_ydot,status,reason";
+pub const MAP_HEADER: &str = "x,y,regime,period,lambda1,lambda1_stderr,amplitude,mean,\
+                              max_abs_ydot,attractors,status,reason";
 /// File name of the map table.
 pub const MAP_FILE: &str = "map.csv";
 
@@ -45,6 +50,8 @@ pub struct MapCell {
     pub mean: f64,
     /// max |y'| over the recorded window.
     pub max_abs_ydot: f64,
+    /// The number of distinct attractors the cell's initial states reach (1 for one state).
+    pub attractors: usize,
     /// `ok`, `diverged` or `failed`.
     pub status: &'static str,
     /// Why the cell failed (empty when it did not).
@@ -72,6 +79,7 @@ impl MapCell {
                     amplitude: resp.amplitude,
                     mean: resp.mean,
                     max_abs_ydot: resp.max_abs_ydot,
+                    attractors: 1,
                     status: r.status(),
                     reason: String::new(),
                     stats: r.stats,
@@ -91,6 +99,7 @@ impl MapCell {
                 amplitude: nan,
                 mean: nan,
                 max_abs_ydot: nan,
+                attractors: 1,
                 status: r.status(),
                 reason: e.to_string(),
                 stats: r.stats,
@@ -121,6 +130,8 @@ pub fn map_row(out: &mut String, c: &MapCell) {
         push_num(out, v);
     }
     out.push(',');
+    out.push_str(&c.attractors.to_string());
+    out.push(',');
     out.push_str(c.status);
     out.push(',');
     out.push_str(&csv_field(&c.reason));
@@ -134,6 +145,42 @@ pub fn map_csv(cells: &[MapCell]) -> String {
     s.push('\n');
     for c in cells {
         map_row(&mut s, c);
+    }
+    s
+}
+
+/// Header of a map's `attractors.csv`.
+pub fn map_attractors_header() -> String {
+    format!("cell,x,y,{}", super::basins::ATTRACTOR_COLUMNS)
+}
+
+/// One row of a map's `attractors.csv`: an attractor of cell `cell`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CellAttractor {
+    /// The cell index (the row of `map.csv`, from 0).
+    pub cell: usize,
+    /// The cell's x value.
+    pub x: f64,
+    /// The cell's y value.
+    pub y: f64,
+    /// The attractor.
+    pub attractor: AttractorRow,
+}
+
+/// The whole `attractors.csv` of a map (rows in cell order, then label order).
+pub fn map_attractors_csv(rows: &[CellAttractor]) -> String {
+    let mut s = String::with_capacity(160 * (rows.len() + 1));
+    s.push_str(&map_attractors_header());
+    s.push('\n');
+    for r in rows {
+        s.push_str(&r.cell.to_string());
+        s.push(',');
+        push_num(&mut s, r.x);
+        s.push(',');
+        push_num(&mut s, r.y);
+        s.push(',');
+        push_attractor(&mut s, &r.attractor);
+        s.push('\n');
     }
     s
 }
@@ -192,6 +239,12 @@ pub struct MapTotals {
     pub diverged: usize,
     /// Cells that failed otherwise.
     pub failed: usize,
+    /// Initial states per cell.
+    pub initial_states: usize,
+    /// Cells whose initial states reach more than one attractor.
+    pub multistable: usize,
+    /// The most attractors of any cell.
+    pub max_attractors: usize,
     /// Work of all cells.
     #[serde(flatten)]
     pub work: Stats,
@@ -206,6 +259,8 @@ impl MapTotals {
         };
         for c in cells {
             t.work.add(&c.stats);
+            t.multistable += usize::from(c.attractors > 1);
+            t.max_attractors = t.max_attractors.max(c.attractors);
             match c.regime {
                 Regime::Periodic => t.periodic += 1,
                 Regime::QuasiPeriodic => t.quasi_periodic += 1,
@@ -272,8 +327,12 @@ pub struct MapResolved {
     /// Adaptive atol.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub atol: Option<f64>,
-    /// The initial state of every cell.
+    /// The first initial state of every cell (the one `map.csv` shows).
     pub initial: [f64; 2],
+    /// `single`, `list`, `grid` or `random`.
+    pub initial_states: &'static str,
+    /// Initial states per cell.
+    pub states_per_cell: usize,
     /// Transient forcing periods.
     pub transient_periods: u32,
     /// Recorded forcing periods.
@@ -315,7 +374,7 @@ mod tests {
         assert_eq!(lines[0], MAP_HEADER);
         assert_eq!(
             lines[1],
-            "0.5,1.0,failed,,NaN,NaN,NaN,NaN,NaN,failed,\"invalid model at this point: chain, fails\""
+            "0.5,1.0,failed,,NaN,NaN,NaN,NaN,NaN,1,failed,\"invalid model at this point: chain, fails\""
         );
         assert_eq!(lines.len(), 3);
         let t = MapTotals::of(&[MapCell::of(0.5, 1.0, &r)]);

@@ -23,6 +23,7 @@
 //! [`abkowitz`] (`spiral.csv`, `folds.csv`, `fit_points.csv`, the trial tracks, `compare.csv`).
 
 pub mod abkowitz;
+pub mod basins;
 pub mod branch;
 pub mod dir;
 pub mod journal;

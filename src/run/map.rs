@@ -1,27 +1,35 @@
 //! A two-parameter map from a validated run config: the cells run on the sweep's engine
 //! (`run::sweep::run_made`: the SIMD kernels when the method allows, the Lyapunov observer
 //! when `[lyapunov]` asks for it) with a grid of cell indices, in blocks of
-//! [`MAP_BLOCK_CELLS`] so that only one block's Poincaré points are held at once. Each cell is
-//! reduced to a [`MapCell`] as it finishes.
+//! [`MAP_BLOCK_CELLS`], once per initial state. Each (cell, state) result is reduced at once
+//! to its [`Outcome`] (at most `p_max` Poincaré points and a bounding box), so a map's memory
+//! does not grow with the recorded periods; each cell becomes a [`MapCell`] (its first state's
+//! results and its attractor count) and its distinct attractors.
 //!
 //! Cell `i` is at `(x[i % nx], y[i / nx])` ([`MapSpec::cell`]); its model is the run's model
 //! with the two axis parameters set: the ship's chain inputs (kp, kd, wave amplitude or height)
 //! first, through the parameter chain, then Eq 17's coefficients (Ω, F, γ, α1, α2, Δ) as a 1-D
 //! sweep sets them, so that a row of the map is bit for bit the 1-D sweep over x at that y.
 
+use crate::analysis::attractors::{Outcome, cluster};
 use crate::config::map::MAP_BLOCK_CELLS;
 use crate::config::{MapSpec, RunSpec, SweepSpec};
 use crate::integrate::IntegrationError;
 use crate::models::{Duffing, DuffingParams};
-use crate::output::map::MapCell;
+use crate::output::basins::{AttractorRow, outcome_of};
+use crate::output::map::{CellAttractor, MapCell};
 use crate::ship::{Autopilot, Chain};
 use crate::sweep::{FamilyError, Grid, Mode, Part, ShipBase, SweepParameter, SweepPoint};
+use std::sync::Mutex;
 
-/// A map's cells (in cell order) and the kernel that ran.
+/// A map's cells (in cell order), their attractors and the kernel that ran.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MapRun {
-    /// One per cell, in cell order.
+    /// One per cell, in cell order: the first initial state's results, the attractor count,
+    /// and the work of all its states.
     pub cells: Vec<MapCell>,
+    /// The distinct attractors of every cell, in cell order, then label order.
+    pub attractors: Vec<CellAttractor>,
     /// The kernel that ran ([`super::ConfigRun::kernel`]).
     pub kernel: &'static str,
 }
@@ -104,15 +112,31 @@ impl CellModels {
     }
 }
 
-/// Runs every cell of `map` over the run config `spec`; `on_cell(i, cell)` sees each cell as it
-/// finishes, in cell order.
-pub fn run_map<CB>(spec: &RunSpec, map: &MapSpec, on_cell: &CB) -> Result<MapRun, IntegrationError>
+/// Runs every cell of `map` from each of its initial states over the run config `spec`;
+/// `on_cell(i, cell)` sees each cell once all its states are done, in cell order, and
+/// `on_run()` is called once per finished (cell, state) pair (progress).
+///
+/// Cells go in blocks of [`MAP_BLOCK_CELLS`]; within a block, state `k` runs over every cell of
+/// the block as one call of the sweep engine (so the SIMD lanes are filled with cells), for
+/// `k = 0, 1, ...`; each (cell, state) result is reduced to its [`Outcome`] at once and the
+/// cell's outcomes are clustered into attractors ([`cluster`]) when its last state is done. The
+/// first state's run is exactly the single-state map's.
+pub fn run_map<CB, PB>(
+    spec: &RunSpec,
+    map: &MapSpec,
+    on_cell: &CB,
+    on_run: &PB,
+) -> Result<MapRun, IntegrationError>
 where
     CB: Fn(usize, &MapCell) + Sync,
+    PB: Fn() + Sync,
 {
     let models = CellModels::new(spec, map);
     let n = map.cells();
+    let k_states = map.states.len();
+    let rtol = map.point.period.rtol;
     let mut cells = Vec::with_capacity(n);
+    let mut attractors = Vec::new();
     let mut kernel = "reference";
     let mut start = 0;
     while start < n {
@@ -125,11 +149,6 @@ where
             let (x, y) = map.cell_values(v as usize);
             models.model(x, y)
         };
-        let cell_of = |p: &SweepPoint| {
-            let i = p.param as usize;
-            let (x, y) = map.cell_values(i);
-            (i, MapCell::of(x, y, &p.result))
-        };
         let sweep = SweepSpec {
             parameter: map.x.parameter,
             grid,
@@ -138,21 +157,73 @@ where
             omega: map.omega,
             kernel: map.kernel,
         };
-        let run = super::sweep::run_made(
-            spec,
-            &sweep,
-            Part::all(sweep.grid.len()),
-            &make,
-            &|p: &SweepPoint| {
-                let (i, c) = cell_of(p);
-                on_cell(i, &c);
-            },
-        )?;
-        kernel = run.kernel;
-        cells.extend(run.result.points.iter().map(|p| cell_of(p).1));
+        // Per cell of the block: its first state's cell and the outcomes so far.
+        let block: Mutex<Vec<(Option<MapCell>, Vec<Outcome>)>> = Mutex::new(
+            (start..end)
+                .map(|_| (None, Vec::with_capacity(k_states)))
+                .collect(),
+        );
+        let done = Mutex::new(Vec::with_capacity(end - start));
+        for k in 0..k_states {
+            let spec_k = RunSpec {
+                initial: map.states.state(k),
+                ..spec.clone()
+            };
+            let last = k + 1 == k_states;
+            let run = super::sweep::run_made(
+                &spec_k,
+                &sweep,
+                Part::all(sweep.grid.len()),
+                &make,
+                &|p: &SweepPoint| {
+                    let i = p.param as usize;
+                    let mut b = block.lock().unwrap_or_else(|e| e.into_inner());
+                    let slot = &mut b[i - start];
+                    if k == 0 {
+                        let (x, y) = map.cell_values(i);
+                        slot.0 = Some(MapCell::of(x, y, &p.result));
+                    } else if let Some(c) = slot.0.as_mut() {
+                        c.stats.add(&p.result.stats);
+                    }
+                    slot.1.push(outcome_of(&p.result));
+                    if last {
+                        let outcomes = std::mem::take(&mut slot.1);
+                        let mut cell = slot.0.take().unwrap_or_else(|| {
+                            unreachable!("the first state of every cell ran first")
+                        });
+                        drop(b);
+                        let (att, _) = cluster(&outcomes, rtol);
+                        cell.attractors = att.len();
+                        on_cell(i, &cell);
+                        let rows: Vec<CellAttractor> = att
+                            .iter()
+                            .map(|a| CellAttractor {
+                                cell: i,
+                                x: cell.x,
+                                y: cell.y,
+                                attractor: AttractorRow::of(a, k_states),
+                            })
+                            .collect();
+                        done.lock()
+                            .unwrap_or_else(|e| e.into_inner())
+                            .push((cell, rows));
+                    }
+                    on_run();
+                },
+            )?;
+            kernel = run.kernel;
+        }
+        for (cell, rows) in done.into_inner().unwrap_or_else(|e| e.into_inner()) {
+            cells.push(cell);
+            attractors.extend(rows);
+        }
         start = end;
     }
-    Ok(MapRun { cells, kernel })
+    Ok(MapRun {
+        cells,
+        attractors,
+        kernel,
+    })
 }
 
 #[cfg(test)]

@@ -3,10 +3,12 @@
 //! plain values (models, grids, options) and know nothing of TOML.
 //!
 //! - [`simulate`]: one time integration of a run config;
+//! - [`basins`]: the basins of attraction of a `[basins]` table, state by state;
 //! - [`map`]: the two-parameter map of a `[map]` table, block by block on the sweep's engine;
 //! - [`sweep`]: the ensemble of a `[sweep]` table, on the SIMD kernels or the reference path;
 //! - [`reproduce`]: the manifest of `yawdyn reproduce` and Table 3 (`params --sea-states`).
 
+pub mod basins;
 pub mod map;
 pub mod reproduce;
 pub mod simulate;

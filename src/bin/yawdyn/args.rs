@@ -84,6 +84,10 @@ pub enum Command {
     /// Two-parameter regime map: periodicity, largest Lyapunov exponent and amplitude per cell.
     #[command(after_help = EXIT_CODES)]
     Map(crate::cmd_map::MapArgs),
+    /// Basins of attraction at fixed parameters: a grid of initial states, the distinct
+    /// attractors they reach and each one's basin fraction.
+    #[command(after_help = EXIT_CODES)]
+    Basins(crate::cmd_basins::BasinsArgs),
     /// Every table and figure of the paper: the shipped paper configs run in parallel, and a
     /// report (report.md, self-contained report.html) with printed and computed values and a
     /// verdict per row.
@@ -110,6 +114,7 @@ impl Command {
             Command::Hbm(_) => "hbm",
             Command::Sweep(_) => "sweep",
             Command::Map(_) => "map",
+            Command::Basins(_) => "basins",
             Command::Reproduce(_) => "reproduce",
             Command::Merge(_) => "merge",
             Command::Completions(_) => "completions",
@@ -128,6 +133,7 @@ impl Command {
             Command::Hbm(a) => &a.config,
             Command::Sweep(a) => &a.config,
             Command::Map(a) => &a.config,
+            Command::Basins(a) => &a.config,
             Command::Reproduce(a) => &a.manifest,
             Command::Completions(_) | Command::Man(_) | Command::Merge(_) => return None,
         })

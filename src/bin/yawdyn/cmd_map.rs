@@ -7,11 +7,15 @@ use crate::{Failure, input};
 use clap::Args;
 use std::path::PathBuf;
 use std::time::Instant;
+use yawdyn::analysis::attractors::StateSet;
 use yawdyn::config::map::Axis;
 use yawdyn::config::{self, Task};
 use yawdyn::integrate::Method;
 use yawdyn::output::Command;
-use yawdyn::output::map::{AxisRecord, MapResolved, MapResults, MapTotals, MapWriter};
+use yawdyn::output::basins::ATTRACTORS_FILE;
+use yawdyn::output::map::{
+    AxisRecord, MapResolved, MapResults, MapTotals, MapWriter, map_attractors_csv,
+};
 use yawdyn::output::record::{ConfigText, Machine, Producer, RunRecord};
 use yawdyn::run::map::run_map;
 use yawdyn::sweep::ReferenceRk4;
@@ -71,16 +75,20 @@ pub fn run(a: &MapArgs) -> Result<(), Failure> {
     )?;
     let writer = MapWriter::create(&dir).map_err(input)?;
 
-    let pb = progress_bar(map.cells() as u64, a.quiet);
+    let k_states = map.states.len();
+    let pb = progress_bar((map.cells() * k_states) as u64, a.quiet);
     let t0 = Instant::now();
-    let run = run_map(spec, map, &|_, c| {
-        writer.record(c);
-        pb.inc(1);
-    })
-    .map_err(input)?;
+    let run = run_map(spec, map, &|_, c| writer.record(c), &|| pb.inc(1)).map_err(input)?;
     pb.finish_and_clear();
     writer.finish(&run.cells)?;
-    let totals = MapTotals::of(&run.cells);
+    yawdyn::output::write_atomic(
+        &dir.join(ATTRACTORS_FILE),
+        map_attractors_csv(&run.attractors).as_bytes(),
+    )?;
+    let totals = MapTotals {
+        initial_states: k_states,
+        ..MapTotals::of(&run.cells)
+    };
 
     #[cfg(feature = "plot")]
     for f in figure_formats(&common.figures, a.quiet) {
@@ -102,6 +110,7 @@ pub fn run(a: &MapArgs) -> Result<(), Failure> {
             fig::lambda1(&file(fig::LAMBDA1_FILE), &m)?;
         }
         fig::amplitude(&file(fig::AMPLITUDE_FILE), &m)?;
+        fig::multistability(&file(fig::MULTISTABILITY_FILE), &m)?;
     }
     #[cfg(not(feature = "plot"))]
     figure_formats(&common.figures, a.quiet);
@@ -126,7 +135,13 @@ pub fn run(a: &MapArgs) -> Result<(), Failure> {
         steps_per_period: (!adaptive).then_some(ig.steps_per_period),
         rtol: adaptive.then_some(ig.adaptive.rtol),
         atol: adaptive.then_some(ig.adaptive.atol),
-        initial: spec.initial,
+        initial: map.states.state(0),
+        initial_states: if matches!(&map.states, StateSet::List(v) if v.len() == 1) {
+            "single"
+        } else {
+            map.states.kind()
+        },
+        states_per_cell: k_states,
         transient_periods: map.point.transient_periods,
         record_periods: map.point.record_periods,
         p_max: map.point.period.p_max,
@@ -148,12 +163,15 @@ pub fn run(a: &MapArgs) -> Result<(), Failure> {
     .write(&dir)?;
     if !a.quiet {
         eprintln!(
-            "map: {} x {} ({} x {} cells), {}: {} periodic, {} quasi-periodic, {} chaotic, {} \
-             undecided, {} diverged, {} failed; {}; kernel {}; {wall:.2} s -> {}",
+            "map: {} x {} ({} x {} cells, {} initial state{} each), {}: {} periodic, {} \
+             quasi-periodic, {} chaotic, {} undecided, {} diverged, {} failed; {} multistable; \
+             {}; kernel {}; {wall:.2} s -> {}",
             map.x.parameter,
             map.y.parameter,
             map.x.len(),
             map.y.len(),
+            k_states,
+            if k_states == 1 { "" } else { "s" },
             ig.method.name(),
             totals.periodic,
             totals.quasi_periodic,
@@ -161,6 +179,7 @@ pub fn run(a: &MapArgs) -> Result<(), Failure> {
             totals.undecided,
             totals.diverged,
             totals.failed,
+            totals.multistable,
             totals.work,
             run.kernel,
             dir.display()

@@ -6,6 +6,7 @@
 //! be written), reported before any work starts.
 
 mod args;
+mod cmd_basins;
 mod cmd_common;
 mod cmd_compare;
 mod cmd_completions;
@@ -179,6 +180,7 @@ fn run(cli: args::Cli) -> Result<(), Failure> {
         args::Command::Hbm(a) => cmd_hbm::run(&a),
         args::Command::Sweep(a) => cmd_sweep::run(&a),
         args::Command::Map(a) => cmd_map::run(&a),
+        args::Command::Basins(a) => cmd_basins::run(&a),
         args::Command::Reproduce(a) => cmd_reproduce::run(&a),
         args::Command::Merge(a) => cmd_merge::run(&a),
         args::Command::Completions(a) => return cmd_completions::run(&a),
