@@ -232,7 +232,7 @@ fn draw_classes(
 /// The multistability map: the number of distinct attractors of each cell's initial states.
 pub fn multistability(path: &Path, m: &MapFigure<'_>) -> Result<(), PlotError> {
     const COUNT: [Rgb; 5] = [
-        Rgb(222, 235, 247),
+        Rgb(198, 219, 239),
         Rgb(253, 174, 97),
         Rgb(215, 48, 39),
         Rgb(117, 107, 177),
