@@ -42,7 +42,8 @@ fn basins(text: &str) -> BasinsRun {
 /// one. A grid of initial states finds exactly these two period-1 attractors.
 #[test]
 fn the_hysteresis_band_has_two_attractors_the_two_sweep_branches() {
-    let omega = 0.5 + 0.6 * (74.0 / 120.0); // grid value 74 of configs/paper/fig5a.toml
+    // Grid value 74 of configs/paper/fig5a.toml (0.87 to rounding).
+    let omega = yawdyn::sweep::Grid::range(0.5, 1.1, 121).unwrap().value(74);
     let text = format!(
         "{FIG5A}[forcing]\nomega = {omega:?}\n[basins]\ny0 = {{ range = [-3.0, 3.0], points = 5 }}\n\
          ydot0 = {{ range = [-3.0, 3.0], points = 5 }}\ntransient_periods = 400\n\
