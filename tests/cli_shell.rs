@@ -13,7 +13,7 @@ fn repo(p: &str) -> PathBuf {
 }
 
 /// Every subcommand users run (the completions and the man pages must know them all).
-const SUBCOMMANDS: [&str; 12] = [
+const SUBCOMMANDS: [&str; 13] = [
     "params",
     "simulate",
     "turn",
@@ -22,6 +22,7 @@ const SUBCOMMANDS: [&str; 12] = [
     "hbm",
     "sweep",
     "map",
+    "basins",
     "reproduce",
     "merge",
     "completions",
