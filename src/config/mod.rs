@@ -10,6 +10,7 @@
 
 pub mod abkowitz;
 pub mod ensemble;
+pub mod basins;
 mod estimate;
 pub mod hbm;
 mod lyapunov;
@@ -22,6 +23,7 @@ pub mod sweep;
 pub mod wave;
 
 pub use abkowitz::{CompareSpec, ShipData, TrialRudder, TrialSpec, TurnSpec};
+pub use basins::BasinsSpec;
 pub use check::Num;
 pub use ensemble::EnsembleSpec;
 pub use estimate::{
@@ -50,6 +52,8 @@ pub enum Command {
     Sweep,
     /// `yawdyn map`: a run config with `[map]`.
     Map,
+    /// `yawdyn basins`: a run config with `[basins]` and `[forcing] omega`.
+    Basins,
     /// `yawdyn hbm`: a run config (`[hbm]` optional).
     Hbm,
     /// `yawdyn turn`: a run config with `[ship]`, or a ship file.
@@ -68,6 +72,7 @@ impl Command {
             Command::Simulate => "simulate",
             Command::Sweep => "sweep",
             Command::Map => "map",
+            Command::Basins => "basins",
             Command::Hbm => "hbm",
             Command::Turn => "turn",
             Command::Trial => "trial",
@@ -152,6 +157,13 @@ pub enum Task {
         run: RunSpec,
         /// `[map]`.
         map: MapSpec,
+    },
+    /// `yawdyn basins`.
+    Basins {
+        /// The model, integrator.
+        run: RunSpec,
+        /// `[basins]`.
+        basins: BasinsSpec,
     },
     /// `yawdyn hbm`.
     Hbm {
@@ -318,6 +330,14 @@ fn validate(src: Source, command: Command, options: LoadOptions) -> Result<Spec,
             run.lyapunov =
                 lyapunov::lyapunov_spec(&src, &raw, true, record, &["map", "record_periods"])?;
             Task::Map { run, map }
+        }
+        C::Basins => {
+            let mut run = spec::run_spec(&src, &raw)?;
+            let basins = basins::basins_spec(&src, &raw, &run, options.force)?;
+            let record = basins.point.record_periods as u64;
+            run.lyapunov =
+                lyapunov::lyapunov_spec(&src, &raw, true, record, &["basins", "record_periods"])?;
+            Task::Basins { run, basins }
         }
         C::Hbm => {
             let run = spec::run_spec(&src, &raw)?;

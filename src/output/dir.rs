@@ -19,6 +19,8 @@ pub enum Command {
     Sweep,
     /// `yawdyn map`.
     Map,
+    /// `yawdyn basins`.
+    Basins,
     /// `yawdyn hbm`.
     Hbm,
     /// `yawdyn turn`.
@@ -31,10 +33,11 @@ pub enum Command {
 
 impl Command {
     /// Every command, in a fixed order.
-    pub const ALL: [Command; 7] = [
+    pub const ALL: [Command; 8] = [
         Command::Simulate,
         Command::Sweep,
         Command::Map,
+        Command::Basins,
         Command::Hbm,
         Command::Turn,
         Command::Trial,
@@ -47,6 +50,7 @@ impl Command {
             Command::Simulate => "simulate",
             Command::Sweep => "sweep",
             Command::Map => "map",
+            Command::Basins => "basins",
             Command::Hbm => "hbm",
             Command::Turn => "turn",
             Command::Trial => "trial",
