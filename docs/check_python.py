@@ -43,6 +43,11 @@ JOBS = [
     ("compare", "configs/abkowitz/compare-paper.toml"),
 ]
 
+# Runs with options: (command, config, output folder name, extra arguments).
+EXTRA_JOBS = [
+    ("sweep", "configs/paper/fig6b.toml", "fig6b-distinct", ["--set", "output.poincare=distinct"]),
+]
+
 # Figures the page saves (relative to the working directory).
 FIGURES = ["fig6b-bifurcation.png", "fig3-frequency-response.png"]
 
@@ -60,10 +65,11 @@ def python_blocks(text):
 
 
 def produce(binary, workdir):
-    for command, config in JOBS:
-        out = workdir / "out" / Path(config).stem
+    jobs = [(command, config, Path(config).stem, []) for command, config in JOBS] + EXTRA_JOBS
+    for command, config, name, extra in jobs:
+        out = workdir / "out" / name
         run = subprocess.run(
-            [str(binary), command, config, "--quiet", "--out", str(out)],
+            [str(binary), command, config, "--quiet", "--out", str(out), *extra],
             cwd=ROOT,
             capture_output=True,
             text=True,

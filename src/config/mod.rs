@@ -88,6 +88,9 @@ pub struct Common {
     pub output_dir: Option<PathBuf>,
     /// `[output] figures` (or `png`): the figure formats; empty for none.
     pub figures: Vec<crate::output::FigureFormat>,
+    /// `[output] poincare`: the rows of a sweep's `poincare.csv` (`"all"`, the default, or
+    /// `"distinct"`).
+    pub poincare: crate::output::sweep::PoincareRows,
     /// The run's estimated work and sizes (checked against [`MAX_RHS_EVALS`],
     /// [`MAX_MEMORY_BYTES`] and [`MAX_OUTPUT_BYTES`] unless loaded with
     /// [`LoadOptions::force`]).
@@ -262,6 +265,7 @@ fn validate(src: Source, command: Command, options: LoadOptions) -> Result<Spec,
                 command,
                 output_dir: None,
                 figures: raw::RawOutput::default().figure_formats(),
+                poincare: Default::default(),
                 estimate,
                 source: src,
             },
@@ -337,6 +341,7 @@ fn validate(src: Source, command: Command, options: LoadOptions) -> Result<Spec,
             command,
             output_dir: out.dir.as_ref().map(PathBuf::from),
             figures: out.figure_formats(),
+            poincare: out.poincare.unwrap_or_default(),
             estimate,
             source: src,
         },

@@ -304,6 +304,9 @@ pub struct RawOutput {
     /// The figure formats: `["png"]` (default), `["svg"]`, `["png", "svg"]`, or `[]` for none.
     /// When given, `png` is ignored.
     pub figures: Option<Vec<crate::output::FigureFormat>>,
+    /// The rows of a sweep's `poincare.csv`: `"all"` (default) or `"distinct"` (the distinct
+    /// points of each periodic point, with a `multiplicity` column).
+    pub poincare: Option<crate::output::sweep::PoincareRows>,
 }
 
 impl RawOutput {

@@ -157,6 +157,22 @@ fn poincare(result: &SweepResult, d: Direction) -> (Vec<f64>, Vec<f64>) {
         .unzip()
 }
 
+/// Draws both figures, `bifurcation.EXT` and `amplitude.EXT` (`ext` is `png` or `svg`), into
+/// `dir`, the two at the same time (rayon).
+pub fn draw_all(
+    dir: &Path,
+    ext: &str,
+    result: &SweepResult,
+    opts: &PlotOptions,
+) -> Result<(), PlotError> {
+    let file = |stem: &str| dir.join(format!("{stem}.{ext}"));
+    let (b, a) = rayon::join(
+        || bifurcation(&file(BIFURCATION_FILE), result, opts),
+        || amplitude(&file(AMPLITUDE_FILE), result, opts),
+    );
+    b.and(a)
+}
+
 /// Draws `bifurcation.png` (see the module docs) to `path`.
 pub fn bifurcation(path: &Path, result: &SweepResult, opts: &PlotOptions) -> Result<(), PlotError> {
     let dirs = result.mode.directions();

@@ -181,7 +181,9 @@ fn unhex_str(s: &str) -> Option<String> {
 }
 
 fn push_f(out: &mut String, x: f64) {
-    out.push_str(&format!(" {:016x}", x.to_bits()));
+    use std::fmt::Write as _;
+    // Into the line itself: no temporary string per float (a point has hundreds).
+    let _ = write!(out, " {:016x}", x.to_bits());
 }
 
 /// The journal line of `p` (without its line break).
@@ -216,6 +218,7 @@ pub fn encode(p: &SweepPoint) -> String {
             ] {
                 push_f(&mut s, x);
             }
+            s.reserve(17 * 2 * poincare.len() + 128);
             s.push_str(&format!(" {}", poincare.len()));
             for q in poincare {
                 push_f(&mut s, q[0]);

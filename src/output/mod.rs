@@ -219,6 +219,41 @@ pub fn num(x: f64) -> String {
     ryu::Buffer::new().format(x).to_string()
 }
 
+/// A table of `header` and the rows of `items`, formatted by `row` (which appends an item's
+/// whole lines) in parallel chunks (rayon) and joined in the order of `items`: the same bytes
+/// as formatting them one after the other, whatever the number of threads. `bytes_per_item`
+/// sizes the chunk buffers (an estimate; they grow as needed).
+pub fn par_rows<T, F>(header: &str, items: &[T], bytes_per_item: usize, row: F) -> Vec<u8>
+where
+    T: Sync,
+    F: Fn(&mut String, &T) + Sync,
+{
+    use rayon::prelude::*;
+    // A few chunks per thread, so that uneven rows still share out; none smaller than 16 items.
+    let chunk = items
+        .len()
+        .div_ceil(4 * rayon::current_num_threads())
+        .max(16);
+    let pieces: Vec<String> = items
+        .par_chunks(chunk)
+        .map(|c| {
+            let mut s = String::with_capacity(bytes_per_item.saturating_mul(c.len()));
+            for it in c {
+                row(&mut s, it);
+            }
+            s
+        })
+        .collect();
+    let len = header.len() + 1 + pieces.iter().map(String::len).sum::<usize>();
+    let mut out = Vec::with_capacity(len);
+    out.extend_from_slice(header.as_bytes());
+    out.push(b'\n');
+    for p in &pieces {
+        out.extend_from_slice(p.as_bytes());
+    }
+    out
+}
+
 /// A CSV field, quoted when it holds a comma, a quote or a line break.
 pub fn csv_field(s: &str) -> std::borrow::Cow<'_, str> {
     if s.contains([',', '"', '\n', '\r']) {

@@ -56,6 +56,38 @@ impl RowSink {
         self.error.is_some()
     }
 
+    /// Removes the partial file without writing the final one; fails with the first append
+    /// error, if any (the partial file is then kept).
+    pub fn discard(self) -> Result<(), OutputError> {
+        if let Some(e) = self.error {
+            return Err(e);
+        }
+        drop(self.file);
+        let _ = fs::remove_file(&self.partial);
+        Ok(())
+    }
+
+    /// [`RowSink::finish`] with the final file's contents given as consecutive pieces (written
+    /// one after the other, without joining them in memory first).
+    pub fn finish_pieces<'a>(
+        self,
+        pieces: impl IntoIterator<Item = &'a str>,
+    ) -> Result<(), OutputError> {
+        if let Some(e) = self.error {
+            return Err(e);
+        }
+        drop(self.file);
+        super::write_atomic_with(&self.path, |tmp| {
+            let mut f = File::create(tmp)?;
+            for p in pieces {
+                f.write_all(p.as_bytes())?;
+            }
+            Ok(())
+        })?;
+        let _ = fs::remove_file(&self.partial);
+        Ok(())
+    }
+
     /// Writes the final file with `contents` atomically and removes the partial file; fails
     /// with the first append error, if any (the partial file is then kept).
     pub fn finish(self, contents: &[u8]) -> Result<(), OutputError> {

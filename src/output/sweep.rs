@@ -4,8 +4,10 @@
 //! The CSV files are a contract (every column is documented in `docs/outputs.md`):
 //! - `summary.csv`: `param,direction,period,regime,amplitude,mean,max_abs_ydot,lambda1,lambda2,
 //!   lambda1_stderr,lambda2_stderr,lambda_sum_plus_gamma,rhs_evals,status,reason`;
-//! - `poincare.csv`: `param,direction,n,y,ydot` — the schema `simulate` writes too (there
-//!   `param` is Ω and `direction` is `single`).
+//! - `poincare.csv`: `param,direction,n,t,y,ydot` — the schema `simulate` writes too (there
+//!   `param` is Ω and `direction` is `single`); with `[output] poincare = "distinct"`
+//!   ([`PoincareRows::Distinct`]) one row per distinct point of each periodic point and a
+//!   `multiplicity` column.
 //!
 //! `param` is the swept parameter's value (its name and unit are in `run.toml`; Eq 17's
 //! parameters and `y`, `ẏ` are nondimensional); `direction` is `independent`, `forward` or
@@ -24,13 +26,18 @@
 //! `summary.csv.partial` and `poincare.csv.partial` ([`RowSink`]s), so an interrupted run
 //! leaves every completed point on disk (in completion order). [`PartialWriter::finish`] then
 //! writes the complete, ordered files atomically and removes the partial files.
+//!
+//! The final tables are formatted in parallel chunks of points ([`super::par_rows`]) and joined
+//! in grid order, so they are the same bytes whatever the number of threads.
 
 use super::{OutputError, RowSink, csv_field, push_num};
 use crate::analysis::period::Periodicity;
 use crate::integrate::Stats;
 use crate::lyapunov::Regime;
+use crate::sweep::Direction;
 use crate::sweep::{SweepPoint, SweepResult};
 use serde::Serialize;
+use std::collections::HashMap;
 use std::path::Path;
 use std::sync::Mutex;
 
@@ -41,8 +48,61 @@ pub const SUMMARY_HEADER: &str = "param,direction,period,regime,amplitude,mean,m
 pub const POINCARE_HEADER: &str = "param,direction,n,t,y,ydot";
 /// File name of the summary table.
 pub const SUMMARY_FILE: &str = "summary.csv";
+/// Header of `poincare.csv` with `[output] poincare = "distinct"`.
+pub const POINCARE_DISTINCT_HEADER: &str = "param,direction,n,t,y,ydot,multiplicity";
 /// File name of the Poincaré table.
 pub const POINCARE_FILE: &str = "poincare.csv";
+
+/// `[output] poincare`: which Poincaré points a sweep's `poincare.csv` holds.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PoincareRows {
+    /// Every recorded point, `param,direction,n,t,y,ydot` ([`POINCARE_HEADER`]). The default.
+    #[default]
+    All,
+    /// The distinct points only, with a `multiplicity` column ([`POINCARE_DISTINCT_HEADER`]):
+    /// a period-`p` point has `p` rows, the last `p` recorded points (its last cycle), each
+    /// with the number of recorded points in its class `n ≡ n_k (mod p)`; the multiplicities
+    /// add up to the recorded periods. A point without a period keeps all its rows, each with
+    /// multiplicity 1.
+    Distinct,
+}
+
+impl PoincareRows {
+    /// The `poincare.csv` header of this layout.
+    pub fn header(self) -> &'static str {
+        match self {
+            PoincareRows::All => POINCARE_HEADER,
+            PoincareRows::Distinct => POINCARE_DISTINCT_HEADER,
+        }
+    }
+
+    /// The config spelling (`"all"`, `"distinct"`).
+    pub fn name(self) -> &'static str {
+        match self {
+            PoincareRows::All => "all",
+            PoincareRows::Distinct => "distinct",
+        }
+    }
+}
+
+/// The rows [`PoincareRows::Distinct`] keeps of `n` recorded points with period `period`: the
+/// index range of the last cycle and, for index `k` in it, the number of indices `i < n` with
+/// `i ≡ k (mod p)`. Without a period (or with one longer than the record) every point, each
+/// once.
+pub fn distinct_rows(
+    n: usize,
+    period: Option<usize>,
+) -> impl ExactSizeIterator<Item = (usize, u64)> {
+    let (first, p) = match period.filter(|p| (1..=n).contains(p)) {
+        Some(p) => (n - p, p),
+        None => (0, 0),
+    };
+    (first..n).map(move |k| {
+        let m = if p == 0 { 1 } else { (n - k % p).div_ceil(p) };
+        (k, m as u64)
+    })
+}
 
 /// What the `n` and `t` columns of a sweep's `poincare.csv` need: the index of the first
 /// recorded forcing period, and Ω when it is not the swept parameter.
@@ -137,56 +197,96 @@ pub fn poincare_row(out: &mut String, param: f64, direction: &str, n: u64, t: f6
 
 /// Appends the `poincare.csv` rows of `p` (none for a failed point).
 pub fn poincare_rows(out: &mut String, p: &SweepPoint, clock: &PoincareClock) {
-    if let Ok(resp) = &p.result.outcome {
-        let omega = clock.omega(p);
-        let dir = p.direction.name();
-        for (k, q) in resp.poincare.iter().enumerate() {
-            let n = clock.first_period as u64 + k as u64;
-            let t = std::f64::consts::TAU * n as f64 / omega;
-            poincare_row(out, p.param, dir, n, t, *q);
-            out.push('\n');
+    poincare_rows_of(out, p, clock, PoincareRows::All);
+}
+
+/// Appends the `poincare.csv` rows of `p` in the layout `rows` (none for a failed point).
+pub fn poincare_rows_of(
+    out: &mut String,
+    p: &SweepPoint,
+    clock: &PoincareClock,
+    rows: PoincareRows,
+) {
+    use std::fmt::Write as _;
+    let Ok(resp) = &p.result.outcome else {
+        return;
+    };
+    let omega = clock.omega(p);
+    let dir = p.direction.name();
+    let row = |out: &mut String, k: usize| {
+        let n = clock.first_period as u64 + k as u64;
+        let t = std::f64::consts::TAU * n as f64 / omega;
+        poincare_row(out, p.param, dir, n, t, resp.poincare[k]);
+    };
+    match rows {
+        PoincareRows::All => {
+            for k in 0..resp.poincare.len() {
+                row(out, k);
+                out.push('\n');
+            }
+        }
+        PoincareRows::Distinct => {
+            for (k, m) in distinct_rows(resp.poincare.len(), resp.periodicity.period()) {
+                row(out, k);
+                let _ = writeln!(out, ",{m}");
+            }
         }
     }
 }
 
+/// The number of `poincare.csv` rows of `p` in the layout `rows`.
+pub fn poincare_row_count(p: &SweepPoint, rows: PoincareRows) -> usize {
+    p.result.outcome.as_ref().map_or(0, |r| match rows {
+        PoincareRows::All => r.poincare.len(),
+        PoincareRows::Distinct => distinct_rows(r.poincare.len(), r.periodicity.period()).len(),
+    })
+}
+
 /// The whole `summary.csv` of a sweep.
 pub fn summary_csv(result: &SweepResult) -> String {
-    let mut s = String::with_capacity(128 * (result.points.len() + 1));
-    s.push_str(SUMMARY_HEADER);
-    s.push('\n');
-    for p in &result.points {
-        summary_row(&mut s, p);
-    }
-    s
+    into_string(super::par_rows(
+        SUMMARY_HEADER,
+        &result.points,
+        128,
+        summary_row,
+    ))
 }
 
 /// The whole `poincare.csv` of a sweep.
 pub fn poincare_csv(result: &SweepResult, clock: &PoincareClock) -> String {
-    let n: usize = result
+    into_string(poincare_table(result, clock, PoincareRows::All))
+}
+
+/// The whole `poincare.csv` of a sweep in the layout `rows`, formatted in parallel chunks and
+/// joined in grid order.
+pub fn poincare_table(result: &SweepResult, clock: &PoincareClock, rows: PoincareRows) -> Vec<u8> {
+    let per_point = result
         .points
-        .iter()
-        .map(|p| p.result.outcome.as_ref().map_or(0, |r| r.poincare.len()))
-        .sum();
-    let mut s = String::with_capacity(96 * (n + 1));
-    s.push_str(POINCARE_HEADER);
-    s.push('\n');
-    for p in &result.points {
-        poincare_rows(&mut s, p, clock);
-    }
-    s
+        .first()
+        .map_or(1, |p| poincare_row_count(p, rows).max(1));
+    super::par_rows(rows.header(), &result.points, 96 * per_point, |out, p| {
+        poincare_rows_of(out, p, clock, rows)
+    })
+}
+
+/// The bytes of [`super::par_rows`], which are UTF-8 (they were `String`s).
+fn into_string(bytes: Vec<u8>) -> String {
+    String::from_utf8(bytes).unwrap_or_else(|e| String::from_utf8_lossy(e.as_bytes()).into_owned())
 }
 
 struct PartialFiles {
     summary: RowSink,
     poincare: RowSink,
-    buf: String,
+    /// The `poincare.csv` rows of every recorded point, by pass and grid index: the final
+    /// table is these pieces in grid order, so that no row is formatted twice.
+    rows: HashMap<(Direction, usize), String>,
 }
 
 /// Appends finished points to the `.partial` files; see the module docs. Safe to call from
 /// the sweep's worker threads.
 pub struct PartialWriter {
-    dir: std::path::PathBuf,
     clock: PoincareClock,
+    rows: PoincareRows,
     files: Mutex<PartialFiles>,
 }
 
@@ -194,43 +294,81 @@ impl PartialWriter {
     /// Creates (truncates) `summary.csv.partial` and `poincare.csv.partial` in `dir` with their
     /// headers.
     pub fn create(dir: &Path, clock: PoincareClock) -> Result<Self, OutputError> {
+        Self::create_with(dir, clock, PoincareRows::All)
+    }
+
+    /// [`PartialWriter::create`] with the `poincare.csv` layout `rows`.
+    pub fn create_with(
+        dir: &Path,
+        clock: PoincareClock,
+        rows: PoincareRows,
+    ) -> Result<Self, OutputError> {
         Ok(Self {
-            dir: dir.to_path_buf(),
             clock,
+            rows,
             files: Mutex::new(PartialFiles {
                 summary: RowSink::create(&dir.join(SUMMARY_FILE), SUMMARY_HEADER)?,
-                poincare: RowSink::create(&dir.join(POINCARE_FILE), POINCARE_HEADER)?,
-                buf: String::new(),
+                poincare: RowSink::create(&dir.join(POINCARE_FILE), rows.header())?,
+                rows: HashMap::new(),
             }),
         })
     }
 
-    /// Appends the rows of `p` and flushes both files. The first error is kept (and reported by
-    /// [`PartialWriter::finish`]); later points are then not written.
+    /// Appends the rows of `p` and flushes both files; the `poincare.csv` rows are kept for
+    /// [`PartialWriter::finish`]. The rows are formatted before the lock is taken. The first
+    /// error is kept (and reported by [`PartialWriter::finish`]); later points are then not
+    /// written.
     pub fn record(&self, p: &SweepPoint) {
+        let mut poincare = String::with_capacity(96 * poincare_row_count(p, self.rows));
+        poincare_rows_of(&mut poincare, p, &self.clock, self.rows);
+        let mut summary = String::with_capacity(160);
+        summary_row(&mut summary, p);
         let mut guard = self.files.lock().unwrap_or_else(|e| e.into_inner());
         let f = &mut *guard;
         if f.poincare.failed() || f.summary.failed() {
             return;
         }
-        f.buf.clear();
-        poincare_rows(&mut f.buf, p, &self.clock);
-        f.poincare.append(&f.buf);
-        f.buf.clear();
-        summary_row(&mut f.buf, p);
-        f.summary.append(&f.buf);
+        f.poincare.append(&poincare);
+        f.summary.append(&summary);
+        f.rows.insert((p.direction, p.index), poincare);
     }
 
     /// Writes the final `summary.csv` and `poincare.csv` of `result` atomically and removes the
-    /// partial files. Fails with the first error of [`PartialWriter::record`], if any.
+    /// partial files. Fails with the first error of [`PartialWriter::record`], if any. The
+    /// Poincaré table is the recorded rows in the order of `result` (a point not recorded is
+    /// formatted now): the bytes of [`poincare_table`].
     pub fn finish(self, result: &SweepResult) -> Result<(), OutputError> {
         let files = self.files.into_inner().unwrap_or_else(|e| e.into_inner());
-        files
-            .poincare
-            .finish(poincare_csv(result, &self.clock).as_bytes())?;
-        files.summary.finish(summary_csv(result).as_bytes())?;
-        let _ = &self.dir;
-        Ok(())
+        let PartialFiles {
+            summary,
+            poincare,
+            mut rows,
+        } = files;
+        let pieces: Vec<String> = result
+            .points
+            .iter()
+            .map(|p| {
+                rows.remove(&(p.direction, p.index)).unwrap_or_else(|| {
+                    let mut s = String::new();
+                    poincare_rows_of(&mut s, p, &self.clock, self.rows);
+                    s
+                })
+            })
+            .collect();
+        let header = format!("{}\n", self.rows.header());
+        let all = std::iter::once(header.as_str()).chain(pieces.iter().map(String::as_str));
+        let (written, table) = rayon::join(|| poincare.finish_pieces(all), || summary_csv(result));
+        written?;
+        summary.finish(table.as_bytes())
+    }
+
+    /// Removes the partial files without writing the final ones (for a caller that writes
+    /// them itself, e.g. with [`write_final_with`]). Fails with the first error of
+    /// [`PartialWriter::record`], if any (the partial files are then kept).
+    pub fn discard(self) -> Result<(), OutputError> {
+        let files = self.files.into_inner().unwrap_or_else(|e| e.into_inner());
+        files.poincare.discard()?;
+        files.summary.discard()
     }
 }
 
@@ -240,11 +378,22 @@ pub fn write_final(
     result: &SweepResult,
     clock: &PoincareClock,
 ) -> Result<(), OutputError> {
-    super::write_atomic(
-        &dir.join(POINCARE_FILE),
-        poincare_csv(result, clock).as_bytes(),
-    )?;
-    super::write_atomic(&dir.join(SUMMARY_FILE), summary_csv(result).as_bytes())
+    write_final_with(dir, result, clock, PoincareRows::All)
+}
+
+/// [`write_final`] with the `poincare.csv` layout `rows`.
+pub fn write_final_with(
+    dir: &Path,
+    result: &SweepResult,
+    clock: &PoincareClock,
+    rows: PoincareRows,
+) -> Result<(), OutputError> {
+    let (poincare, summary) = rayon::join(
+        || poincare_table(result, clock, rows),
+        || summary_csv(result),
+    );
+    super::write_atomic(&dir.join(POINCARE_FILE), &poincare)?;
+    super::write_atomic(&dir.join(SUMMARY_FILE), summary.as_bytes())
 }
 
 /// `[totals]` of a sweep's `run.toml`: counts over all points.
@@ -260,7 +409,8 @@ pub struct Totals {
     pub diverged: usize,
     /// Points that failed otherwise.
     pub failed: usize,
-    /// Rows of `poincare.csv`.
+    /// Poincaré points computed: the rows of `poincare.csv` with `[output] poincare = "all"`,
+    /// the sum of its `multiplicity` column with `"distinct"`.
     pub poincare_points: usize,
     /// Points by `regime` (`periodic`, `quasi-periodic`, `chaotic`, `undecided`; the failed ones
     /// are counted above).
@@ -549,6 +699,88 @@ mod tests {
             s,
             "0.5,independent,1,periodic,1.0,0.0,0.5,NaN,NaN,NaN,NaN,NaN,0,ok,\n"
         );
+    }
+
+    #[test]
+    fn distinct_rows_keep_the_last_cycle_and_count_each_class() {
+        let rows: Vec<_> = distinct_rows(200, Some(3)).collect();
+        assert_eq!(rows, vec![(197, 66), (198, 67), (199, 67)]);
+        assert_eq!(
+            distinct_rows(200, Some(1)).collect::<Vec<_>>(),
+            [(199, 200)]
+        );
+        assert_eq!(
+            distinct_rows(7, Some(2)).collect::<Vec<_>>(),
+            [(5, 3), (6, 4)]
+        );
+        for (n, p) in [(200, 7), (200, 16), (33, 5), (4, 4)] {
+            let sum: u64 = distinct_rows(n, Some(p)).map(|(_, m)| m).sum();
+            assert_eq!(sum, n as u64, "n {n}, p {p}");
+        }
+        // Without a period (or with one the record cannot hold) every point, once.
+        let all: Vec<_> = distinct_rows(5, None).collect();
+        assert_eq!(all, [(0, 1), (1, 1), (2, 1), (3, 1), (4, 1)]);
+        assert_eq!(distinct_rows(3, Some(4)).count(), 3);
+        assert_eq!(distinct_rows(0, None).count(), 0);
+    }
+
+    #[test]
+    fn distinct_layout_adds_the_multiplicity_and_keeps_the_row_bytes() {
+        let mut p = point(
+            0.5,
+            vec![
+                [1.0, -0.25],
+                [2.0, 0.5],
+                [1.0, -0.25],
+                [2.0, 0.5],
+                [1.0, -0.25],
+            ],
+        );
+        if let Ok(r) = &mut p.result.outcome {
+            r.periodicity = Periodicity::Periodic(2);
+        }
+        let clock = PoincareClock {
+            first_period: 3,
+            omega: None,
+        };
+        let mut all = String::new();
+        poincare_rows(&mut all, &p, &clock);
+        let mut d = String::new();
+        poincare_rows_of(&mut d, &p, &clock, PoincareRows::Distinct);
+        let last: Vec<&str> = all.lines().skip(3).collect();
+        assert_eq!(d, format!("{},2\n{},3\n", last[0], last[1]));
+        assert_eq!(poincare_row_count(&p, PoincareRows::Distinct), 2);
+        assert_eq!(poincare_row_count(&p, PoincareRows::All), 5);
+    }
+
+    #[test]
+    fn parallel_tables_are_the_serial_bytes() {
+        let points: Vec<SweepPoint> = (0..300)
+            .map(|i| {
+                point(
+                    0.1 * i as f64,
+                    vec![[i as f64 / 7.0, -1.0 / (i as f64 + 1.0)]; 3],
+                )
+            })
+            .collect();
+        let r = SweepResult {
+            mode: crate::sweep::Mode::Independent,
+            points,
+        };
+        let clock = PoincareClock {
+            first_period: 10,
+            omega: Some(0.7),
+        };
+        let mut serial = format!("{POINCARE_HEADER}\n");
+        for p in &r.points {
+            poincare_rows(&mut serial, p, &clock);
+        }
+        assert_eq!(poincare_csv(&r, &clock), serial);
+        let mut serial = format!("{SUMMARY_HEADER}\n");
+        for p in &r.points {
+            summary_row(&mut serial, p);
+        }
+        assert_eq!(summary_csv(&r), serial);
     }
 
     use crate::output::num;

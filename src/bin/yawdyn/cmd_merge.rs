@@ -192,7 +192,7 @@ pub fn run(a: &MergeArgs) -> Result<(), Failure> {
     // run.toml's kernel is a name the program knows; one string per merge.
     let kernel: &'static str = Box::leak(first.kernel.clone().into_boxed_str());
     let wall = t0.elapsed().as_secs_f64();
-    let totals = write_set(&stage, &cfg, &result, kernel, wall, a.quiet, None)?;
+    let totals = write_set(&stage, &cfg, &result, kernel, wall, a.quiet, None, None)?;
     rundir::commit(&dir)?;
     lock.release();
     if !a.quiet {

@@ -188,7 +188,7 @@ pub fn run(a: &SweepArgs) -> Result<(), Failure> {
         }
     };
     let stage = session.stage();
-    let writer = PartialWriter::create(&stage, cfg.clock())?;
+    let writer = PartialWriter::create_with(&stage, cfg.clock(), common.poincare)?;
     for p in &session.done {
         writer.record(p);
     }
@@ -207,11 +207,19 @@ pub fn run(a: &SweepArgs) -> Result<(), Failure> {
     pb.finish();
     let result = run.result;
     session.finish_journal()?;
-    writer.finish(&result).map_err(|e| session.failed(e))?;
     let wall = t0.elapsed().as_secs_f64();
     let shard = a.shard.map(|(k, of)| (k, of, range.clone()));
-    let totals = write_set(&stage, &cfg, &result, run.kernel, wall, a.quiet, shard)
-        .map_err(|e| session.failed_run(e))?;
+    let totals = write_set(
+        &stage,
+        &cfg,
+        &result,
+        run.kernel,
+        wall,
+        a.quiet,
+        shard,
+        Some(writer),
+    )
+    .map_err(|e| session.failed_run(e))?;
     if a.shard.is_some() {
         session.keep_journal()?;
     }
@@ -279,7 +287,10 @@ fn resume_command(a: &SweepArgs, dir: &Path) -> String {
 }
 
 /// Writes the final set of a sweep (or a shard, with its manifest) into `dir` (the staging
-/// folder): `summary.csv` and `poincare.csv`, the figures, `run.toml`. Returns the totals.
+/// folder): `summary.csv` and `poincare.csv` (from `tables`, the rows recorded while the sweep
+/// ran, or formatted from `result`), the figures (drawn while the tables are written),
+/// `run.toml`. Returns the totals.
+#[allow(clippy::too_many_arguments)]
 pub fn write_set(
     dir: &Path,
     cfg: &Loaded<'_>,
@@ -288,9 +299,35 @@ pub fn write_set(
     wall: f64,
     quiet: bool,
     shard: Option<(usize, usize, std::ops::Range<usize>)>,
+    tables: Option<PartialWriter>,
 ) -> Result<Totals, Failure> {
     let (spec, sweep, common) = (cfg.run, cfg.sweep, &cfg.spec.common);
-    yawdyn::output::sweep::write_final(dir, result, &cfg.clock())?;
+    let clock = cfg.clock();
+    let write_tables = || match tables {
+        Some(w) => w.finish(result),
+        None => yawdyn::output::sweep::write_final_with(dir, result, &clock, common.poincare),
+    };
+    let figures = || -> Result<(), Failure> {
+        if shard.is_some() {
+            return Ok(());
+        }
+        #[cfg(feature = "plot")]
+        for f in figure_formats(&common.figures, quiet) {
+            use yawdyn::figures::sweep::PlotOptions;
+            let opts = PlotOptions {
+                param_label: sweep.parameter.label().into(),
+                title: common.title.clone(),
+                ..PlotOptions::default()
+            };
+            yawdyn::figures::sweep::draw_all(dir, f.extension(), result, &opts)?;
+        }
+        #[cfg(not(feature = "plot"))]
+        figure_formats(&common.figures, quiet);
+        Ok(())
+    };
+    let (tables, figures) = rayon::join(write_tables, figures);
+    tables?;
+    figures?;
     let totals = Totals::of(result);
     let p = spec.model.duffing();
     let ig = &spec.integrator;
@@ -355,21 +392,6 @@ pub fn write_set(
             totals: toml::Table::try_from(&totals).unwrap_or_default(),
         };
         yawdyn::output::write_atomic(&dir.join(MANIFEST_FILE), m.to_toml().as_bytes())?;
-    } else {
-        #[cfg(feature = "plot")]
-        for f in figure_formats(&common.figures, quiet) {
-            use yawdyn::figures::sweep::{AMPLITUDE_FILE, BIFURCATION_FILE, PlotOptions};
-            let opts = PlotOptions {
-                param_label: sweep.parameter.label().into(),
-                title: common.title.clone(),
-                ..PlotOptions::default()
-            };
-            let file = |stem: &str| dir.join(format!("{stem}.{}", f.extension()));
-            yawdyn::figures::sweep::bifurcation(&file(BIFURCATION_FILE), result, &opts)?;
-            yawdyn::figures::sweep::amplitude(&file(AMPLITUDE_FILE), result, &opts)?;
-        }
-        #[cfg(not(feature = "plot"))]
-        figure_formats(&common.figures, quiet);
     }
     let mut producer = Producer::new("sweep", cfg.config);
     producer.config_hash = Some(cfg.text.hash());
