@@ -10,8 +10,14 @@
 //! - `point/*`: one point (Ω = 1.1): the fast path on a single lane, a batch of
 //!   `ReferenceRk4::LANES` points, and the same RK4 through the generic `integrate` driver.
 //!
+//! - `output/*` (issue 16): the sweep's outputs of fig6b's 1000 points (computed once, outside
+//!   the timed closures): `poincare_csv` and `summary_csv` (the tables, formatted in parallel
+//!   chunks), `partial_then_final` (every point streamed to the `.partial` files as a sweep
+//!   does, then the final files renamed into place), `figures` (`bifurcation.png` and
+//!   `amplitude.png`); "elem/s" is Poincaré rows per second.
+//!
 //! The full N = 1000 variant B: `cargo run --release --example sweep_bif -- 1000` (run it
-//! under `time` for CPU seconds).
+//! under `time` for CPU seconds); end to end, `yawdyn sweep configs/paper/fig6b.toml`.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use std::hint::black_box;
@@ -101,10 +107,64 @@ fn point(c: &mut Criterion) {
     g.finish();
 }
 
+fn output(c: &mut Criterion) {
+    use yawdyn::output::sweep::{
+        PartialWriter, PoincareClock, PoincareRows, poincare_table, summary_csv,
+    };
+    let spec = yawdyn::config::load(
+        std::path::Path::new("configs/paper/fig6b.toml"),
+        yawdyn::config::Command::Sweep,
+    )
+    .unwrap();
+    let yawdyn::config::Task::Sweep { run, sweep } = &spec.task else {
+        panic!("fig6b.toml is a sweep config")
+    };
+    let result = yawdyn::run::run_config(run, sweep, &|_| {}).unwrap();
+    let clock = PoincareClock {
+        first_period: sweep.point.transient_periods,
+        omega: None,
+    };
+    let rows: usize = result
+        .points
+        .iter()
+        .map(|p| p.result.outcome.as_ref().map_or(0, |r| r.poincare.len()))
+        .sum();
+    let mut g = c.benchmark_group("output");
+    g.sample_size(10);
+    g.throughput(Throughput::Elements(rows as u64));
+    g.bench_function("poincare_csv", |b| {
+        b.iter(|| black_box(poincare_table(&result, &clock, PoincareRows::All)))
+    });
+    g.bench_function("poincare_csv_distinct", |b| {
+        b.iter(|| black_box(poincare_table(&result, &clock, PoincareRows::Distinct)))
+    });
+    g.bench_function("summary_csv", |b| {
+        b.iter(|| black_box(summary_csv(&result)))
+    });
+    let dir = tempfile::tempdir().unwrap();
+    g.bench_function("partial_then_final", |b| {
+        b.iter(|| {
+            let w = PartialWriter::create(dir.path(), clock).unwrap();
+            for p in &result.points {
+                w.record(p);
+            }
+            w.finish(&result).unwrap()
+        })
+    });
+    #[cfg(feature = "plot")]
+    {
+        let opts = yawdyn::figures::sweep::PlotOptions::default();
+        g.bench_function("figures", |b| {
+            b.iter(|| yawdyn::figures::sweep::draw_all(dir.path(), "png", &result, &opts).unwrap())
+        });
+    }
+    g.finish();
+}
+
 criterion_group! {
     name = benches;
     // No HTML plots: they need a registered font (plotters without system fonts) and CI time.
     config = Criterion::default().without_plots();
-    targets = bif_b, bif_a, point
+    targets = bif_b, bif_a, point, output
 }
 criterion_main!(benches);

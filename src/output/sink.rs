@@ -56,36 +56,19 @@ impl RowSink {
         self.error.is_some()
     }
 
-    /// Removes the partial file without writing the final one; fails with the first append
-    /// error, if any (the partial file is then kept).
-    pub fn discard(self) -> Result<(), OutputError> {
+    /// Makes the partial file the final one: flushed, synced and renamed over `path` (the
+    /// directory synced), for a table whose rows arrived in their final order. Fails with the
+    /// first append error, if any (the partial file is then kept).
+    pub fn finish_in_place(self) -> Result<(), OutputError> {
         if let Some(e) = self.error {
             return Err(e);
         }
-        drop(self.file);
-        let _ = fs::remove_file(&self.partial);
-        Ok(())
-    }
-
-    /// [`RowSink::finish`] with the final file's contents given as consecutive pieces (written
-    /// one after the other, without joining them in memory first).
-    pub fn finish_pieces<'a>(
-        self,
-        pieces: impl IntoIterator<Item = &'a str>,
-    ) -> Result<(), OutputError> {
-        if let Some(e) = self.error {
-            return Err(e);
-        }
-        drop(self.file);
-        super::write_atomic_with(&self.path, |tmp| {
-            let mut f = File::create(tmp)?;
-            for p in pieces {
-                f.write_all(p.as_bytes())?;
-            }
-            Ok(())
-        })?;
-        let _ = fs::remove_file(&self.partial);
-        Ok(())
+        let err = |e| OutputError::io(&self.path, e);
+        let file = self.file.into_inner().map_err(|e| err(e.into_error()))?;
+        file.sync_all().map_err(err)?;
+        drop(file);
+        fs::rename(&self.partial, &self.path).map_err(err)?;
+        super::sync_dir(super::parent_dir(&self.path)).map_err(err)
     }
 
     /// Writes the final file with `contents` atomically and removes the partial file; fails

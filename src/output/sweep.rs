@@ -37,7 +37,6 @@ use crate::lyapunov::Regime;
 use crate::sweep::Direction;
 use crate::sweep::{SweepPoint, SweepResult};
 use serde::Serialize;
-use std::collections::HashMap;
 use std::path::Path;
 use std::sync::Mutex;
 
@@ -277,9 +276,8 @@ fn into_string(bytes: Vec<u8>) -> String {
 struct PartialFiles {
     summary: RowSink,
     poincare: RowSink,
-    /// The `poincare.csv` rows of every recorded point, by pass and grid index: the final
-    /// table is these pieces in grid order, so that no row is formatted twice.
-    rows: HashMap<(Direction, usize), String>,
+    /// The points recorded, in order (pass, grid index).
+    order: Vec<(Direction, usize)>,
 }
 
 /// Appends finished points to the `.partial` files; see the module docs. Safe to call from
@@ -309,15 +307,14 @@ impl PartialWriter {
             files: Mutex::new(PartialFiles {
                 summary: RowSink::create(&dir.join(SUMMARY_FILE), SUMMARY_HEADER)?,
                 poincare: RowSink::create(&dir.join(POINCARE_FILE), rows.header())?,
-                rows: HashMap::new(),
+                order: Vec::new(),
             }),
         })
     }
 
-    /// Appends the rows of `p` and flushes both files; the `poincare.csv` rows are kept for
-    /// [`PartialWriter::finish`]. The rows are formatted before the lock is taken. The first
-    /// error is kept (and reported by [`PartialWriter::finish`]); later points are then not
-    /// written.
+    /// Appends the rows of `p` and flushes both files. The rows are formatted before the lock
+    /// is taken. The first error is kept (and reported by [`PartialWriter::finish`]); later
+    /// points are then not written.
     pub fn record(&self, p: &SweepPoint) {
         let mut poincare = String::with_capacity(96 * poincare_row_count(p, self.rows));
         poincare_rows_of(&mut poincare, p, &self.clock, self.rows);
@@ -330,45 +327,38 @@ impl PartialWriter {
         }
         f.poincare.append(&poincare);
         f.summary.append(&summary);
-        f.rows.insert((p.direction, p.index), poincare);
+        f.order.push((p.direction, p.index));
     }
 
     /// Writes the final `summary.csv` and `poincare.csv` of `result` atomically and removes the
-    /// partial files. Fails with the first error of [`PartialWriter::record`], if any. The
-    /// Poincaré table is the recorded rows in the order of `result` (a point not recorded is
-    /// formatted now): the bytes of [`poincare_table`].
+    /// partial files. Fails with the first error of [`PartialWriter::record`], if any.
+    ///
+    /// The sweep hands its points over in the final order (grid order within a pass), so the
+    /// partial files usually hold the final tables already: when the points recorded are those
+    /// of `result`, in its order, each partial file is synced and renamed into place (nothing
+    /// is formatted or written again); otherwise (a resumed run whose journal had gaps) the
+    /// tables are formatted from `result`.
     pub fn finish(self, result: &SweepResult) -> Result<(), OutputError> {
         let files = self.files.into_inner().unwrap_or_else(|e| e.into_inner());
-        let PartialFiles {
-            summary,
-            poincare,
-            mut rows,
-        } = files;
-        let pieces: Vec<String> = result
-            .points
-            .iter()
-            .map(|p| {
-                rows.remove(&(p.direction, p.index)).unwrap_or_else(|| {
-                    let mut s = String::new();
-                    poincare_rows_of(&mut s, p, &self.clock, self.rows);
-                    s
-                })
-            })
-            .collect();
-        let header = format!("{}\n", self.rows.header());
-        let all = std::iter::once(header.as_str()).chain(pieces.iter().map(String::as_str));
-        let (written, table) = rayon::join(|| poincare.finish_pieces(all), || summary_csv(result));
-        written?;
-        summary.finish(table.as_bytes())
-    }
-
-    /// Removes the partial files without writing the final ones (for a caller that writes
-    /// them itself, e.g. with [`write_final_with`]). Fails with the first error of
-    /// [`PartialWriter::record`], if any (the partial files are then kept).
-    pub fn discard(self) -> Result<(), OutputError> {
-        let files = self.files.into_inner().unwrap_or_else(|e| e.into_inner());
-        files.poincare.discard()?;
-        files.summary.discard()
+        let in_order = files.order.len() == result.points.len()
+            && files
+                .order
+                .iter()
+                .zip(&result.points)
+                .all(|(&(d, i), p)| d == p.direction && i == p.index);
+        if in_order {
+            let (a, b) = rayon::join(
+                || files.poincare.finish_in_place(),
+                || files.summary.finish_in_place(),
+            );
+            return a.and(b);
+        }
+        let (poincare, summary) = rayon::join(
+            || poincare_table(result, &self.clock, self.rows),
+            || summary_csv(result),
+        );
+        files.poincare.finish(&poincare)?;
+        files.summary.finish(summary.as_bytes())
     }
 }
 
@@ -781,6 +771,49 @@ mod tests {
             summary_row(&mut serial, p);
         }
         assert_eq!(summary_csv(&r), serial);
+    }
+
+    #[test]
+    fn final_tables_are_the_same_whether_points_arrived_in_order_or_not() {
+        let points: Vec<SweepPoint> = (0..5)
+            .map(|i| {
+                let mut p = point(0.5 + i as f64, vec![[i as f64, 0.25], [1.0, -(i as f64)]]);
+                p.index = i;
+                p
+            })
+            .collect();
+        let r = SweepResult {
+            mode: crate::sweep::Mode::Independent,
+            points,
+        };
+        let clock = PoincareClock {
+            first_period: 2,
+            omega: None,
+        };
+        for rows in [PoincareRows::All, PoincareRows::Distinct] {
+            let want = String::from_utf8(poincare_table(&r, &clock, rows)).unwrap();
+            for order in [vec![0, 1, 2, 3, 4], vec![3, 0, 4, 1, 2], vec![0, 1, 2]] {
+                let dir = tempfile::tempdir().unwrap();
+                let w = PartialWriter::create_with(dir.path(), clock, rows).unwrap();
+                for &k in &order {
+                    w.record(&r.points[k]);
+                }
+                w.finish(&r).unwrap();
+                let got = std::fs::read_to_string(dir.path().join(POINCARE_FILE)).unwrap();
+                assert_eq!(got, want, "{rows:?}, order {order:?}");
+                let summary = std::fs::read_to_string(dir.path().join(SUMMARY_FILE)).unwrap();
+                assert_eq!(summary, summary_csv(&r));
+                let names: Vec<_> = std::fs::read_dir(dir.path())
+                    .unwrap()
+                    .map(|e| e.unwrap().file_name().into_string().unwrap())
+                    .collect();
+                assert_eq!(
+                    names.len(),
+                    2,
+                    "no partial or temporary file left: {names:?}"
+                );
+            }
+        }
     }
 
     use crate::output::num;

@@ -359,29 +359,34 @@ fn rk4_step<L: Lanes>(y: L, v: L, p: &Prm<L>, g0: L, gh: L, g1: L) -> (L, L, L) 
 /// same state, same forcing entry). Returns the new `(y, y')`.
 #[inline(always)]
 fn rk4_step_from<L: Lanes>(y: L, v: L, k1: L, p: &Prm<L>, gh: L, g1: L) -> (L, L) {
-    // v + (k1 + 2 k2 + 2 k3 + k4) h/6, the sum accumulated as the stages go so that each stage
-    // value dies at its last use (no register copies in the 3-operand FMA forms). For y' = v
-    // the y sum telescopes onto the last stage: y4 = y + h v + (h²/2) k2, so
-    // y + (v + 2 v2 + 2 v3 + v4) h/6 = y4 + (k1 + k3 − 2 k2) h²/6: 29 operations, not 30.
     let (y1, v1, _) = rk4_stages(y, v, k1, p, gh, g1);
     (y1, v1)
 }
 
 /// [`rk4_step_from`]'s step, also returning `y` at the four stages (for the tangent dynamics).
+///
+/// `v + (k1 + 2 k2 + 2 k3 + k4) h/6`, the sum accumulated as the stages go so that each stage
+/// value dies at its last use (no register copies in the 3-operand FMA forms). For `y' = v`
+/// the `y` sum telescopes onto the last stage: `y4 = y + h v + (h²/2) k2`, so
+/// `y + (v + 2 v2 + 2 v3 + v4) h/6 = y4 + (k1 + k3 − 2 k2) h²/6`: 29 operations, not 30.
+/// The doublings are additions (`2 k = k + k`, exact), so `2 k2 + k1`, `2 k3 + s` and
+/// `(k1 + k3) − 2 k2` are the same single roundings as the fused forms, bit for bit (unless
+/// `2 k` overflows), and they run on the adder pipes: 24 multiply-type operations and 7
+/// additions per step instead of 27 and 2 (on Zen 3, FMA and ADD have separate pipes).
 #[inline(always)]
 fn rk4_stages<L: Lanes>(y: L, v: L, k1: L, p: &Prm<L>, gh: L, g1: L) -> (L, L, [L; 4]) {
-    let two = L::splat(2.0);
     let y2 = v.mul_add(p.hh, y);
     let v2 = k1.mul_add(p.hh, v);
     let k2 = accel(y2, v2, gh, p);
     let y3 = v2.mul_add(p.hh, y);
     let v3 = k2.mul_add(p.hh, v);
-    let sv = k2.mul_add(two, k1);
+    let k22 = k2.add(k2);
+    let sv = k22.add(k1);
     let k3 = accel(y3, v3, gh, p);
     let y4 = v3.mul_add(p.h, y);
-    let sv = k3.mul_add(two, sv);
+    let sv = k3.add(k3).add(sv);
     let v4 = k3.mul_add(p.h, v);
-    let dy = two.neg_mul_add(k2, k1.add(k3));
+    let dy = k1.add(k3).sub(k22);
     let k4 = accel(y4, v4, g1, p);
     let sv = sv.add(k4);
     (dy.mul_add(p.hh6, y4), sv.mul_add(p.h6, v), [y, y2, y3, y4])
@@ -404,7 +409,6 @@ fn rk4_tangent_step_from<L: Lanes>(
     gh: L,
     g1: L,
 ) -> (L, L, [L; 4]) {
-    let two = L::splat(2.0);
     let (y1, v1, stages) = rk4_stages(y, v, k1, p, gh, g1);
     let s = stages.map(|yy| a23.mul_add(yy.mul(yy), p.a1));
     let m = |s: L, a1: L, a2: L| s.mul_add(a1, p.gamma.mul(a2));
@@ -416,12 +420,13 @@ fn rk4_tangent_step_from<L: Lanes>(
         let m2 = m(s[1], a1_2, a2_2);
         let a1_3 = a2_2.mul_add(p.hh, a1);
         let a2_3 = m2.neg_mul_add(p.hh, a2);
-        let sm = m2.mul_add(two, m1);
+        let m22 = m2.add(m2);
+        let sm = m22.add(m1);
         let m3 = m(s[2], a1_3, a2_3);
         let a1_4 = a2_3.mul_add(p.h, a1);
-        let sm = m3.mul_add(two, sm);
+        let sm = m3.add(m3).add(sm);
         let a2_4 = m3.neg_mul_add(p.h, a2);
-        let da = two.neg_mul_add(m2, m1.add(m3));
+        let da = m1.add(m3).sub(m22);
         let m4 = m(s[3], a1_4, a2_4);
         let sm = sm.add(m4);
         out[2 * c] = da.neg_mul_add(p.hh6, a1_4);
