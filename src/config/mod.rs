@@ -95,6 +95,9 @@ pub struct Common {
     pub output_dir: Option<PathBuf>,
     /// `[output] figures` (or `png`): the figure formats; empty for none.
     pub figures: Vec<crate::output::FigureFormat>,
+    /// `[output] poincare`: the rows of a sweep's `poincare.csv` (`"all"`, the default, or
+    /// `"distinct"`).
+    pub poincare: crate::output::sweep::PoincareRows,
     /// The run's estimated work and sizes (checked against [`MAX_RHS_EVALS`],
     /// [`MAX_MEMORY_BYTES`] and [`MAX_OUTPUT_BYTES`] unless loaded with
     /// [`LoadOptions::force`]).
@@ -284,6 +287,7 @@ fn validate(src: Source, command: Command, options: LoadOptions) -> Result<Spec,
                 command,
                 output_dir: None,
                 figures: raw::RawOutput::default().figure_formats(),
+                poincare: Default::default(),
                 estimate,
                 source: src,
             },
@@ -379,6 +383,7 @@ fn validate(src: Source, command: Command, options: LoadOptions) -> Result<Spec,
             command,
             output_dir: out.dir.as_ref().map(PathBuf::from),
             figures: out.figure_formats(),
+            poincare: out.poincare.unwrap_or_default(),
             estimate,
             source: src,
         },

@@ -56,6 +56,21 @@ impl RowSink {
         self.error.is_some()
     }
 
+    /// Makes the partial file the final one: flushed, synced and renamed over `path` (the
+    /// directory synced), for a table whose rows arrived in their final order. Fails with the
+    /// first append error, if any (the partial file is then kept).
+    pub fn finish_in_place(self) -> Result<(), OutputError> {
+        if let Some(e) = self.error {
+            return Err(e);
+        }
+        let err = |e| OutputError::io(&self.path, e);
+        let file = self.file.into_inner().map_err(|e| err(e.into_error()))?;
+        file.sync_all().map_err(err)?;
+        drop(file);
+        fs::rename(&self.partial, &self.path).map_err(err)?;
+        super::sync_dir(super::parent_dir(&self.path)).map_err(err)
+    }
+
     /// Writes the final file with `contents` atomically and removes the partial file; fails
     /// with the first append error, if any (the partial file is then kept).
     pub fn finish(self, contents: &[u8]) -> Result<(), OutputError> {
