@@ -43,6 +43,48 @@ pub const LOG_FLOOR_REL: f64 = 1e-12;
 /// The smallest and largest side of a figure (or panel) in pixels.
 pub const SIZE_LIMITS: (u32, u32) = (64, 16384);
 
+/// The smallest text (tick labels, legends, notes) of every figure, in points at print size
+/// (titles and axis labels are larger): see [`min_text_px`] for the print size.
+pub const MIN_TEXT_PT: f64 = 8.0;
+
+/// The printed width of a figure one panel wide: a journal's column, 3.5 in.
+pub const COLUMN_WIDTH_PT: f64 = 252.0;
+
+/// The printed width of a figure with two or more panels side by side: a journal's full text
+/// width (two columns), 7 in.
+pub const TEXT_WIDTH_PT: f64 = 504.0;
+
+/// The smallest text size in pixels of an image `width` pixels wide with `cols` panels side by
+/// side: [`MIN_TEXT_PT`] when the image is printed [`COLUMN_WIDTH_PT`] wide (one panel column)
+/// or [`TEXT_WIDTH_PT`] wide (more), that is `8 · width / 252` or `8 · width / 504` pixels
+/// (38 px for a 1200 px wide figure, 57 px for three 1200 px panels in a row).
+pub fn min_text_px(width: u32, cols: usize) -> f64 {
+    let printed = if cols > 1 {
+        TEXT_WIDTH_PT
+    } else {
+        COLUMN_WIDTH_PT
+    };
+    MIN_TEXT_PT * f64::from(width) / printed
+}
+
+/// The size in pixels of the smallest text ([`MIN_TEXT_PT`]: tick labels, legends, notes) in a
+/// panel of `size` pixels that is one of `cols` panels side by side in an image `image_width`
+/// pixels wide (a single figure: its own width and `cols = 1`).
+pub fn text_px(size: (u32, u32), image_width: u32, cols: usize) -> f64 {
+    f64::from(Metrics::new(text_scale(size, image_width, cols)).tick)
+}
+
+/// The size (pixels) of the smallest text at scale 1.
+const SMALLEST_TEXT_PX: f64 = 28.0;
+
+/// The scale of every text size, tick length and margin of a panel (see [`text_px`]): the
+/// panel's own size relative to 1200 × 800, raised until the smallest text meets
+/// [`min_text_px`] (rounded up to a whole pixel, so that the rounded pixel size still meets it).
+fn text_scale(size: (u32, u32), image_width: u32, cols: usize) -> f64 {
+    let need = min_text_px(image_width, cols).ceil() / SMALLEST_TEXT_PX;
+    font_scale(size).max(need)
+}
+
 /// A colour (8-bit sRGB).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct Rgb(pub u8, pub u8, pub u8);
@@ -427,7 +469,8 @@ pub fn draw(
 ) -> Result<(), PlotError> {
     let path = path.as_ref();
     check_size(path, figure.size)?;
-    let prepared = prepare(path, None, figure, series, figure.size)?;
+    let scale = text_scale(figure.size, figure.size.0, 1);
+    let prepared = prepare(path, None, figure, series, figure.size, scale)?;
     write_figure(path, figure.size, None, &[(figure, &prepared)])
 }
 
@@ -464,10 +507,11 @@ pub fn draw_panels(
         });
     }
     let total = (total.0 as u32, total.1 as u32);
+    let scale = text_scale(cell, total.0, cols);
     let prepared = panels
         .iter()
         .enumerate()
-        .map(|(i, (f, s))| prepare(path, Some(i), f, s, cell))
+        .map(|(i, (f, s))| prepare(path, Some(i), f, s, cell, scale))
         .collect::<Result<Vec<_>, _>>()?;
     let cells: Vec<(&Figure, &Prepared)> = panels.iter().map(|(f, _)| f).zip(&prepared).collect();
     write_figure(path, total, Some((rows, cols)), &cells)
@@ -662,6 +706,8 @@ fn finite_range(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
 struct Ticks {
     values: Vec<f64>,
     labels: Vec<String>,
+    /// Unlabelled minor ticks (log axes), plot coordinates.
+    minor: Vec<f64>,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -705,6 +751,7 @@ fn prepare(
     figure: &Figure,
     series: &[Series<'_>],
     size: (u32, u32),
+    scale: f64,
 ) -> Result<Prepared, PlotError> {
     let path_buf = || path.to_path_buf();
     if series.is_empty() {
@@ -828,8 +875,7 @@ fn prepare(
         }
     }
 
-    let scale = font_scale(size);
-    let (x_ticks, y_ticks) = axis_ticks(x, y, figure.log_y, size);
+    let (x_ticks, y_ticks) = axis_ticks(x, y, figure.log_y, size, scale);
 
     let rect = Rect {
         x0: x.0,
@@ -872,13 +918,20 @@ fn prepare(
 }
 
 /// The ticks of both axes of a figure of `size` pixels.
-fn axis_ticks(x: (f64, f64), y: (f64, f64), log_y: bool, size: (u32, u32)) -> (Ticks, Ticks) {
-    let scale = font_scale(size);
+fn axis_ticks(
+    x: (f64, f64),
+    y: (f64, f64),
+    log_y: bool,
+    size: (u32, u32),
+    scale: f64,
+) -> (Ticks, Ticks) {
     let x_max_ticks = ((size.0 as f64 / (150.0 * scale)) as usize).clamp(3, 10);
     let y_max_ticks = ((size.1 as f64 / (95.0 * scale)) as usize).clamp(3, 10);
     let x_ticks = linear_ticks(x.0, x.1, x_max_ticks);
     let y_ticks = if log_y {
-        log_ticks(y.0, y.1, y_max_ticks)
+        // The axis is about 70 % of the panel's height; labels two tick-label sizes apart.
+        let tick_px = f64::from(Metrics::new(scale).tick);
+        log_ticks(y.0, y.1, 0.7 * size.1 as f64, 2.0 * tick_px)
     } else {
         linear_ticks(y.0, y.1, y_max_ticks)
     };
@@ -1011,6 +1064,7 @@ fn linear_ticks(lo: f64, hi: f64, max_n: usize) -> Ticks {
         return Ticks {
             values: Vec::new(),
             labels: Vec::new(),
+            minor: Vec::new(),
         };
     }
     let values: Vec<f64> = (k0 as i64..=k1 as i64).map(|k| k as f64 * step).collect();
@@ -1040,36 +1094,153 @@ fn linear_ticks(lo: f64, hi: f64, max_n: usize) -> Ticks {
             l.replace_range(..1, "\u{2212}");
         }
     }
-    Ticks { values, labels }
+    Ticks {
+        values,
+        labels,
+        minor: Vec::new(),
+    }
 }
 
-/// Ticks for a log10 axis `[a, b]` (plot coordinates are exponents): every `s`-th decade,
-/// labelled `10^n`; for less than two decades in range, linear ticks on the exponent labelled
-/// with the value.
-fn log_ticks(a: f64, b: f64, max_n: usize) -> Ticks {
+/// Ticks for a log10 axis `[a, b]` (plot coordinates are exponents) drawn `len_px` pixels
+/// long, with labels at least `spacing_px` apart (centre to centre).
+///
+/// - Two or more decades in range: every `s`-th decade labelled (`s` in 1, 2, 3, 5, 10, ...,
+///   the smallest that keeps the labels apart), the decades between them as unlabelled minor
+///   ticks; with `s = 1` and room for them, 2·10ᵏ … 9·10ᵏ as unlabelled minor ticks too.
+/// - Less than that: labels at m·10ᵏ for the richest of m ∈ {1..9}, {1, 2, 5}, {1, 3}, {1}
+///   whose labels stay apart (the other m·10ᵏ as minor ticks), or linear ticks of the value
+///   when that gives fewer than two labels.
+///
+/// Labels are plain decimals when every label lies in [0.01, 1000], else `10^k` / `m×10^k`.
+fn log_ticks(a: f64, b: f64, len_px: f64, spacing_px: f64) -> Ticks {
+    let none = Ticks {
+        values: Vec::new(),
+        labels: Vec::new(),
+        minor: Vec::new(),
+    };
+    let span = b - a;
+    if !(span > 0.0 && span.is_finite() && len_px > 0.0 && a.abs() < 1e4 && b.abs() < 1e4) {
+        return none;
+    }
+    let per_decade = len_px / span;
     let k0 = (a - 1e-9).ceil() as i64;
     let k1 = (b + 1e-9).floor() as i64;
-    if k1 - k0 < 1 {
-        let t = linear_ticks(a, b, max_n);
-        let labels = t
-            .values
+    let inside = |v: f64| v >= a - 1e-9 && v <= b + 1e-9;
+    if k1 - k0 >= 1 {
+        // The smallest step that keeps labels apart and gives two multiples of itself in
+        // range; else that step counted from the lowest decade.
+        let steps = [
+            1i64, 2, 3, 4, 5, 6, 8, 10, 12, 15, 20, 25, 30, 40, 50, 60, 80, 100, 200, 500, 1000,
+        ];
+        let fits = |s: &i64| *s as f64 * per_decade >= spacing_px;
+        let multiples = |s: i64| (k0..=k1).filter(|k| k.rem_euclid(s) == 0).count();
+        let (step, origin) = match steps
             .iter()
-            .map(|v| format!("{:.2e}", 10f64.powf(*v)))
+            .copied()
+            .find(|&s| fits(&s) && multiples(s) >= 2)
+        {
+            Some(s) => (s, 0),
+            None => (steps.iter().copied().find(fits).unwrap_or(10_000), k0),
+        };
+        let on_step = |k: &i64| (k - origin).rem_euclid(step) == 0;
+        let major: Vec<i64> = (k0..=k1).filter(on_step).collect();
+        let mut minor: Vec<f64> = (k0..=k1)
+            .filter(|k| !on_step(k))
+            .map(|k| k as f64)
             .collect();
+        // 2..9 × 10^k ticks when the closest pair (9 and 10) is at least 4 px apart.
+        if step == 1 && per_decade * (10f64 / 9.0).log10() >= 4.0 {
+            for k in (k0 - 1)..=k1 {
+                for m in 2..=9 {
+                    let v = k as f64 + (m as f64).log10();
+                    if inside(v) {
+                        minor.push(v);
+                    }
+                }
+            }
+            minor.sort_by(f64::total_cmp);
+        }
+        let values: Vec<f64> = major.iter().map(|&k| k as f64).collect();
+        let labels = log_labels(&major.iter().map(|&k| (1, k)).collect::<Vec<_>>());
         return Ticks {
-            values: t.values,
+            values,
             labels,
+            minor,
         };
     }
-    let step = [1i64, 2, 3, 4, 5, 6, 8, 10, 20, 50, 100]
-        .into_iter()
-        .find(|s| (k0..=k1).filter(|k| k % s == 0).count() <= max_n)
-        .unwrap_or(1000);
-    let exps: Vec<i64> = (k0..=k1).filter(|k| k % step == 0).collect();
-    Ticks {
-        values: exps.iter().map(|&k| k as f64).collect(),
-        labels: exps.iter().map(|&k| power_of_ten(k)).collect(),
+    // Within about a decade: mantissas m·10^k.
+    let candidates: Vec<(u8, i64)> = (k0 - 1..=k1)
+        .flat_map(|k| (1..=9u8).map(move |m| (m, k)))
+        .filter(|&(m, k)| inside(k as f64 + f64::from(m).log10()))
+        .collect();
+    let pos = |&(m, k): &(u8, i64)| k as f64 + f64::from(m).log10();
+    for set in [
+        &[1u8, 2, 3, 4, 5, 6, 7, 8, 9][..],
+        &[1, 2, 5],
+        &[1, 3],
+        &[1],
+    ] {
+        let chosen: Vec<(u8, i64)> = candidates
+            .iter()
+            .copied()
+            .filter(|(m, _)| set.contains(m))
+            .collect();
+        let apart = chosen
+            .windows(2)
+            .all(|w| (pos(&w[1]) - pos(&w[0])) * per_decade >= spacing_px);
+        if chosen.len() >= 2 && apart {
+            let minor = candidates
+                .iter()
+                .filter(|c| !chosen.contains(c))
+                .map(pos)
+                .collect();
+            return Ticks {
+                values: chosen.iter().map(pos).collect(),
+                labels: log_labels(&chosen),
+                minor,
+            };
+        }
     }
+    // Too narrow for two mantissas: linear ticks of the value itself.
+    let (lo, hi) = (10f64.powf(a), 10f64.powf(b));
+    let n = ((len_px / spacing_px).floor() as usize + 1).clamp(2, 10);
+    let mut t = linear_ticks(lo, hi, n);
+    // Keep only the ticks whose positions are apart (the scale is compressed at the top).
+    let mut keep: Vec<usize> = Vec::new();
+    for (i, v) in t.values.iter().enumerate() {
+        let at = v.log10();
+        if !(v.is_finite() && *v > 0.0) {
+            continue;
+        }
+        if keep
+            .last()
+            .is_none_or(|&j| (at - t.values[j].log10()) * per_decade >= spacing_px)
+        {
+            keep.push(i);
+        }
+    }
+    t.labels = keep.iter().map(|&i| t.labels[i].clone()).collect();
+    t.values = keep.iter().map(|&i| t.values[i].log10()).collect();
+    t
+}
+
+/// The labels of `m·10^k` values: plain decimals when all lie in [0.01, 1000], else `10^k`
+/// (m = 1) and `m×10^k`.
+fn log_labels(values: &[(u8, i64)]) -> Vec<String> {
+    let plain = values.iter().all(|&(_, k)| (-2..=2).contains(&k));
+    values
+        .iter()
+        .map(|&(m, k)| {
+            if plain {
+                let decimals = (-k).max(0) as usize;
+                format!("{:.decimals$}", f64::from(m) * 10f64.powi(k as i32))
+            } else if m == 1 {
+                power_of_ten(k)
+            } else {
+                format!("{m}×{}", power_of_ten(k))
+            }
+        })
+        .collect()
 }
 
 /// `10ⁿ`, written `10^n` (with a typographic minus); the renderer sets `n` as a superscript.
@@ -1214,8 +1385,8 @@ impl Metrics {
         Self {
             title: px(33.0, 8.0),
             desc: px(32.0, 8.0),
-            tick: px(28.0, 7.0),
-            legend: px(26.0, 7.0),
+            tick: px(SMALLEST_TEXT_PX, 7.0),
+            legend: px(SMALLEST_TEXT_PX, 7.0),
             tick_len: (8.0 * scale).round().max(3.0) as i32,
             frame: if scale >= 0.7 { 2 } else { 1 },
             margin: (14.0 * scale).round().max(4.0),
@@ -1397,14 +1568,19 @@ struct TickLabel<'t> {
 
 impl TickLabel<'_> {
     fn parts(label: &str) -> (&str, Option<&str>) {
-        match label.strip_prefix("10^") {
-            Some(e) => ("10", Some(e)),
+        match label.find("10^") {
+            Some(i) => (&label[..i + 2], Some(&label[i + 3..])),
             None => (label, None),
         }
     }
 
     fn gap(&self) -> f64 {
         0.02 * self.base.px as f64
+    }
+
+    /// The height of a label's ink: the digits, and a raised exponent above them.
+    fn height(&self) -> f64 {
+        0.5 * self.base.digit_height() + 0.5 * self.sup.digit_height() + self.sup.digit_height()
     }
 
     fn width(&self, label: &str) -> f64 {
@@ -1456,6 +1632,22 @@ impl TickLabel<'_> {
             false,
         )
     }
+}
+
+/// Which labels to draw, given each label's centre and half extent along its axis (in
+/// increasing order of the centre): a label is left out when it would come closer than `gap`
+/// to the last one kept.
+fn apart(labels: impl Iterator<Item = (f64, f64)>, gap: f64) -> Vec<bool> {
+    let mut last: Option<f64> = None; // the far edge of the last label kept
+    labels
+        .map(|(c, half)| {
+            let keep = last.is_none_or(|edge| c - half >= edge + gap);
+            if keep {
+                last = Some(c + half);
+            }
+            keep
+        })
+        .collect()
 }
 
 /// A 1-pixel straight line from `a` to `b` (inclusive), for frames, ticks and grids.
@@ -1512,7 +1704,7 @@ fn render<DB: DrawingBackend>(
     let (w, h) = area.dim_in_pixel();
     let (w, h) = (w as f64, h as f64);
     let tick_base = Typesetter::new(face, m.tick, mode);
-    let tick_sup = Typesetter::new(face, (0.72 * m.tick).round(), mode);
+    let tick_sup = Typesetter::new(face, (0.75 * m.tick).round(), mode);
     let tick_label = TickLabel {
         base: &tick_base,
         sup: &tick_sup,
@@ -1597,7 +1789,7 @@ fn render<DB: DrawingBackend>(
             (c - half, c + half)
         };
         let (xr, yr) = (widen(p.x, r - l), widen(p.y, b - t));
-        equal = axis_ticks(xr, yr, false, p.size);
+        equal = axis_ticks(xr, yr, false, p.size, p.scale);
         (xr, yr, &equal.0, &equal.1)
     } else {
         (p.x, p.y, &p.x_ticks, &p.y_ticks)
@@ -1704,22 +1896,36 @@ fn render<DB: DrawingBackend>(
             }
         }
     }
-    for &v in &y_ticks.values {
+    let minor_len = (m.tick_len + 1) / 2;
+    let y_marks = y_ticks
+        .values
+        .iter()
+        .map(|&v| (v, m.tick_len))
+        .chain(y_ticks.minor.iter().map(|&v| (v, minor_len)));
+    for (v, len) in y_marks {
         let y = px_y(v).round() as i32;
         if y >= t && y <= b {
             for k in 0..fw {
                 let yy = y - (fw - 1) / 2 + k;
-                line1(area, (l - fw, yy), (l - fw + 1 - m.tick_len, yy), black)
-                    .map_err(|e| err(&e))?;
+                line1(area, (l - fw, yy), (l - fw + 1 - len, yy), black).map_err(|e| err(&e))?;
             }
         }
     }
 
     // Tick labels.
+    // A label that would touch the previous one is left out (its tick stays).
     let x_label_top = b as f64 + fw as f64 + tick_len + gap;
-    for (v, label) in x_ticks.values.iter().zip(&x_ticks.labels) {
+    let x_shown = apart(
+        x_ticks
+            .values
+            .iter()
+            .zip(&x_ticks.labels)
+            .map(|(v, label)| (px_x(*v), tick_label.width(label) / 2.0)),
+        gap,
+    );
+    for ((v, label), shown) in x_ticks.values.iter().zip(&x_ticks.labels).zip(x_shown) {
         let x = px_x(*v);
-        if x >= l as f64 - 0.5 && x <= r as f64 + 0.5 {
+        if shown && x >= l as f64 - 0.5 && x <= r as f64 + 0.5 {
             tick_label
                 .draw(
                     area,
@@ -1732,9 +1938,14 @@ fn render<DB: DrawingBackend>(
         }
     }
     let y_label_right = l as f64 - fw as f64 - tick_len - gap;
-    for (v, label) in y_ticks.values.iter().zip(&y_ticks.labels) {
+    let half_h = 0.5 * tick_label.height();
+    let y_shown = apart(
+        y_ticks.values.iter().map(|v| (-px_y(*v), half_h)),
+        0.35 * m.tick as f64,
+    );
+    for ((v, label), shown) in y_ticks.values.iter().zip(&y_ticks.labels).zip(y_shown) {
         let y = px_y(*v);
-        if y >= t as f64 - 0.5 && y <= b as f64 + 0.5 {
+        if shown && y >= t as f64 - 0.5 && y <= b as f64 + 0.5 {
             tick_label
                 .draw(
                     area,
@@ -2201,7 +2412,8 @@ mod tests {
     fn render_rgb(figure: &Figure, series: &[Series<'_>]) -> Result<Vec<u8>, PlotError> {
         let path = Path::new("buffer.png");
         check_size(path, figure.size)?;
-        let prepared = prepare(path, None, figure, series, figure.size)?;
+        let scale = text_scale(figure.size, figure.size.0, 1);
+        let prepared = prepare(path, None, figure, series, figure.size, scale)?;
         let (w, h) = figure.size;
         let mut buf = vec![0u8; (w * h * 3) as usize];
         {
@@ -2614,7 +2826,7 @@ mod tests {
                 width: 1,
             },
         )];
-        let p = prepare(Path::new("p.png"), None, &fig, &s, fig.size).unwrap();
+        let p = prepare(Path::new("p.png"), None, &fig, &s, fig.size, 1.0).unwrap();
         match &p.geometry[0].0 {
             Geometry::Lines(l) => {
                 assert_eq!(l.len(), 2);
@@ -2639,7 +2851,7 @@ mod tests {
                 width: 1,
             },
         )];
-        let p = prepare(Path::new("p.png"), None, &f, &s, f.size).unwrap();
+        let p = prepare(Path::new("p.png"), None, &f, &s, f.size, 1.0).unwrap();
         assert_eq!(p.y.0, -12.0);
         match &p.geometry[0].0 {
             Geometry::Lines(l) => {
@@ -2702,7 +2914,7 @@ mod tests {
                 radius: 3,
             },
         )];
-        let p = prepare(Path::new("p.png"), None, &fig, &s, fig.size).unwrap();
+        let p = prepare(Path::new("p.png"), None, &fig, &s, fig.size, 1.0).unwrap();
         assert_eq!(p.geometry[0].0, Geometry::Points(vec![(0.5, 0.5)]));
     }
 
@@ -2753,11 +2965,98 @@ mod tests {
             ("10", Some("\u{2212}12"))
         );
         assert_eq!(TickLabel::parts("\u{2212}1.5"), ("\u{2212}1.5", None));
-        let t = log_ticks(-12.0, 0.4, 8);
+        // 12.4 decades in 560 px, labels 76 px apart: every second decade, the others minor.
+        let t = log_ticks(-12.0, 0.4, 560.0, 76.0);
         assert_eq!(t.values, vec![-12.0, -10.0, -8.0, -6.0, -4.0, -2.0, 0.0]);
         assert_eq!(t.labels[0], "10^\u{2212}12");
-        let t = log_ticks(-0.9, -0.1, 5);
-        assert!(t.labels.iter().all(|l| l.contains('e')), "{:?}", t.labels);
+        assert_eq!(t.minor, vec![-11.0, -9.0, -7.0, -5.0, -3.0, -1.0]);
+        assert_eq!(
+            TickLabel::parts("2×10^\u{2212}5"),
+            ("2×10", Some("\u{2212}5"))
+        );
+        // Within a decade: 1-2-5 mantissas, plain decimals in [0.01, 1000].
+        let t = log_ticks(-0.9, -0.1, 400.0, 60.0);
+        assert_eq!(t.labels, vec!["0.2", "0.5"]);
+        assert_eq!(t.minor.len(), 4, "{:?}", t.minor);
+        // Three decades with room: every decade labelled, 2..9 as minor ticks.
+        let t = log_ticks(-1.0, 2.0, 600.0, 60.0);
+        assert_eq!(t.labels, vec!["0.1", "1", "10", "100"]);
+        assert_eq!(t.minor.len(), 3 * 8);
+        let t = log_ticks(-7.2, -4.5, 300.0, 60.0);
+        assert_eq!(t.labels[0], "10^\u{2212}7");
+        // Less than a mantissa step: linear ticks of the value.
+        let t = log_ticks(0.01, 0.05, 300.0, 60.0);
+        assert!(t.values.len() >= 2, "{:?}", t);
+    }
+
+    /// The log tick generator never puts two labels closer than the spacing asked for, and
+    /// labels at least two ticks whenever the axis has room for two labels.
+    #[test]
+    fn log_tick_labels_never_collide() {
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for _ in 0..4000 {
+            let a = -300.0 + 320.0 * next();
+            let span = 10f64.powf(-1.5 + 4.0 * next());
+            let len = 80.0 + 2000.0 * next();
+            let spacing = 20.0 + 120.0 * next();
+            let t = log_ticks(a, a + span, len, spacing);
+            let per = len / span;
+            assert_eq!(t.values.len(), t.labels.len());
+            for w in t.values.windows(2) {
+                assert!(
+                    (w[1] - w[0]) * per >= spacing - 1e-6,
+                    "[{a}, {}] {len} px, {spacing} px: {:?}",
+                    a + span,
+                    t
+                );
+            }
+            assert!(
+                t.values
+                    .iter()
+                    .chain(&t.minor)
+                    .all(|v| *v >= a - 1e-6 && *v <= a + span + 1e-6)
+            );
+            if len >= 2.5 * spacing && span >= 0.5 {
+                assert!(
+                    t.values.len() >= 2,
+                    "[{a}, {}] {len} {spacing}: {t:?}",
+                    a + span
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn text_sizes_follow_the_print_width() {
+        // One panel: 8 pt at 3.5 in; panels side by side: 8 pt at 7 in.
+        for (size, image_w, cols) in [
+            ((1200, 800), 1200, 1),
+            ((600, 400), 600, 1),
+            ((1200, 460), 1200, 1),
+            ((1200, 800), 3600, 3),
+            ((1000, 760), 2000, 2),
+            ((2400, 1600), 2400, 1),
+        ] {
+            let px = text_px(size, image_w, cols);
+            let printed = if cols > 1 { 504.0 } else { 252.0 };
+            let pt = px * printed / f64::from(image_w);
+            assert!(pt >= MIN_TEXT_PT - 1e-9, "{size:?} in {image_w}: {pt} pt");
+            assert!(pt < MIN_TEXT_PT + 1.0, "{size:?} in {image_w}: {pt} pt");
+            let m = Metrics::new(text_scale(size, image_w, cols));
+            assert!(m.legend >= m.tick && m.desc > m.tick && m.title > m.tick);
+        }
+        // Twice as wide, twice the pixels.
+        let (a, b) = (
+            text_px((1200, 800), 1200, 1),
+            text_px((2400, 1600), 2400, 1),
+        );
+        assert!((b / a - 2.0).abs() < 0.05, "{a} {b}");
     }
 
     #[test]
