@@ -74,6 +74,15 @@ pub fn text_px(size: (u32, u32), image_width: u32, cols: usize) -> f64 {
     f64::from(Metrics::new(text_scale(size, image_width, cols)).tick)
 }
 
+/// The advance width in pixels of `text` set in the embedded font at `px` pixels (the size
+/// [`text_px`] gives), for callers that place labels in free space.
+pub fn text_width(text: &str, px: f64) -> f64 {
+    match typeface() {
+        Some(face) => Typesetter::new(face, px as f32, &Mode::Raster).width(text),
+        None => 0.6 * px * text.chars().count() as f64,
+    }
+}
+
 /// The size (pixels) of the smallest text at scale 1.
 const SMALLEST_TEXT_PX: f64 = 28.0;
 
@@ -267,6 +276,25 @@ pub struct Figure {
     /// Equal scales on both axes (one data unit is as many pixels in x as in y): the shorter
     /// range is widened about its centre to fill the axes rectangle. Needs a linear y axis.
     pub equal_aspect: bool,
+    /// Vertical bands under the data (e.g. unstable windows).
+    pub bands: Vec<Band>,
+}
+
+/// A vertical band over the full height of the axes between two abscissae (e.g. an unstable
+/// Ω window), drawn under the data and at least `min_px` pixels wide (widened about its
+/// centre), so that a window narrower than a pixel stays visible.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Band {
+    /// Left end (data units).
+    pub x0: f64,
+    /// Right end (data units; equal to `x0` for a single point).
+    pub x1: f64,
+    /// Fill colour.
+    pub color: Rgb,
+    /// Smallest drawn width in pixels.
+    pub min_px: u32,
+    /// Legend entry (a filled square); bands with the same label share one entry.
+    pub label: Option<String>,
 }
 
 /// A text note on a figure, anchored at a data point (its lower left corner a few pixels above
@@ -305,6 +333,7 @@ impl Default for Figure {
             legend: LegendPosition::UpperRight,
             notes: Vec::new(),
             equal_aspect: false,
+            bands: Vec::new(),
         }
     }
 }
@@ -1634,6 +1663,48 @@ impl TickLabel<'_> {
     }
 }
 
+/// `text` broken at spaces into the fewest lines (at most `max_lines`, the last one taking the
+/// rest) that each satisfy `fits`, filled greedily; one line when even a single word does not
+/// fit. No line for an empty text.
+fn wrap_lines(text: &str, max_lines: usize, fits: impl Fn(&str) -> bool) -> Vec<String> {
+    if text.is_empty() {
+        return Vec::new();
+    }
+    if fits(text) {
+        return vec![text.to_string()];
+    }
+    let words: Vec<&str> = text.split(' ').collect();
+    let mut lines: Vec<String> = Vec::new();
+    let mut current = String::new();
+    for (i, word) in words.iter().enumerate() {
+        if lines.len() + 1 == max_lines {
+            // The last line takes everything left.
+            let rest = words[i..].join(" ");
+            lines.push(if current.is_empty() {
+                rest
+            } else {
+                format!("{current} {rest}")
+            });
+            current.clear();
+            break;
+        }
+        let candidate = if current.is_empty() {
+            word.to_string()
+        } else {
+            format!("{current} {word}")
+        };
+        if fits(&candidate) || current.is_empty() {
+            current = candidate;
+        } else {
+            lines.push(std::mem::replace(&mut current, word.to_string()));
+        }
+    }
+    if !current.is_empty() {
+        lines.push(current);
+    }
+    lines
+}
+
 /// Which labels to draw, given each label's centre and half extent along its axis (in
 /// increasing order of the centre): a label is left out when it would come closer than `gap`
 /// to the last one kept.
@@ -1711,12 +1782,14 @@ fn render<DB: DrawingBackend>(
     };
     let tick = &tick_base;
     let desc = Typesetter::new(face, m.desc, mode);
-    // A title wider than the panel is set smaller (down to the tick-label size), then clipped.
-    let title = {
+    // A title wider than the panel is broken into up to three lines at spaces; a line that
+    // is still too wide is set smaller (down to the tick-label size), then clipped.
+    let (title, title_lines) = {
         let full = Typesetter::new(face, m.title, mode);
         let room = w - 2.0 * m.margin;
-        let wide = full.width(&figure.title);
-        if wide > room {
+        let lines = wrap_lines(&figure.title, 3, |line| full.width(line) <= room);
+        let wide = lines.iter().map(|l| full.width(l)).fold(0.0, f64::max);
+        let ts = if wide > room {
             Typesetter::new(
                 face,
                 (m.title as f64 * room / wide).max(m.tick as f64) as f32,
@@ -1724,7 +1797,8 @@ fn render<DB: DrawingBackend>(
             )
         } else {
             full
-        }
+        };
+        (ts, lines)
     };
     let gap = 0.45 * m.tick as f64;
     let tick_len = m.tick_len as f64;
@@ -1751,7 +1825,7 @@ fn render<DB: DrawingBackend>(
         + if figure.title.is_empty() {
             0.5 * m.tick as f64
         } else {
-            title.line_height() + 0.35 * m.title as f64
+            title_lines.len() as f64 * title.line_height() + 0.35 * m.title as f64
         };
     let x_desc_top_from_bottom = tick_len + gap + tick.digit_height() + 0.75 * m.desc as f64;
     let bottom = h
@@ -1814,6 +1888,33 @@ fn render<DB: DrawingBackend>(
         let y = px_y(v).round() as i32;
         if inside_y(y) {
             line1(area, (l, y), (r, y), grid).map_err(|e| err(&e))?;
+        }
+    }
+
+    // Bands, under the data.
+    for band in &figure.bands {
+        if !(band.x0.is_finite() && band.x1.is_finite()) {
+            continue;
+        }
+        let (a, b2) = (px_x(band.x0.min(band.x1)), px_x(band.x0.max(band.x1)));
+        if b2 < l as f64 || a > r as f64 {
+            continue;
+        }
+        let min = f64::from(band.min_px.max(1));
+        let (a, b2) = if b2 - a < min {
+            let c = 0.5 * (a + b2);
+            (c - 0.5 * min, c + 0.5 * min)
+        } else {
+            (a, b2)
+        };
+        let x0 = (a.round() as i32).max(l + m.frame);
+        let x1 = (b2.round() as i32).min(r - m.frame);
+        if x1 >= x0 {
+            area.draw(&Rectangle::new(
+                [(x0, t + m.frame), (x1, b - m.frame)],
+                band.color.to_plotters().filled(),
+            ))
+            .map_err(|e| err(&e))?;
         }
     }
 
@@ -1982,17 +2083,20 @@ fn render<DB: DrawingBackend>(
         )
         .map_err(|e| err(&e))?;
     }
-    if !figure.title.is_empty() {
+    for (i, line) in title_lines.iter().enumerate() {
         // Centred over the axes, shifted only as far as needed to stay inside the panel.
-        let half = title.width(&figure.title) / 2.0;
+        let half = title.width(line) / 2.0;
         let title_x = ((l + r) as f64 / 2.0)
             .min(w - m.margin - half)
             .max(m.margin + half);
         title
             .draw(
                 area,
-                &figure.title,
-                (title_x, m.margin + 0.25 * m.title as f64),
+                line,
+                (
+                    title_x,
+                    m.margin + 0.25 * m.title as f64 + i as f64 * title.line_height(),
+                ),
                 HAlign::Center,
                 VAlign::CapTop,
                 false,
@@ -2009,7 +2113,7 @@ fn render<DB: DrawingBackend>(
             .map_err(|e| err(&e))?;
     }
 
-    draw_legend(area, mode, figure.legend, p, &m, face, (l, r, t, b)).map_err(|e| err(&e))?;
+    draw_legend(area, mode, figure, p, &m, face, (l, r, t, b)).map_err(|e| err(&e))?;
     Ok(())
 }
 
@@ -2238,17 +2342,30 @@ fn marker<E: std::error::Error + Send + Sync>(
 fn draw_legend<E: std::error::Error + Send + Sync>(
     area: &DrawingArea<impl DrawingBackend<ErrorType = E>, Shift>,
     mode: &Mode,
-    position: LegendPosition,
+    figure: &Figure,
     p: &Prepared,
     m: &Metrics,
     face: &'static FontRef<'static>,
     (l, r, t, b): (i32, i32, i32, i32),
 ) -> Result<(), DrawingAreaErrorKind<E>> {
-    let entries: Vec<(&Style, &String)> = p
+    let position = figure.legend;
+    let mut entries: Vec<(Style, &String)> = p
         .geometry
         .iter()
-        .filter_map(|(_, s, l)| l.as_ref().map(|l| (s, l)))
+        .filter_map(|(_, s, l)| l.as_ref().map(|l| (*s, l)))
         .collect();
+    for band in &figure.bands {
+        if let Some(label) = &band.label
+            && !entries.iter().any(|(_, l)| *l == label)
+        {
+            let style = Style::Cells {
+                color: band.color,
+                width: 0.0,
+                height: 0.0,
+            };
+            entries.push((style, label));
+        }
+    }
     if entries.is_empty() || position == LegendPosition::Hidden {
         return Ok(());
     }
@@ -2290,7 +2407,7 @@ fn draw_legend<E: std::error::Error + Send + Sync>(
     for (i, (style, label)) in entries.iter().enumerate() {
         let cy = top + pad / 2 + row * i as i32 + row / 2;
         let (x0, x1) = (left + pad, left + pad + sample);
-        match **style {
+        match *style {
             Style::Line { color, width } => {
                 stroke(area, mode, &[(x0, cy), (x1, cy)], color, width.max(2))?
             }
@@ -3030,6 +3147,60 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// A band one point wide (x0 = x1) is drawn `min_px` pixels wide, under the data.
+    #[test]
+    fn a_point_wide_band_is_drawn_min_px_wide() {
+        let tint = Rgb(250, 208, 208);
+        let mut fig = Figure {
+            x_range: Some((0.0, 10.0)),
+            y_range: Some((0.0, 1.0)),
+            legend: LegendPosition::Hidden,
+            ..Figure::new("", "x", "y")
+        };
+        fig.bands.push(Band {
+            x0: 3.0,
+            x1: 3.0,
+            color: tint,
+            min_px: 7,
+            label: None,
+        });
+        let s = [Series::new(
+            vec![0.0, 10.0],
+            vec![0.9, 0.9],
+            Style::Line {
+                color: Rgb::BLUE,
+                width: 1,
+            },
+        )];
+        let buf = render_rgb(&fig, &s).unwrap();
+        let (w, h) = fig.size;
+        let tinted = |x: u32, y: u32| {
+            let i = ((y * w + x) * 3) as usize;
+            (buf[i], buf[i + 1], buf[i + 2]) == (tint.0, tint.1, tint.2)
+        };
+        let columns = (0..w).filter(|&x| tinted(x, h / 2)).count();
+        assert!((7..=8).contains(&columns), "{columns} tinted columns");
+        // Over most of the axes' height.
+        let x = (0..w).find(|&x| tinted(x, h / 2)).unwrap();
+        let rows = (0..h).filter(|&y| tinted(x, y)).count();
+        assert!(rows as f64 > 0.5 * h as f64, "{rows} tinted rows");
+    }
+
+    #[test]
+    fn titles_wrap_at_spaces() {
+        let fits = |l: &str| l.chars().count() <= 10;
+        assert_eq!(wrap_lines("short", 3, fits), vec!["short"]);
+        assert_eq!(
+            wrap_lines("aaaa bbbb cccc dddd", 3, fits),
+            vec!["aaaa bbbb", "cccc dddd"]
+        );
+        assert_eq!(
+            wrap_lines("aaaa bbbb cccc dddd eeee ffff gggg", 3, fits),
+            vec!["aaaa bbbb", "cccc dddd", "eeee ffff gggg"]
+        );
+        assert!(wrap_lines("", 3, fits).is_empty());
     }
 
     #[test]

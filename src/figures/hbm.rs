@@ -9,7 +9,7 @@
 //! Each curve is labelled with its forcing F at its peak.
 
 use super::chart::{
-    self as plot, Figure, LegendPosition, MarkerShape, Note, PlotError, Rgb, Series, Style,
+    self as plot, Band, Figure, LegendPosition, MarkerShape, Note, PlotError, Rgb, Series, Style,
 };
 use crate::continuation::{SpecialKind, StabilityKind};
 use crate::hbm::{Response, ResponsePoint};
@@ -19,6 +19,34 @@ use std::path::Path;
 const UNKNOWN: Rgb = Rgb(110, 110, 110);
 const GREEN: Rgb = Rgb(20, 140, 60);
 const MAGENTA: Rgb = Rgb(180, 30, 180);
+/// The shading of Ω windows with an unstable solution (a light tint of the unstable red).
+const UNSTABLE_TINT: Rgb = Rgb(250, 208, 208);
+/// The smallest drawn width of an unstable window, in pixels: a window of one continuation
+/// point stays visible.
+pub const MIN_WINDOW_PX: u32 = 7;
+
+/// The Ω intervals `(first, last)` of consecutive unstable points of one branch, in the order
+/// of the points (a single unstable point is `(Ω, Ω)`).
+pub fn unstable_windows(points: &[ResponsePoint]) -> Vec<(f64, f64)> {
+    let mut out: Vec<(f64, f64)> = Vec::new();
+    let mut open = false;
+    for (i, p) in points.iter().enumerate() {
+        let same_branch = i > 0 && points[i - 1].branch == p.branch;
+        if p.stable == Some(false) && p.omega.is_finite() {
+            match out.last_mut() {
+                Some(w) if open && same_branch => {
+                    w.0 = w.0.min(p.omega);
+                    w.1 = w.1.max(p.omega);
+                }
+                _ => out.push((p.omega, p.omega)),
+            }
+            open = true;
+        } else {
+            open = false;
+        }
+    }
+    out
+}
 
 type ValueFn = fn(&nalgebra::Complex<f64>) -> f64;
 
@@ -136,6 +164,25 @@ fn range_of(vals: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo, hi)
 }
 
+/// The middles of the unstable runs whose extent is below `min_px` pixels at `px` pixels per
+/// data unit (x, y).
+fn short_runs(runs: &[Run], px: (f64, f64), min_px: f64) -> Vec<(f64, f64)> {
+    runs.iter()
+        .filter(|(class, pts)| *class == Some(false) && !pts.is_empty())
+        .filter_map(|(_, pts)| {
+            let (x0, x1) = range_of(pts.iter().map(|p| p.0));
+            let (y0, y1) = range_of(pts.iter().map(|p| p.1));
+            let single = pts.len() == 1 || (x1 - x0 < 1e-12 && y1 - y0 < 1e-12);
+            let extent = if single {
+                0.0
+            } else {
+                ((x1 - x0) * px.0).hypot((y1 - y0) * px.1)
+            };
+            (extent < min_px).then(|| pts[pts.len() / 2])
+        })
+        .collect()
+}
+
 /// Draws the amplitude–frequency curves of all `responses` (one per forcing level) in one
 /// figure, with an optional sweep overlay (points with status `ok`).
 pub fn frequency_response(
@@ -178,9 +225,36 @@ pub fn frequency_response(
     };
     let mut series: Vec<Series<'static>> = Vec::new();
     let mut labelled = [false; 3];
+    // Unstable stretches too short to show their dashes (under MIN_WINDOW_PX on the page) are
+    // circled.
+    let k = plot::text_px(figure.size, figure.size.0, 1) / 28.0;
+    let px = (
+        (f64::from(figure.size.0) - 167.0 * k) / (x1 - x0 + 2.0 * pad),
+        (f64::from(figure.size.1) - 179.0 * k) / (1.1 * y1),
+    );
+    let mut short: (Vec<f64>, Vec<f64>) = (Vec::new(), Vec::new());
     for r in responses {
         let rs = runs(&r.points, |p| Some((p.omega, p.amplitude)));
         class_series(&rs, &mut series, &mut labelled);
+        for (q, c) in short_runs(&rs, px, f64::from(MIN_WINDOW_PX)) {
+            short.0.push(q);
+            short.1.push(c);
+        }
+    }
+    if !short.0.is_empty() {
+        series.push(
+            Series::new(
+                short.0,
+                short.1,
+                Style::Markers {
+                    color: Rgb::RED,
+                    shape: MarkerShape::Circle,
+                    size: 26,
+                    width: 3,
+                },
+            )
+            .with_label("short unstable stretch"),
+        );
     }
     let marks: [(SpecialKind, &str, Rgb, MarkerShape); 3] = [
         (SpecialKind::Fold, "fold", Rgb::BLACK, MarkerShape::Diamond),
@@ -262,7 +336,7 @@ pub fn frequency_response(
     let mut layout = LabelLayout::new(&figure, &series, legend_rows);
     for ((x, y), text) in labels {
         let (ax, ay) = layout.place((x, y), &text);
-        if ((ax - x) * layout.sx).hypot((ay - y) * layout.sy) > 45.0 {
+        if ((ax - x) * layout.sx).hypot((ay - y) * layout.sy) > 60.0 * layout.k {
             // A thin leader from the peak to a label placed away from it.
             series.push(Series::new(
                 vec![x, ax],
@@ -293,13 +367,17 @@ struct LabelLayout {
     points: Vec<(f64, f64)>,
     /// Occupied boxes (x0, y0, x1, y1), pixels.
     boxes: Vec<(f64, f64, f64, f64)>,
+    /// The text size relative to 28 px.
+    k: f64,
 }
 
 impl LabelLayout {
-    /// Axes area of a figure of `size`: about 88 % of the width and 80 % of the height.
+    /// Axes area of a figure of `size`: its size less the house style's margins, which grow
+    /// with the text size ([`plot::text_px`]; 167 × 179 px at 28 px text).
     fn new(figure: &Figure, series: &[Series<'_>], legend_rows: usize) -> Self {
         let (w, h) = (f64::from(figure.size.0), f64::from(figure.size.1));
-        let (width, height) = (0.86 * w, 0.78 * h);
+        let k = plot::text_px(figure.size, figure.size.0, 1) / 28.0;
+        let (width, height) = (w - 167.0 * k, h - 179.0 * k);
         let (x0, x1) = figure.x_range.unwrap_or((0.0, 1.0));
         let (y0, y1) = figure.y_range.unwrap_or((0.0, 1.0));
         let (sx, sy) = (width / (x1 - x0), height / (y1 - y0));
@@ -328,11 +406,12 @@ impl LabelLayout {
                 }
             }
         }
-        // The legend in the upper left corner: about 36 px per row, 330 px wide.
+        // The legend in the upper left corner: about 41 px per row and 360 px wide at 28 px
+        // text.
         let legend = (
             0.0,
-            height - 20.0 - 36.0 * legend_rows as f64,
-            360.0,
+            height - k * (20.0 + 41.0 * legend_rows as f64),
+            360.0 * k,
             height,
         );
         Self {
@@ -344,18 +423,20 @@ impl LabelLayout {
             height,
             points,
             boxes: vec![legend],
+            k,
         }
     }
 
     /// The anchor of `text` nearest to `near` (data units) whose box is free; `near` itself
     /// when none is. The box is taken.
     fn place(&mut self, near: (f64, f64), text: &str) -> (f64, f64) {
-        let (bw, bh) = (11.5 * text.chars().count() as f64 + 8.0, 26.0);
+        let k = self.k;
+        let (bw, bh) = (plot::text_width(text, 28.0 * k) + 12.0 * k, 30.0 * k);
         let p = ((near.0 - self.x0) * self.sx, (near.1 - self.y0) * self.sy);
         let mut candidates: Vec<(f64, f64)> = Vec::new();
-        for i in -14..=14 {
-            for j in -12..=4 {
-                candidates.push((p.0 + 20.0 * f64::from(i), p.1 + 20.0 * f64::from(j)));
+        for i in -20..=20 {
+            for j in -16..=6 {
+                candidates.push((p.0 + 15.0 * k * f64::from(i), p.1 + 15.0 * k * f64::from(j)));
             }
         }
         candidates.sort_by(|a, b| {
@@ -369,7 +450,8 @@ impl LabelLayout {
                 && bx.2 <= self.width
                 && bx.3 <= self.height
                 && !self.points.iter().any(|q| {
-                    q.0 >= bx.0 - 4.0 && q.0 <= bx.2 + 4.0 && q.1 >= bx.1 - 4.0 && q.1 <= bx.3 + 4.0
+                    let m = 6.0 * k;
+                    q.0 >= bx.0 - m && q.0 <= bx.2 + m && q.1 >= bx.1 - m && q.1 <= bx.3 + m
                 })
                 && !self
                     .boxes
@@ -394,13 +476,23 @@ pub fn stability(path: &Path, responses: &[Response], title: &str) -> Result<(),
             _ => (|v| v.re, 0.0, "Re λ (slow-flow eigenvalues)"),
         };
         let (x0, x1) = range_of(r.points.iter().map(|p| p.omega));
-        let (ylo, yhi) = range_of(
+        let values = || {
             r.points
                 .iter()
                 .flat_map(|p| p.stability.iter().flat_map(|s| s.values.iter().map(value)))
-                .chain(std::iter::once(threshold)),
-        );
-        let pad = 0.06 * (yhi - ylo);
+        };
+        let multipliers = threshold == 1.0;
+        let (ylo, yhi) = if multipliers {
+            // |μ| on a log axis, so that both sides of |μ| = 1 get room however large the
+            // unstable multipliers grow: the decades of the moduli, and at least one on each
+            // side of 1.
+            let positive = values().filter(|v| *v > 0.0 && v.is_finite());
+            let (lo, hi) = positive.fold((1.0f64, 1.0f64), |(a, b), v| (a.min(v), b.max(v)));
+            (lo.min(0.1) / 1.5, hi.max(10.0) * 1.5)
+        } else {
+            range_of(values().chain(std::iter::once(threshold)))
+        };
+        let pad = if multipliers { 0.0 } else { 0.06 * (yhi - ylo) };
         let panel_title = if title.is_empty() {
             format!("F = {} ({})", r.params.forcing, r.method.name())
         } else {
@@ -409,10 +501,22 @@ pub fn stability(path: &Path, responses: &[Response], title: &str) -> Result<(),
         let mut figure = Figure {
             x_range: Some((x0, x1)),
             y_range: Some((ylo - pad, yhi + pad)),
-            size: (1200, 560),
+            log_y: multipliers,
+            size: (1200, 640),
             legend: LegendPosition::UpperRight,
             ..Figure::new(panel_title, "Ω", ylabel)
         };
+        // Ω windows with an unstable solution shaded, at least MIN_WINDOW_PX wide.
+        figure.bands = unstable_windows(&r.points)
+            .into_iter()
+            .map(|(a, b)| Band {
+                x0: a,
+                x1: b,
+                color: UNSTABLE_TINT,
+                min_px: MIN_WINDOW_PX,
+                label: Some("Ω with an unstable solution".into()),
+            })
+            .collect();
         let mut series = vec![
             Series::new(
                 vec![x0, x1],
@@ -467,6 +571,47 @@ pub fn stability(path: &Path, responses: &[Response], title: &str) -> Result<(),
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::hbm::Harmonics;
+
+    fn point(omega: f64, stable: bool, branch: usize) -> ResponsePoint {
+        ResponsePoint {
+            omega,
+            amplitude: 1.0 + omega,
+            series: Harmonics {
+                a0: 0.0,
+                cos: vec![1.0],
+                sin: vec![0.0],
+            },
+            stable: Some(stable),
+            n_unstable: usize::from(!stable),
+            stability: None,
+            highest_harmonic: 0.0,
+            time_residual: 0.0,
+            newton_iters: 1,
+            branch,
+        }
+    }
+
+    /// A window of a single unstable continuation point is found, drawn as a band at least
+    /// MIN_WINDOW_PX wide, and circled on the frequency response.
+    #[test]
+    fn a_one_point_unstable_window_is_marked() {
+        let pts: Vec<ResponsePoint> = (0..200)
+            .map(|i| point(0.5 + 0.005 * i as f64, i != 120, 0))
+            .chain([point(1.0, false, 1), point(1.1, false, 1)])
+            .collect();
+        let w = unstable_windows(&pts);
+        assert_eq!(w.len(), 2, "{w:?}");
+        assert!((w[0].0 - 1.1).abs() < 1e-12 && w[0].0 == w[0].1);
+        assert_eq!(w[1], (1.0, 1.1));
+        // One step of 0.005 at ~950 px over 1.0 of Ω: under 7 px, so circled; the long
+        // window on branch 1 is not.
+        let rs = runs(&pts, |p| Some((p.omega, p.amplitude)));
+        let short = short_runs(&rs, (950.0, 200.0), f64::from(MIN_WINDOW_PX));
+        assert_eq!(short.len(), 1, "{short:?}");
+        assert!((short[0].0 - 1.1).abs() < 0.01);
+        assert!(short_runs(&rs, (950.0, 200.0), 1.0).is_empty());
+    }
 
     #[test]
     fn classes_are_joined_with_breaks() {
