@@ -293,7 +293,7 @@ pub fn track(
         y_range: Some((n0 - l, n1 + l)),
         size: (1000, 1000),
         equal_aspect: true,
-        legend: LegendPosition::LowerRight,
+        legend: LegendPosition::Above,
         ..Figure::new(title, "y, east (m)", "x, north (m)")
     };
     let mut series = vec![Series::new(e, n, line(Rgb::BLUE, 2)).with_label("track")];
@@ -485,10 +485,9 @@ pub fn compare(
     let (y0, y1) = range(rf.iter().chain(rr.iter()).copied(), 0.1);
     let top = Figure {
         x_range: Some((t0, t1)),
-        // Headroom for the legend.
-        y_range: Some((y0, y1 + 0.3 * (y1 - y0))),
-        size: (1200, 560),
-        legend: LegendPosition::UpperRight,
+        y_range: Some((y0, y1)),
+        size: (1200, 700),
+        legend: LegendPosition::Above,
         ..Figure::new(
             format!("{title}: wave amplitude f = {}", sr.f),
             "time (s)",
@@ -521,8 +520,8 @@ pub fn compare(
             // Half a decade below the smallest and above the largest difference.
             y_range: Some(log_range(rel.iter().flat_map(|r| [r.1, r.2]))),
             log_y: true,
-            size: (1200, 560),
-            legend: LegendPosition::UpperLeft,
+            size: (1200, 700),
+            legend: LegendPosition::Above,
             ..Figure::new("", "log₁₀ of the wave amplitude f", "relative difference")
         };
         let pick = |k: usize| -> (Vec<f64>, Vec<f64>) {

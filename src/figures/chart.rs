@@ -83,6 +83,20 @@ pub fn text_width(text: &str, px: f64) -> f64 {
     }
 }
 
+/// The number of rows of a [`LegendPosition::Above`] legend with entries `labels` in a single
+/// figure of `size` pixels, for callers that estimate the axes' height.
+pub fn legend_above_rows(size: (u32, u32), labels: &[&str]) -> usize {
+    let scale = text_scale(size, size.0, 1);
+    let m = Metrics::new(scale);
+    let em = m.legend as f64;
+    let sample_and_pads = (2.4 * em).round() + 2.0 * (0.6 * em).round();
+    let widths: Vec<f64> = labels
+        .iter()
+        .map(|l| sample_and_pads + text_width(l, em) + 1.2 * em)
+        .collect();
+    legend_rows(&widths, f64::from(size.0) - 2.0 * m.margin).len()
+}
+
 /// The size (pixels) of the smallest text at scale 1.
 const SMALLEST_TEXT_PX: f64 = 28.0;
 
@@ -247,6 +261,8 @@ pub enum LegendPosition {
     LowerRight,
     /// Bottom left corner.
     LowerLeft,
+    /// Above the axes, under the title: the entries side by side in rows, outside the data.
+    Above,
     /// No legend.
     Hidden,
 }
@@ -576,8 +592,7 @@ pub fn time_history_figure<'a>(
 }
 
 /// Fig 9 style: the phase plane `y'` against `y`, the trajectory as a thin light-blue line and
-/// the Poincaré points `(py, pv)` as bold red dots on top. The y range leaves room at the top
-/// for the legend.
+/// the Poincaré points `(py, pv)` as bold red dots on top; the legend above the axes.
 pub fn phase_plane_figure<'a>(
     y: &'a [f64],
     v: &'a [f64],
@@ -586,13 +601,13 @@ pub fn phase_plane_figure<'a>(
     title: impl Into<String>,
 ) -> (Figure, Vec<Series<'a>>) {
     let y_range = finite_range(v.iter().chain(poincare_v).copied())
-        .map(|(lo, hi)| (lo - 0.05 * (hi - lo), hi + 0.32 * (hi - lo)));
+        .map(|(lo, hi)| (lo - 0.05 * (hi - lo), hi + 0.05 * (hi - lo)));
     let figure = Figure {
         title: title.into(),
         x_label: "y".into(),
         y_label: "dy/dt".into(),
         y_range,
-        legend: LegendPosition::UpperRight,
+        legend: LegendPosition::Above,
         ..Figure::default()
     };
     // Few distinct points (periodic motion) get big dots; a cloud (chaos) smaller ones.
@@ -1821,12 +1836,31 @@ fn render<DB: DrawingBackend>(
         + y_label_w
         + gap
         + tick_len;
-    let top = m.margin
+    let title_bottom = m.margin
         + if figure.title.is_empty() {
             0.5 * m.tick as f64
         } else {
             title_lines.len() as f64 * title.line_height() + 0.35 * m.title as f64
         };
+    // A legend above the axes: rows of entries between the title and the axes.
+    let legend_text = Typesetter::new(face, m.legend, mode);
+    let em = m.legend as f64;
+    let (l_pad, l_row, l_sample) = (
+        (0.6 * em).round() as i32,
+        (1.45 * em).round() as i32,
+        (2.4 * em).round() as i32,
+    );
+    let above: Vec<(Style, &String)> = if figure.legend == LegendPosition::Above {
+        legend_entries(figure, p)
+    } else {
+        Vec::new()
+    };
+    let above_w: Vec<f64> = above
+        .iter()
+        .map(|(_, label)| f64::from(l_sample + 2 * l_pad) + legend_text.width(label) + 1.2 * em)
+        .collect();
+    let above_rows = legend_rows(&above_w, w - 2.0 * m.margin);
+    let top = title_bottom + f64::from(l_row) * above_rows.len() as f64;
     let x_desc_top_from_bottom = tick_len + gap + tick.digit_height() + 0.75 * m.desc as f64;
     let bottom = h
         - m.margin
@@ -2104,6 +2138,28 @@ fn render<DB: DrawingBackend>(
             .map_err(|e| err(&e))?;
     }
 
+    for (i, row) in above_rows.iter().enumerate() {
+        let row_w: f64 = row.iter().map(|&k| above_w[k]).sum::<f64>() - 1.2 * em;
+        let mut x = ((l + r) as f64 / 2.0 - row_w / 2.0)
+            .min(w - m.margin - row_w)
+            .max(m.margin);
+        let cy = title_bottom + f64::from(l_row) * (i as f64 + 0.5) - 0.15 * em;
+        for &k in row {
+            let (style, label) = &above[k];
+            legend_entry(
+                area,
+                mode,
+                style,
+                label,
+                &legend_text,
+                (x.round() as i32, cy.round() as i32),
+                (l_sample, l_pad),
+            )
+            .map_err(|e| err(&e))?;
+            x += above_w[k];
+        }
+    }
+
     // Notes, over the data, under the legend.
     let note = Typesetter::new(face, m.legend, mode);
     let off = 0.3 * m.legend as f64;
@@ -2349,24 +2405,8 @@ fn draw_legend<E: std::error::Error + Send + Sync>(
     (l, r, t, b): (i32, i32, i32, i32),
 ) -> Result<(), DrawingAreaErrorKind<E>> {
     let position = figure.legend;
-    let mut entries: Vec<(Style, &String)> = p
-        .geometry
-        .iter()
-        .filter_map(|(_, s, l)| l.as_ref().map(|l| (*s, l)))
-        .collect();
-    for band in &figure.bands {
-        if let Some(label) = &band.label
-            && !entries.iter().any(|(_, l)| *l == label)
-        {
-            let style = Style::Cells {
-                color: band.color,
-                width: 0.0,
-                height: 0.0,
-            };
-            entries.push((style, label));
-        }
-    }
-    if entries.is_empty() || position == LegendPosition::Hidden {
+    let entries = legend_entries(figure, p);
+    if entries.is_empty() || matches!(position, LegendPosition::Hidden | LegendPosition::Above) {
         return Ok(());
     }
     let text = Typesetter::new(face, m.legend, mode);
@@ -2406,36 +2446,99 @@ fn draw_legend<E: std::error::Error + Send + Sync>(
     }
     for (i, (style, label)) in entries.iter().enumerate() {
         let cy = top + pad / 2 + row * i as i32 + row / 2;
-        let (x0, x1) = (left + pad, left + pad + sample);
-        match *style {
-            Style::Line { color, width } => {
-                stroke(area, mode, &[(x0, cy), (x1, cy)], color, width.max(2))?
-            }
-            Style::Dashed {
-                color,
-                width,
-                dash,
-                gap,
-            } => {
-                for piece in dashes(&[(x0, cy), (x1, cy)], dash.max(1) as f64, gap as f64) {
-                    stroke(area, mode, &piece, color, width)?;
-                }
-            }
-            Style::Points { .. }
-            | Style::Markers { .. }
-            | Style::Dots { .. }
-            | Style::Cells { .. } => marker(area, mode, ((x0 + x1) / 2, cy), style)?,
-        }
-        text.draw(
+        legend_entry(
             area,
+            mode,
+            style,
             label,
-            ((x1 + pad) as f64, cy as f64),
-            HAlign::Left,
-            VAlign::DigitMiddle,
-            false,
+            &text,
+            (left + pad, cy),
+            (sample, pad),
         )?;
     }
     Ok(())
+}
+
+/// The legend's entries: the labelled series, then the labelled bands (one per label).
+fn legend_entries<'f>(figure: &'f Figure, p: &'f Prepared) -> Vec<(Style, &'f String)> {
+    let mut entries: Vec<(Style, &String)> = p
+        .geometry
+        .iter()
+        .filter_map(|(_, s, l)| l.as_ref().map(|l| (*s, l)))
+        .collect();
+    for band in &figure.bands {
+        if let Some(label) = &band.label
+            && !entries.iter().any(|(_, l)| *l == label)
+        {
+            let style = Style::Cells {
+                color: band.color,
+                width: 0.0,
+                height: 0.0,
+            };
+            entries.push((style, label));
+        }
+    }
+    entries
+}
+
+/// One legend entry: the sample `sample` px long from `(x0, cy)`, then the label `pad` px
+/// after it.
+fn legend_entry<E: std::error::Error + Send + Sync>(
+    area: &DrawingArea<impl DrawingBackend<ErrorType = E>, Shift>,
+    mode: &Mode,
+    style: &Style,
+    label: &str,
+    text: &Typesetter<'_>,
+    (x0, cy): (i32, i32),
+    (sample, pad): (i32, i32),
+) -> Result<(), DrawingAreaErrorKind<E>> {
+    let x1 = x0 + sample;
+    match *style {
+        Style::Line { color, width } => {
+            stroke(area, mode, &[(x0, cy), (x1, cy)], color, width.max(2))?
+        }
+        Style::Dashed {
+            color,
+            width,
+            dash,
+            gap,
+        } => {
+            for piece in dashes(&[(x0, cy), (x1, cy)], dash.max(1) as f64, gap as f64) {
+                stroke(area, mode, &piece, color, width)?;
+            }
+        }
+        Style::Points { .. } | Style::Markers { .. } | Style::Dots { .. } | Style::Cells { .. } => {
+            marker(area, mode, ((x0 + x1) / 2, cy), style)?
+        }
+    }
+    text.draw(
+        area,
+        label,
+        ((x1 + pad) as f64, cy as f64),
+        HAlign::Left,
+        VAlign::DigitMiddle,
+        false,
+    )
+}
+
+/// The rows of a legend above the axes: entry indices filling `room` pixels greedily, given
+/// each entry's width.
+fn legend_rows(widths: &[f64], room: f64) -> Vec<Vec<usize>> {
+    let mut rows: Vec<Vec<usize>> = Vec::new();
+    let mut used = 0.0;
+    for (i, &w) in widths.iter().enumerate() {
+        match rows.last_mut() {
+            Some(row) if used + w <= room => {
+                row.push(i);
+                used += w;
+            }
+            _ => {
+                rows.push(vec![i]);
+                used = w;
+            }
+        }
+    }
+    rows
 }
 
 #[cfg(test)]

@@ -214,9 +214,8 @@ pub fn frequency_response(
         x_range: Some((x0 - pad, x1 + pad)),
         y_range: Some((0.0, 1.1 * y1)),
         size: (1200, 800),
-        // The backbone leans right, so the upper left corner is free (and the peak labels
-        // stay visible).
-        legend: LegendPosition::UpperLeft,
+        // Above the axes: with every branch found the corners are not free.
+        legend: LegendPosition::Above,
         ..Figure::new(
             title,
             "Ω (forcing frequency)",
@@ -332,7 +331,8 @@ pub fn frequency_response(
             })
         })
         .collect();
-    let legend_rows = series.iter().filter(|s| s.label.is_some()).count();
+    let legend: Vec<&str> = series.iter().filter_map(|s| s.label.as_deref()).collect();
+    let legend_rows = plot::legend_above_rows(figure.size, &legend);
     let mut layout = LabelLayout::new(&figure, &series, legend_rows);
     for ((x, y), text) in labels {
         let (ax, ay) = layout.place((x, y), &text);
@@ -373,11 +373,12 @@ struct LabelLayout {
 
 impl LabelLayout {
     /// Axes area of a figure of `size`: its size less the house style's margins, which grow
-    /// with the text size ([`plot::text_px`]; 167 × 179 px at 28 px text).
+    /// with the text size ([`plot::text_px`]; 167 × 179 px at 28 px text), and less the
+    /// `legend_rows` rows of a legend above the axes.
     fn new(figure: &Figure, series: &[Series<'_>], legend_rows: usize) -> Self {
         let (w, h) = (f64::from(figure.size.0), f64::from(figure.size.1));
         let k = plot::text_px(figure.size, figure.size.0, 1) / 28.0;
-        let (width, height) = (w - 167.0 * k, h - 179.0 * k);
+        let (width, height) = (w - 167.0 * k, h - 179.0 * k - 41.0 * k * legend_rows as f64);
         let (x0, x1) = figure.x_range.unwrap_or((0.0, 1.0));
         let (y0, y1) = figure.y_range.unwrap_or((0.0, 1.0));
         let (sx, sy) = (width / (x1 - x0), height / (y1 - y0));
@@ -406,14 +407,6 @@ impl LabelLayout {
                 }
             }
         }
-        // The legend in the upper left corner: about 41 px per row and 360 px wide at 28 px
-        // text.
-        let legend = (
-            0.0,
-            height - k * (20.0 + 41.0 * legend_rows as f64),
-            360.0 * k,
-            height,
-        );
         Self {
             x0,
             y0,
@@ -422,7 +415,7 @@ impl LabelLayout {
             width,
             height,
             points,
-            boxes: vec![legend],
+            boxes: Vec::new(),
             k,
         }
     }
@@ -472,8 +465,8 @@ pub fn stability(path: &Path, responses: &[Response], title: &str) -> Result<(),
     for r in responses {
         let kind = r.stability_kind();
         let (value, threshold, ylabel): (ValueFn, f64, &str) = match kind {
-            Some(StabilityKind::Multipliers) => (|v| v.norm(), 1.0, "|μ| (Floquet multipliers)"),
-            _ => (|v| v.re, 0.0, "Re λ (slow-flow eigenvalues)"),
+            Some(StabilityKind::Multipliers) => (|v| v.norm(), 1.0, "Floquet |μ|"),
+            _ => (|v| v.re, 0.0, "slow-flow Re λ"),
         };
         let (x0, x1) = range_of(r.points.iter().map(|p| p.omega));
         let values = || {
@@ -493,17 +486,20 @@ pub fn stability(path: &Path, responses: &[Response], title: &str) -> Result<(),
             range_of(values().chain(std::iter::once(threshold)))
         };
         let pad = if multipliers { 0.0 } else { 0.06 * (yhi - ylo) };
+        // The caller's title (it names the method) over the first panel only.
         let panel_title = if title.is_empty() {
             format!("F = {} ({})", r.params.forcing, r.method.name())
+        } else if panels.is_empty() {
+            format!("{title}: F = {}", r.params.forcing)
         } else {
-            format!("{title}: F = {} ({})", r.params.forcing, r.method.name())
+            format!("F = {}", r.params.forcing)
         };
         let mut figure = Figure {
             x_range: Some((x0, x1)),
             y_range: Some((ylo - pad, yhi + pad)),
             log_y: multipliers,
-            size: (1200, 640),
-            legend: LegendPosition::UpperRight,
+            size: (1200, 800),
+            legend: LegendPosition::Above,
             ..Figure::new(panel_title, "Ω", ylabel)
         };
         // Ω windows with an unstable solution shaded, at least MIN_WINDOW_PX wide.

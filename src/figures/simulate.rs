@@ -69,7 +69,14 @@ pub fn simulate(
             3,
             &[
                 (short(th.0, "(a) time history"), th.1),
-                (short(pp.0, "(b) phase plane, Poincaré points"), pp.1),
+                // No legend, so that the three axes line up: the title names the dots.
+                (
+                    plot::Figure {
+                        legend: plot::LegendPosition::Hidden,
+                        ..short(pp.0, "(b) phase plane, Poincaré points (red)")
+                    },
+                    pp.1,
+                ),
                 (short(ps.0, "(c) power spectrum"), ps.1),
             ],
         )?;
