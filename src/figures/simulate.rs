@@ -139,13 +139,16 @@ pub fn sea(
         )
         .with_label("linear |H|² × sampled forcing"),
     );
+    // The legend above the axes (the forcing fills the upper right); the unit is in
+    // docs/outputs.md (per unit of Eq 17 frequency), the label kept short enough for the axis.
     let figure = Figure {
         log_y: true,
-        legend: LegendPosition::UpperRight,
+        legend: LegendPosition::Above,
+        size: (1200, 900),
         ..Figure::new(
             format!("Forcing and response spectra — {title}"),
             "encounter frequency ω (rad/s)",
-            "spectral density (per unit of Eq 17 frequency)",
+            "spectral density",
         )
     };
     for &f in formats {
