@@ -9,8 +9,8 @@
 //! its validator in its own module (returning its part of [`Task`]), and a [`Command`].
 
 pub mod abkowitz;
-pub mod ensemble;
 pub mod basins;
+pub mod ensemble;
 mod estimate;
 pub mod hbm;
 mod lyapunov;

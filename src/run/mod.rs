@@ -10,8 +10,8 @@
 //! - [`sweep`]: the ensemble of a `[sweep]` table, on the SIMD kernels or the reference path;
 //! - [`reproduce`]: the manifest of `yawdyn reproduce` and Table 3 (`params --sea-states`).
 
-pub mod ensemble;
 pub mod basins;
+pub mod ensemble;
 pub mod map;
 pub mod reproduce;
 pub mod simulate;
