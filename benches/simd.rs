@@ -87,12 +87,27 @@ fn rk4_lyapunov(c: &mut Criterion) {
 }
 
 fn dp5(c: &mut Criterion) {
+    dp5_group(c, "simd_dp5_bif_256x6periods", None);
+}
+
+/// The DP5 kernel with the Lyapunov observer in the lanes on the workload of [`dp5`] (the same
+/// steps: the step size is the state's), beside the plain kernel (issue 11's bound: 2.5x).
+fn dp5_lyapunov(c: &mut Criterion) {
+    let l = yawdyn::lyapunov::LyapunovOptions {
+        qr_per_period: 1,
+        blocks: 2,
+    };
+    dp5_group(c, "simd_dp5_lyapunov_bif_256x6periods", Some(l));
+}
+
+fn dp5_group(c: &mut Criterion, name: &str, lyapunov: Option<yawdyn::lyapunov::LyapunovOptions>) {
     // Enough points per lane that the refill keeps the lanes busy (with one point per lane
     // the slowest, low-Ω lanes would dominate).
     let pts = points(256);
     let mut opts = Dp5Options {
         transient: 4,
         record: 2,
+        lyapunov,
         ..Dp5Options::default()
     };
     opts.tol.rtol = 1e-9;
@@ -102,7 +117,7 @@ fn dp5(c: &mut Criterion) {
     let mut out = vec![PointResult::default(); pts.len()];
     sweep_dp5_with(Kernel::Scalar, &pts, [0.0, 0.0], &opts, &mut out).unwrap();
     let steps: u64 = out.iter().map(|r| r.stats.accepted).sum();
-    let mut g = c.benchmark_group("simd_dp5_bif_256x6periods");
+    let mut g = c.benchmark_group(name);
     g.sample_size(10)
         .warm_up_time(Duration::from_millis(300))
         .measurement_time(Duration::from_secs(2));
@@ -122,6 +137,6 @@ criterion_group! {
     name = benches;
     // No HTML plots: they need a registered font (plotters without system fonts) and CI time.
     config = Criterion::default().without_plots();
-    targets = rk4, rk4_lyapunov, dp5
+    targets = rk4, rk4_lyapunov, dp5, dp5_lyapunov
 }
 criterion_main!(benches);

@@ -2,8 +2,9 @@
 //! driven by the wave yaw moment, as a dynamical system in its own state `[u, v, r]`, with its
 //! Jacobian: the full ship's Lyapunov spectrum.
 //!
-//! [`YawRateLoop`] is the `[u, v, r]` part of [`InstantRudder`]`<`[`YawRatePd`]`>`, the model of
-//! [`compare`](super::compare): the law `δ = σp kp r + σd kd ṙ(δ)` uses neither the heading nor
+//! [`YawRateLoop`] is the `[u, v, r]` part of
+//! [`InstantRudder`](super::InstantRudder)`<`[`YawRatePd`]`>`, the model of
+//! [`compare`](mod@super::compare): the law `δ = σp kp r + σd kd ṙ(δ)` uses neither the heading nor
 //! the position, so `[u, v, r]` evolves on its own and `x, y, ψ` are integrals of it (their
 //! tangent directions are neutral: their exponents are 0 and are not reported).
 //!

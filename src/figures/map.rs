@@ -8,8 +8,8 @@
 //! - [`multistability`]: the number of distinct attractors the cell's initial states reach.
 //!
 //! Each cell spans half-way to its neighbours (so uneven `values` fill the plane too); a
-//! log-spaced axis is drawn in log10 of the parameter. The legend sits right of the map, in
-//! room added to the x axis for it.
+//! log-spaced axis is drawn in log10 of the parameter. The legend sits above the axes, outside
+//! the map.
 
 use super::chart::{Figure, LegendPosition, PlotError, Rgb, Series, Style, draw};
 use crate::lyapunov::Regime;
@@ -194,10 +194,10 @@ pub(crate) fn draw_cells(
         },
         x_label: log(g.x_label, g.x_log),
         y_label: log(g.y_label, g.y_log),
-        // Room on the right for the legend.
-        x_range: Some((x0, x1 + 0.42 * (x1 - x0))),
+        // The legend above the axes, outside the cells: the map fills its x range.
+        x_range: Some((x0, x1)),
         y_range: Some(ys.range),
-        legend: LegendPosition::UpperRight,
+        legend: LegendPosition::Above,
         ..Figure::default()
     };
     draw(path, &figure, &series)
