@@ -7,7 +7,9 @@ use crate::progress::progress_bar;
 use crate::{Failure, input};
 use anyhow::anyhow;
 use std::time::Instant;
-use yawdyn::config::ensemble::{Over, Variable};
+use yawdyn::config::ensemble::Over;
+#[cfg(feature = "plot")]
+use yawdyn::config::ensemble::Variable;
 use yawdyn::config::{Spec, Task};
 use yawdyn::output::Command;
 use yawdyn::output::ensemble::{
