@@ -160,7 +160,7 @@ pub fn member_row(out: &mut String, r: &MemberRow) {
     if let Some(s) = r.seed {
         out.push_str(&s.to_string());
     }
-    let yes_no = |b: bool| if b { "yes" } else { "no" };
+    let yes_no = |b: bool| if b { "true" } else { "false" };
     match &r.stats {
         Some(s) => {
             for v in [
