@@ -420,6 +420,20 @@ pub fn orthonormalise2(a: &mut [f64; 2], b: &mut [f64; 2]) -> Result<[f64; 2], (
     Ok(logs)
 }
 
+/// [`orthonormalise2`] at time `t` as the SIMD kernels' lanes need it: a frame that is not
+/// finite is [`LyapunovError::TangentOverflow`], a collapse [`LyapunovError::TangentCollapse`].
+pub fn reorthonormalise2(
+    a: &mut [f64; 2],
+    b: &mut [f64; 2],
+    t: f64,
+) -> Result<[f64; 2], LyapunovError> {
+    if a.iter().chain(b.iter()).all(|x| x.is_finite()) {
+        orthonormalise2(a, b).map_err(|(j, r)| LyapunovError::TangentCollapse { t, j, r })
+    } else {
+        Err(LyapunovError::TangentOverflow { t })
+    }
+}
+
 /// The Lyapunov spectrum of `sys` from `x0` at `t = 0`: `transient` forcing periods of length
 /// `period` (the tangent frame aligns; nothing is averaged), then `record` periods averaged.
 /// `stepper` integrates the variational system (`M = N (N + 1)`); the driver stops it at every

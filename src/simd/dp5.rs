@@ -34,7 +34,7 @@ use super::math::{cos, exp2, log2};
 use super::rk4::{MAX_LANES, hermite_root, next_valid_point, ydot_extremum};
 use super::{Dp5Options, PointResult, fail_point, finish_point, push_sample};
 use crate::integrate::{IntegrationError, State, Stats, initial_step};
-use crate::lyapunov::{Exponents, LyapunovError, estimate, orthonormalise2};
+use crate::lyapunov::{Exponents, estimate, reorthonormalise2};
 use crate::models::Duffing;
 use crate::sweep::PointError;
 use crate::sweep::observe::WindowSummary;
@@ -715,12 +715,7 @@ fn run_with<L: Lanes, const V: usize, const TAN: bool>(job: Dp5Job<'_>) {
                     // The Lyapunov observer: QR of the tangent frame at every period end.
                     let mut a = [s.ta1[lane], s.ta2[lane]];
                     let mut b = [s.tb1[lane], s.tb2[lane]];
-                    let qr = if a.iter().chain(&b).all(|x| x.is_finite()) {
-                        orthonormalise2(&mut a, &mut b)
-                            .map_err(|(j, r)| LyapunovError::TangentCollapse { t, j, r })
-                    } else {
-                        Err(LyapunovError::TangentOverflow { t })
-                    };
+                    let qr = reorthonormalise2(&mut a, &mut b, t);
                     match qr {
                         Ok(logs) => {
                             [s.ta1[lane], s.ta2[lane]] = a;

@@ -21,7 +21,7 @@
 use super::lanes::Lanes;
 use super::{PointResult, Rk4Options, fail_point, finish_point, push_sample, start_point};
 use crate::integrate::{IntegrationError, Stats};
-use crate::lyapunov::{Exponents, LyapunovError, estimate, orthonormalise2};
+use crate::lyapunov::{Exponents, estimate, reorthonormalise2};
 use crate::models::Duffing;
 use crate::sweep::PointError;
 use crate::sweep::observe::WindowSummary;
@@ -854,12 +854,7 @@ pub(crate) fn run<L: Lanes, const V: usize>(job: Rk4Job<'_>) {
                 let t = n as f64 * s.period[lane];
                 let mut a = [s.ta1[lane], s.ta2[lane]];
                 let mut b = [s.tb1[lane], s.tb2[lane]];
-                let qr = if a.iter().chain(&b).all(|x| x.is_finite()) {
-                    orthonormalise2(&mut a, &mut b)
-                        .map_err(|(j, r)| LyapunovError::TangentCollapse { t, j, r })
-                } else {
-                    Err(LyapunovError::TangentOverflow { t })
-                };
+                let qr = reorthonormalise2(&mut a, &mut b, t);
                 match qr {
                     Ok(logs) => {
                         [s.ta1[lane], s.ta2[lane]] = a;
