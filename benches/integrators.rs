@@ -3,7 +3,7 @@
 //!
 //! - `step/*`: one accepted step (rejected attempts included), on the attractor; ns per step.
 //! - `period/*`: ten forcing periods with a stroboscope, at settings that give about 1e-10
-//!   accuracy on the Poincaré points (see `tests/integrators.rs`); the work per accuracy.
+//!   accuracy on the Poincaré points (see `tests/cli/integrators.rs`); the work per accuracy.
 //!
 //! Short enough for CI: `cargo bench --bench integrators` takes well under a minute.
 

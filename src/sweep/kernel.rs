@@ -10,7 +10,7 @@
 //! reference RK4 (`1 + 4` per step: it also evaluates `f(0, x0)`).
 //!
 //! Differences from the reference path, all far below the comparison tolerances (tests in
-//! `tests/sweep_kernel.rs`): RK4 agrees to rounding (≤ 1e-12 on Poincaré points, amplitude and
+//! `tests/cli/sweep_kernel.rs`): RK4 agrees to rounding (≤ 1e-12 on Poincaré points, amplitude and
 //! mean, tested); a diverging RK4 point reports the step where the bound was first exceeded (the
 //! reference path reports the end of that forcing period). Both Dormand–Prince paths end a step
 //! at every period boundary, but the reference path restarts its integration (initial step,
@@ -137,7 +137,7 @@ fn all_failed(n: usize, e: &simd::KernelError) -> Vec<PointResult> {
 }
 
 /// The SIMD RK4 kernel as a batch solver: `steps` steps per forcing period on `kernel`; what
-/// [`super::ReferenceRk4`] computes, to rounding (tests in `tests/sweep_kernel.rs`).
+/// [`super::ReferenceRk4`] computes, to rounding (tests in `tests/cli/sweep_kernel.rs`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Rk4Kernel {
     kernel: Kernel,

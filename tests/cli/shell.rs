@@ -1,17 +1,10 @@
 //! The shell around the engine: completions, man pages, `-o`, negative option values,
 //! `--version` (issue 17).
 
-use assert_cmd::Command;
 use std::path::{Path, PathBuf};
 
-fn yawdyn() -> Command {
-    Command::cargo_bin("yawdyn").unwrap()
-}
-
-fn repo(p: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
-}
-
+use crate::common::repo;
+use crate::common::yawdyn;
 /// Every subcommand users run (the completions and the man pages must know them all).
 const SUBCOMMANDS: [&str; 13] = [
     "params",

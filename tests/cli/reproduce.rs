@@ -1,17 +1,10 @@
 //! `yawdyn reproduce` and `yawdyn params --sea-states`: every section of the report, the
 //! verdict of every named claim, Table 3, byte-identical reports, bad input.
 
-use assert_cmd::Command;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-fn yawdyn() -> Command {
-    Command::cargo_bin("yawdyn").unwrap()
-}
-
-fn repo(p: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
-}
-
+use crate::common::repo;
+use crate::common::yawdyn;
 fn manifest() -> String {
     repo("configs/reproduce.toml").to_str().unwrap().to_string()
 }

@@ -1,16 +1,9 @@
 //! The `yawdyn` binary as a user meets it: shipped configs, outputs, bad input.
 
-use assert_cmd::Command;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-fn yawdyn() -> Command {
-    Command::cargo_bin("yawdyn").unwrap()
-}
-
-fn repo(p: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
-}
-
+use crate::common::repo;
+use crate::common::yawdyn;
 fn json(args: &[&str]) -> serde_json::Value {
     let out = yawdyn().args(args).output().unwrap();
     assert!(

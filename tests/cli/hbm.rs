@@ -763,17 +763,11 @@ mod jacobians {
 }
 
 mod cli {
-    use assert_cmd::Command;
+
     use std::path::{Path, PathBuf};
 
-    fn yawdyn() -> Command {
-        Command::cargo_bin("yawdyn").unwrap()
-    }
-
-    fn repo(p: &str) -> PathBuf {
-        Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
-    }
-
+    use crate::common::repo;
+    use crate::common::yawdyn;
     fn run(args: &[&std::ffi::OsStr]) -> (i32, String) {
         let out = yawdyn().args(args).output().unwrap();
         (

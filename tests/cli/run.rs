@@ -205,13 +205,10 @@ mod layering {
 // `--set` overrides: validated as the file is, errors naming the override.
 
 mod overrides {
-    use std::path::{Path, PathBuf};
+
     use yawdyn::config::{Command, ModelSpec, Override, ParamsInput, Task, load, load_with};
 
-    fn repo(p: &str) -> PathBuf {
-        Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
-    }
-
+    use crate::common::repo;
     fn sets(s: &[&str]) -> Vec<Override> {
         s.iter().map(|a| Override::parse(a).unwrap()).collect()
     }

@@ -1,8 +1,7 @@
 //! Lyapunov exponents in sweeps and simulations: the diagnostics that cannot be faked, the
 //! regime column, thread independence, and the CLI (outputs, bad input).
 
-use assert_cmd::Command;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use yawdyn::integrate::{Rk4, State};
 use yawdyn::lyapunov::{LyapunovOptions, Regime};
 use yawdyn::models::{Duffing, DuffingParams, Forced};
@@ -132,14 +131,8 @@ fn regimes_follow_the_documented_thresholds() {
     assert_eq!(Regime::classify(Some(2), None), Regime::Periodic);
 }
 
-fn yawdyn() -> Command {
-    Command::cargo_bin("yawdyn").unwrap()
-}
-
-fn repo(p: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
-}
-
+use crate::common::repo;
+use crate::common::yawdyn;
 const SMALL_SWEEP: &str = r#"
 [duffing]
 gamma = 0.05

@@ -405,17 +405,11 @@ fn bad_input_is_an_error() {
 // ---- The command line: `yawdyn turn`, `yawdyn trial`, `yawdyn compare`. ----
 
 mod cli {
-    use assert_cmd::Command;
-    use std::path::{Path, PathBuf};
 
-    fn yawdyn() -> Command {
-        Command::cargo_bin("yawdyn").unwrap()
-    }
+    use std::path::Path;
 
-    fn repo(p: &str) -> PathBuf {
-        Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
-    }
-
+    use crate::common::repo;
+    use crate::common::yawdyn;
     fn csv_rows(p: &Path) -> (Vec<String>, Vec<Vec<String>>) {
         let text = std::fs::read_to_string(p).unwrap();
         let mut rdr = csv::Reader::from_reader(text.as_bytes());

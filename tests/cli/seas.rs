@@ -2,18 +2,11 @@
 //! one-component sea against the regular run, the linear model's response spectrum against
 //! `|H|² S_F`, the realised Hs, determinism, and every bad `[wave]` input.
 
-use assert_cmd::Command;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-fn yawdyn() -> Command {
-    Command::cargo_bin("yawdyn").unwrap()
-}
-
-fn repo(p: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
-}
-
+use crate::common::repo;
+use crate::common::yawdyn;
 /// The paper's ship (Table 1 → Eq 17) with `wave` as its `[wave]` table and `rest` appended.
 fn ship_config(wave: &str, rest: &str) -> String {
     let ship = repo("configs/ships/container-paper.toml");

@@ -2,16 +2,12 @@
 //! depend on the thread count, failing cells are rows, and bad `[map]` tables are refused
 //! (exit 2) before any work.
 
-use assert_cmd::Command;
 use std::path::Path;
 use yawdyn::config::{self, Task};
 use yawdyn::output::map::map_csv;
 use yawdyn::run::map::run_map;
 
-fn yawdyn() -> Command {
-    Command::cargo_bin("yawdyn").unwrap()
-}
-
+use crate::common::yawdyn;
 const FIG6: &str = "[duffing]\ngamma = 0.05\nalpha1 = 0.1\nalpha2 = 0.5\ndelta = 0.01\nF = 0.3\n\
                     [integrator]\nmethod = \"rk4\"\nsteps_per_period = 100\n";
 

@@ -3,15 +3,11 @@
 //! regular-wave `simulate`, the confidence intervals' 1/sqrt(K), the linear model's RMS against
 //! the spectral prediction, the monotone exceedance, and bad input.
 
-use assert_cmd::Command;
 use std::path::{Path, PathBuf};
 use yawdyn::config::{Command as Cmd, EnsembleSpec, RunSpec, Task, load_str};
 use yawdyn::run::ensemble::{EnsembleRun, run_ensemble};
 
-fn yawdyn() -> Command {
-    Command::cargo_bin("yawdyn").unwrap()
-}
-
+use crate::common::yawdyn;
 /// A linear oscillator (α2 = 0) under a JONSWAP sea whose peak is its natural frequency.
 const LINEAR: &str = "[duffing]\ngamma = 0.2\nalpha1 = 1.0\nalpha2 = 0.0\nF = 0.1\n\
     [wave]\nspectrum = \"jonswap\"\nhs_m = 2.0\ntp_s = 6.283185307179586\ncomponents = 100\n\

@@ -4,7 +4,7 @@
 //! to the recorded periods, and the table survives `--resume` and `--shard` + `merge` byte for
 //! byte, as the default one does.
 
-use assert_cmd::cargo::CommandCargoExt;
+use crate::common::stderr;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
@@ -41,15 +41,9 @@ figures = []
 }
 
 fn yawdyn() -> Command {
-    let mut c = Command::cargo_bin("yawdyn").unwrap();
-    c.env_remove("YAWDYN_FAULT_WRITE_AFTER")
-        .env_remove("YAWDYN_PROGRESS_SECS")
-        .stdin(Stdio::null());
+    let mut c = crate::common::yawdyn_process();
+    c.stdin(Stdio::null());
     c
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
 struct Case {

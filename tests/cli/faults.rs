@@ -3,7 +3,7 @@
 //! into one folder, a write error during a run. Every resumed or merged output is compared
 //! byte for byte with an uninterrupted run, for 1 and 2 threads.
 
-use assert_cmd::cargo::CommandCargoExt;
+use crate::common::{stderr, yawdyn_process as yawdyn};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};
@@ -73,14 +73,6 @@ p_max = 8
 tolerance = 1e-6
 "#;
 
-fn yawdyn() -> Command {
-    // cargo_bin honours the target runner (qemu-aarch64 in .ci/aarch64).
-    let mut c = Command::cargo_bin("yawdyn").unwrap();
-    c.env_remove("YAWDYN_FAULT_WRITE_AFTER")
-        .env_remove("YAWDYN_PROGRESS_SECS");
-    c
-}
-
 struct Case {
     _tmp: tempfile::TempDir,
     root: PathBuf,
@@ -127,10 +119,6 @@ impl Case {
         assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
         d
     }
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
 fn journal(dir: &Path) -> PathBuf {

@@ -403,18 +403,12 @@ fn figures_are_written_as_png_and_svg() {
 // The binary: `yawdyn sweep CONFIG [--out DIR] [--quiet]`.
 
 mod cli {
-    use assert_cmd::Command;
+
     use std::path::{Path, PathBuf};
     use yawdyn::sweep::{Grid, Mode, SweepParameter};
 
-    fn yawdyn() -> Command {
-        Command::cargo_bin("yawdyn").unwrap()
-    }
-
-    fn repo(p: &str) -> PathBuf {
-        Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
-    }
-
+    use crate::common::repo;
+    use crate::common::yawdyn;
     const SMALL: &str = r#"
 title = "small"
 [duffing]

@@ -3,17 +3,13 @@
 //! attractor, the results do not depend on the thread count, and bad `[basins]` tables are
 //! refused (exit 2) before any work.
 
-use assert_cmd::Command;
 use std::path::Path;
 use yawdyn::config::{self, Task};
 use yawdyn::lyapunov::Regime;
 use yawdyn::output::basins::{attractors_csv, basins_csv};
 use yawdyn::run::basins::{BasinsRun, run_basins};
 
-fn yawdyn() -> Command {
-    Command::cargo_bin("yawdyn").unwrap()
-}
-
+use crate::common::yawdyn;
 const FIG5A: &str = "[duffing]\ngamma = 0.0228\nalpha1 = 0.6457\nalpha2 = 0.0716\n\
                      delta = 0.0106\nF = 0.0358\n[integrator]\nmethod = \"rk4\"\n\
                      steps_per_period = 200\n";
