@@ -14,8 +14,10 @@
 //! ([`Attractor::representative`]); `fraction` the share of the initial states that reach it
 //! and `fraction_stderr` its binomial sampling error; `count` the number of those states.
 
+use super::journal::{Entry, Line, Tokens};
 use super::push_num;
 use crate::analysis::attractors::{Attractor, Outcome};
+use crate::integrate::Stats;
 use crate::lyapunov::Regime;
 use crate::sweep::PointResult;
 use serde::Serialize;
@@ -188,6 +190,111 @@ pub fn attractors_csv(attractors: &[AttractorRow]) -> String {
         s.push('\n');
     }
     s
+}
+
+/// The regime of a table name ([`Regime::name`]).
+pub fn regime_named(name: &str) -> Option<Regime> {
+    [
+        Regime::Periodic,
+        Regime::QuasiPeriodic,
+        Regime::Chaotic,
+        Regime::Diverged,
+        Regime::Failed,
+        Regime::Undecided,
+    ]
+    .into_iter()
+    .find(|r| r.name() == name)
+}
+
+/// Appends the fields of `a` to a journal line.
+pub fn push_attractor_fields(l: &mut Line, a: &AttractorRow) {
+    l.u(a.label as u64).opt(a.period).word(a.regime.name());
+    for v in [
+        a.point[0],
+        a.point[1],
+        a.fraction,
+        a.fraction_stderr,
+        a.lambda1,
+        a.amplitude,
+    ] {
+        l.f(v);
+    }
+    l.u(a.count as u64);
+}
+
+/// The attractor row [`push_attractor_fields`] wrote.
+pub fn read_attractor_fields(t: &mut Tokens<'_>) -> Option<AttractorRow> {
+    Some(AttractorRow {
+        label: t.n()?,
+        period: t.opt()?,
+        regime: regime_named(t.word()?)?,
+        point: [t.f()?, t.f()?],
+        fraction: t.f()?,
+        fraction_stderr: t.f()?,
+        lambda1: t.f()?,
+        amplitude: t.f()?,
+        count: t.n()?,
+    })
+}
+
+/// A journal record of `yawdyn basins`: one initial state, reduced to its outcome, with its
+/// work.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BasinEntry {
+    /// The state's index.
+    pub index: usize,
+    /// Its outcome.
+    pub outcome: Outcome,
+    /// Its work.
+    pub stats: Stats,
+}
+
+impl Entry for BasinEntry {
+    const UNIT: &'static str = "initial states";
+    fn index(&self) -> usize {
+        self.index
+    }
+    fn encode(&self) -> String {
+        let o = &self.outcome;
+        let mut l = Line::new("B");
+        l.u(self.index as u64).stats(&self.stats);
+        l.word(o.regime.name()).opt(o.period);
+        for v in o.bbox.into_iter().chain([o.lambda1, o.amplitude]) {
+            l.f(v);
+        }
+        l.u(o.points.len() as u64);
+        for q in &o.points {
+            l.f(q[0]).f(q[1]);
+        }
+        l.seal()
+    }
+    fn decode(line: &str) -> Option<Self> {
+        let mut t = Tokens::open(line, "B")?;
+        let index = t.n()?;
+        let stats = t.stats()?;
+        let regime = regime_named(t.word()?)?;
+        let period = t.opt()?;
+        let bbox = [t.f()?, t.f()?, t.f()?, t.f()?];
+        let (lambda1, amplitude) = (t.f()?, t.f()?);
+        let n = t.n()?;
+        let mut points = Vec::with_capacity(n.min(1 << 16));
+        for _ in 0..n {
+            points.push([t.f()?, t.f()?]);
+        }
+        t.end()?;
+        Some(BasinEntry {
+            index,
+            outcome: Outcome {
+                regime,
+                period,
+                points,
+                bbox,
+                lambda1,
+                amplitude,
+            },
+            stats,
+        })
+    }
 }
 
 /// One attractor in `[[attractors]]` of a basins run's `run.toml`.

@@ -1,14 +1,17 @@
-//! The journal of a sweep in progress: every finished point as one self-checking line, exact to
-//! the bit, so that an interrupted run can be resumed and shards merged into output
-//! byte-identical to one uninterrupted run.
+//! The journal of a run in progress (`sweep`, `map`, `basins`): every finished unit of work as
+//! one self-checking line, exact to the bit, so that an interrupted run can be resumed and
+//! shards merged into output byte-identical to one uninterrupted run.
 //!
 //! The file (`points.journal`) is text, one record per line:
 //! - line 1, the header: `yawdyn-journal 1` and the run's [`Identity`] (version, config hash,
-//!   kernel, grid size, index range, mode);
-//! - then one line per finished point, in the order the sink saw them: pass, grid index, the
-//!   start state, the work counters, and the outcome (the response with its Poincaré points, or
-//!   the error with its numbers). Every float is written as the 16 hex digits of its IEEE-754
-//!   bits, every string hex-encoded, so a point read back is equal to the point written.
+//!   kernel, grid size, index range, mode: a sweep's mode, or `map` / `basins`);
+//! - then one line per finished [`Entry`], in the order the sink saw them. A sweep's entry is a
+//!   point ([`SweepPoint`]: pass, grid index, the start state, the work counters, and the
+//!   outcome: the response with its Poincaré points, or the error with its numbers); a map's is
+//!   a cell with all its initial states ([`super::map::MapEntry`]), a basins run's an initial
+//!   state ([`super::basins::BasinEntry`]). Every float is written as the 16 hex digits of its
+//!   IEEE-754 bits ([`Line`], [`Tokens`]), every string hex-encoded, so an entry read back is
+//!   equal to the entry written.
 //!
 //! Every line ends with ` #` and the FNV-1a 64 checksum of what precedes it. Lines are written
 //! whole and flushed under one lock ([`Journal::append`]); the file is synced to disk at most
@@ -114,6 +117,130 @@ impl Identity {
             range: (n("lo")?, n("hi")?),
             mode: s("mode")?,
         })
+    }
+}
+
+/// One record of a journal: a unit of work with its grid index, written as one sealed line.
+pub trait Entry: Sized {
+    /// What the entries are, plural, for messages ("points", "cells", ...).
+    const UNIT: &'static str;
+    /// The grid index of the unit (a sweep's point, a map's cell, a basins run's state).
+    fn index(&self) -> usize;
+    /// The sealed line (without its line break).
+    fn encode(&self) -> String;
+    /// The entry of a line, if the line is whole and its checksum right.
+    fn decode(line: &str) -> Option<Self>;
+}
+
+impl Entry for SweepPoint {
+    const UNIT: &'static str = "points";
+    fn index(&self) -> usize {
+        self.index
+    }
+    fn encode(&self) -> String {
+        encode(self)
+    }
+    fn decode(line: &str) -> Option<Self> {
+        decode(line)
+    }
+}
+
+/// A journal line being built: a tag, then fields; floats as the hex digits of their bits,
+/// strings hex-encoded.
+pub struct Line(String);
+
+impl Line {
+    /// A line starting with `tag`.
+    pub fn new(tag: &str) -> Self {
+        Line(tag.to_string())
+    }
+    /// Appends a float, exact to the bit.
+    pub fn f(&mut self, x: f64) -> &mut Self {
+        push_f(&mut self.0, x);
+        self
+    }
+    /// Appends an unsigned integer.
+    pub fn u(&mut self, n: u64) -> &mut Self {
+        use std::fmt::Write as _;
+        let _ = write!(self.0, " {n}");
+        self
+    }
+    /// Appends an optional unsigned integer (`-` for none).
+    pub fn opt(&mut self, n: Option<usize>) -> &mut Self {
+        match n {
+            Some(n) => self.u(n as u64),
+            None => self.word("-"),
+        }
+    }
+    /// Appends a string (hex-encoded).
+    pub fn s(&mut self, text: &str) -> &mut Self {
+        self.word(&hex_str(text))
+    }
+    /// Appends a word (no spaces in it).
+    pub fn word(&mut self, w: &str) -> &mut Self {
+        self.0.push(' ');
+        self.0.push_str(w);
+        self
+    }
+    /// Appends the work counters.
+    pub fn stats(&mut self, st: &Stats) -> &mut Self {
+        self.u(st.rhs_evals).u(st.accepted).u(st.rejected)
+    }
+    /// The sealed line.
+    pub fn seal(&mut self) -> String {
+        let mut s = std::mem::take(&mut self.0);
+        seal(&mut s);
+        s
+    }
+}
+
+/// The fields of a sealed journal line, read in the order [`Line`] wrote them.
+pub struct Tokens<'a>(std::str::Split<'a, char>);
+
+impl<'a> Tokens<'a> {
+    /// The fields of `line` after its tag `tag`, if its checksum is right.
+    pub fn open(line: &'a str, tag: &str) -> Option<Self> {
+        let mut t = unseal(line)?.split(' ');
+        (t.next()? == tag).then_some(Tokens(t))
+    }
+    /// The next word.
+    pub fn word(&mut self) -> Option<&'a str> {
+        self.0.next()
+    }
+    /// The next float.
+    pub fn f(&mut self) -> Option<f64> {
+        f(self.0.next())
+    }
+    /// The next unsigned integer.
+    pub fn u(&mut self) -> Option<u64> {
+        u(self.0.next())
+    }
+    /// The next index or count.
+    pub fn n(&mut self) -> Option<usize> {
+        usize::try_from(self.u()?).ok()
+    }
+    /// The next optional integer (`-` for none).
+    pub fn opt(&mut self) -> Option<Option<usize>> {
+        match self.0.next()? {
+            "-" => Some(None),
+            w => w.parse().ok().map(Some),
+        }
+    }
+    /// The next string.
+    pub fn s(&mut self) -> Option<String> {
+        unhex_str(self.0.next()?)
+    }
+    /// The next work counters.
+    pub fn stats(&mut self) -> Option<Stats> {
+        Some(Stats {
+            rhs_evals: self.u()?,
+            accepted: self.u()?,
+            rejected: self.u()?,
+        })
+    }
+    /// `Some(())` when every field was read.
+    pub fn end(&mut self) -> Option<()> {
+        self.0.next().is_none().then_some(())
     }
 }
 
@@ -420,11 +547,11 @@ pub fn decode(line: &str) -> Option<SweepPoint> {
 
 /// A journal read back.
 #[derive(Debug, Clone)]
-pub struct Contents {
+pub struct Contents<E = SweepPoint> {
     /// The header.
     pub identity: Identity,
-    /// The points, in the order they were written.
-    pub points: Vec<SweepPoint>,
+    /// The entries, in the order they were written.
+    pub points: Vec<E>,
     /// The length in bytes of the whole lines (the header and the points).
     pub valid_len: u64,
     /// Whether a torn last line was found (and is not in `points`).
@@ -434,7 +561,7 @@ pub struct Contents {
 /// Reads the journal at `path`: the header, the points of its whole lines, and whether a torn
 /// last line (from a process killed while writing it) was dropped. A bad header or a bad line
 /// before the last is an error.
-pub fn read(path: &Path) -> Result<Contents, OutputError> {
+pub fn read<E: Entry>(path: &Path) -> Result<Contents<E>, OutputError> {
     let bytes = std::fs::read(path).map_err(|e| OutputError::io(path, e))?;
     let fmt = |message: String| OutputError::Format {
         path: path.to_path_buf(),
@@ -460,7 +587,7 @@ pub fn read(path: &Path) -> Result<Contents, OutputError> {
     let mut valid_len = (h1 + 1) as u64;
     let last = lines.len() - 1;
     for (k, &(a, b)) in lines.iter().enumerate().skip(1) {
-        match std::str::from_utf8(&bytes[a..b]).ok().and_then(decode) {
+        match std::str::from_utf8(&bytes[a..b]).ok().and_then(E::decode) {
             Some(p) => {
                 points.push(p);
                 valid_len = (b + 1) as u64;
@@ -534,11 +661,11 @@ impl Journal {
     /// Appends the line of `p` and flushes it (synced to disk when the last sync is older than
     /// [`SYNC_INTERVAL`]). The first error is kept ([`Journal::error`]) and later points are
     /// dropped.
-    pub fn append(&mut self, p: &SweepPoint) {
+    pub fn append<E: Entry>(&mut self, p: &E) {
         if self.error.is_some() {
             return;
         }
-        let mut line = encode(p);
+        let mut line = p.encode();
         line.push('\n');
         let res = if self.fault_after.is_some_and(|n| self.lines >= n) {
             // The injected fault: half a line reaches the file, then the disk is "full".
@@ -724,7 +851,7 @@ mod tests {
         let next = encode(&pts[3]);
         torn.extend_from_slice(&next.as_bytes()[..next.len() / 2]);
         std::fs::write(&path, &torn).unwrap();
-        let c = read(&path).unwrap();
+        let c = read::<SweepPoint>(&path).unwrap();
         assert_eq!(c.identity, id());
         assert!(c.torn);
         assert_eq!(c.points.len(), 3);
@@ -734,7 +861,7 @@ mod tests {
             j.append(p);
         }
         j.finish().unwrap();
-        let c = read(&path).unwrap();
+        let c = read::<SweepPoint>(&path).unwrap();
         assert!(!c.torn);
         assert_eq!(c.points.len(), pts.len());
         for (a, b) in pts.iter().zip(&c.points) {
@@ -745,14 +872,14 @@ mod tests {
         let mut text = std::fs::read_to_string(&path).unwrap();
         text.push_str("P forward 1 junk #0000000000000000\n");
         std::fs::write(&path, &text).unwrap();
-        assert!(read(&path).unwrap().torn);
+        assert!(read::<SweepPoint>(&path).unwrap().torn);
         text.push_str(&encode(&pts[0]));
         text.push('\n');
         std::fs::write(&path, &text).unwrap();
-        let e = read(&path).unwrap_err().to_string();
+        let e = read::<SweepPoint>(&path).unwrap_err().to_string();
         assert!(e.contains("corrupt"), "{e}");
         std::fs::write(&path, "").unwrap();
-        assert!(read(&path).is_err());
+        assert!(read::<SweepPoint>(&path).is_err());
     }
 
     #[test]

@@ -13,7 +13,10 @@
 //! time (NaN when not computed or failed); amplitude, mean and max |y'| as in a sweep's
 //! `summary.csv` (NaN for a failed cell).
 
-use super::basins::{AttractorRow, push_attractor};
+use super::basins::{
+    AttractorRow, push_attractor, push_attractor_fields, read_attractor_fields, regime_named,
+};
+use super::journal::{Entry, Line, Tokens};
 use super::{OutputError, RowSink, csv_field, push_num};
 use crate::integrate::Stats;
 use crate::lyapunov::Regime;
@@ -147,6 +150,96 @@ pub fn map_csv(cells: &[MapCell]) -> String {
         map_row(&mut s, c);
     }
     s
+}
+
+/// A journal record of `yawdyn map`: a cell with all its initial states (its `map.csv` row and
+/// its distinct attractors).
+#[derive(Debug, Clone, PartialEq)]
+pub struct MapEntry {
+    /// The cell index.
+    pub index: usize,
+    /// The cell.
+    pub cell: MapCell,
+    /// Its distinct attractors, in label order.
+    pub attractors: Vec<AttractorRow>,
+}
+
+impl MapEntry {
+    /// The rows of `attractors.csv` of this cell.
+    pub fn rows(&self) -> impl Iterator<Item = CellAttractor> + '_ {
+        self.attractors.iter().map(|a| CellAttractor {
+            cell: self.index,
+            x: self.cell.x,
+            y: self.cell.y,
+            attractor: *a,
+        })
+    }
+}
+
+impl Entry for MapEntry {
+    const UNIT: &'static str = "cells";
+    fn index(&self) -> usize {
+        self.index
+    }
+    fn encode(&self) -> String {
+        let c = &self.cell;
+        let mut l = Line::new("M");
+        l.u(self.index as u64).stats(&c.stats);
+        l.f(c.x).f(c.y).word(c.regime.name()).opt(c.period);
+        for v in [
+            c.lambda1,
+            c.lambda1_stderr,
+            c.amplitude,
+            c.mean,
+            c.max_abs_ydot,
+        ] {
+            l.f(v);
+        }
+        l.u(c.attractors as u64).word(c.status).s(&c.reason);
+        l.u(self.attractors.len() as u64);
+        for a in &self.attractors {
+            push_attractor_fields(&mut l, a);
+        }
+        l.seal()
+    }
+    fn decode(line: &str) -> Option<Self> {
+        let mut t = Tokens::open(line, "M")?;
+        let index = t.n()?;
+        let stats = t.stats()?;
+        let (x, y) = (t.f()?, t.f()?);
+        let regime = regime_named(t.word()?)?;
+        let period = t.opt()?;
+        let v = [t.f()?, t.f()?, t.f()?, t.f()?, t.f()?];
+        let attractors = t.n()?;
+        let w = t.word()?;
+        let status = ["ok", "diverged", "failed"].into_iter().find(|s| *s == w)?;
+        let reason = t.s()?;
+        let n = t.n()?;
+        let mut rows = Vec::with_capacity(n.min(1 << 16));
+        for _ in 0..n {
+            rows.push(read_attractor_fields(&mut t)?);
+        }
+        t.end()?;
+        Some(MapEntry {
+            index,
+            cell: MapCell {
+                x,
+                y,
+                regime,
+                period,
+                lambda1: v[0],
+                lambda1_stderr: v[1],
+                amplitude: v[2],
+                mean: v[3],
+                max_abs_ydot: v[4],
+                attractors,
+                status,
+                reason,
+                stats,
+            },
+            attractors: rows,
+        })
+    }
 }
 
 /// Header of a map's `attractors.csv`.

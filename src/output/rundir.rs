@@ -28,8 +28,9 @@ pub const STAGE_DIR: &str = "stage";
 /// The marker of a complete staged set (its file names, one a line), inside [`STAGE_DIR`].
 pub const COMPLETE_FILE: &str = ".complete";
 
-/// Files a sweep-like command writes into its folder: removed when a new set replaces an old
-/// one that had them, so that no file of the old run stays beside the new ones.
+/// Files a resumable command (`sweep`, `map`, `basins`, `merge`) writes into its folder:
+/// removed when a new set replaces an old one that had them, so that no file of the old run
+/// stays beside the new ones.
 pub const OWNED_FILES: &[&str] = &[
     "run.toml",
     "summary.csv",
@@ -38,6 +39,17 @@ pub const OWNED_FILES: &[&str] = &[
     "bifurcation.svg",
     "amplitude.png",
     "amplitude.svg",
+    "map.csv",
+    "attractors.csv",
+    "basins.csv",
+    "periodicity.png",
+    "periodicity.svg",
+    "lambda1.png",
+    "lambda1.svg",
+    "multistability.png",
+    "multistability.svg",
+    "basins.png",
+    "basins.svg",
     "shard.toml",
     super::journal::JOURNAL_FILE,
 ];

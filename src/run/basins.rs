@@ -35,6 +35,27 @@ pub struct BasinsRun {
     pub kernel: &'static str,
 }
 
+/// The one-point sweep the engine runs for each initial state of `basins`.
+fn engine_sweep(basins: &BasinsSpec) -> SweepSpec {
+    let Ok(grid) = Grid::list(vec![basins.omega]) else {
+        unreachable!("a validated Omega is finite")
+    };
+    SweepSpec {
+        parameter: SweepParameter::Omega,
+        grid,
+        mode: Mode::Independent,
+        point: basins.point,
+        omega: None,
+        kernel: basins.kernel,
+    }
+}
+
+/// The kernel a basins run of `spec` runs on, known before it runs (a resumed run or a shard
+/// must use the same one).
+pub fn basins_kernel_name(spec: &RunSpec, basins: &BasinsSpec) -> &'static str {
+    super::sweep::kernel_name(spec, &engine_sweep(basins))
+}
+
 /// Runs every initial state of `basins` over the run config `spec`; `on_state()` is called
 /// once per finished state (progress).
 pub fn run_basins<PB>(
@@ -45,19 +66,22 @@ pub fn run_basins<PB>(
 where
     PB: Fn() + Sync,
 {
+    run_basins_with(spec, basins, &|_: usize, _: &Outcome, _: &Stats| on_state())
+}
+
+/// [`run_basins`], handing every finished state to `on_state(i, outcome, work)` (the sink of a
+/// resumable run).
+pub fn run_basins_with<PB>(
+    spec: &RunSpec,
+    basins: &BasinsSpec,
+    on_state: &PB,
+) -> Result<BasinsRun, IntegrationError>
+where
+    PB: Fn(usize, &Outcome, &Stats) + Sync,
+{
     let model = Duffing::new(spec.model.duffing(), basins.omega);
     let n = basins.states.len();
-    let Ok(grid) = Grid::list(vec![basins.omega]) else {
-        unreachable!("a validated Omega is finite")
-    };
-    let sweep = SweepSpec {
-        parameter: SweepParameter::Omega,
-        grid,
-        mode: Mode::Independent,
-        point: basins.point,
-        omega: None,
-        kernel: basins.kernel,
-    };
+    let sweep = engine_sweep(basins);
     let make = |_: f64| Ok(model);
     let one = |i: usize| -> Result<(Outcome, Stats, &'static str), IntegrationError> {
         let spec_i = RunSpec {
@@ -67,8 +91,9 @@ where
         let run =
             super::sweep::run_made(&spec_i, &sweep, Part::all(1), &make, &|_: &SweepPoint| {})?;
         let p = &run.result.points[0].result;
-        on_state();
-        Ok((outcome_of(p), p.stats, run.kernel))
+        let o = outcome_of(p);
+        on_state(i, &o, &p.stats);
+        Ok((o, p.stats, run.kernel))
     };
     let chunks: Vec<Result<Vec<_>, IntegrationError>> = (0..n.div_ceil(STATES_PER_TASK))
         .into_par_iter()
@@ -88,7 +113,19 @@ where
             kernel = k;
         }
     }
-    let (attractors, labels) = cluster(&outcomes, basins.point.period.rtol);
+    Ok(basins_of(basins, &outcomes, work, kernel))
+}
+
+/// The basins run of the outcomes of every initial state of `basins` (in state order), with
+/// their work and kernel: the outcomes clustered into attractors, the states labelled.
+pub fn basins_of(
+    basins: &BasinsSpec,
+    outcomes: &[Outcome],
+    work: Stats,
+    kernel: &'static str,
+) -> BasinsRun {
+    let n = outcomes.len();
+    let (attractors, labels) = cluster(outcomes, basins.point.period.rtol);
     let cells = outcomes
         .iter()
         .zip(&labels)
@@ -106,11 +143,11 @@ where
         })
         .collect();
     let rows = attractors.iter().map(|a| AttractorRow::of(a, n)).collect();
-    Ok(BasinsRun {
+    BasinsRun {
         cells,
         attractors,
         rows,
         work,
         kernel,
-    })
+    }
 }

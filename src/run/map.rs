@@ -17,7 +17,7 @@ use crate::config::{MapSpec, RunSpec, SweepSpec};
 use crate::integrate::IntegrationError;
 use crate::models::{Duffing, DuffingParams};
 use crate::output::basins::{AttractorRow, outcome_of};
-use crate::output::map::{CellAttractor, MapCell};
+use crate::output::map::{CellAttractor, MapCell, MapEntry};
 use crate::ship::{Autopilot, Chain};
 use crate::sweep::{FamilyError, Grid, Mode, Part, ShipBase, SweepParameter, SweepPoint};
 use std::sync::Mutex;
@@ -112,15 +112,30 @@ impl CellModels {
     }
 }
 
+/// The sweep the engine runs for a block of `map`'s cells (`grid`: their indices).
+fn engine_sweep(map: &MapSpec, grid: Grid) -> SweepSpec {
+    SweepSpec {
+        parameter: map.x.parameter,
+        grid,
+        mode: Mode::Independent,
+        point: map.point,
+        omega: map.omega,
+        kernel: map.kernel,
+    }
+}
+
+/// The kernel a map of `spec` runs on, known before it runs (a resumed run or a shard must use
+/// the same one).
+pub fn map_kernel_name(spec: &RunSpec, map: &MapSpec) -> &'static str {
+    let Ok(grid) = Grid::list(vec![0.0]) else {
+        unreachable!("one finite value is a grid")
+    };
+    super::sweep::kernel_name(spec, &engine_sweep(map, grid))
+}
+
 /// Runs every cell of `map` from each of its initial states over the run config `spec`;
-/// `on_cell(i, cell)` sees each cell once all its states are done, in cell order, and
-/// `on_run()` is called once per finished (cell, state) pair (progress).
-///
-/// Cells go in blocks of [`MAP_BLOCK_CELLS`]; within a block, state `k` runs over every cell of
-/// the block as one call of the sweep engine (so the SIMD lanes are filled with cells), for
-/// `k = 0, 1, ...`; each (cell, state) result is reduced to its [`Outcome`] at once and the
-/// cell's outcomes are clustered into attractors ([`cluster`]) when its last state is done. The
-/// first state's run is exactly the single-state map's.
+/// `on_cell(i, cell)` sees each cell once all its states are done, and `on_run()` is called
+/// once per finished (cell, state) pair (progress). See [`run_map_cells`].
 pub fn run_map<CB, PB>(
     spec: &RunSpec,
     map: &MapSpec,
@@ -131,39 +146,67 @@ where
     CB: Fn(usize, &MapCell) + Sync,
     PB: Fn() + Sync,
 {
+    let all: Vec<usize> = (0..map.cells()).collect();
+    let (entries, kernel) = run_map_cells(
+        spec,
+        map,
+        &all,
+        &|e: &MapEntry| on_cell(e.index, &e.cell),
+        on_run,
+    )?;
+    let attractors = entries.iter().flat_map(MapEntry::rows).collect();
+    Ok(MapRun {
+        cells: entries.into_iter().map(|e| e.cell).collect(),
+        attractors,
+        kernel,
+    })
+}
+
+/// Runs the cells `cells` (increasing indices) of `map` from each of its initial states over
+/// the run config `spec`: their entries in cell order and the kernel that ran. `on_cell` sees
+/// each cell once all its states are done (the unit a resumable run journals), `on_run()` is
+/// called once per finished (cell, state) pair (progress).
+///
+/// The cells go in blocks of [`MAP_BLOCK_CELLS`]; within a block, state `k` runs over every
+/// cell of the block as one call of the sweep engine (so the SIMD lanes are filled with cells),
+/// for `k = 0, 1, ...`; each (cell, state) result is reduced to its [`Outcome`] at once and the
+/// cell's outcomes are clustered into attractors ([`cluster`]) when its last state is done. A
+/// cell's result is a function of the cell alone (not of the cells beside it in the lanes), so
+/// a resumed run that computes only the missing cells gives the bits of the whole run.
+pub fn run_map_cells<CB, PB>(
+    spec: &RunSpec,
+    map: &MapSpec,
+    cells: &[usize],
+    on_cell: &CB,
+    on_run: &PB,
+) -> Result<(Vec<MapEntry>, &'static str), IntegrationError>
+where
+    CB: Fn(&MapEntry) + Sync,
+    PB: Fn() + Sync,
+{
     let models = CellModels::new(spec, map);
-    let n = map.cells();
     let k_states = map.states.len();
     let rtol = map.point.period.rtol;
-    let mut cells = Vec::with_capacity(n);
-    let mut attractors = Vec::new();
+    let mut entries = Vec::with_capacity(cells.len());
     let mut kernel = "reference";
-    let mut start = 0;
-    while start < n {
-        let end = (start + MAP_BLOCK_CELLS).min(n);
+    for chunk in cells.chunks(MAP_BLOCK_CELLS) {
         // Indices up to 2^53 are exact as f64.
-        let Ok(grid) = Grid::list((start..end).map(|i| i as f64).collect()) else {
+        let Ok(grid) = Grid::list(chunk.iter().map(|&i| i as f64).collect()) else {
             unreachable!("cell indices are finite and increasing")
         };
         let make = |v: f64| {
             let (x, y) = map.cell_values(v as usize);
             models.model(x, y)
         };
-        let sweep = SweepSpec {
-            parameter: map.x.parameter,
-            grid,
-            mode: Mode::Independent,
-            point: map.point,
-            omega: map.omega,
-            kernel: map.kernel,
-        };
+        let sweep = engine_sweep(map, grid);
         // Per cell of the block: its first state's cell and the outcomes so far.
         let block: Mutex<Vec<(Option<MapCell>, Vec<Outcome>)>> = Mutex::new(
-            (start..end)
+            chunk
+                .iter()
                 .map(|_| (None, Vec::with_capacity(k_states)))
                 .collect(),
         );
-        let done = Mutex::new(Vec::with_capacity(end - start));
+        let done = Mutex::new(Vec::with_capacity(chunk.len()));
         for k in 0..k_states {
             let spec_k = RunSpec {
                 initial: map.states.state(k),
@@ -178,7 +221,7 @@ where
                 &|p: &SweepPoint| {
                     let i = p.param as usize;
                     let mut b = block.lock().unwrap_or_else(|e| e.into_inner());
-                    let slot = &mut b[i - start];
+                    let slot = &mut b[p.index];
                     if k == 0 {
                         let (x, y) = map.cell_values(i);
                         slot.0 = Some(MapCell::of(x, y, &p.result));
@@ -194,36 +237,24 @@ where
                         drop(b);
                         let (att, _) = cluster(&outcomes, rtol);
                         cell.attractors = att.len();
-                        on_cell(i, &cell);
-                        let rows: Vec<CellAttractor> = att
-                            .iter()
-                            .map(|a| CellAttractor {
-                                cell: i,
-                                x: cell.x,
-                                y: cell.y,
-                                attractor: AttractorRow::of(a, k_states),
-                            })
-                            .collect();
-                        done.lock()
-                            .unwrap_or_else(|e| e.into_inner())
-                            .push((cell, rows));
+                        let entry = MapEntry {
+                            index: i,
+                            cell,
+                            attractors: att.iter().map(|a| AttractorRow::of(a, k_states)).collect(),
+                        };
+                        on_cell(&entry);
+                        done.lock().unwrap_or_else(|e| e.into_inner()).push(entry);
                     }
                     on_run();
                 },
             )?;
             kernel = run.kernel;
         }
-        for (cell, rows) in done.into_inner().unwrap_or_else(|e| e.into_inner()) {
-            cells.push(cell);
-            attractors.extend(rows);
-        }
-        start = end;
+        let mut block_entries = done.into_inner().unwrap_or_else(|e| e.into_inner());
+        block_entries.sort_by_key(|e| e.index);
+        entries.extend(block_entries);
     }
-    Ok(MapRun {
-        cells,
-        attractors,
-        kernel,
-    })
+    Ok((entries, kernel))
 }
 
 #[cfg(test)]

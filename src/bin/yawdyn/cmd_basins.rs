@@ -1,23 +1,36 @@
 //! `yawdyn basins`: the basins of attraction at fixed parameters (`basins.csv`,
-//! `attractors.csv`, the basin figure, `run.toml`).
+//! `attractors.csv`, the basin figure, `run.toml`); resumable (`--resume`), shardable
+//! (`--shard K/N`, joined by `yawdyn merge`), one run per output directory at a time, as
+//! `sweep` ([`Session`]). The journal's unit is an initial state ([`BasinEntry`]: its outcome
+//! and work); the states are clustered into attractors once all are done, so the labels are
+//! those of the uninterrupted run.
 
-use crate::cmd_common::{figure_formats, out_dir};
-use crate::progress::progress_bar;
+use crate::cmd_common::{
+    Opened, Session, figure_formats, out_dir, resume_command, shard_part, write_manifest,
+};
+use crate::cmd_merge::Shards;
+use crate::progress::Progress;
 use crate::{Failure, input};
 use clap::Args;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 use std::time::Instant;
-use yawdyn::config::{self, Task};
-use yawdyn::integrate::Method;
+use yawdyn::analysis::attractors::{Outcome, StateSet};
+use yawdyn::config::{self, BasinsSpec, RunSpec, Spec, Task};
+use yawdyn::integrate::{Method, Stats};
 use yawdyn::lyapunov::Regime;
 use yawdyn::output::Command;
 use yawdyn::output::basins::{
-    ATTRACTORS_FILE, AttractorRecord, BASINS_FILE, BasinsResolved, BasinsResults, BasinsTotals,
-    attractors_csv, basins_csv,
+    ATTRACTORS_FILE, AttractorRecord, BASINS_FILE, BasinEntry, BasinsResolved, BasinsResults,
+    BasinsTotals, attractors_csv, basins_csv,
 };
+use yawdyn::output::journal::Identity;
 use yawdyn::output::record::{ConfigText, Machine, Producer, RunRecord};
-use yawdyn::run::basins::run_basins;
+use yawdyn::run::basins::{BasinsRun, basins_kernel_name, basins_of, run_basins_with};
 use yawdyn::sweep::ReferenceRk4;
+
+/// The journal and manifest mode of a basins run.
+pub const MODE: &str = "basins";
 
 /// `yawdyn basins`.
 #[derive(Debug, Args)]
@@ -30,15 +43,26 @@ pub struct BasinsArgs {
     /// No progress bar, no summary line; only errors.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Continue the interrupted run in the output directory: only its missing initial states
+    /// are computed, and the files are those of an uninterrupted run. Refused when the
+    /// directory's run had another config (text, --set overrides, ship file), version or
+    /// kernel.
+    #[arg(long)]
+    pub resume: bool,
+    /// Compute only the K-th of N index-contiguous parts of the initial states (1 <= K <= N;
+    /// state i is row i of basins.csv): the output directory then holds that shard
+    /// (shard.toml, points.journal), joined with the others by `yawdyn merge`.
+    #[arg(long, value_name = "K/N", value_parser = yawdyn::output::shard::parse_shard)]
+    pub shard: Option<(usize, usize)>,
 }
 
-pub fn run(a: &BasinsArgs) -> Result<(), Failure> {
-    // Everything that can be wrong with the input is checked before any work.
-    let loaded = crate::load_config(&a.config, config::Command::Basins)?;
-    let Task::Basins { run: spec, basins } = &loaded.task else {
+/// Loads and checks a basins config (everything that can be wrong with it is found before any
+/// work); `extra` overrides apply after the command line's (`merge` passes the shards').
+fn load(path: &Path, extra: &[config::Override]) -> Result<(Spec, Vec<String>), Failure> {
+    let loaded = crate::load_config_with(path, config::Command::Basins, extra)?;
+    let Task::Basins { run: spec, .. } = &loaded.task else {
         unreachable!("a config loaded for basins has a basins task")
     };
-    let common = &loaded.common;
     let ig = &spec.integrator;
     match ig.method {
         Method::Rk4 => {
@@ -48,13 +72,64 @@ pub fn run(a: &BasinsArgs) -> Result<(), Failure> {
             ig.adaptive_for_period(1.0).validate().map_err(input)?;
         }
     }
-    let ship_file = spec.model.ship().and_then(|s| s.ship_file.clone());
-    let config_text = ConfigText::new(
-        &common.source.text,
-        &crate::override_texts(),
-        ship_file.as_deref(),
-    )
-    .map_err(input)?;
+    let mut overrides = crate::override_texts();
+    overrides.extend(extra.iter().map(|o| o.text.clone()));
+    Ok((loaded, overrides))
+}
+
+/// A loaded basins config and what its run records.
+struct Job<'a> {
+    config: &'a Path,
+    spec: &'a Spec,
+    run: &'a RunSpec,
+    basins: &'a BasinsSpec,
+    text: ConfigText,
+}
+
+impl<'a> Job<'a> {
+    fn new(config: &'a Path, spec: &'a Spec, overrides: &[String]) -> Result<Self, Failure> {
+        let Task::Basins { run, basins } = &spec.task else {
+            unreachable!("a config loaded for basins has a basins task")
+        };
+        let ship_file = run.model.ship().and_then(|s| s.ship_file.clone());
+        let text = ConfigText::new(&spec.common.source.text, overrides, ship_file.as_deref())
+            .map_err(input)?;
+        Ok(Self {
+            config,
+            spec,
+            run,
+            basins,
+            text,
+        })
+    }
+
+    /// The journal identity of a run over the initial states `range`.
+    fn identity(&self, range: (usize, usize)) -> Identity {
+        Identity {
+            version: crate::cmd_sweep::FULL_VERSION.to_string(),
+            config_hash: self.text.hash(),
+            kernel: basins_kernel_name(self.run, self.basins).to_string(),
+            grid: self.basins.states.len(),
+            range,
+            mode: MODE.to_string(),
+        }
+    }
+
+    /// `[basins]` with only the initial states `idx`, in that order.
+    fn only(&self, idx: impl Iterator<Item = usize>) -> BasinsSpec {
+        BasinsSpec {
+            states: StateSet::List(idx.map(|i| self.basins.states.state(i)).collect()),
+            ..self.basins.clone()
+        }
+    }
+}
+
+pub fn run(a: &BasinsArgs) -> Result<(), Failure> {
+    // Everything that can be wrong with the input is checked before any work.
+    let (spec, overrides) = load(&a.config, &[])?;
+    let job = Job::new(&a.config, &spec, &overrides)?;
+    let (basins, common) = (job.basins, &spec.common);
+    let range = shard_part(a.shard, basins.states.len(), "initial states")?;
     let dir = out_dir(
         a.out.as_deref(),
         common.output_dir.as_deref(),
@@ -62,12 +137,155 @@ pub fn run(a: &BasinsArgs) -> Result<(), Failure> {
         &common.source.text,
         Command::Basins,
     )?;
-
-    let n = basins.states.len();
-    let pb = progress_bar(n as u64, a.quiet);
+    let identity = job.identity((range.start, range.end));
+    let session: Session<BasinEntry> = match Session::open(
+        &dir,
+        &identity,
+        range.len(),
+        a.resume,
+        a.quiet,
+        resume_command("basins", &a.config, &dir, a.shard),
+    )? {
+        Opened::Run(s) => s,
+        Opened::Complete(msg) => {
+            if !a.quiet {
+                eprintln!("{msg}");
+            }
+            return Ok(());
+        }
+    };
+    let mut have = vec![false; range.len()];
+    for e in &session.done {
+        have[e.index - range.start] = true;
+    }
+    let todo: Vec<usize> = range.clone().filter(|&i| !have[i - range.start]).collect();
+    let pb = Progress::new(
+        range.len() as u64,
+        (range.len() - todo.len()) as u64,
+        a.quiet,
+    );
     let t0 = Instant::now();
-    let run = run_basins(spec, basins, &|| pb.inc(1)).map_err(input)?;
-    pb.finish_and_clear();
+    let new = Mutex::new(Vec::with_capacity(todo.len()));
+    let mut kernel = basins_kernel_name(job.run, basins);
+    if !todo.is_empty() {
+        let run = run_basins_with(
+            job.run,
+            &job.only(todo.iter().copied()),
+            &|j: usize, o: &Outcome, st: &Stats| {
+                let e = BasinEntry {
+                    index: todo[j],
+                    outcome: o.clone(),
+                    stats: *st,
+                };
+                session.record(&e);
+                pb.inc();
+                new.lock().unwrap_or_else(|e| e.into_inner()).push(e);
+            },
+        )
+        .map_err(|e| session.bad_input(e))?;
+        kernel = run.kernel;
+    }
+    pb.finish();
+    session.finish_journal()?;
+    let mut entries = session.done.clone();
+    entries.extend(new.into_inner().unwrap_or_else(|e| e.into_inner()));
+    entries.sort_by_key(|e| e.index);
+    let wall = t0.elapsed().as_secs_f64();
+    let shard = a.shard.map(|s| (s, &identity));
+    let (run, totals) = write_set(
+        &session.stage(),
+        &job,
+        &entries,
+        kernel,
+        wall,
+        a.quiet,
+        shard,
+    )
+    .map_err(|e| session.failed_run(e))?;
+    if a.shard.is_some() {
+        session.keep_journal()?;
+    }
+    session.commit()?;
+    if !a.quiet {
+        let list: Vec<String> = run.rows.iter().map(|r| r.describe()).collect();
+        let (y0, ydot0) = basins.axes();
+        eprintln!(
+            "basins{}: {} x {} initial states at Omega = {}, {}: {} attractors ({}); {}; \
+             kernel {}; {wall:.2} s -> {}",
+            a.shard
+                .map_or_else(String::new, |(k, of)| format!(" shard {k}/{of}")),
+            y0.len(),
+            ydot0.len(),
+            basins.omega,
+            job.run.integrator.method.name(),
+            run.attractors.len(),
+            list.join("; "),
+            totals.work,
+            kernel,
+            dir.display()
+        );
+    }
+    if totals.diverged + totals.failed == totals.states {
+        return Err(Failure::Run(anyhow::anyhow!(
+            "every initial state failed ({} diverged, {} failed otherwise); see {}",
+            totals.diverged,
+            totals.failed,
+            dir.join(BASINS_FILE).display()
+        )));
+    }
+    Ok(())
+}
+
+/// `yawdyn merge` of a basins run's shards.
+pub fn merge(s: &Shards<'_>) -> Result<(), Failure> {
+    let (given, abs) = s.config();
+    let (spec, overrides) = load(&abs, &s.extra)?;
+    let job = Job::new(&given, &spec, &overrides)?;
+    s.check_hash(&job.text.hash())?;
+    let mut entries: Vec<BasinEntry> = s.entries(1)?;
+    entries.sort_by_key(|e| e.index);
+    let kernel = s.kernel();
+    let (dir, (run, totals)) = s.write(&spec.common.source.text, Command::Basins, |stage| {
+        let wall = s.t0.elapsed().as_secs_f64();
+        write_set(stage, &job, &entries, kernel, wall, s.args.quiet, None)
+    })?;
+    s.summary(
+        &format!(
+            "{} initial states, {} attractors ({} diverged, {} failed states)",
+            totals.states,
+            run.attractors.len(),
+            totals.diverged,
+            totals.failed
+        ),
+        &dir,
+    );
+    Ok(())
+}
+
+/// Writes the final set of a basins run (or a shard, with its manifest) into `dir` (the
+/// staging folder) from `entries`, its states in state order: `basins.csv`, `attractors.csv`
+/// (a shard's: of its own states), the figure (not for a shard), `run.toml`. Returns the run
+/// and the totals.
+fn write_set(
+    dir: &Path,
+    job: &Job<'_>,
+    entries: &[BasinEntry],
+    kernel: &'static str,
+    wall: f64,
+    quiet: bool,
+    shard: Option<((usize, usize), &Identity)>,
+) -> Result<(BasinsRun, BasinsTotals), Failure> {
+    let (spec, basins, common) = (job.run, job.basins, &job.spec.common);
+    let ig = &spec.integrator;
+    let outcomes: Vec<Outcome> = entries.iter().map(|e| e.outcome.clone()).collect();
+    let mut work = Stats::default();
+    for e in entries {
+        work.add(&e.stats);
+    }
+    let run = match shard {
+        None => basins_of(basins, &outcomes, work, kernel),
+        Some((_, id)) => basins_of(&job.only(id.range.0..id.range.1), &outcomes, work, kernel),
+    };
     yawdyn::output::write_atomic(&dir.join(BASINS_FILE), basins_csv(&run.cells).as_bytes())?;
     yawdyn::output::write_atomic(
         &dir.join(ATTRACTORS_FILE),
@@ -81,7 +299,7 @@ pub fn run(a: &BasinsArgs) -> Result<(), Failure> {
             .sum::<usize>()
     };
     let totals = BasinsTotals {
-        states: n,
+        states: outcomes.len(),
         attractors: run.attractors.len(),
         diverged: count(Regime::Diverged),
         failed: count(Regime::Failed),
@@ -90,25 +308,30 @@ pub fn run(a: &BasinsArgs) -> Result<(), Failure> {
     let (y0, ydot0) = basins.axes();
 
     #[cfg(feature = "plot")]
-    for f in figure_formats(&common.figures, a.quiet) {
-        use yawdyn::figures::basins::{self as fig, BasinsFigure};
-        let (yv, vv) = (y0.values(), ydot0.values());
-        let b = BasinsFigure {
-            title: common.title.clone(),
-            y0: &yv,
-            ydot0: &vv,
-            cells: &run.cells,
-            attractors: &run.attractors,
-            rows: &run.rows,
-        };
-        fig::basins(
-            &dir.join(format!("{}.{}", fig::BASINS_FILE, f.extension())),
-            &b,
-        )?;
+    if shard.is_none() {
+        for f in figure_formats(&common.figures, quiet) {
+            use yawdyn::figures::basins::{self as fig, BasinsFigure};
+            let (yv, vv) = (y0.values(), ydot0.values());
+            let b = BasinsFigure {
+                title: common.title.clone(),
+                y0: &yv,
+                ydot0: &vv,
+                cells: &run.cells,
+                attractors: &run.attractors,
+                rows: &run.rows,
+            };
+            fig::basins(
+                &dir.join(format!("{}.{}", fig::BASINS_FILE, f.extension())),
+                &b,
+            )?;
+        }
     }
     #[cfg(not(feature = "plot"))]
-    figure_formats(&common.figures, a.quiet);
+    figure_formats(&common.figures, quiet);
 
+    if let Some((k_of, identity)) = shard {
+        write_manifest(dir, k_of, identity, job.config, &job.text, &totals)?;
+    }
     let p = spec.model.duffing();
     let resolved = BasinsResolved {
         title: common.title.clone(),
@@ -124,7 +347,7 @@ pub fn run(a: &BasinsArgs) -> Result<(), Failure> {
         forcing: p.forcing,
         omega: basins.omega,
         method: ig.method.name(),
-        kernel: run.kernel,
+        kernel,
         steps_per_period: (ig.method == Method::Rk4).then_some(ig.steps_per_period),
         y0: [y0.bounds().0, y0.bounds().1],
         y0_points: y0.len(),
@@ -137,41 +360,18 @@ pub fn run(a: &BasinsArgs) -> Result<(), Failure> {
         match_factor: yawdyn::analysis::attractors::MATCH_FACTOR,
         lyapunov: spec.lyapunov.is_some(),
     };
-    let wall = t0.elapsed().as_secs_f64();
+    let mut producer = Producer::new("basins", job.config);
+    producer.config_hash = Some(job.text.hash());
     RunRecord {
-        producer: Producer::new("basins", &a.config),
+        producer,
         resolved,
         results: BasinsResults {
             totals: totals.clone(),
             attractors: run.rows.iter().map(AttractorRecord::of).collect(),
         },
-        config: config_text,
-        machine: Machine::here(wall, Some(run.kernel)),
+        config: job.text.clone(),
+        machine: Machine::here(wall, Some(kernel)),
     }
-    .write(&dir)?;
-    if !a.quiet {
-        let list: Vec<String> = run.rows.iter().map(|r| r.describe()).collect();
-        eprintln!(
-            "basins: {} x {} initial states at Omega = {}, {}: {} attractors ({}); {}; kernel \
-             {}; {wall:.2} s -> {}",
-            y0.len(),
-            ydot0.len(),
-            basins.omega,
-            ig.method.name(),
-            run.attractors.len(),
-            list.join("; "),
-            totals.work,
-            run.kernel,
-            dir.display()
-        );
-    }
-    if totals.diverged + totals.failed == n {
-        return Err(Failure::Run(anyhow::anyhow!(
-            "every initial state failed ({} diverged, {} failed otherwise); see {}",
-            totals.diverged,
-            totals.failed,
-            dir.join(BASINS_FILE).display()
-        )));
-    }
-    Ok(())
+    .write(dir)?;
+    Ok((run, totals))
 }

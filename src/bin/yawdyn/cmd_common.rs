@@ -7,6 +7,7 @@ use std::sync::Mutex;
 
 /// The output directory this run created, if it did (removed again on bad input, when empty).
 static CREATED: Mutex<Option<PathBuf>> = Mutex::new(None);
+use yawdyn::output::journal::Entry;
 use yawdyn::output::{self, Command, FigureFormat};
 
 /// The output directory: `--out`, else `[output] dir`, else the command's default
@@ -104,22 +105,23 @@ where
 }
 
 /// A resumable run in an output directory, the same for every command that computes an
-/// ensemble of points (`sweep`; `map` and `basins` to come): the folder's lock, the journal of
-/// finished points (continued with `--resume`, else fresh), the interrupt handler, the staging
-/// folder, and the swap of the finished set.
-pub struct Session {
+/// ensemble (`sweep`: points; `map`: cells with all their initial states; `basins`: initial
+/// states; the journal's [`Entry`]): the folder's lock, the journal of finished entries
+/// (continued with `--resume`, else fresh), the interrupt handler, the staging folder, and the
+/// swap of the finished set.
+pub struct Session<E: Entry = yawdyn::sweep::SweepPoint> {
     dir: PathBuf,
     lock: Option<output::rundir::DirLock>,
     live: std::sync::Arc<Live>,
-    /// The points an interrupted run left (when resuming).
-    pub done: Vec<yawdyn::sweep::SweepPoint>,
+    /// The entries an interrupted run left (when resuming).
+    pub done: Vec<E>,
     resume_hint: String,
 }
 
 /// What [`Session::open`] found.
-pub enum Opened {
+pub enum Opened<E: Entry = yawdyn::sweep::SweepPoint> {
     /// A run to do.
-    Run(Session),
+    Run(Session<E>),
     /// `--resume` on a folder holding the complete result of this very run: the message.
     Complete(String),
 }
@@ -130,7 +132,7 @@ struct Live {
     saved: std::sync::atomic::AtomicU64,
 }
 
-impl Session {
+impl<E: Entry> Session<E> {
     /// Takes `dir`'s lock and opens its journal for a run of `identity` over `total` points:
     /// with `resume`, the interrupted run's journal (refused, exit 2, when its identity differs);
     /// else a fresh one (an interrupted run is discarded, with a note). `resume_hint` is the
@@ -142,14 +144,14 @@ impl Session {
         resume: bool,
         quiet: bool,
         resume_hint: String,
-    ) -> Result<Opened, Failure> {
+    ) -> Result<Opened<E>, Failure> {
         use output::journal::{self, JOURNAL_FILE, Journal};
         use output::rundir;
         let lock = lock_dir(dir, quiet)?;
         let path = rundir::work_dir(dir).join(JOURNAL_FILE);
         let mut done = Vec::new();
         let journal = if resume && path.is_file() {
-            let c = journal::read(&path).map_err(|e| {
+            let c = journal::read::<E>(&path).map_err(|e| {
                 input(anyhow::anyhow!(
                     "cannot resume {}: {e}; run without --resume to start over",
                     dir.display()
@@ -173,9 +175,10 @@ impl Session {
             done = c.points;
             if !quiet {
                 eprintln!(
-                    "resuming {}: {} of {total} points are done",
+                    "resuming {}: {} of {total} {} are done",
                     dir.display(),
                     done.len(),
+                    E::UNIT,
                 );
             }
             Journal::resume(&path, c.valid_len)?
@@ -222,8 +225,9 @@ impl Session {
                     let _ = std::fs::remove_file(&lock_path);
                 }
                 eprintln!(
-                    "\ninterrupted by {sig}: {saved} of {total} points are saved in {}; \
+                    "\ninterrupted by {sig}: {saved} of {total} {} are saved in {}; \
                      continue with: {hint}",
+                    E::UNIT,
                     dir.display()
                 );
             })?;
@@ -242,8 +246,8 @@ impl Session {
         output::rundir::stage_dir(&self.dir)
     }
 
-    /// Journals a finished point (from the worker threads).
-    pub fn record(&self, p: &yawdyn::sweep::SweepPoint) {
+    /// Journals a finished entry (from the worker threads).
+    pub fn record(&self, p: &E) {
         let mut j = self.live.journal.lock().unwrap_or_else(|e| e.into_inner());
         j.append(p);
         if j.error().is_none() {
@@ -256,8 +260,9 @@ impl Session {
     /// A write error during the run: exit 1, with the path and the command that continues.
     pub fn failed(&self, e: output::OutputError) -> Failure {
         Failure::Run(anyhow::anyhow!(
-            "{e}; the points finished before it are kept in {}: free space or fix the folder, \
+            "{e}; the {} finished before it are kept in {}: free space or fix the folder, \
              then continue with: {}",
+            E::UNIT,
             output::rundir::work_dir(&self.dir).display(),
             self.resume_hint
         ))
@@ -267,7 +272,8 @@ impl Session {
     pub fn failed_run(&self, e: Failure) -> Failure {
         match e {
             Failure::Run(e) => Failure::Run(e.context(format!(
-                "the points are kept; continue with: {}",
+                "the {} are kept; continue with: {}",
+                E::UNIT,
                 self.resume_hint
             ))),
             other => other,
@@ -276,7 +282,7 @@ impl Session {
 
     /// Bad input found when the work starts (e.g. a solver option): the work area is removed,
     /// exit 2.
-    pub fn bad_input<E: Into<anyhow::Error>>(&self, e: E) -> Failure {
+    pub fn bad_input<X: Into<anyhow::Error>>(&self, e: X) -> Failure {
         let _ = output::rundir::discard_work(&self.dir);
         input(e)
     }
@@ -346,4 +352,79 @@ fn complete_result(
          version or shard) and no interrupted run; run without --resume to replace it",
         dir.display()
     )))
+}
+
+/// The grid indices a run computes: all `n`, or those of `--shard K/N` (refused, exit 2,
+/// when N is above `n`; `unit` names the grid's units).
+pub fn shard_part(
+    shard: Option<(usize, usize)>,
+    n: usize,
+    unit: &str,
+) -> Result<std::ops::Range<usize>, Failure> {
+    match shard {
+        None => Ok(0..n),
+        Some((k, of)) if of > n => Err(input(anyhow::anyhow!(
+            "--shard {k}/{of}: more shards than the grid's {n} {unit}"
+        ))),
+        Some((k, of)) => Ok(output::shard::shard_range(n, k, of)),
+    }
+}
+
+/// The command line that continues a run of `command` on `config` into `dir`.
+pub fn resume_command(
+    command: &str,
+    config: &Path,
+    dir: &Path,
+    shard: Option<(usize, usize)>,
+) -> String {
+    let mut s = String::from("yawdyn");
+    for o in crate::override_texts() {
+        s.push_str(&format!(" --set '{o}'"));
+    }
+    s.push_str(&format!(
+        " {command} {} --out {}",
+        config.display(),
+        dir.display()
+    ));
+    if let Some((k, of)) = shard {
+        s.push_str(&format!(" --shard {k}/{of}"));
+    }
+    s.push_str(" --resume");
+    s
+}
+
+/// Writes the manifest (`shard.toml`) of shard `k` of `of` over the grid indices `range` into
+/// `dir`: the run's `identity` (version, config hash, kernel, grid, mode), its config and
+/// overrides, and `totals` (the `[totals]` of its `run.toml`).
+pub fn write_manifest<T: serde::Serialize>(
+    dir: &Path,
+    (k, of): (usize, usize),
+    identity: &output::journal::Identity,
+    config: &Path,
+    text: &output::record::ConfigText,
+    totals: &T,
+) -> Result<(), Failure> {
+    use output::shard::{MANIFEST_FILE, Manifest, ShardInfo};
+    let m = Manifest {
+        shard: ShardInfo {
+            index: k,
+            count: of,
+            first: identity.range.0,
+            end: identity.range.1,
+            grid_points: identity.grid,
+            mode: identity.mode.clone(),
+            version: identity.version.clone(),
+            config_hash: identity.config_hash.clone(),
+            kernel: identity.kernel.clone(),
+            config: config.display().to_string(),
+            config_abs: std::path::absolute(config)
+                .unwrap_or_else(|_| config.to_path_buf())
+                .display()
+                .to_string(),
+            overrides: text.overrides.clone(),
+        },
+        totals: toml::Table::try_from(totals).unwrap_or_default(),
+    };
+    output::write_atomic(&dir.join(MANIFEST_FILE), m.to_toml().as_bytes())?;
+    Ok(())
 }

@@ -1,24 +1,34 @@
 //! `yawdyn map`: a two-parameter regime map (periodicity, λ1, amplitude per cell) and its
-//! `map.csv`, figures and `run.toml`.
+//! `map.csv`, figures and `run.toml`; resumable (`--resume`), shardable (`--shard K/N`, joined
+//! by `yawdyn merge`), one run per output directory at a time, as `sweep` ([`Session`]). The
+//! journal's unit is a cell with all its initial states ([`MapEntry`]).
 
-use crate::cmd_common::{figure_formats, out_dir};
-use crate::progress::progress_bar;
+use crate::cmd_common::{
+    Opened, Session, figure_formats, out_dir, resume_command, shard_part, write_manifest,
+};
+use crate::cmd_merge::Shards;
+use crate::progress::Progress;
 use crate::{Failure, input};
 use clap::Args;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 use yawdyn::analysis::attractors::StateSet;
 use yawdyn::config::map::Axis;
-use yawdyn::config::{self, Task};
+use yawdyn::config::{self, MapSpec, RunSpec, Spec, Task};
 use yawdyn::integrate::Method;
 use yawdyn::output::Command;
 use yawdyn::output::basins::ATTRACTORS_FILE;
+use yawdyn::output::journal::Identity;
 use yawdyn::output::map::{
-    AxisRecord, MapResolved, MapResults, MapTotals, MapWriter, map_attractors_csv,
+    AxisRecord, MAP_FILE, MapCell, MapEntry, MapResolved, MapResults, MapTotals, MapWriter,
+    map_attractors_csv, map_csv,
 };
 use yawdyn::output::record::{ConfigText, Machine, Producer, RunRecord};
-use yawdyn::run::map::run_map;
+use yawdyn::run::map::{map_kernel_name, run_map_cells};
 use yawdyn::sweep::ReferenceRk4;
+
+/// The journal and manifest mode of a map.
+pub const MODE: &str = "map";
 
 /// `yawdyn map`.
 #[derive(Debug, Args)]
@@ -31,6 +41,16 @@ pub struct MapArgs {
     /// No progress bar, no summary line; only errors.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Continue the interrupted run in the output directory: only its missing cells are
+    /// computed, and the files are those of an uninterrupted run. Refused when the directory's
+    /// run had another config (text, --set overrides, ship file), version or kernel.
+    #[arg(long)]
+    pub resume: bool,
+    /// Compute only the K-th of N index-contiguous parts of the cells (1 <= K <= N; cell i is
+    /// row i of map.csv): the output directory then holds that shard (shard.toml,
+    /// points.journal and its rows), joined with the others by `yawdyn merge`.
+    #[arg(long, value_name = "K/N", value_parser = yawdyn::output::shard::parse_shard)]
+    pub shard: Option<(usize, usize)>,
 }
 
 fn axis_record(a: &Axis) -> AxisRecord {
@@ -43,13 +63,13 @@ fn axis_record(a: &Axis) -> AxisRecord {
     }
 }
 
-pub fn run(a: &MapArgs) -> Result<(), Failure> {
-    // Everything that can be wrong with the input is checked before any work.
-    let loaded = crate::load_config(&a.config, config::Command::Map)?;
-    let Task::Map { run: spec, map } = &loaded.task else {
+/// Loads and checks a map config (everything that can be wrong with it is found before any
+/// work); `extra` overrides apply after the command line's (`merge` passes the shards').
+fn load(path: &Path, extra: &[config::Override]) -> Result<(Spec, Vec<String>), Failure> {
+    let loaded = crate::load_config_with(path, config::Command::Map, extra)?;
+    let Task::Map { run: spec, .. } = &loaded.task else {
         unreachable!("a config loaded for map has a map task")
     };
-    let common = &loaded.common;
     let ig = &spec.integrator;
     match ig.method {
         Method::Rk4 => {
@@ -59,13 +79,56 @@ pub fn run(a: &MapArgs) -> Result<(), Failure> {
             ig.adaptive_for_period(1.0).validate().map_err(input)?;
         }
     }
-    let ship_file = spec.model.ship().and_then(|s| s.ship_file.clone());
-    let config_text = ConfigText::new(
-        &common.source.text,
-        &crate::override_texts(),
-        ship_file.as_deref(),
-    )
-    .map_err(input)?;
+    let mut overrides = crate::override_texts();
+    overrides.extend(extra.iter().map(|o| o.text.clone()));
+    Ok((loaded, overrides))
+}
+
+/// A loaded map config and what its run records.
+struct Job<'a> {
+    config: &'a Path,
+    spec: &'a Spec,
+    run: &'a RunSpec,
+    map: &'a MapSpec,
+    text: ConfigText,
+}
+
+impl<'a> Job<'a> {
+    fn new(config: &'a Path, spec: &'a Spec, overrides: &[String]) -> Result<Self, Failure> {
+        let Task::Map { run, map } = &spec.task else {
+            unreachable!("a config loaded for map has a map task")
+        };
+        let ship_file = run.model.ship().and_then(|s| s.ship_file.clone());
+        let text = ConfigText::new(&spec.common.source.text, overrides, ship_file.as_deref())
+            .map_err(input)?;
+        Ok(Self {
+            config,
+            spec,
+            run,
+            map,
+            text,
+        })
+    }
+
+    /// The journal identity of a run over the cells `range`.
+    fn identity(&self, range: (usize, usize)) -> Identity {
+        Identity {
+            version: crate::cmd_sweep::FULL_VERSION.to_string(),
+            config_hash: self.text.hash(),
+            kernel: map_kernel_name(self.run, self.map).to_string(),
+            grid: self.map.cells(),
+            range,
+            mode: MODE.to_string(),
+        }
+    }
+}
+
+pub fn run(a: &MapArgs) -> Result<(), Failure> {
+    // Everything that can be wrong with the input is checked before any work.
+    let (spec, overrides) = load(&a.config, &[])?;
+    let job = Job::new(&a.config, &spec, &overrides)?;
+    let (map, common) = (job.map, &spec.common);
+    let range = shard_part(a.shard, map.cells(), "cells")?;
     let dir = out_dir(
         a.out.as_deref(),
         common.output_dir.as_deref(),
@@ -73,48 +136,217 @@ pub fn run(a: &MapArgs) -> Result<(), Failure> {
         &common.source.text,
         Command::Map,
     )?;
-    let writer = MapWriter::create(&dir).map_err(input)?;
-
+    let identity = job.identity((range.start, range.end));
+    let session: Session<MapEntry> = match Session::open(
+        &dir,
+        &identity,
+        range.len(),
+        a.resume,
+        a.quiet,
+        resume_command("map", &a.config, &dir, a.shard),
+    )? {
+        Opened::Run(s) => s,
+        Opened::Complete(msg) => {
+            if !a.quiet {
+                eprintln!("{msg}");
+            }
+            return Ok(());
+        }
+    };
+    let stage = session.stage();
+    let writer = MapWriter::create(&stage)?;
+    let mut have = vec![false; range.len()];
+    for e in &session.done {
+        writer.record(&e.cell);
+        have[e.index - range.start] = true;
+    }
+    let todo: Vec<usize> = range.clone().filter(|&i| !have[i - range.start]).collect();
     let k_states = map.states.len();
-    let pb = progress_bar((map.cells() * k_states) as u64, a.quiet);
+    let pb = Progress::new(
+        (range.len() * k_states) as u64,
+        ((range.len() - todo.len()) * k_states) as u64,
+        a.quiet,
+    );
     let t0 = Instant::now();
-    let run = run_map(spec, map, &|_, c| writer.record(c), &|| pb.inc(1)).map_err(input)?;
-    pb.finish_and_clear();
-    writer.finish(&run.cells)?;
+    let (new, kernel) = run_map_cells(
+        job.run,
+        map,
+        &todo,
+        &|e: &MapEntry| {
+            writer.record(&e.cell);
+            session.record(e);
+        },
+        &|| pb.inc(),
+    )
+    .map_err(|e| session.bad_input(e))?;
+    pb.finish();
+    session.finish_journal()?;
+    let kernel = if todo.is_empty() {
+        map_kernel_name(job.run, map)
+    } else {
+        kernel
+    };
+    let mut entries = session.done.clone();
+    entries.extend(new);
+    entries.sort_by_key(|e| e.index);
+    let wall = t0.elapsed().as_secs_f64();
+    let shard = a.shard.map(|s| (s, &identity));
+    let totals = write_set(
+        &stage,
+        &job,
+        &entries,
+        kernel,
+        wall,
+        a.quiet,
+        shard,
+        Some(writer),
+    )
+    .map_err(|e| session.failed_run(e))?;
+    if a.shard.is_some() {
+        session.keep_journal()?;
+    }
+    session.commit()?;
+    if !a.quiet {
+        let ig = &job.run.integrator;
+        eprintln!(
+            "map{}: {} x {} ({} x {} cells, {} initial state{} each), {}: {} periodic, {} \
+             quasi-periodic, {} chaotic, {} undecided, {} diverged, {} failed; {} multistable; \
+             {}; kernel {}; {wall:.2} s -> {}",
+            a.shard
+                .map_or_else(String::new, |(k, of)| format!(" shard {k}/{of}")),
+            map.x.parameter,
+            map.y.parameter,
+            map.x.len(),
+            map.y.len(),
+            k_states,
+            if k_states == 1 { "" } else { "s" },
+            ig.method.name(),
+            totals.periodic,
+            totals.quasi_periodic,
+            totals.chaotic,
+            totals.undecided,
+            totals.diverged,
+            totals.failed,
+            totals.multistable,
+            totals.work,
+            kernel,
+            dir.display()
+        );
+    }
+    if totals.all_failed() {
+        return Err(Failure::Run(anyhow::anyhow!(
+            "every cell of the map failed ({} diverged, {} failed otherwise); the reasons are in \
+             {}",
+            totals.diverged,
+            totals.failed,
+            dir.join(MAP_FILE).display()
+        )));
+    }
+    Ok(())
+}
+
+/// `yawdyn merge` of a map's shards.
+pub fn merge(s: &Shards<'_>) -> Result<(), Failure> {
+    let (given, abs) = s.config();
+    let (spec, overrides) = load(&abs, &s.extra)?;
+    let job = Job::new(&given, &spec, &overrides)?;
+    s.check_hash(&job.text.hash())?;
+    let mut entries: Vec<MapEntry> = s.entries(1)?;
+    entries.sort_by_key(|e| e.index);
+    let kernel = s.kernel();
+    let (dir, totals) = s.write(&spec.common.source.text, Command::Map, |stage| {
+        let wall = s.t0.elapsed().as_secs_f64();
+        write_set(
+            stage,
+            &job,
+            &entries,
+            kernel,
+            wall,
+            s.args.quiet,
+            None,
+            None,
+        )
+    })?;
+    s.summary(
+        &format!(
+            "{} cells ({} periodic, {} quasi-periodic, {} chaotic, {} undecided, {} diverged, {} \
+             failed)",
+            totals.cells,
+            totals.periodic,
+            totals.quasi_periodic,
+            totals.chaotic,
+            totals.undecided,
+            totals.diverged,
+            totals.failed
+        ),
+        &dir,
+    );
+    Ok(())
+}
+
+/// Writes the final set of a map (or a shard, with its manifest) into `dir` (the staging
+/// folder): `map.csv` (through `writer`, the rows recorded while the map ran, or formatted),
+/// `attractors.csv`, the figures (not for a shard), `run.toml`. `entries` are the cells in
+/// cell order. Returns the totals.
+#[allow(clippy::too_many_arguments)]
+fn write_set(
+    dir: &Path,
+    job: &Job<'_>,
+    entries: &[MapEntry],
+    kernel: &'static str,
+    wall: f64,
+    quiet: bool,
+    shard: Option<((usize, usize), &Identity)>,
+    writer: Option<MapWriter>,
+) -> Result<MapTotals, Failure> {
+    let (spec, map, common) = (job.run, job.map, &job.spec.common);
+    let ig = &spec.integrator;
+    let cells: Vec<MapCell> = entries.iter().map(|e| e.cell.clone()).collect();
+    let attractors: Vec<_> = entries.iter().flat_map(MapEntry::rows).collect();
+    match writer {
+        Some(w) => w.finish(&cells)?,
+        None => yawdyn::output::write_atomic(&dir.join(MAP_FILE), map_csv(&cells).as_bytes())?,
+    }
     yawdyn::output::write_atomic(
         &dir.join(ATTRACTORS_FILE),
-        map_attractors_csv(&run.attractors).as_bytes(),
+        map_attractors_csv(&attractors).as_bytes(),
     )?;
+    let k_states = map.states.len();
     let totals = MapTotals {
         initial_states: k_states,
-        ..MapTotals::of(&run.cells)
+        ..MapTotals::of(&cells)
     };
 
     #[cfg(feature = "plot")]
-    for f in figure_formats(&common.figures, a.quiet) {
-        use yawdyn::figures::map::{self as fig, MapFigure};
-        let m = MapFigure {
-            title: common.title.clone(),
-            x_label: map.x.parameter.label().into(),
-            y_label: map.y.parameter.label().into(),
-            x: &map.x.values,
-            y: &map.y.values,
-            x_log: map.x.spacing == config::map::Spacing::Log,
-            y_log: map.y.spacing == config::map::Spacing::Log,
-            p_max: map.point.period.p_max,
-            cells: &run.cells,
-        };
-        let file = |stem: &str| dir.join(format!("{stem}.{}", f.extension()));
-        fig::periodicity(&file(fig::PERIODICITY_FILE), &m)?;
-        if spec.lyapunov.is_some() {
-            fig::lambda1(&file(fig::LAMBDA1_FILE), &m)?;
+    if shard.is_none() {
+        for f in figure_formats(&common.figures, quiet) {
+            use yawdyn::figures::map::{self as fig, MapFigure};
+            let m = MapFigure {
+                title: common.title.clone(),
+                x_label: map.x.parameter.label().into(),
+                y_label: map.y.parameter.label().into(),
+                x: &map.x.values,
+                y: &map.y.values,
+                x_log: map.x.spacing == config::map::Spacing::Log,
+                y_log: map.y.spacing == config::map::Spacing::Log,
+                p_max: map.point.period.p_max,
+                cells: &cells,
+            };
+            let file = |stem: &str| dir.join(format!("{stem}.{}", f.extension()));
+            fig::periodicity(&file(fig::PERIODICITY_FILE), &m)?;
+            if spec.lyapunov.is_some() {
+                fig::lambda1(&file(fig::LAMBDA1_FILE), &m)?;
+            }
+            fig::amplitude(&file(fig::AMPLITUDE_FILE), &m)?;
+            fig::multistability(&file(fig::MULTISTABILITY_FILE), &m)?;
         }
-        fig::amplitude(&file(fig::AMPLITUDE_FILE), &m)?;
-        fig::multistability(&file(fig::MULTISTABILITY_FILE), &m)?;
     }
     #[cfg(not(feature = "plot"))]
-    figure_formats(&common.figures, a.quiet);
+    figure_formats(&common.figures, quiet);
 
+    if let Some((k_of, identity)) = shard {
+        write_manifest(dir, k_of, identity, job.config, &job.text, &totals)?;
+    }
     let p = spec.model.duffing();
     let adaptive = ig.method != Method::Rk4;
     let resolved = MapResolved {
@@ -131,7 +363,7 @@ pub fn run(a: &MapArgs) -> Result<(), Failure> {
         forcing: p.forcing,
         omega: map.omega,
         method: ig.method.name(),
-        kernel: run.kernel,
+        kernel,
         steps_per_period: (!adaptive).then_some(ig.steps_per_period),
         rtol: adaptive.then_some(ig.adaptive.rtol),
         atol: adaptive.then_some(ig.adaptive.atol),
@@ -150,49 +382,17 @@ pub fn run(a: &MapArgs) -> Result<(), Failure> {
         x: axis_record(&map.x),
         y: axis_record(&map.y),
     };
-    let wall = t0.elapsed().as_secs_f64();
+    let mut producer = Producer::new("map", job.config);
+    producer.config_hash = Some(job.text.hash());
     RunRecord {
-        producer: Producer::new("map", &a.config),
+        producer,
         resolved,
         results: MapResults {
             totals: totals.clone(),
         },
-        config: config_text,
-        machine: Machine::here(wall, Some(run.kernel)),
+        config: job.text.clone(),
+        machine: Machine::here(wall, Some(kernel)),
     }
-    .write(&dir)?;
-    if !a.quiet {
-        eprintln!(
-            "map: {} x {} ({} x {} cells, {} initial state{} each), {}: {} periodic, {} \
-             quasi-periodic, {} chaotic, {} undecided, {} diverged, {} failed; {} multistable; \
-             {}; kernel {}; {wall:.2} s -> {}",
-            map.x.parameter,
-            map.y.parameter,
-            map.x.len(),
-            map.y.len(),
-            k_states,
-            if k_states == 1 { "" } else { "s" },
-            ig.method.name(),
-            totals.periodic,
-            totals.quasi_periodic,
-            totals.chaotic,
-            totals.undecided,
-            totals.diverged,
-            totals.failed,
-            totals.multistable,
-            totals.work,
-            run.kernel,
-            dir.display()
-        );
-    }
-    if totals.all_failed() {
-        return Err(Failure::Run(anyhow::anyhow!(
-            "every cell of the map failed ({} diverged, {} failed otherwise); the reasons are in \
-             {}",
-            totals.diverged,
-            totals.failed,
-            dir.join("map.csv").display()
-        )));
-    }
-    Ok(())
+    .write(dir)?;
+    Ok(totals)
 }
