@@ -14,6 +14,7 @@ mod hbm;
 mod integrators;
 mod lyapunov;
 mod map;
+mod map_resume;
 mod poincare_distinct;
 mod reproduce;
 mod run;

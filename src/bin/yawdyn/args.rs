@@ -93,7 +93,7 @@ pub enum Command {
     /// verdict per row.
     #[command(after_help = EXIT_CODES)]
     Reproduce(crate::cmd_reproduce::ReproduceArgs),
-    /// Join the shards of a sweep (`sweep --shard K/N`) into the unsharded run's output.
+    /// Join the shards of a sweep, map or basins run (`--shard K/N`) into the unsharded run's output.
     #[command(after_help = EXIT_CODES)]
     Merge(crate::cmd_merge::MergeArgs),
     /// Print a shell completion script (bash, zsh, fish, powershell, elvish) on stdout.

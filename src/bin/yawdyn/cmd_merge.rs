@@ -76,9 +76,9 @@ pub fn run(a: &MergeArgs) -> Result<(), Failure> {
     for (k, m) in manifests.iter().enumerate() {
         let s = &m.shard;
         let differs = [
+            ("mode", &s.mode, &first.mode),
             ("version", &s.version, &first.version),
             ("config hash", &s.config_hash, &first.config_hash),
-            ("mode", &s.mode, &first.mode),
         ]
         .into_iter()
         .find(|(_, x, y)| x != y)
