@@ -258,7 +258,7 @@ impl<E: Entry> Session<E> {
     }
 
     /// A write error during the run: exit 1, with the path and the command that continues.
-    pub fn failed(&self, e: output::OutputError) -> Failure {
+    pub fn failed(&self, e: impl std::fmt::Display) -> Failure {
         Failure::Run(anyhow::anyhow!(
             "{e}; the {} finished before it are kept in {}: free space or fix the folder, \
              then continue with: {}",
@@ -292,7 +292,6 @@ impl<E: Entry> Session<E> {
     pub fn finish_journal(&self) -> Result<(), Failure> {
         let mut j = self.live.journal.lock().unwrap_or_else(|e| e.into_inner());
         if let Some(e) = j.error() {
-            let e = output::OutputError::io(j.path(), std::io::Error::other(e.to_string()));
             return Err(self.failed(e));
         }
         j.sync().map_err(|e| self.failed(e))
