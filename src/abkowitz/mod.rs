@@ -12,6 +12,8 @@
 //! - [`trials`]: turning circle and zig-zag runs and their measures from the track.
 //! - [`closed_loop`]: the ship under the PD law on the yaw rate as a system in `[u, v, r]` with
 //!   its Jacobian (the full ship's Lyapunov spectrum).
+//! - [`sea`]: the closed loop in `[u, v, r, ψ]` under an external, irregular yaw moment (a
+//!   sea's), and the map from Eq 15's forcing to the ship's moment.
 //! - [`compare`](mod@compare): the reduced yaw model (Eq 15) against the full model, same autopilot and wave.
 //!
 //! Inputs are in the prime system (lengths in L, speeds in U, time in L/U, angles in rad);
@@ -22,6 +24,7 @@ pub mod compare;
 pub mod fit;
 pub mod model;
 pub mod presets;
+pub mod sea;
 pub mod steady;
 pub mod steering;
 pub mod trials;

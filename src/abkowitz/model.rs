@@ -528,6 +528,27 @@ impl Abkowitz {
         a
     }
 
+    /// The accelerations `[u̇, v̇, ṙ]` under an external yaw moment `moment` (prime system)
+    /// instead of the plant's own wave: the forcing hook of [`super::sea::SeaLoop`]. With
+    /// `moment = self.wave().at(t)` this is [`Self::accelerations`], operation for operation.
+    #[inline(always)]
+    pub fn accelerations_with_moment(
+        &self,
+        moment: f64,
+        du: f64,
+        v: f64,
+        r: f64,
+        d: f64,
+    ) -> Vector3<f64> {
+        let mut f = self.forces(du, v, r, d);
+        f[2] += moment;
+        let mut a = self.mass_inv * f;
+        if self.surge == SurgeMode::Frozen {
+            a[0] = 0.0;
+        }
+        a
+    }
+
     /// The linear static yaw-rate gain `r/δ` of the sway-yaw equations at `u0` (Nomoto's K,
     /// Eq 27), or `None` when the linear damping matrix is singular.
     pub fn linear_gain(&self) -> Option<f64> {

@@ -374,6 +374,40 @@ pub(super) fn trial_spec(
     })
 }
 
+/// `simulate` with `equation = "abkowitz"`: the ship data must make an Abkowitz plant (the
+/// surge frozen, as in `compare`), the ship starts on a straight course at `u0` (`[initial]`,
+/// Eq 17's `y`, `y'`, does not apply), and its Lyapunov exponents are `compare`'s (`[lyapunov]
+/// enabled = true` is refused; by default they are off for this equation).
+pub(super) fn check_simulate(
+    src: &Source,
+    raw: &RawConfig,
+    run: &super::RunSpec,
+) -> Result<(), ConfigError> {
+    let Some(ship) = run.model.ship() else {
+        return Err(src.error(
+            &["simulate", "equation"],
+            "abkowitz needs a ship-derived config ([ship] with Abkowitz coefficients)",
+        ));
+    };
+    Abkowitz::new(&ship.ship, SurgeMode::Frozen)
+        .map_err(|e| src.error(&["ship"], e.to_string()))?;
+    if raw.initial.is_some() {
+        return Err(src.error(
+            &["initial"],
+            "does not apply to equation = \"abkowitz\": the ship starts on a straight course \
+             at u0 (v = r = psi = 0); remove [initial]",
+        ));
+    }
+    if raw.lyapunov.as_ref().and_then(|l| l.enabled) == Some(true) {
+        return Err(src.error(
+            &["lyapunov", "enabled"],
+            "equation = \"abkowitz\" computes no Lyapunov exponents (`yawdyn compare` gives the \
+             full ship's); set enabled = false or remove [lyapunov]",
+        ));
+    }
+    Ok(())
+}
+
 /// Validates `[compare]`; `f` is the run config's own wave amplitude (always compared).
 pub(super) fn compare_spec(
     src: &Source,

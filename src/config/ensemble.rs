@@ -210,6 +210,13 @@ pub(super) fn ensemble_spec(
              (run one member with `yawdyn simulate` for them); remove [lyapunov]",
         ));
     }
+    if spec.equation == super::raw::Equation::Abkowitz {
+        return Err(src.error(
+            &["simulate", "equation"],
+            "the members of a [monte_carlo] ensemble run eq17 or eq15; run the Abkowitz ship \
+             under one sea with `yawdyn simulate`",
+        ));
+    }
     let Some(base) = spec.sea.as_deref() else {
         return Err(src.error(
             &["wave"],

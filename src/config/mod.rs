@@ -310,8 +310,12 @@ fn validate(src: Source, command: Command, options: LoadOptions) -> Result<Spec,
             let mut run = spec::run_spec(&src, &raw)?;
             let omega = spec::require_omega(&src, &run)?;
             let record = run.time.record_periods;
-            run.lyapunov =
-                lyapunov::lyapunov_spec(&src, &raw, true, record, &["time", "record_periods"])?;
+            run.lyapunov = if run.equation == raw::Equation::Abkowitz {
+                abkowitz::check_simulate(&src, &raw, &run)?;
+                None
+            } else {
+                lyapunov::lyapunov_spec(&src, &raw, true, record, &["time", "record_periods"])?
+            };
             Task::Simulate { run, omega }
         }
         C::Sweep if raw.monte_carlo.is_some() => {

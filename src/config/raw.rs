@@ -287,13 +287,17 @@ pub enum Equation {
     /// Eq 10 (linear Nomoto model with the PD autopilot; ship-derived configs only).
     #[serde(rename = "eq10")]
     Eq10,
+    /// The Abkowitz 3-DOF ship closed by the PD autopilot on the yaw rate (prime-system time,
+    /// state `[u, v, r, ψ]`; ship-derived configs with Abkowitz coefficients only).
+    #[serde(rename = "abkowitz")]
+    Abkowitz,
 }
 
 /// `[simulate]`.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawSimulate {
-    /// "eq17" (default), "eq15" or "eq10".
+    /// "eq17" (default), "eq15", "eq10" or "abkowitz".
     #[serde(default)]
     pub equation: Equation,
 }

@@ -320,7 +320,7 @@ pub(super) fn run_spec(src: &Source, raw: &RawConfig) -> Result<RunSpec, ConfigE
         .map(|s| s.equation)
         .unwrap_or_default();
     if equation != Equation::Eq17 && model.ship().is_none() {
-        return Err(src.error(&["simulate", "equation"], "eq15 and eq10 are dimensional ship models: they need a ship-derived config ([ship]); use eq17 with [duffing]"));
+        return Err(src.error(&["simulate", "equation"], "eq15, eq10 and abkowitz are dimensional ship models: they need a ship-derived config ([ship]); use eq17 with [duffing]"));
     }
     let integrator = IntegratorSpec {
         method: ri.method,

@@ -146,12 +146,18 @@ impl SeaRun {
     /// seconds per Eq 17 time unit, zero outside the cut-off range; `None` for `regular` and
     /// where the encounter map is not monotone over the range (following seas).
     pub fn forcing_density(&self) -> Option<impl Fn(f64) -> f64 + '_> {
+        self.density_in(self.force_per_m, self.eq17_scale)
+    }
+
+    /// The target density of the forcing `k η(t)` in a model time of `t` seconds per unit
+    /// (`(k, t)` = (F/f, `eq17_scale`) for Eq 17's forcing, (1, `eq15_scale`) for Eq 15's
+    /// `f(t) = η(t)` in prime time): `k² S_e(ω/t)/t`, otherwise as [`Self::forcing_density`].
+    pub fn density_in(&self, k: f64, t: f64) -> Option<impl Fn(f64) -> f64 + '_> {
         let (spectrum, sea) = (self.spectrum?, self.sea.as_ref()?);
         let (lo, hi) = self.wave_range()?;
         let encounter = Encounter::new(self.speed_mps, sea.heading_deg).ok()?;
         let es = EncounterSpectrum::new(spectrum, encounter, hi).ok()?;
         let lo_e = encounter.omega_e(lo);
-        let (k, t) = (self.force_per_m, self.eq17_scale);
         Some(move |w: f64| {
             if w / t < lo_e {
                 0.0

@@ -4,6 +4,7 @@
 
 use super::sweep::{POINCARE_FILE, POINCARE_HEADER, poincare_row};
 use super::{OutputError, csv_bytes, num, push_num, write_atomic};
+use crate::abkowitz::sea::ShipSample;
 use crate::analysis::spectrum::Spectrum;
 use crate::integrate::Stats;
 use crate::ship::Reduced;
@@ -113,6 +114,32 @@ pub fn sea_stats_csv(stats: &[VariableStats]) -> Vec<u8> {
 /// `sea_spectrum.csv`: `omega,omega_rad_s,S_F_target,S_F,S_y,S_y_linear` (densities per unit
 /// of `omega`; the target column empty where undefined).
 pub fn sea_spectrum_csv(s: &SeaSpectra) -> Vec<u8> {
+    spectra_table(
+        s,
+        &[
+            "omega",
+            "omega_rad_s",
+            "S_F_target",
+            "S_F",
+            "S_y",
+            "S_y_linear",
+        ],
+    )
+}
+
+/// The header of the Abkowitz ship's `sea_spectrum.csv` (prime-time frequency; Eq 15's
+/// forcing `f = η` and the yaw rate r).
+pub const SHIP_SEA_SPECTRUM_HEADER: [&str; 6] = [
+    "omega",
+    "omega_rad_s",
+    "S_f_target",
+    "S_f",
+    "S_r",
+    "S_r_linear",
+];
+
+/// The rows of [`SeaSpectra`] under `header`.
+fn spectra_table(s: &SeaSpectra, header: &[&str; 6]) -> Vec<u8> {
     let at = |v: &Option<Vec<f64>>, i: usize| opt(v.as_ref().map(|v| v[i]));
     let rows = (0..s.omega.len()).map(|i| {
         vec![
@@ -124,17 +151,7 @@ pub fn sea_spectrum_csv(s: &SeaSpectra) -> Vec<u8> {
             num(s.response_linear[i]),
         ]
     });
-    csv_bytes(
-        &[
-            "omega",
-            "omega_rad_s",
-            "S_F_target",
-            "S_F",
-            "S_y",
-            "S_y_linear",
-        ],
-        rows,
-    )
+    csv_bytes(header, rows)
 }
 
 /// `poincare.csv`: `param,direction,n,t,y,ydot` with `param` = Ω, `direction` = `independent`,
@@ -218,6 +235,88 @@ pub fn write_tables(dir: &Path, t: &Tables) -> Result<(), OutputError> {
     if let Some(s) = t.sea {
         write_atomic(&dir.join("sea_stats.csv"), &sea_stats_csv(&s.stats))?;
         write_atomic(&dir.join("sea_spectrum.csv"), &sea_spectrum_csv(&s.spectra))?;
+    }
+    Ok(())
+}
+
+/// The header of the Abkowitz ship's `timeseries.csv` (`eta_m` before `wave_moment` under a
+/// sea).
+pub fn ship_timeseries_header(sea: bool) -> Vec<&'static str> {
+    let mut h = vec![
+        "t",
+        "t_s",
+        "u",
+        "v",
+        "r",
+        "psi",
+        "delta",
+        "r_deg_s",
+        "psi_deg",
+        "delta_deg",
+    ];
+    if sea {
+        h.push("eta_m");
+    }
+    h.push("wave_moment");
+    h
+}
+
+/// `timeseries.csv` of the Abkowitz ship (`equation = "abkowitz"`): prime-system `t`, `u`,
+/// `v`, `r`, `psi`, `delta`, then `t_s`, the angles in degrees and the yaw rate in deg/s, the
+/// elevation under a sea and the wave yaw moment.
+pub fn ship_timeseries_csv(
+    samples: &[ShipSample],
+    time_unit_s: f64,
+    sea: Option<&SeaResponse>,
+) -> Vec<u8> {
+    let header = ship_timeseries_header(sea.is_some());
+    let rows = samples.iter().enumerate().map(|(k, p)| {
+        let [u, v, r, psi] = p.x;
+        let mut row: Vec<String> = [
+            p.t,
+            p.t * time_unit_s,
+            u,
+            v,
+            r,
+            psi,
+            p.delta,
+            (r / time_unit_s).to_degrees(),
+            psi.to_degrees(),
+            p.delta.to_degrees(),
+        ]
+        .into_iter()
+        .map(num)
+        .collect();
+        if let Some(s) = sea {
+            row.push(num(s.eta_m[k]));
+        }
+        row.push(num(p.moment));
+        row
+    });
+    csv_bytes(&header, rows)
+}
+
+/// Writes the Abkowitz ship's tables into `dir`: `timeseries.csv`, `spectrum.csv` (of the
+/// yaw rate r, prime-time frequency), and under a sea `sea_stats.csv` and `sea_spectrum.csv`
+/// ([`SHIP_SEA_SPECTRUM_HEADER`]).
+pub fn write_ship_tables(
+    dir: &Path,
+    samples: &[ShipSample],
+    time_unit_s: f64,
+    spectrum: &Spectrum,
+    sea: Option<&SeaResponse>,
+) -> Result<(), OutputError> {
+    write_atomic(
+        &dir.join("timeseries.csv"),
+        &ship_timeseries_csv(samples, time_unit_s, sea),
+    )?;
+    write_atomic(&dir.join("spectrum.csv"), &spectrum_csv(spectrum))?;
+    if let Some(s) = sea {
+        write_atomic(&dir.join("sea_stats.csv"), &sea_stats_csv(&s.stats))?;
+        write_atomic(
+            &dir.join("sea_spectrum.csv"),
+            &spectra_table(&s.spectra, &SHIP_SEA_SPECTRUM_HEADER),
+        )?;
     }
     Ok(())
 }

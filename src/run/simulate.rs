@@ -4,6 +4,7 @@
 //! The model and method are matched once here; the integration itself is generic
 //! (`run_generic`), so the inner loop is monomorphized for each (model, method) pair.
 
+pub use crate::abkowitz::sea::ShipSample;
 use crate::analysis::spectrum::{SpectrumError, SpectrumOptions, power_spectrum_uniform};
 use crate::config::raw::Equation;
 use crate::config::{ModelSpec, RunSpec, SeaRun};
@@ -15,7 +16,7 @@ use crate::integrate::{
 use crate::lyapunov::{Exponents, Linearised, LyapunovError, Spectrum, spectrum};
 use crate::models::{Duffing, Forced, IrregularDuffing, IrregularReducedYaw, NomotoPd, ReducedYaw};
 pub use crate::waves::response::{SeaDescription, SeaResponse, SeaSpectra, VariableStats};
-use crate::waves::{StatsError, WaveError, response_stats};
+use crate::waves::{StatsError, WaveError, WaveForcing, response_stats};
 use std::f64::consts::TAU;
 
 /// What a simulation produced, in the coordinates of Eq 17 (`t` nondimensional, `y`, `y'`).
@@ -117,6 +118,16 @@ pub enum SimulateError {
     /// An equation that does not run under `[wave] spectrum` (eq10).
     #[error("{0} does not run under an irregular sea ([wave] spectrum); use eq17 or eq15")]
     NotUnderSea(&'static str),
+    /// `equation = "abkowitz"` given to [`run`], which integrates the one-degree-of-freedom
+    /// models: the ship runs through [`run_ship`].
+    #[error("the Abkowitz ship (equation = \"abkowitz\") runs through run_ship, not run")]
+    ThreeDof,
+    /// The Abkowitz plant could not be built (validation makes this unreachable from a config).
+    #[error("the Abkowitz ship: {0}")]
+    Plant(#[from] crate::abkowitz::AbkowitzError),
+    /// The Nomoto constants for the linear prediction could not be computed.
+    #[error("the Nomoto constants: {0}")]
+    Chain(#[from] crate::ship::ChainError),
 }
 
 /// How to map between Eq 17's coordinates and the integrated model's.
@@ -158,6 +169,9 @@ impl Coordinates {
 /// ([`IrregularDuffing`], [`IrregularReducedYaw`]) and `omega` only the reference frequency
 /// of the time span.
 pub fn run(spec: &RunSpec, omega: f64) -> Result<Simulation, SimulateError> {
+    if spec.equation == Equation::Abkowitz {
+        return Err(SimulateError::ThreeDof);
+    }
     if let Some(sea) = &spec.sea {
         return run_sea(spec, sea, omega);
     }
@@ -197,6 +211,7 @@ pub fn run(spec: &RunSpec, omega: f64) -> Result<Simulation, SimulateError> {
                 dispatch(spec, &m, m.forcing_period(), omega, lin)
             }
         }
+        Equation::Abkowitz => Err(SimulateError::ThreeDof),
     }
 }
 
@@ -231,6 +246,7 @@ fn run_sea(spec: &RunSpec, sea: &SeaRun, omega: f64) -> Result<Simulation, Simul
         }
         (Equation::Eq15, ModelSpec::Duffing(_)) => Err(SimulateError::NotShipDerived("eq15")),
         (Equation::Eq10, _) => Err(SimulateError::NotUnderSea("eq10")),
+        (Equation::Abkowitz, _) => Err(SimulateError::ThreeDof),
     }
 }
 
@@ -384,6 +400,7 @@ pub fn equation_name(e: Equation) -> &'static str {
         Equation::Eq17 => "eq17",
         Equation::Eq15 => "eq15",
         Equation::Eq10 => "eq10",
+        Equation::Abkowitz => "abkowitz",
     }
 }
 
@@ -461,8 +478,19 @@ pub fn sea_response(
         response_linear: linear,
         omega,
     };
+    Ok(Some(SeaResponse {
+        eta_m,
+        moment,
+        stats,
+        spectra,
+        description: describe(sea),
+    }))
+}
+
+/// The sea of a run as realised.
+fn describe(sea: &SeaRun) -> SeaDescription {
     let given = sea.sea.as_ref();
-    let description = SeaDescription {
+    SeaDescription {
         spectrum: sea.kind.name(),
         hs_m: given.map(|s| s.hs_m),
         tp_s: sea.spectrum.map(|s| s.peak_period()),
@@ -479,26 +507,25 @@ pub fn sea_response(
         force_per_m: sea.force_per_m,
         seconds_per_t: sea.seconds_per_t,
         reference_omega: sea.reference_omega,
-    };
-    Ok(Some(SeaResponse {
-        eta_m,
-        moment,
-        stats,
-        spectra,
-        description,
-    }))
+    }
 }
 
 /// Bins per block of [`SeaSpectra`]: blocks about two realisation bands wide (the bands'
 /// mean width in Eq 17 frequency, `(ω_e,max − ω_e,min) T / N`), at least one bin; one bin
 /// for `regular`.
 fn block_bins(sea: &SeaRun, d_omega: f64) -> usize {
+    block_bins_at(sea, d_omega, sea.eq17_scale)
+}
+
+/// [`block_bins`] for spectra in the model time whose frequency is `scale` times the
+/// realisation's (`eq17_scale` for Eq 17, `eq15_scale` for the prime system).
+fn block_bins_at(sea: &SeaRun, d_omega: f64, scale: f64) -> usize {
     if !sea.is_irregular() {
         return 1;
     }
     let r = &sea.realisation;
     let (lo, hi) = r.omega_range;
-    let band = (hi - lo) * sea.eq17_scale / r.len() as f64;
+    let band = (hi - lo) * scale / r.len() as f64;
     ((2.0 * band / d_omega).round() as usize).max(1)
 }
 
@@ -508,4 +535,233 @@ fn block_mean(v: &[f64], bins: usize, scale: f64) -> Vec<f64> {
     v.chunks(bins.max(1))
         .map(|c| scale * c.iter().sum::<f64>() / c.len() as f64)
         .collect()
+}
+
+/// A run of the Abkowitz ship closed by the PD autopilot (`equation = "abkowitz"`) under the
+/// regular wave or the config's sea ([`crate::abkowitz::sea`]), in prime-system units.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ShipSimulation {
+    /// The reference frequency Ω (Eq 17 units): `[forcing] omega`, or the sea's peak
+    /// encounter frequency.
+    pub omega: f64,
+    /// The same in prime time, `Ω̄ = Ω ω`.
+    pub omega_bar: f64,
+    /// The reference period `2π/Ω̄` (prime time).
+    pub period: f64,
+    /// Start of the recorded window (prime time).
+    pub t_record: f64,
+    /// Seconds per prime time unit `L/U`.
+    pub time_unit_s: f64,
+    /// Uniform samples over the recorded window.
+    pub samples: Vec<ShipSample>,
+    /// Eq 15's forcing `f(t)` (prime time) the moment was made from.
+    pub eq15_forcing: WaveForcing,
+    /// The ship's yaw moment `N_w(t)`.
+    pub moment: WaveForcing,
+    /// Work counters.
+    pub stats: Stats,
+    /// The method's name.
+    pub method: &'static str,
+}
+
+/// Runs `yawdyn simulate` with `equation = "abkowitz"`: the Abkowitz ship (surge frozen, as
+/// in `compare`) from a straight course at `u0` under the PD law on the yaw rate and the yaw
+/// moment equivalent to Eq 15's forcing ([`crate::abkowitz::sea::moment_from_eq15`]): the
+/// regular `f cos(Ω̄ t)` without `[wave] spectrum`, the sea's elevation `η(t)` with it. The
+/// time span counts periods of `2π/Ω̄` as for Eq 15.
+pub fn run_ship(spec: &RunSpec, omega: f64) -> Result<ShipSimulation, SimulateError> {
+    use crate::abkowitz::sea::{SeaLoop, moment_from_eq15};
+    use crate::abkowitz::{Abkowitz, SurgeMode};
+    let ModelSpec::Ship(s) = &spec.model else {
+        return Err(SimulateError::NotShipDerived("abkowitz"));
+    };
+    let w = s.chain.duffing.omega;
+    let omega_bar = omega * w;
+    let eq15_forcing = match &spec.sea {
+        Some(sea) => match sea.eq15_forcing() {
+            Some(f) => f?,
+            None => return Err(SimulateError::NotShipDerived("abkowitz")),
+        },
+        None => WaveForcing::new(vec![s.f], vec![omega_bar], vec![0.0])?,
+    };
+    let n = &s.chain.nomoto;
+    let moment = moment_from_eq15(&eq15_forcing, &n.M, &n.N)?;
+    let sys = SeaLoop {
+        plant: Abkowitz::new(&s.ship, SurgeMode::Frozen)?,
+        autopilot: s.autopilot,
+        moment,
+    };
+    let period = TAU / omega_bar;
+    let ig = &spec.integrator;
+    let fail = |e: IntegrationError, method: &'static str| SimulateError::Integration {
+        source: e,
+        equation: "abkowitz",
+        method,
+        omega,
+    };
+    let h = period / ig.steps_per_period as f64;
+    let tol = ig.adaptive_for_period(period);
+    let (samples, stats, method) = match ig.method {
+        Method::Rk4 => {
+            let mut st = Rk4::new(h).map_err(|e| fail(e, "rk4"))?;
+            ship_generic(spec, &sys, &mut st, period).map_err(|e| fail(e, "rk4"))?
+        }
+        Method::Dopri5 => {
+            let mut st = Dopri5::new(tol).map_err(|e| fail(e, "dopri5"))?;
+            ship_generic(spec, &sys, &mut st, period).map_err(|e| fail(e, "dopri5"))?
+        }
+        Method::Dop853 => {
+            let mut st = Dop853::new(tol).map_err(|e| fail(e, "dop853"))?;
+            ship_generic(spec, &sys, &mut st, period).map_err(|e| fail(e, "dop853"))?
+        }
+    };
+    Ok(ShipSimulation {
+        omega,
+        omega_bar,
+        period,
+        t_record: spec.time.transient_periods as f64 * period,
+        time_unit_s: s.ship.time_unit_s(),
+        samples,
+        eq15_forcing,
+        moment: sys.moment,
+        stats,
+        method,
+    })
+}
+
+/// The ship's integration: transient, then uniform samples over the recorded window with the
+/// rudder angle and the moment at each.
+fn ship_generic<St: Stepper<4>>(
+    spec: &RunSpec,
+    sys: &crate::abkowitz::sea::SeaLoop,
+    stepper: &mut St,
+    period: f64,
+) -> Result<(Vec<ShipSample>, Stats, &'static str), IntegrationError> {
+    let t = &spec.time;
+    let t_rec = t.transient_periods as f64 * period;
+    let t_end = (t.transient_periods + t.record_periods) as f64 * period;
+    let n_samples = (t.record_periods * t.samples_per_period + 1) as usize;
+    let mut obs =
+        Sampler::<4>::interpolating(t_rec, period / t.samples_per_period as f64, n_samples);
+    let x0 = State::<4>::new(sys.plant.u0(), 0.0, 0.0, 0.0);
+    let drive = spec.integrator.drive;
+    let (_, stats) = integrate(sys, stepper, 0.0, &x0, t_end, &mut obs, &drive)?;
+    let samples = obs
+        .samples
+        .iter()
+        .map(|(tt, x)| ShipSample {
+            t: *tt,
+            x: [x[0], x[1], x[2], x[3]],
+            delta: sys.rudder(*tt, x),
+            moment: sys.moment.value(*tt),
+        })
+        .collect();
+    Ok((samples, stats, stepper.name()))
+}
+
+/// `|H(ω)|²` of the Abkowitz ship's linear limit from Eq 15's forcing to the yaw rate (prime
+/// units): Nomoto's second-order model with the corrected T3 (the ship's physical zero;
+/// ERRATA 5) closed by the PD law `δ = σp kp r + σd kd ṙ`,
+/// `H = 1/(b13 − b11 ω² + i b12 ω)` with `b11 = 1 − κ σd kd T3`,
+/// `b12 = 1/T1 + 1/T2 − κ (σd kd + σp kp T3)`, `b13 = κ (1/K − σp kp)`, `κ = K/(T1 T2)`
+/// (Eq 15's a11, a12, a13 with `H(r) = r/K`).
+pub fn nomoto_gain_squared(n: &crate::ship::Nomoto, a: &crate::ship::Autopilot, w: f64) -> f64 {
+    let (sp, sd) = a.law.signs();
+    let (kp, kd) = (sp * a.kp, sd * a.kd);
+    let kappa = n.K / (n.T1 * n.T2);
+    let b11 = 1.0 - kappa * kd * n.T3;
+    let b12 = 1.0 / n.T1 + 1.0 / n.T2 - kappa * (kd + kp * n.T3);
+    let b13 = kappa * (1.0 / n.K - kp);
+    let re = b13 - b11 * w * w;
+    let im = b12 * w;
+    1.0 / (re * re + im * im)
+}
+
+/// The elevation, statistics and spectra of the ship's run `sim` under the config's sea
+/// (`None` without `[wave] spectrum`): statistics of `r_deg_s`, `psi_deg`, `delta_deg`,
+/// `eta_m` and `wave_moment`; the spectra in prime-time frequency, the forcing being Eq 15's
+/// `f(t) = η(t)` and the response the yaw rate r (rad per `L/U`), its linear prediction
+/// [`nomoto_gain_squared`] times the sampled forcing.
+pub fn ship_sea_response(
+    spec: &RunSpec,
+    sim: &ShipSimulation,
+) -> Result<Option<SeaResponse>, SimulateError> {
+    let (Some(sea), ModelSpec::Ship(s)) = (&spec.sea, &spec.model) else {
+        return Ok(None);
+    };
+    let Some(scale) = sea.eq15_scale else {
+        return Err(SimulateError::NotShipDerived("abkowitz"));
+    };
+    let unit = sim.time_unit_s;
+    let eta_m: Vec<f64> = sim
+        .samples
+        .iter()
+        .map(|p| sea.realisation.elevation(p.t * scale))
+        .collect();
+    let moment: Vec<f64> = sim.samples.iter().map(|p| p.moment).collect();
+    let n = sim.samples.len().saturating_sub(1);
+    let dt = sim.period / spec.time.samples_per_period as f64;
+    let dt_s = dt * unit;
+    let rec = &sim.samples[..n];
+    let col = |f: &dyn Fn(&ShipSample) -> f64| rec.iter().map(f).collect::<Vec<f64>>();
+    let r = col(&|p| p.x[2]);
+    let stats = vec![
+        VariableStats {
+            variable: "r_deg_s",
+            stats: response_stats(
+                &col(&|p| (p.x[2] / unit).to_degrees()),
+                dt_s,
+                sea.threshold_deg_s,
+            )?,
+        },
+        VariableStats {
+            variable: "psi_deg",
+            stats: response_stats(&col(&|p| p.x[3].to_degrees()), dt_s, None)?,
+        },
+        VariableStats {
+            variable: "delta_deg",
+            stats: response_stats(&col(&|p| p.delta.to_degrees()), dt_s, None)?,
+        },
+        VariableStats {
+            variable: "eta_m",
+            stats: response_stats(&eta_m[..n], dt_s, None)?,
+        },
+        VariableStats {
+            variable: "wave_moment",
+            stats: response_stats(&moment[..n], dt_s, None)?,
+        },
+    ];
+    let opts = SpectrumOptions::default();
+    let sr = power_spectrum_uniform(&r, dt, sim.omega_bar, &opts)?;
+    let sf = power_spectrum_uniform(&eta_m[..n], dt, sim.omega_bar, &opts)?;
+    let bins = block_bins_at(sea, sr.d_omega, scale);
+    let density = |p: &[f64]| block_mean(p, bins, 1.0 / sr.d_omega);
+    let nomoto = crate::ship::Nomoto::from_ship(&s.ship, crate::ship::T3Convention::Corrected)?;
+    let linear: Vec<f64> = sr
+        .omega
+        .iter()
+        .zip(&sf.power)
+        .map(|(&w, p)| nomoto_gain_squared(&nomoto, &s.autopilot, w) * p)
+        .collect();
+    let target = sea.density_in(1.0, scale).map(|d| {
+        let t: Vec<f64> = sr.omega.iter().map(|&w| d(w)).collect();
+        block_mean(&t, bins, 1.0)
+    });
+    let omega = block_mean(&sr.omega, bins, 1.0);
+    let spectra = SeaSpectra {
+        block_bins: bins,
+        omega_rad_s: omega.iter().map(|w| w / unit).collect(),
+        forcing_target: target,
+        forcing: density(&sf.power),
+        response: density(&sr.power),
+        response_linear: block_mean(&linear, bins, 1.0 / sr.d_omega),
+        omega,
+    };
+    Ok(Some(SeaResponse {
+        eta_m,
+        moment,
+        stats,
+        spectra,
+        description: describe(sea),
+    }))
 }

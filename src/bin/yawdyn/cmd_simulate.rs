@@ -11,7 +11,9 @@ use yawdyn::integrate::Method;
 use yawdyn::output::Command;
 use yawdyn::output::lyapunov::{LYAPUNOV_FILE, LyapunovSummary, lyapunov_csv};
 use yawdyn::output::record::{ConfigText, Machine, Producer, RunRecord};
-use yawdyn::output::simulate::{Dimensional, Resolved, Results, SeaRecord, Tables, write_tables};
+use yawdyn::output::simulate::{
+    Dimensional, Resolved, Results, SeaRecord, Tables, write_ship_tables, write_tables,
+};
 use yawdyn::run::simulate::{self, SimulateError, equation_name};
 
 pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
@@ -39,6 +41,9 @@ pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
         Command::Simulate,
     )?;
     let t0 = Instant::now();
+    if spec.equation == config::raw::Equation::Abkowitz {
+        return ship(a, &loaded, *omega, &dir, config_text, t0);
+    }
     let sim = simulate::run(spec, *omega).map_err(|e| match e {
         SimulateError::NotShipDerived(_) => input(e),
         other => Failure::Run(other.into()),
@@ -171,13 +176,93 @@ pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
     Ok(())
 }
 
+/// `equation = "abkowitz"`: the Abkowitz ship's run, its tables and `run.toml` (no Poincaré
+/// points, Lyapunov exponents or figures: stale ones of another equation are removed).
+fn ship(
+    a: &SimulateArgs,
+    loaded: &config::Spec,
+    omega: f64,
+    dir: &std::path::Path,
+    config_text: ConfigText,
+    t0: Instant,
+) -> Result<(), Failure> {
+    let Task::Simulate { run: spec, .. } = &loaded.task else {
+        unreachable!("a config loaded for simulate has a simulate task")
+    };
+    let common = &loaded.common;
+    let sim = simulate::run_ship(spec, omega).map_err(|e| Failure::Run(e.into()))?;
+    let n = sim.samples.len().saturating_sub(1);
+    let r: Vec<f64> = sim.samples[..n].iter().map(|s| s.x[2]).collect();
+    let dt = sim.period / spec.time.samples_per_period as f64;
+    let spectrum = power_spectrum_uniform(&r, dt, sim.omega_bar, &SpectrumOptions::default())
+        .context("power spectrum of the recorded window")?;
+    let sea = simulate::ship_sea_response(spec, &sim).map_err(|e| Failure::Run(e.into()))?;
+    write_ship_tables(dir, &sim.samples, sim.time_unit_s, &spectrum, sea.as_ref())?;
+    for name in [yawdyn::output::sweep::POINCARE_FILE, LYAPUNOV_FILE] {
+        let stale = dir.join(name);
+        if stale.exists() {
+            std::fs::remove_file(&stale)
+                .with_context(|| format!("removing {}", stale.display()))?;
+        }
+    }
+    figure_formats(&common.figures, a.quiet);
+    let p = spec.model.duffing();
+    let ig = &spec.integrator;
+    let adaptive = ig.method != Method::Rk4;
+    RunRecord {
+        producer: Producer::new("simulate", &a.config),
+        resolved: Resolved {
+            title: common.title.clone(),
+            equation: "abkowitz",
+            model: "ship",
+            gamma: p.gamma,
+            alpha1: p.alpha1,
+            alpha2: p.alpha2,
+            delta: p.delta,
+            forcing: p.forcing,
+            omega: sim.omega,
+            method: sim.method,
+            steps_per_period: (!adaptive).then_some(ig.steps_per_period),
+            rtol: adaptive.then_some(ig.adaptive.rtol),
+            atol: adaptive.then_some(ig.adaptive.atol),
+            initial: spec.initial,
+            transient_periods: spec.time.transient_periods,
+            record_periods: spec.time.record_periods,
+            samples_per_period: spec.time.samples_per_period,
+            poincare_points: 0,
+        },
+        results: Results {
+            stats: sim.stats,
+            lyapunov: None,
+            sea: sea.as_ref().map(SeaRecord::new),
+        },
+        config: config_text,
+        machine: Machine::here(t0.elapsed().as_secs_f64(), None),
+    }
+    .write(dir)?;
+    if !a.quiet {
+        eprintln!(
+            "simulate: abkowitz with {} at Omega = {} (Omega_bar = {} per L/U): {} -> {}",
+            sim.method,
+            sim.omega,
+            sim.omega_bar,
+            sim.stats,
+            dir.display()
+        );
+        if let Some(r) = &sea {
+            eprintln!("simulate: sea: {}", sea_summary(r));
+        }
+    }
+    Ok(())
+}
+
 /// The sea statistics of the summary: per variable the mean, RMS, significant amplitude,
 /// maximum |value|, zero-up-crossing period and the fraction above the threshold.
 fn sea_summary(r: &yawdyn::run::simulate::SeaResponse) -> String {
     let g = |x: Option<f64>| x.map_or("-".to_string(), |v| format!("{v:.4}"));
     r.stats
         .iter()
-        .filter(|v| v.variable != "wave_moment_F")
+        .filter(|v| v.variable != "wave_moment_F" && v.variable != "wave_moment")
         .map(|v| {
             let s = &v.stats;
             let mut t = format!(
