@@ -18,6 +18,7 @@ mod poincare_distinct;
 mod reproduce;
 mod run;
 mod seas;
+mod seas_abkowitz;
 mod shell;
 mod simd;
 mod sweep;

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use crate::common::repo;
 use crate::common::yawdyn;
 /// The paper's ship (Table 1 → Eq 17) with `wave` as its `[wave]` table and `rest` appended.
-fn ship_config(wave: &str, rest: &str) -> String {
+pub(crate) fn ship_config(wave: &str, rest: &str) -> String {
     let ship = repo("configs/ships/container-paper.toml");
     format!(
         "[ship]\nfile = {:?}\n[autopilot]\nkp = 1.9\nkd = 0.1986\n[maneuvering]\na = 1.6\n\
@@ -18,7 +18,7 @@ fn ship_config(wave: &str, rest: &str) -> String {
 }
 
 /// Runs `simulate` on `text` (written to a temporary file) with `args`; the output folder.
-fn simulate(tmp: &Path, name: &str, text: &str, args: &[&str]) -> PathBuf {
+pub(crate) fn simulate(tmp: &Path, name: &str, text: &str, args: &[&str]) -> PathBuf {
     let p = tmp.join(format!("{name}.toml"));
     std::fs::write(&p, text).unwrap();
     let out = tmp.join(name);
@@ -40,7 +40,7 @@ fn simulate(tmp: &Path, name: &str, text: &str, args: &[&str]) -> PathBuf {
 }
 
 /// A CSV as its header and its numeric columns by name (empty cells as NaN).
-fn columns(path: &Path) -> BTreeMap<String, Vec<f64>> {
+pub(crate) fn columns(path: &Path) -> BTreeMap<String, Vec<f64>> {
     let text = std::fs::read_to_string(path).unwrap();
     let mut lines = text.lines();
     let header: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
@@ -56,7 +56,7 @@ fn columns(path: &Path) -> BTreeMap<String, Vec<f64>> {
     cols
 }
 
-fn stats_row(dir: &Path, variable: &str) -> BTreeMap<String, f64> {
+pub(crate) fn stats_row(dir: &Path, variable: &str) -> BTreeMap<String, f64> {
     let text = std::fs::read_to_string(dir.join("sea_stats.csv")).unwrap();
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
@@ -71,7 +71,7 @@ fn stats_row(dir: &Path, variable: &str) -> BTreeMap<String, f64> {
         .collect()
 }
 
-fn assert_close(a: &[f64], b: &[f64], rel: f64, what: &str) {
+pub(crate) fn assert_close(a: &[f64], b: &[f64], rel: f64, what: &str) {
     assert_eq!(a.len(), b.len(), "{what}: lengths");
     let scale = b.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
     for (k, (x, y)) in a.iter().zip(b).enumerate() {
