@@ -133,8 +133,9 @@ fn the_seed_fixes_the_abkowitz_run() {
 /// `params`' K, T1, T2 and the corrected T3 closed by the PD law (`δ = −kp r + kd ṙ`),
 /// integrated here by RK4 on the recorded `eta_m` (cubic interpolation between samples).
 ///
-/// Tolerance, 2 % of the yaw rate's standard deviation for the RMS difference of the two
-/// histories (and 1 % for the two standard deviations): the ship's moment is the one that
+/// Tolerance, 5·10⁻⁴ of the yaw rate's standard deviation for the RMS difference of the two
+/// histories and for the difference of the standard deviations (found 2.2·10⁻⁵): the ship's
+/// moment is the one that
 /// gives Eq 15's forcing exactly in the linear limit (a unit test of the map), so what is
 /// left is (i) the nonlinear terms, of relative size (r/r_c)² with r about 3·10⁻³ in prime
 /// units and the cubic terms' scale r_c of order 1 (below 10⁻⁴), and the steady offset of
@@ -143,8 +144,8 @@ fn the_seed_fixes_the_abkowitz_run() {
 /// the components at 5 ωp, which hold under 1 % of the yaw rate's variance (|H|² falls as
 /// ω⁻⁴); (iii) the start of the linear model from the ship's state, whose error decays with
 /// the slow closed-loop pole (about −1.5 per L/U, e⁻³⁰ over the 20 % of the record left out).
-/// A wrong moment (amplitude or phase of a component), T3's paper sign or a wrong gain moves
-/// the difference to tens of per cent.
+/// A wrong moment (amplitude or phase of a component) or a wrong gain moves the difference to
+/// tens of per cent; T3's paper sign (Table 2 as printed) to 88 %.
 #[test]
 fn a_small_sea_gives_the_linear_nomoto_response() {
     let tmp = tempfile::tempdir().unwrap();
@@ -205,8 +206,8 @@ fn a_small_sea_gives_the_linear_nomoto_response() {
         sd / sa
     );
     assert!(sa > 1e-4, "no response: {sa}");
-    assert!(sd <= 0.02 * sa, "difference {sd} vs {sa}");
-    assert!((sa - sb).abs() <= 0.01 * sa, "{sa} vs {sb}");
+    assert!(sd <= 5e-4 * sa, "difference {sd} vs {sa}");
+    assert!((sa - sb).abs() <= 5e-4 * sa, "{sa} vs {sb}");
     // The statistics in sea_stats.csv are those of this column (deg/s).
     let s = stats_row(&dir, "r_deg_s");
     let unit = ts["t_s"][1] / ts["t"][1];
@@ -218,12 +219,13 @@ fn a_small_sea_gives_the_linear_nomoto_response() {
         s["std_dev"]
     );
     assert!(s["fraction_abs_above"] > 0.0 && s["fraction_abs_above"] < 1.0);
-    // The program's own prediction (sea_spectrum.csv, S_r_linear) carries the same variance.
+    // The program's own prediction (sea_spectrum.csv, S_r_linear) carries the same variance
+    // (found 1.4e-4 apart: the Hann window's leakage differs between the two products).
     let sp = columns(&dir.join("sea_spectrum.csv"));
     let dw = sp["omega"][1] - sp["omega"][0];
     let var = |c: &str| sp[c].iter().sum::<f64>() * dw;
     let (vr, vl) = (var("S_r"), var("S_r_linear"));
-    assert!((vr - vl).abs() <= 0.02 * vr, "S_r {vr} vs S_r_linear {vl}");
+    assert!((vr - vl).abs() <= 2e-3 * vr, "S_r {vr} vs S_r_linear {vl}");
 }
 
 /// Bad input: exit 2 naming the key, nothing written.
