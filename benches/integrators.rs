@@ -10,11 +10,11 @@
 use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use std::time::Duration;
-use yawdyn::integrate::reference::duffing_eq17;
 use yawdyn::integrate::{
     AdaptiveOptions, Dop853, Dopri5, DriveOptions, NoObserver, Rk4, Sampler, State, Stepper,
     integrate,
 };
+use yawdyn::models::reference::duffing_eq17;
 use yawdyn::models::{Duffing, Forced};
 
 fn tol(t: f64) -> AdaptiveOptions {

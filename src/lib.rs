@@ -12,7 +12,8 @@
 //!    stroboscopic (Poincaré) points and samples.
 //! 4. [`analysis`]: Poincaré sections, power spectra.
 //! 5. [`sweep`]: the ensemble driver (grids of parameter points and initial states, batch
-//!    solvers, observers); [`hbm`], [`continuation`]: frequency-response branches.
+//!    solvers, observers), with its lane-batched SIMD kernels in [`sweep::simd`] (also reachable
+//!    as [`simd`]); [`hbm`], [`continuation`]: frequency-response branches.
 //! 6. [`config`]: TOML run configs, validated once into a [`config::Spec`] per command;
 //!    [`run`]: the thin layer that turns a spec into library calls (the only library module
 //!    that reads `config`); [`output`]: the CSV tables and `run.toml` of every command;
@@ -29,6 +30,7 @@ pub mod config;
 pub mod continuation;
 #[cfg(feature = "plot")]
 pub mod figures;
+pub mod grid;
 pub mod hbm;
 pub mod integrate;
 pub mod lyapunov;
@@ -37,6 +39,6 @@ pub mod output;
 pub mod reproduce;
 pub mod run;
 pub mod ship;
-pub mod simd;
 pub mod sweep;
+pub use sweep::simd;
 pub mod waves;

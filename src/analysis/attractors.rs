@@ -283,9 +283,9 @@ pub enum StateSet {
     /// row, the first state at both lower ends).
     Grid {
         /// The `y` values.
-        y: crate::sweep::Grid,
+        y: crate::grid::Grid,
         /// The `ẏ` values.
-        ydot: crate::sweep::Grid,
+        ydot: crate::grid::Grid,
     },
     /// `count` states uniform in the box `[y0, y1) × [ẏ0, ẏ1)`: state `i`'s coordinates are
     /// `y0 + (y1 − y0) u_{2i}`, `ẏ0 + (ẏ1 − ẏ0) u_{2i+1}`, where `u_n` is the `n`-th output
@@ -521,8 +521,8 @@ mod tests {
         let l = StateSet::List(vec![[0.0, 0.0], [1.0, -1.0]]);
         assert_eq!((l.len(), l.state(1), l.kind()), (2, [1.0, -1.0], "list"));
         let g = StateSet::Grid {
-            y: crate::sweep::Grid::range(-1.0, 1.0, 3).unwrap(),
-            ydot: crate::sweep::Grid::range(0.0, 2.0, 2).unwrap(),
+            y: crate::grid::Grid::range(-1.0, 1.0, 3).unwrap(),
+            ydot: crate::grid::Grid::range(0.0, 2.0, 2).unwrap(),
         };
         assert_eq!(g.len(), 6);
         assert_eq!(g.state(0), [-1.0, 0.0]);

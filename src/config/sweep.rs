@@ -16,7 +16,7 @@
 //! ```
 //!
 //! `kernel` picks how independent sweeps with rk4 or dopri5 are integrated: `auto` uses the
-//! lane-batched SIMD kernels of [`crate::simd`] (the widest this CPU has) and the reference path
+//! lane-batched SIMD kernels of [`crate::sweep::simd`] (the widest this CPU has) and the reference path
 //! for everything else (forward/backward/both, dop853); `reference` always takes the reference path
 //! (for checking); `avx512`, `avx2`, `sse2`, `portable` force one SIMD kernel, and the config is
 //! rejected if this CPU lacks it or the sweep cannot use a kernel. `run.toml` names the kernel

@@ -18,7 +18,6 @@ mod dop853;
 mod dopri5;
 mod method;
 mod observers;
-pub mod reference;
 mod rk4;
 
 pub use dop853::Dop853;

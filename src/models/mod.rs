@@ -14,11 +14,12 @@ mod duffing;
 mod irregular;
 mod nomoto_pd;
 mod reduced;
+pub mod reference;
 
 pub use duffing::{Duffing, DuffingParams};
 pub use irregular::{IrregularDuffing, IrregularReducedYaw};
 pub use nomoto_pd::NomotoPd;
-pub use reduced::ReducedYaw;
+pub use reduced::{Reduced, ReducedYaw};
 
 /// A model forced by `amplitude · cos(omega · t)`; exposes what a sweep or a stroboscope needs.
 pub trait Forced {

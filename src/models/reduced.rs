@@ -3,7 +3,32 @@
 
 use super::Forced;
 use crate::integrate::{OdeSystem, State};
-use crate::ship::Reduced;
+use serde::Serialize;
+
+/// Coefficients of the reduced model (Eq 15, Eq 34) and of the rescaled Eq 16: plain data,
+/// computed by the ship's parameter chain ([`crate::ship::Chain`], which also has the methods
+/// that go with them).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Reduced {
+    /// a11 = 1 − (K/(T1 T2)) σd kd T3.
+    pub a11: f64,
+    /// a12 = (1/T1 + 1/T2) − (K/(T1 T2)) (σd kd + σp kp T3).
+    pub a12: f64,
+    /// a13 = (K/(T1 T2)) (a − σp kp).
+    pub a13: f64,
+    /// a14 = b K/(T1 T2).
+    pub a14: f64,
+    /// a15 = c K/(T1 T2).
+    pub a15: f64,
+    /// a16 = d K/(T1 T2).
+    pub a16: f64,
+    /// b11 = a13 − a14²/(3 a15) (Eq 16).
+    pub b11: f64,
+    /// b12 = (a16 − a13 a14/(3 a15) + 2 a14³/(27 a15²)) a15^(1/3) (Eq 16).
+    pub b12: f64,
+    /// b13 / f = a15^(1/3) (Eq 16: b13 = f a15^(1/3)).
+    pub b13_per_f: f64,
+}
 
 /// Eq 15 with state `x = [r, r']` (prime system), forced by `f cos(Ω̄ t̄)`.
 #[derive(Debug, Clone, Copy, PartialEq)]

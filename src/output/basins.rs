@@ -299,12 +299,14 @@ pub struct BasinsResults {
 mod tests {
     use super::*;
     use crate::analysis::attractors::cluster;
-    use crate::sweep::PointError;
+    use crate::sweep::ModelError;
 
     #[test]
     fn rows_of_a_periodic_and_a_failed_state() {
         let p = Outcome::of_response(Regime::Periodic, Some(1), &[[0.5, -0.25]; 4], -0.1, 0.5);
-        let f = outcome_of(&PointResult::failed(PointError::Model("no".into())));
+        let f = outcome_of(&PointResult::failed(
+            ModelError::Message("no".into()).into(),
+        ));
         assert_eq!(f.regime, Regime::Failed);
         let (att, labels) = cluster(&[p.clone(), f, p], 1e-6);
         assert_eq!(labels, vec![0, 1, 0]);

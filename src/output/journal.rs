@@ -23,6 +23,7 @@ use super::OutputError;
 use crate::analysis::period::Periodicity;
 use crate::integrate::{IntegrationError, State, Stats};
 use crate::lyapunov::{Exponents, LyapunovError};
+use crate::sweep::ModelError;
 use crate::sweep::point::{PointError, PointResult, Response};
 use crate::sweep::{Direction, SweepPoint};
 use std::fs::{File, OpenOptions};
@@ -241,7 +242,7 @@ pub fn encode(p: &SweepPoint) -> String {
             }
         }
         Err(e) => match e {
-            PointError::Model(m) => s.push_str(&format!(" model {}", hex_str(m))),
+            PointError::Model(m) => s.push_str(&format!(" model {}", hex_str(&m.to_string()))),
             PointError::NotRun => s.push_str(" notrun"),
             PointError::Integration(ie) => encode_integration(&mut s, ie),
             PointError::Lyapunov(le) => match le {
@@ -382,7 +383,7 @@ pub fn decode(line: &str) -> Option<SweepPoint> {
                 lyapunov,
             })
         }
-        "model" => Err(PointError::Model(unhex_str(next()?)?)),
+        "model" => Err(ModelError::Message(unhex_str(next()?)?).into()),
         "notrun" => Err(PointError::NotRun),
         "lyapunov-invalid" => Err(PointError::Lyapunov(LyapunovError::InvalidOption(
             unhex_str(next()?)?,
@@ -642,7 +643,7 @@ mod tests {
         });
         let mut v = vec![ok.clone(), with_exponents];
         let errs = [
-            PointError::Model("kp = -1, must be > 0, \"quoted\"".into()),
+            ModelError::Message("kp = -1, must be > 0, \"quoted\"".into()).into(),
             PointError::NotRun,
             PointError::Integration(IntegrationError::StepSizeUnderflow { t: 2.0, h: 1e-20 }),
             PointError::Integration(IntegrationError::MaxStepsExceeded {

@@ -359,11 +359,11 @@ pub struct MapResults {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sweep::PointError;
+    use crate::sweep::ModelError;
 
     #[test]
     fn failed_cells_are_rows_with_their_reason() {
-        let r = PointResult::failed(PointError::Model("chain, fails".into()));
+        let r = PointResult::failed(ModelError::Message("chain, fails".into()).into());
         let c = MapCell::of(0.5, 1.0, &r);
         assert_eq!(
             (c.regime, c.period, c.status),

@@ -20,6 +20,7 @@ use crate::config::ensemble::Variable;
 use crate::config::{EnsembleSpec, RunSpec, SeaRun};
 use crate::integrate::State;
 use crate::output::ensemble::{MemberRow, MemberStats, ValueRow};
+use crate::sweep::ModelError;
 use crate::sweep::{
     BatchSolver, Grid, Mode, PointError, PointOptions, PointResult, Response, SweepOptions,
     SweepPoint,
@@ -59,7 +60,7 @@ impl BatchSolver<Member> for MemberSolver<'_> {
 impl MemberSolver<'_> {
     fn member(&self, m: &Member) -> PointResult {
         let Some(sea) = m.spec.sea.as_deref() else {
-            return PointResult::failed(PointError::Model("the member has no sea".into()));
+            return PointResult::failed(ModelError::Message("the member has no sea".into()).into());
         };
         let omega = sea.reference_omega;
         let sim = match simulate::run(&m.spec, omega) {
@@ -67,14 +68,14 @@ impl MemberSolver<'_> {
             Err(SimulateError::Integration { source, .. }) => {
                 return PointResult::failed(PointError::Integration(source));
             }
-            Err(e) => return PointResult::failed(PointError::Model(e.to_string())),
+            Err(e) => return PointResult::failed(ModelError::Message(e.to_string()).into()),
         };
         let stats = match member_stats(&m.spec, sea, &sim, self.ensemble) {
             Ok(s) => s,
             Err(e) => {
                 return PointResult {
                     stats: sim.stats,
-                    outcome: Err(PointError::Model(format!("response statistics: {e}"))),
+                    outcome: Err(ModelError::Message(format!("response statistics: {e}")).into()),
                 };
             }
         };
@@ -183,10 +184,12 @@ where
         unreachable!("member indices are finite and increasing, and there is at least one")
     };
     let slots: Vec<OnceLock<MemberStats>> = (0..n).map(|_| OnceLock::new()).collect();
-    let make = |x: f64| -> Result<Member, String> {
+    let make = |x: f64| -> Result<Member, ModelError> {
         let index = x as usize;
         let (v, k) = e.member(index);
-        let sea = e.member_sea(base, v, k).map_err(|err| err.to_string())?;
+        let sea = e
+            .member_sea(base, v, k)
+            .map_err(|err| ModelError::Message(err.to_string()))?;
         let mut s = spec.clone();
         if sea.is_irregular() {
             s.omega = Some(sea.reference_omega);

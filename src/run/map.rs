@@ -19,6 +19,7 @@ use crate::models::{Duffing, DuffingParams};
 use crate::output::basins::{AttractorRow, outcome_of};
 use crate::output::map::{CellAttractor, MapCell};
 use crate::ship::{Autopilot, Chain};
+use crate::sweep::ModelError;
 use crate::sweep::{FamilyError, Grid, Mode, Part, ShipBase, SweepParameter, SweepPoint};
 use std::sync::Mutex;
 
@@ -57,7 +58,7 @@ impl CellModels {
     }
 
     /// Eq 17 at `x`, `y` (see the module docs for the order).
-    pub fn model(&self, x: f64, y: f64) -> Result<Duffing, String> {
+    pub fn model(&self, x: f64, y: f64) -> Result<Duffing, ModelError> {
         use SweepParameter as P;
         let axes = [(self.x, x), (self.y, y)];
         let mut p = self.base;
@@ -66,7 +67,7 @@ impl CellModels {
             let s = self
                 .ship
                 .as_ref()
-                .ok_or_else(|| FamilyError::NotShipDerived(first.unwrap_or(P::Kp)).to_string())?;
+                .ok_or(FamilyError::NotShipDerived(first.unwrap_or(P::Kp)))?;
             let (mut autopilot, mut f, mut rebuild) = (s.autopilot, s.f, None);
             for &(q, v) in &axes {
                 match q {
@@ -86,13 +87,10 @@ impl CellModels {
             let chain = match rebuild {
                 None => s.chain,
                 Some((parameter, value)) => Chain::new(&s.ship, &autopilot, &s.curve, &s.options)
-                    .map_err(|source| {
-                    FamilyError::Chain {
-                        parameter,
-                        value,
-                        source,
-                    }
-                    .to_string()
+                    .map_err(|source| FamilyError::Chain {
+                    parameter,
+                    value,
+                    source,
                 })?,
             };
             p = chain.duffing_params(f);
@@ -101,12 +99,12 @@ impl CellModels {
         let mut omega = self.omega.unwrap_or(f64::NAN);
         for &(q, v) in &axes {
             if q.is_eq17() {
-                let m = q.apply(p, omega, v).map_err(|e| e.to_string())?;
+                let m = q.apply(p, omega, v)?;
                 (p, omega) = (m.p, m.omega);
             }
         }
         if !(omega.is_finite() && omega > 0.0) {
-            return Err(FamilyError::NoOmega.to_string());
+            return Err(FamilyError::NoOmega.into());
         }
         Ok(Duffing::new(p, omega))
     }
@@ -296,6 +294,11 @@ mod tests {
         // Without a ship, a chain input is a model error of the cell, not a panic.
         let (mut m, _) = ship_models(P::Omega, P::Kp);
         m.ship = None;
-        assert!(m.model(1.0, 2.0).unwrap_err().contains("ship-derived"));
+        assert!(
+            m.model(1.0, 2.0)
+                .unwrap_err()
+                .to_string()
+                .contains("ship-derived")
+        );
     }
 }

@@ -5,6 +5,7 @@ use crate::config::{IntegratorSpec, RunSpec, SweepSpec};
 use crate::integrate::{Dop853, Dopri5, IntegrationError, Method, Rk4};
 use crate::lyapunov::LyapunovOptions;
 use crate::models::{Duffing, Forced};
+use crate::sweep::ModelError;
 use crate::sweep::{
     BatchSolver, Dp5Kernel, Grid, Part, ReferenceRk4, Rk4Kernel, StepperSolver, SweepOptions,
     SweepPoint, SweepResult, WithLyapunov, run_part,
@@ -15,7 +16,7 @@ use crate::sweep::{
 pub struct ConfigRun {
     /// The points.
     pub result: SweepResult,
-    /// The kernel that ran: a [`crate::simd::Kernel::name`] (`"avx512x8"`, ...) or
+    /// The kernel that ran: a [`crate::sweep::simd::Kernel::name`] (`"avx512x8"`, ...) or
     /// `"reference"`.
     pub kernel: &'static str,
 }
@@ -54,9 +55,9 @@ where
 /// Which batch solver a sweep runs on.
 #[derive(Debug, Clone, Copy)]
 enum Choice {
-    Rk4Simd(crate::simd::Kernel),
+    Rk4Simd(crate::sweep::simd::Kernel),
     Rk4Reference,
-    Dp5Simd(crate::simd::Kernel),
+    Dp5Simd(crate::sweep::simd::Kernel),
     Dp5Reference,
     Dop853,
 }
@@ -99,7 +100,7 @@ where
     CB: Fn(&SweepPoint) + Sync,
 {
     let family = sweep.family(spec);
-    let make = |v: f64| family.model(v).map_err(|e| e.to_string());
+    let make = |v: f64| family.model(v).map_err(ModelError::from);
     run_made(spec, sweep, part, &make, on_point)
 }
 
@@ -114,7 +115,7 @@ pub(crate) fn run_made<MK, CB>(
     on_point: &CB,
 ) -> Result<ConfigRun, IntegrationError>
 where
-    MK: Fn(f64) -> Result<Duffing, String> + Sync,
+    MK: Fn(f64) -> Result<Duffing, ModelError> + Sync,
     CB: Fn(&SweepPoint) + Sync,
 {
     let mut opts = SweepOptions {
@@ -173,7 +174,7 @@ struct Go<'a, MK, CB> {
 
 impl<MK, CB> Go<'_, MK, CB>
 where
-    MK: Fn(f64) -> Result<Duffing, String> + Sync,
+    MK: Fn(f64) -> Result<Duffing, ModelError> + Sync,
     CB: Fn(&SweepPoint) + Sync,
 {
     /// Runs the sweep on `solver`, with the Lyapunov observer ([`WithLyapunov`], the

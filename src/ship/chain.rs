@@ -1,6 +1,7 @@
 //! Table 1 → Table 2 → Eq 17: the parameter chain, every step citing its equation.
 
 use super::Ship;
+pub use crate::models::Reduced;
 use nalgebra::{Matrix2, Vector2};
 use serde::{Deserialize, Serialize};
 
@@ -119,29 +120,6 @@ pub struct Nomoto {
     pub T3: f64,
     /// Rudder gain K (Eq 27).
     pub K: f64,
-}
-
-/// Coefficients of the reduced model (Eq 15, Eq 34) and of the rescaled Eq 16.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Reduced {
-    /// a11 = 1 − (K/(T1 T2)) σd kd T3.
-    pub a11: f64,
-    /// a12 = (1/T1 + 1/T2) − (K/(T1 T2)) (σd kd + σp kp T3).
-    pub a12: f64,
-    /// a13 = (K/(T1 T2)) (a − σp kp).
-    pub a13: f64,
-    /// a14 = b K/(T1 T2).
-    pub a14: f64,
-    /// a15 = c K/(T1 T2).
-    pub a15: f64,
-    /// a16 = d K/(T1 T2).
-    pub a16: f64,
-    /// b11 = a13 − a14²/(3 a15) (Eq 16).
-    pub b11: f64,
-    /// b12 = (a16 − a13 a14/(3 a15) + 2 a14³/(27 a15²)) a15^(1/3) (Eq 16).
-    pub b12: f64,
-    /// b13 / f = a15^(1/3) (Eq 16: b13 = f a15^(1/3)).
-    pub b13_per_f: f64,
 }
 
 impl Reduced {

@@ -1,4 +1,4 @@
-//! The SIMD kernels of [`crate::simd`] as batch solvers of the one driver ([`super::run()`]),
+//! The SIMD kernels of [`crate::sweep::simd`] as batch solvers of the one driver ([`super::run()`]),
 //! and the `[sweep] kernel` choice.
 //!
 //! [`Rk4Kernel`] and [`Dp5Kernel`] compute, chunk by chunk, what the reference batch solvers
@@ -23,7 +23,7 @@ use super::run::{BatchSolver, Mode};
 use crate::integrate::{AdaptiveOptions, IntegrationError, Method, State};
 use crate::lyapunov::LyapunovOptions;
 use crate::models::Duffing;
-use crate::simd::{self, Dp5Options, Kernel, Rk4Options};
+use crate::sweep::simd::{self, Dp5Options, Kernel, Rk4Options};
 use std::str::FromStr;
 
 /// How `yawdyn sweep` integrates its points (`[sweep] kernel`).

@@ -10,7 +10,10 @@
 //!   reference batch solvers: [`ReferenceRk4`] (RK4 aligned to the forcing period with the
 //!   forcing tabulated) and [`StepperSolver`] (any [`crate::integrate::Stepper`], e.g.
 //!   Dormand–Prince, DOP853).
-//! - [`kernel`]: the lane-batched SIMD kernels of [`crate::simd`] as batch solvers
+//! - [`simd`]: the lane-batched SIMD kernels (RK4 and Dormand–Prince on every ISA), which fill
+//!   the observers of [`observe`] lane by lane; they sit below the driver and import only
+//!   [`point`] and [`observe`] of this module.
+//! - [`kernel`]: the SIMD kernels as batch solvers
 //!   ([`Rk4Kernel`], [`Dp5Kernel`]; what `yawdyn sweep` uses by default for rk4 and dopri5) and
 //!   the `[sweep] kernel` choice.
 //! - [`observe`]: the per-point observers (Poincaré samples, extrema and mean of `y`, peak of
@@ -37,23 +40,23 @@
 //! ```
 
 mod family;
-mod grid;
 pub mod kernel;
 mod lyapunov;
 pub mod observe;
 mod param;
 pub mod point;
 mod run;
+pub mod simd;
 
+pub use crate::grid::{Grid, GridError};
 pub use family::{Family, FamilyError, ShipBase};
-pub use grid::{Grid, GridError};
 pub use kernel::{Dp5Kernel, KernelChoice, Rk4Kernel};
 pub use lyapunov::WithLyapunov;
 pub use observe::{WindowSummary, locate_ydot_extremum};
 pub use observe::{hermite5, hermite5_integral, locate_extremum};
 pub use param::{NotAnEq17Parameter, SweepParameter, UnknownParameter};
 pub use point::{
-    PointError, PointOptions, PointOptionsError, PointResult, ReferenceRk4, Response,
+    ModelError, PointError, PointOptions, PointOptionsError, PointResult, ReferenceRk4, Response,
     StepperSolver, rk4_aligned,
 };
 pub use run::{

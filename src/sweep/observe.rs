@@ -1,7 +1,7 @@
 //! The per-point observers of a sweep: what is kept of a trajectory over the recorded window.
 //!
 //! Every batch solver (the reference path through [`crate::integrate`], the reference RK4 of
-//! [`super::ReferenceRk4`], and the SIMD kernels of [`crate::simd`], lane by lane) runs the same
+//! [`super::ReferenceRk4`], and the SIMD kernels of [`crate::sweep::simd`], lane by lane) runs the same
 //! observers, each with the same shape: a per-lane accumulator that is **started** at the
 //! window's start `t = N_tr T` from the state there, **stepped** with the end data
 //! `(y, y', y'')` of every step inside the window (no step straddles the window's ends), and

@@ -1,5 +1,6 @@
 //! Which parameter a sweep varies.
 
+use super::ModelError;
 use crate::models::{Duffing, DuffingParams};
 use std::fmt;
 use std::str::FromStr;
@@ -149,16 +150,14 @@ impl SweepParameter {
         self,
         p: DuffingParams,
         omega: f64,
-    ) -> Result<impl Fn(f64) -> Result<Duffing, String> + Sync + Clone, NotAnEq17Parameter> {
+    ) -> Result<impl Fn(f64) -> Result<Duffing, ModelError> + Sync + Clone, NotAnEq17Parameter>
+    {
         // Check once, so that each point only fails for its own value.
         self.apply(p, omega, 0.0)?;
         Ok(move |v: f64| {
-            let m = self.apply(p, omega, v).map_err(|e| e.to_string())?;
+            let m = self.apply(p, omega, v)?;
             if !(m.omega > 0.0 && m.omega.is_finite()) {
-                return Err(format!(
-                    "forcing frequency Omega = {} must be finite and > 0",
-                    m.omega
-                ));
+                return Err(ModelError::Omega(m.omega));
             }
             Ok(m)
         })

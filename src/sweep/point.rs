@@ -150,12 +150,37 @@ impl Response {
     }
 }
 
+/// Why a point has no model (a [`PointError::Model`]): what a model factory of
+/// [`super::run()`] or a batch solver reports for one grid value.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ModelError {
+    /// The family has no model at this value (the ship's chain fails, no ship, no Ω).
+    #[error(transparent)]
+    Family(#[from] super::FamilyError),
+    /// The swept parameter is not a coefficient of Eq 17.
+    #[error(transparent)]
+    NotEq17(#[from] super::NotAnEq17Parameter),
+    /// The forcing frequency Ω of the model is not finite and positive.
+    #[error("forcing frequency Omega = {0} must be finite and > 0")]
+    Omega(f64),
+    /// The forcing period of the model is not finite and positive.
+    #[error("forcing period {0} must be finite and > 0")]
+    ForcingPeriod(f64),
+    /// The integrator could not be built for the model (e.g. its options).
+    #[error(transparent)]
+    Stepper(IntegrationError),
+    /// A reason given as text: by a layer above the sweep (an ensemble member's simulation), or
+    /// read back from the journal of an earlier run, which keeps a failure's message only.
+    #[error("{0}")]
+    Message(String),
+}
+
 /// Why a point has no response.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum PointError {
     /// The model (or the stepper) could not be built for this parameter value.
     #[error("invalid model at this point: {0}")]
-    Model(String),
+    Model(#[from] ModelError),
     /// The integration failed or diverged.
     #[error(transparent)]
     Integration(#[from] IntegrationError),
@@ -313,7 +338,7 @@ impl<F, St> StepperSolver<F, St> {
     {
         let mut st = match (self.make)(model) {
             Ok(s) => s,
-            Err(e) => return PointResult::failed(PointError::Model(e.to_string())),
+            Err(e) => return PointResult::failed(ModelError::Stepper(e).into()),
         };
         let period = model.forcing_period();
         let (n_tr, n_rec) = (opts.transient_periods, opts.record_periods);
@@ -496,9 +521,7 @@ impl ReferenceRk4 {
         for l in 0..L {
             let p = period[l];
             if !(p.is_finite() && p > 0.0) {
-                done[l] = Some(PointResult::failed(PointError::Model(format!(
-                    "forcing period {p} must be finite and > 0"
-                ))));
+                done[l] = Some(PointResult::failed(ModelError::ForcingPeriod(p).into()));
                 continue;
             }
             h[l] = p / self.steps as f64;
@@ -660,7 +683,7 @@ mod tests {
     fn linear_oscillator_matches_the_exact_steady_state() {
         for w in [0.7, 1.0, 1.9] {
             // The exact steady state of the linear oscillator (the shared reference problem).
-            let lin = crate::integrate::reference::LinearEq17::new(
+            let lin = crate::models::reference::LinearEq17::new(
                 LINEAR.gamma,
                 LINEAR.alpha1,
                 LINEAR.delta,

@@ -20,8 +20,9 @@
 //! Eq 17 only), the reference RK4 ([`super::ReferenceRk4`]) and the reference path for any
 //! [`crate::integrate::Stepper`] ([`super::StepperSolver`]: Dormand–Prince, DOP853, RK4).
 
-use super::grid::Grid;
+use super::point::ModelError;
 use super::point::{PointError, PointOptions, PointResult};
+use crate::grid::Grid;
 use crate::integrate::{State, Stats};
 use rayon::prelude::*;
 use std::collections::BTreeMap;
@@ -32,7 +33,7 @@ use std::sync::Mutex;
 /// kernel), deterministic, and each point's result a pure function of its model, `x0` and the
 /// options, whatever else is in the chunk.
 pub trait BatchSolver<M>: Sync {
-    /// The name `run.toml` reports: a SIMD kernel's ([`crate::simd::Kernel::name`]) or
+    /// The name `run.toml` reports: a SIMD kernel's ([`crate::sweep::simd::Kernel::name`]) or
     /// `"reference"`.
     fn kernel(&self) -> &'static str;
 
@@ -250,7 +251,7 @@ fn independent_chunk<M, MF, P>(
     opts: &SweepOptions,
 ) -> Vec<SweepPoint>
 where
-    MF: Fn(f64) -> Result<M, String> + Sync + ?Sized,
+    MF: Fn(f64) -> Result<M, ModelError> + Sync + ?Sized,
     P: BatchSolver<M>,
 {
     let mut models = Vec::with_capacity(range.len());
@@ -301,7 +302,7 @@ fn follow<M, MF, P, CB>(
     done: &Done,
 ) -> Vec<SweepPoint>
 where
-    MF: Fn(f64) -> Result<M, String> + Sync + ?Sized,
+    MF: Fn(f64) -> Result<M, ModelError> + Sync + ?Sized,
     P: BatchSolver<M>,
     CB: Fn(&SweepPoint) + Sync + ?Sized,
 {
@@ -379,7 +380,7 @@ pub fn run<M, MF, P, CB>(
     on_point: &CB,
 ) -> SweepResult
 where
-    MF: Fn(f64) -> Result<M, String> + Sync + ?Sized,
+    MF: Fn(f64) -> Result<M, ModelError> + Sync + ?Sized,
     P: BatchSolver<M>,
     CB: Fn(&SweepPoint) + Sync + ?Sized,
 {
@@ -402,7 +403,7 @@ pub fn run_part<M, MF, P, CB>(
     on_point: &CB,
 ) -> SweepResult
 where
-    MF: Fn(f64) -> Result<M, String> + Sync + ?Sized,
+    MF: Fn(f64) -> Result<M, ModelError> + Sync + ?Sized,
     P: BatchSolver<M>,
     CB: Fn(&SweepPoint) + Sync + ?Sized,
 {

@@ -558,7 +558,7 @@ fn run_part_with_done_points_gives_the_whole_runs_points() {
     let grid = Grid::range(0.3, 1.8, 37).unwrap();
     fn check<P: BatchSolver<yawdyn::models::Duffing>>(
         grid: &Grid,
-        make: &(dyn Fn(f64) -> Result<yawdyn::models::Duffing, String> + Sync),
+        make: &(dyn Fn(f64) -> Result<yawdyn::models::Duffing, yawdyn::sweep::ModelError> + Sync),
         solver: &P,
         mode: Mode,
     ) {

@@ -4,12 +4,12 @@
 //! counts.
 
 use std::f64::consts::TAU;
-use yawdyn::integrate::reference::{ForcedOscillator, QuadraticBlowup, duffing_eq17};
 use yawdyn::integrate::{
     AdaptiveOptions, Dop853, Dopri5, DriveOptions, Finish, IntegrationError, NoObserver, OdeSystem,
     Rk4, Sampler, State, Stats, Stepper, integrate,
 };
 use yawdyn::models::Forced;
+use yawdyn::models::reference::{ForcedOscillator, QuadraticBlowup, duffing_eq17};
 
 // ---------------------------------------------------------------------------------------------
 // Helpers

@@ -113,7 +113,7 @@ mod layering {
         "models",
         "ship",
         "integrate",
-        "simd",
+        "grid",
         "sweep",
         "hbm",
         "continuation",
@@ -198,6 +198,130 @@ mod layering {
             "modules below the config boundary import it:\n{}",
             bad.join("\n")
         );
+    }
+
+    /// The top-level modules of `src/` that `text` names as `crate::<module>` in code (doc
+    /// comments are prose; a file's `#[cfg(test)]` tail is test code, not structure).
+    fn modules_named(text: &str, modules: &[String]) -> Vec<String> {
+        let code = text.split("#[cfg(test)]").next().unwrap_or("");
+        modules
+            .iter()
+            .filter(|m| !imports_of(code, m).is_empty())
+            .cloned()
+            .collect()
+    }
+
+    /// The import graph of the library's top-level modules (`src/<m>/` or `src/<m>.rs`, without
+    /// the binary and the `tests.rs` files of test modules).
+    fn module_graph() -> std::collections::BTreeMap<String, Vec<String>> {
+        let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+        let mut modules: Vec<String> = std::fs::read_dir(&src)
+            .unwrap()
+            .flatten()
+            .filter_map(|e| {
+                let name = e.file_name().into_string().ok()?;
+                let m = name.strip_suffix(".rs").unwrap_or(&name).to_string();
+                (m != "bin" && m != "lib").then_some(m)
+            })
+            .collect();
+        modules.sort();
+        let mut graph = std::collections::BTreeMap::new();
+        for m in &modules {
+            let mut files = Vec::new();
+            rust_files(&src.join(m), &mut files);
+            let single = src.join(format!("{m}.rs"));
+            if single.is_file() {
+                files.push(single);
+            }
+            let mut deps: Vec<String> = Vec::new();
+            for f in files.iter().filter(|f| !f.ends_with("tests.rs")) {
+                let text = std::fs::read_to_string(f).unwrap();
+                for d in modules_named(&text, &modules) {
+                    if &d != m && !deps.contains(&d) {
+                        deps.push(d);
+                    }
+                }
+            }
+            deps.sort();
+            graph.insert(m.clone(), deps);
+        }
+        graph
+    }
+
+    /// A cycle of `graph` (as the path `a -> b -> ... -> a`), if it has one.
+    fn find_cycle(graph: &std::collections::BTreeMap<String, Vec<String>>) -> Option<Vec<String>> {
+        fn visit(
+            m: &str,
+            graph: &std::collections::BTreeMap<String, Vec<String>>,
+            state: &mut std::collections::BTreeMap<String, u8>,
+            path: &mut Vec<String>,
+        ) -> Option<Vec<String>> {
+            match state.get(m) {
+                Some(2) => return None,
+                Some(1) => {
+                    let start = path.iter().position(|p| p == m).unwrap();
+                    let mut cycle = path[start..].to_vec();
+                    cycle.push(m.to_string());
+                    return Some(cycle);
+                }
+                _ => {}
+            }
+            state.insert(m.to_string(), 1);
+            path.push(m.to_string());
+            for d in graph.get(m).into_iter().flatten() {
+                if let Some(c) = visit(d, graph, state, path) {
+                    return Some(c);
+                }
+            }
+            path.pop();
+            state.insert(m.to_string(), 2);
+            None
+        }
+        let mut state = std::collections::BTreeMap::new();
+        graph
+            .keys()
+            .find_map(|m| visit(m, graph, &mut state, &mut Vec::new()))
+    }
+
+    #[test]
+    fn the_cycle_finder_finds_a_cycle_and_passes_a_dag() {
+        let g = |edges: &[(&str, &[&str])]| {
+            edges
+                .iter()
+                .map(|(a, b)| (a.to_string(), b.iter().map(|x| x.to_string()).collect()))
+                .collect::<std::collections::BTreeMap<String, Vec<String>>>()
+        };
+        let dag = g(&[("a", &["b", "c"]), ("b", &["c"]), ("c", &[])]);
+        assert_eq!(find_cycle(&dag), None);
+        let cyclic = g(&[("a", &["b"]), ("b", &["c"]), ("c", &["a"])]);
+        assert_eq!(
+            find_cycle(&cyclic),
+            Some(
+                vec!["a", "b", "c", "a"]
+                    .into_iter()
+                    .map(String::from)
+                    .collect()
+            )
+        );
+        let names = ["sweep".to_string(), "grid".to_string()];
+        let text =
+            "use crate::grid::Grid;\n/// [`crate::sweep::run`]\n#[cfg(test)]\nuse crate::sweep;\n";
+        assert_eq!(modules_named(text, &names), vec!["grid".to_string()]);
+    }
+
+    /// The library's modules form layers: no module imports, directly or through others, a
+    /// module that imports it (e.g. the SIMD kernels sit inside `sweep`, below its driver, and
+    /// the index grid is its own module so that `analysis` can use it without `sweep`).
+    #[test]
+    fn top_level_modules_import_no_cycle() {
+        let graph = module_graph();
+        assert!(graph.contains_key("sweep") && graph["sweep"].contains(&"models".to_string()));
+        if let Some(cycle) = find_cycle(&graph) {
+            panic!(
+                "the library's modules import each other in a cycle: {}\n(graph: {graph:?})",
+                cycle.join(" -> ")
+            );
+        }
     }
 }
 

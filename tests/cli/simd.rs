@@ -2,10 +2,10 @@
 //! with a stroboscope, an independent scalar Dormand–Prince written here, the exact solution
 //! of the linear oscillator, and each other (every kernel this CPU supports).
 
-use yawdyn::integrate::reference::LinearEq17;
 use yawdyn::integrate::{
     DriveOptions, IntegrationError, OdeSystem, Rk4, Sampler, State, integrate,
 };
+use yawdyn::models::reference::LinearEq17;
 use yawdyn::models::{Duffing, DuffingParams};
 use yawdyn::simd::*;
 use yawdyn::sweep::{PointError, PointResult};

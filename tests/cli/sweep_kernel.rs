@@ -5,16 +5,16 @@
 use assert_cmd::Command;
 use std::path::Path;
 use yawdyn::analysis::period::Periodicity;
-use yawdyn::integrate::reference::LinearEq17;
 use yawdyn::integrate::{AdaptiveOptions, Dopri5, IntegrationError};
+use yawdyn::models::reference::LinearEq17;
 use yawdyn::models::{Duffing, DuffingParams, Forced};
 use yawdyn::simd::Kernel;
 use yawdyn::sweep::{
-    Dp5Kernel, Grid, Mode, ReferenceRk4, Rk4Kernel, StepperSolver, SweepOptions, SweepParameter,
-    SweepPoint, SweepResult, run,
+    Dp5Kernel, Grid, Mode, ModelError, ReferenceRk4, Rk4Kernel, StepperSolver, SweepOptions,
+    SweepParameter, SweepPoint, SweepResult, run,
 };
 
-type Make<'a> = &'a (dyn Fn(f64) -> Result<Duffing, String> + Sync);
+type Make<'a> = &'a (dyn Fn(f64) -> Result<Duffing, ModelError> + Sync);
 
 /// An independent sweep on the RK4 kernel `k` through the one driver.
 fn run_rk4(
@@ -271,9 +271,9 @@ fn diverging_and_unbuildable_points_are_failure_rows_and_rows_stream_in_order() 
     assert_eq!(st, ["ok", "ok", "diverged", "diverged"]);
 
     // A model that cannot be built is a failed row too.
-    let make = |v: f64| -> Result<Duffing, String> {
+    let make = |v: f64| -> Result<Duffing, ModelError> {
         if v == 1.0 {
-            Err("no model here".into())
+            Err(ModelError::Message("no model here".into()))
         } else {
             Ok(Duffing::new(BIF, v))
         }

@@ -132,7 +132,7 @@ pub(crate) fn max_abs(y: f64, v: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::simd::lanes::Arr;
+    use crate::sweep::simd::lanes::Arr;
 
     type S = Arr<1, true>;
 
@@ -261,7 +261,7 @@ mod tests {
     /// (`Arr<1, FMA>`), also as the `Multi` pair the portable DP5 kernel uses.
     #[test]
     fn portable_lane_types_give_the_scalar_bits() {
-        use crate::simd::lanes::Multi;
+        use crate::sweep::simd::lanes::Multi;
         let xs = lane_args();
         let fma = bits(&apply::<Arr<1, true>>(&xs));
         assert_eq!(bits(&apply::<Arr<4, true>>(&xs)), fma);
@@ -274,7 +274,7 @@ mod tests {
     #[cfg(target_arch = "x86_64")]
     #[test]
     fn every_lane_type_gives_the_scalar_bits() {
-        use crate::simd::lanes::{Avx2, Avx512, Sse2};
+        use crate::sweep::simd::lanes::{Avx2, Avx512, Sse2};
         #[target_feature(enable = "avx512f")]
         fn on_avx512(xs: &[f64]) -> Vec<f64> {
             apply::<Avx512>(xs)

@@ -10,8 +10,8 @@
 //! - [`duffing_eq17`]: the Eq 17 case used to compare the methods and to time them (no exact
 //!   solution).
 
-use super::{OdeSystem, State};
-use crate::models::{Duffing, DuffingParams};
+use super::{Duffing, DuffingParams};
+use crate::integrate::{OdeSystem, State};
 
 /// A parameter of a reference problem out of its range.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
