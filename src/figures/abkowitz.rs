@@ -7,7 +7,7 @@
 //! run never leaves a half-written PNG.
 
 use super::chart::{
-    self as plot, Figure, LegendPosition, MarkerShape, Note, PlotError, Rgb, Series, Style,
+    self as plot, Figure, LegendPosition, MarkerShape, PlotError, Rgb, Series, Style,
 };
 use crate::abkowitz::{Comparison, HFit, Spiral, TrackPoint, Units};
 use std::path::Path;
@@ -101,12 +101,12 @@ fn spiral_panel(
     legend: bool,
 ) -> (Figure, Vec<Series<'static>>) {
     let pts = &spiral.points;
-    let mut figure = Figure {
+    let figure = Figure {
         x_range: Some((x0, x1)),
         y_range: Some((y0, y1)),
         size: (1000, 760),
         legend: if legend {
-            LegendPosition::UpperRight
+            LegendPosition::Above
         } else {
             LegendPosition::Hidden
         },
@@ -151,17 +151,12 @@ fn spiral_panel(
             })
             .unzip();
         if rb > ra {
-            series.push(Series::new(x, y, line(GREEN, 2)).with_label("cubic fit δ = H(r)"));
-            if legend {
-                figure.notes.push(Note::new(
-                    x0 + 0.03 * (x1 - x0),
-                    y0 + 0.04 * (y1 - y0),
-                    format!(
-                        "H(r) = a r + b r² + c r³ + d (rad): a = {:.4}, b = {:.1e}, c = {:.4}, d = {:.1e}",
-                        f.a, f.b, f.c, f.d
-                    ),
-                ));
-            }
+            // The coefficients in the legend entry (a note inside the axes would cross the
+            // curve or run out of the panel).
+            series.push(Series::new(x, y, line(GREEN, 2)).with_label(format!(
+                "cubic fit (rad): {}",
+                coefficients([f.a, f.b, f.c, f.d])
+            )));
         }
     }
     if !spiral.folds.is_empty() {
@@ -187,6 +182,27 @@ fn spiral_panel(
     (figure, series)
 }
 
+/// `a = …, b = …, c = …, d = …` of a cubic H(r): four decimals, a coefficient below 1e-9 of the
+/// largest one (rounding noise of an odd-symmetric fit) written `0`.
+fn coefficients(v: [f64; 4]) -> String {
+    let top = v.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+    let one = |x: f64| {
+        if x.abs() <= 1e-9 * top {
+            "0".to_string()
+        } else if x.abs() >= 1e-3 {
+            format!("{x:.4}")
+        } else {
+            format!("{x:.2e}")
+        }
+    };
+    ["a", "b", "c", "d"]
+        .iter()
+        .zip(v)
+        .map(|(n, x)| format!("{n} = {}", one(x)))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 /// The file stem of [`h_printed_vs_fit`].
 pub const H_COMPARISON_FILE: &str = "h_printed_vs_fit";
 
@@ -203,11 +219,12 @@ pub fn h_printed_vs_fit(
 ) -> Result<(), PlotError> {
     let x = range(turns.iter().map(|p| p.0), 0.05);
     let y = range(turns.iter().map(|p| p.1), 0.15);
+    // The legend above the axes: its entries carry the coefficients, too long for a corner.
     let figure = Figure {
         x_range: Some(x),
         y_range: Some(y),
-        size: (1000, 760),
-        legend: LegendPosition::UpperLeft,
+        size: (1000, 860),
+        legend: LegendPosition::Above,
         ..Figure::new(title, "yaw rate r\u{2032} = rL/U", "rudder angle δ (deg)")
     };
     let n = 400;
@@ -236,8 +253,8 @@ pub fn h_printed_vs_fit(
         )
         .with_label("Abkowitz steady turns (Table 1)"),
         Series::new(fx, fy, line(GREEN, 3)).with_label(format!(
-            "fit: a = {:.4}, b = {:.1e}, c = {:.4}, d = {:.1e}",
-            fit.a, fit.b, fit.c, fit.d
+            "least-squares fit: {}",
+            coefficients([fit.a, fit.b, fit.c, fit.d])
         )),
         Series::new(px, py, dashed(Rgb::BLACK, 3)).with_label(format!(
             "paper Eq 12: a = {}, b = {}, c = {}, d = {}",
@@ -489,7 +506,7 @@ pub fn compare(
         size: (1200, 700),
         legend: LegendPosition::Above,
         ..Figure::new(
-            format!("{title}: wave amplitude f = {}", sr.f),
+            format!("{title}: wave amplitude f = {} m", sr.f),
             "time (s)",
             "yaw rate r (deg/s)",
         )
@@ -505,24 +522,26 @@ pub fn compare(
         .rows
         .iter()
         .filter(|r| r.f > 0.0 && r.rms_full > 0.0 && r.peak_full > 0.0)
-        .map(|r| {
-            (
-                r.f.log10(),
-                r.rms_diff / r.rms_full,
-                r.peak_diff / r.peak_full,
-            )
-        })
+        .map(|r| (r.f, r.rms_diff / r.rms_full, r.peak_diff / r.peak_full))
         .filter(|r| r.0.is_finite() && (r.1 > 0.0 || r.2 > 0.0))
         .collect();
     if !rel.is_empty() {
+        // Both axes logarithmic: the amplitudes are spaced by factors, and the differences
+        // span decades. A tenth of a decade of room left and right of the amplitudes.
+        let (f_lo, f_hi) = rel
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), r| {
+                (lo.min(r.0), hi.max(r.0))
+            });
         let bottom = Figure {
-            x_range: Some(range(rel.iter().map(|r| r.0), 0.05)),
+            x_range: Some((f_lo / 10f64.powf(0.1), f_hi * 10f64.powf(0.1))),
+            log_x: true,
             // Half a decade below the smallest and above the largest difference.
             y_range: Some(log_range(rel.iter().flat_map(|r| [r.1, r.2]))),
             log_y: true,
             size: (1200, 700),
             legend: LegendPosition::Above,
-            ..Figure::new("", "log₁₀ of the wave amplitude f", "relative difference")
+            ..Figure::new("", "wave amplitude f (m)", "relative difference")
         };
         let pick = |k: usize| -> (Vec<f64>, Vec<f64>) {
             rel.iter()

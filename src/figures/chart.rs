@@ -282,6 +282,8 @@ pub struct Figure {
     pub y_range: Option<(f64, f64)>,
     /// Logarithmic y axis (decades labelled `10ⁿ`).
     pub log_y: bool,
+    /// Logarithmic x axis (decades labelled `10ⁿ`); points with x ≤ 0 are left out.
+    pub log_x: bool,
     /// Width and height in pixels (default 1200 × 800). Font sizes scale with
     /// `min(width/1200, height/800)`.
     pub size: (u32, u32),
@@ -345,6 +347,7 @@ impl Default for Figure {
             x_range: None,
             y_range: None,
             log_y: false,
+            log_x: false,
             size: (1200, 800),
             legend: LegendPosition::UpperRight,
             notes: Vec::new(),
@@ -430,9 +433,10 @@ pub enum PlotError {
         /// Its number of points.
         len: usize,
     },
-    /// A log y axis without a range and without any positive value to scale it.
+    /// A log axis without a range and without any positive value to scale it.
     #[error(
-        "{}: {}log-scale y axis but no positive finite value; give y_range or use a linear axis",
+        "{}: {}log-scale {axis} axis but no positive finite value; give {axis}_range or use a \
+         linear axis",
         path.display(), panel_prefix(*panel)
     )]
     NoPositiveValue {
@@ -440,6 +444,8 @@ pub enum PlotError {
         path: PathBuf,
         /// The panel (row-major index) in a multi-panel figure.
         panel: Option<usize>,
+        /// `'x'` or `'y'`.
+        axis: char,
     },
     /// An axis range that is not finite, not increasing, or not positive on a log axis.
     #[error(
@@ -529,6 +535,19 @@ pub fn draw_panels(
     panels: &[(Figure, Vec<Series<'_>>)],
 ) -> Result<(), PlotError> {
     let path = path.as_ref();
+    let (total, prepared) = prepare_panels(path, rows, cols, panels)?;
+    let cells: Vec<(&Figure, &Prepared)> = panels.iter().map(|(f, _)| f).zip(&prepared).collect();
+    write_figure(path, total, Some((rows, cols)), &cells)
+}
+
+/// The checks and preparation of [`draw_panels`]: the image size and each panel prepared, with
+/// the axes' edges shared along rows and columns ([`aligned_edges`]).
+fn prepare_panels(
+    path: &Path,
+    rows: usize,
+    cols: usize,
+    panels: &[(Figure, Vec<Series<'_>>)],
+) -> Result<((u32, u32), Vec<Prepared>), PlotError> {
     if rows == 0 || cols == 0 || panels.is_empty() || panels.len() > rows.saturating_mul(cols) {
         return Err(PlotError::InvalidLayout {
             path: path.to_path_buf(),
@@ -553,13 +572,18 @@ pub fn draw_panels(
     }
     let total = (total.0 as u32, total.1 as u32);
     let scale = text_scale(cell, total.0, cols);
-    let prepared = panels
+    let mut prepared = panels
         .iter()
         .enumerate()
         .map(|(i, (f, s))| prepare(path, Some(i), f, s, cell, scale))
         .collect::<Result<Vec<_>, _>>()?;
     let cells: Vec<(&Figure, &Prepared)> = panels.iter().map(|(f, _)| f).zip(&prepared).collect();
-    write_figure(path, total, Some((rows, cols)), &cells)
+    if let Some(edges) = aligned_edges(&cells, cols, cell) {
+        for (p, e) in prepared.iter_mut().zip(edges) {
+            p.align = Some(e);
+        }
+    }
+    Ok((total, prepared))
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -774,6 +798,9 @@ struct Prepared {
     notes: Vec<((f64, f64), String)>,
     scale: f64,
     size: (u32, u32),
+    /// The axes' edges shared with the other panels of a grid (see [`aligned_edges`]); `None`:
+    /// the panel's own.
+    align: Option<Edges>,
 }
 
 fn check_size(path: &Path, (w, h): (u32, u32)) -> Result<(), PlotError> {
@@ -863,6 +890,7 @@ fn prepare(
                     return Err(PlotError::NoPositiveValue {
                         path: path_buf(),
                         panel,
+                        axis: 'y',
                     });
                 }
                 // Keep the floor a normal number even for denormal maxima.
@@ -880,9 +908,31 @@ fn prepare(
         }
     };
 
+    // The x transform: identity, or log10 of the positive values (the others are left out).
+    let tx = |x: f64| {
+        if !figure.log_x {
+            x
+        } else if x > 0.0 {
+            x.log10()
+        } else {
+            f64::NAN
+        }
+    };
     let x = match figure.x_range {
-        Some(r) => check_range('x', r, false)?,
-        None => auto_range(points().map(|(x, _)| x), 0.03),
+        Some(r) => {
+            let (lo, hi) = check_range('x', r, figure.log_x)?;
+            (tx(lo), tx(hi))
+        }
+        None => {
+            if !points().any(|(x, _)| tx(x).is_finite()) {
+                return Err(PlotError::NoPositiveValue {
+                    path: path_buf(),
+                    panel,
+                    axis: 'x',
+                });
+            }
+            auto_range(points().map(|(x, _)| tx(x)).filter(|x| x.is_finite()), 0.03)
+        }
     };
     let y = match user_y {
         Some((lo, hi)) => (ty(lo), ty(hi)),
@@ -905,8 +955,8 @@ fn prepare(
     };
     for (axis, r) in [('x', x), ('y', y)] {
         if !resolvable(r) {
-            let (lo, hi) = match (axis, figure.log_y) {
-                ('y', true) => (10f64.powf(r.0), 10f64.powf(r.1)),
+            let (lo, hi) = match (axis, figure.log_x, figure.log_y) {
+                ('x', true, _) | ('y', _, true) => (10f64.powf(r.0), 10f64.powf(r.1)),
                 _ => r,
             };
             return Err(PlotError::InvalidRange {
@@ -919,7 +969,7 @@ fn prepare(
         }
     }
 
-    let (x_ticks, y_ticks) = axis_ticks(x, y, figure.log_y, size, scale);
+    let (x_ticks, y_ticks) = axis_ticks(x, y, (figure.log_x, figure.log_y), size, scale);
 
     let rect = Rect {
         x0: x.0,
@@ -927,26 +977,30 @@ fn prepare(
         y0: y.0,
         y1: y.1,
     };
-    let geometry =
-        series
-            .iter()
-            .map(|s| {
-                let pts = s.x.iter().zip(s.y.iter()).map(|(&x, &y)| {
-                    if finite(x, y) { Some((x, ty(y))) } else { None }
-                });
-                let g = if s.style.is_line() {
-                    Geometry::Lines(clip_polyline(pts, &rect))
+    let geometry = series
+        .iter()
+        .map(|s| {
+            let pts = s.x.iter().zip(s.y.iter()).map(|(&x, &y)| {
+                let q = (tx(x), ty(y));
+                if finite(x, y) && finite(q.0, q.1) {
+                    Some(q)
                 } else {
-                    Geometry::Points(pts.flatten().filter(|p| rect.contains(*p)).collect())
-                };
-                (g, s.style, s.label.clone())
-            })
-            .collect();
+                    None
+                }
+            });
+            let g = if s.style.is_line() {
+                Geometry::Lines(clip_polyline(pts, &rect))
+            } else {
+                Geometry::Points(pts.flatten().filter(|p| rect.contains(*p)).collect())
+            };
+            (g, s.style, s.label.clone())
+        })
+        .collect();
     let notes = figure
         .notes
         .iter()
         .filter(|n| finite(n.x, n.y))
-        .map(|n| ((n.x, ty(n.y)), n.text.clone()))
+        .map(|n| ((tx(n.x), ty(n.y)), n.text.clone()))
         .filter(|(q, _)| rect.contains(*q))
         .collect();
     Ok(Prepared {
@@ -958,23 +1012,30 @@ fn prepare(
         notes,
         scale,
         size,
+        align: None,
     })
 }
 
-/// The ticks of both axes of a figure of `size` pixels.
+/// The ticks of both axes of a figure of `size` pixels; `(log_x, log_y)` as in [`Figure`].
 fn axis_ticks(
     x: (f64, f64),
     y: (f64, f64),
-    log_y: bool,
+    (log_x, log_y): (bool, bool),
     size: (u32, u32),
     scale: f64,
 ) -> (Ticks, Ticks) {
     let x_max_ticks = ((size.0 as f64 / (150.0 * scale)) as usize).clamp(3, 10);
     let y_max_ticks = ((size.1 as f64 / (95.0 * scale)) as usize).clamp(3, 10);
-    let x_ticks = linear_ticks(x.0, x.1, x_max_ticks);
+    let tick_px = f64::from(Metrics::new(scale).tick);
+    let x_ticks = if log_x {
+        // The axis is about 80 % of the panel's width; labels (up to `5×10⁻¹⁰` wide, about
+        // five tick-label sizes) that far apart.
+        log_ticks(x.0, x.1, 0.8 * size.0 as f64, 5.0 * tick_px)
+    } else {
+        linear_ticks(x.0, x.1, x_max_ticks)
+    };
     let y_ticks = if log_y {
         // The axis is about 70 % of the panel's height; labels two tick-label sizes apart.
-        let tick_px = f64::from(Metrics::new(scale).tick);
         log_ticks(y.0, y.1, 0.7 * size.1 as f64, 2.0 * tick_px)
     } else {
         linear_ticks(y.0, y.1, y_max_ticks)
@@ -1679,9 +1740,62 @@ impl TickLabel<'_> {
 }
 
 /// `text` broken at spaces into the fewest lines (at most `max_lines`, the last one taking the
-/// rest) that each satisfy `fits`, filled greedily; one line when even a single word does not
-/// fit. No line for an empty text.
-fn wrap_lines(text: &str, max_lines: usize, fits: impl Fn(&str) -> bool) -> Vec<String> {
+/// rest) no wider than `room` by `width`, filled greedily; one line when even a single word
+/// does not fit. When every line fits, the breaks are then moved so that the widest line is as
+/// narrow as possible, preferring breaks after a comma, colon or before a dash when that costs
+/// at most a quarter of the width ("…, alpha2 0.5, / Delta 0.01, F 0.5" rather than "…, F /
+/// 0.5").
+/// No line for an empty text.
+fn wrap_lines(text: &str, max_lines: usize, room: f64, width: impl Fn(&str) -> f64) -> Vec<String> {
+    let greedy = wrap_greedy(text, max_lines, |l| width(l) <= room);
+    let n = greedy.len();
+    if !(2..=3).contains(&n) || greedy.iter().any(|l| width(l) > room) {
+        return greedy;
+    }
+    let words: Vec<&str> = text.split(' ').collect();
+    let k = words.len();
+    // Every split into `n` lines that fit: (widest line, breaks after punctuation, lines).
+    let mut all: Vec<(f64, bool, Vec<String>)> = Vec::new();
+    let mut consider = |breaks: &[usize]| {
+        let mut lines = Vec::with_capacity(breaks.len() + 1);
+        let mut from = 0;
+        for &b in breaks.iter().chain(std::iter::once(&k)) {
+            lines.push(words[from..b].join(" "));
+            from = b;
+        }
+        let widest = lines.iter().map(|l| width(l)).fold(0.0, f64::max);
+        let punct = breaks
+            .iter()
+            .all(|&b| words[b - 1].ends_with([',', ':', ';']) || words[b] == "—");
+        if widest <= room {
+            all.push((widest, punct, lines));
+        }
+    };
+    if n == 2 {
+        for i in 1..k {
+            consider(&[i]);
+        }
+    } else {
+        for i in 1..k {
+            for j in i + 1..k {
+                consider(&[i, j]);
+            }
+        }
+    }
+    // The most balanced split, or a split after punctuation ("…, / F 0.5" rather than
+    // "alpha1 / 0.1") whose widest line is at most a quarter wider.
+    let narrowest = all.iter().map(|c| c.0).fold(f64::INFINITY, f64::min);
+    let pick = |punct_only: bool| {
+        all.iter()
+            .filter(|c| !punct_only || (c.1 && c.0 <= 1.25 * narrowest))
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+            .map(|c| c.2.clone())
+    };
+    pick(true).or_else(|| pick(false)).unwrap_or(greedy)
+}
+
+/// The greedy part of [`wrap_lines`]: lines filled word by word while `fits`.
+fn wrap_greedy(text: &str, max_lines: usize, fits: impl Fn(&str) -> bool) -> Vec<String> {
     if text.is_empty() {
         return Vec::new();
     }
@@ -1774,6 +1888,208 @@ fn rightward_runs(px: &[(i32, i32)]) -> Vec<Vec<(i32, i32)>> {
     out
 }
 
+/// The edges of a panel's axes rectangle in pixels from the panel's top left corner (before
+/// rounding to whole pixels).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Edges {
+    left: f64,
+    right: f64,
+    top: f64,
+    bottom: f64,
+}
+
+/// A panel's frame outside the axes: the title's lines (and the size they are set at), the
+/// legend entries above the axes in rows, the y-axis label's lines, and the axes' edges.
+struct Layout<'a> {
+    title: Typesetter<'a>,
+    title_lines: Vec<String>,
+    above: Vec<(Style, &'a String)>,
+    above_w: Vec<f64>,
+    above_rows: Vec<Vec<usize>>,
+    y_label_lines: Vec<String>,
+    edges: Edges,
+}
+
+/// `(pad, row height, sample length)` of legend entries set `em` pixels high.
+fn legend_measures(em: f64) -> (i32, i32, i32) {
+    (
+        (0.6 * em).round() as i32,
+        (1.45 * em).round() as i32,
+        (2.4 * em).round() as i32,
+    )
+}
+
+/// Lays out a panel of `w × h` pixels, outside in: margin, axis label, tick labels, tick marks,
+/// then the axes. `rows_tb` replaces the axes' top and bottom (panels of one row of a grid
+/// share them); the y-axis label is broken into two lines when it would not fit between the
+/// panel's top and bottom margins.
+fn layout<'a>(
+    face: &'static FontRef<'static>,
+    mode: &'a Mode,
+    m: &Metrics,
+    figure: &'a Figure,
+    p: &'a Prepared,
+    (w, h): (f64, f64),
+    rows_tb: Option<(f64, f64)>,
+) -> Layout<'a> {
+    let tick_base = Typesetter::new(face, m.tick, mode);
+    let tick_sup = Typesetter::new(face, (0.75 * m.tick).round(), mode);
+    let tick_label = TickLabel {
+        base: &tick_base,
+        sup: &tick_sup,
+    };
+    let desc = Typesetter::new(face, m.desc, mode);
+    // A title wider than the panel is broken into up to three lines at spaces; a line that
+    // is still too wide is set smaller (down to the tick-label size), then clipped.
+    let (title, title_lines) = {
+        let full = Typesetter::new(face, m.title, mode);
+        let room = w - 2.0 * m.margin;
+        let lines = wrap_lines(&figure.title, 3, room, |line| full.width(line));
+        let wide = lines.iter().map(|l| full.width(l)).fold(0.0, f64::max);
+        let ts = if wide > room {
+            Typesetter::new(
+                face,
+                (m.title as f64 * room / wide).max(m.tick as f64) as f32,
+                mode,
+            )
+        } else {
+            full
+        };
+        (ts, lines)
+    };
+    let gap = 0.45 * m.tick as f64;
+    let tick_len = m.tick_len as f64;
+    let title_bottom = m.margin
+        + if figure.title.is_empty() {
+            0.5 * m.tick as f64
+        } else {
+            title_lines.len() as f64 * title.line_height() + 0.35 * m.title as f64
+        };
+    // A legend above the axes: rows of entries between the title and the axes.
+    let legend_text = Typesetter::new(face, m.legend, mode);
+    let em = m.legend as f64;
+    let (l_pad, l_row, l_sample) = legend_measures(em);
+    let above: Vec<(Style, &String)> = if figure.legend == LegendPosition::Above {
+        legend_entries(figure, p)
+    } else {
+        Vec::new()
+    };
+    let above_w: Vec<f64> = above
+        .iter()
+        .map(|(_, label)| f64::from(l_sample + 2 * l_pad) + legend_text.width(label) + 1.2 * em)
+        .collect();
+    let above_rows = legend_rows(&above_w, w - 2.0 * m.margin);
+    let own_top = title_bottom + f64::from(l_row) * above_rows.len() as f64;
+    let own_bottom = h
+        - m.margin
+        - if figure.x_label.is_empty() {
+            0.0
+        } else {
+            desc.line_height() + 0.55 * m.desc as f64
+        }
+        - tick_base.digit_height()
+        - gap
+        - tick_len;
+    let (top, bottom) = rows_tb.unwrap_or((own_top, own_bottom));
+    // The y-axis label, centred on the axes: two balanced lines when one would run into the
+    // panel's top or bottom margin (a neighbour panel's label or the title).
+    let centre = 0.5 * (top + bottom);
+    let room = 2.0 * (centre - m.margin).min(h - m.margin - centre);
+    let y_label_lines = if figure.y_label.is_empty() {
+        Vec::new()
+    } else if desc.width(&figure.y_label) <= room {
+        vec![figure.y_label.clone()]
+    } else {
+        let lines = wrap_lines(&figure.y_label, 2, room, |l| desc.width(l));
+        if lines.len() == 2 && lines.iter().all(|l| desc.width(l) <= room) {
+            lines
+        } else {
+            vec![figure.y_label.clone()]
+        }
+    };
+    let y_label_w = p
+        .y_ticks
+        .labels
+        .iter()
+        .map(|l| tick_label.width(l))
+        .fold(0.0, f64::max);
+    let left = m.margin
+        + if y_label_lines.is_empty() {
+            0.0
+        } else {
+            y_label_lines.len() as f64 * desc.line_height() + 0.4 * m.desc as f64
+        }
+        + y_label_w
+        + gap
+        + tick_len;
+    let last_x_w = p.x_ticks.labels.last().map_or(0.0, |l| tick_label.width(l));
+    let right = w - (1.5 * m.margin).max(0.5 * last_x_w + 0.5 * m.margin);
+    Layout {
+        title,
+        title_lines,
+        above,
+        above_w,
+        above_rows,
+        y_label_lines,
+        edges: Edges {
+            left,
+            right,
+            top,
+            bottom,
+        },
+    }
+}
+
+/// The shared axes edges of the panels of a `rows × cols` grid (row-major) of `cell`-sized
+/// panels: one top and bottom per row (the lowest top, the highest bottom), then one left and
+/// right per column (the rightmost left, the leftmost right), so that stacked panels have
+/// their plotting areas' left and right edges at the same pixel and side-by-side panels their
+/// tops and bottoms.
+fn aligned_edges(
+    panels: &[(&Figure, &Prepared)],
+    cols: usize,
+    cell: (u32, u32),
+) -> Option<Vec<Edges>> {
+    let face = typeface()?;
+    let mode = Mode::Raster;
+    let size = (f64::from(cell.0), f64::from(cell.1));
+    let own = |(f, p): &(&Figure, &Prepared), tb| {
+        layout(face, &mode, &Metrics::new(p.scale), f, p, size, tb).edges
+    };
+    let first: Vec<Edges> = panels.iter().map(|q| own(q, None)).collect();
+    let row_of = |i: usize| i / cols;
+    let col_of = |i: usize| i % cols;
+    let tb: Vec<(f64, f64)> = (0..panels.len())
+        .map(|i| {
+            let same = (0..panels.len()).filter(|&j| row_of(j) == row_of(i));
+            same.fold((f64::NEG_INFINITY, f64::INFINITY), |(t, b), j| {
+                (t.max(first[j].top), b.min(first[j].bottom))
+            })
+        })
+        .collect();
+    let second: Vec<Edges> = panels
+        .iter()
+        .zip(&tb)
+        .map(|(q, &tb)| own(q, Some(tb)))
+        .collect();
+    Some(
+        (0..panels.len())
+            .map(|i| {
+                let same = (0..panels.len()).filter(|&j| col_of(j) == col_of(i));
+                let (left, right) = same.fold((f64::NEG_INFINITY, f64::INFINITY), |(l, r), j| {
+                    (l.max(second[j].left), r.min(second[j].right))
+                });
+                Edges {
+                    left,
+                    right,
+                    top: tb[i].0,
+                    bottom: tb[i].1,
+                }
+            })
+            .collect(),
+    )
+}
+
 fn render<DB: DrawingBackend>(
     path: &Path,
     area: &DrawingArea<DB, Shift>,
@@ -1797,88 +2113,39 @@ fn render<DB: DrawingBackend>(
     };
     let tick = &tick_base;
     let desc = Typesetter::new(face, m.desc, mode);
-    // A title wider than the panel is broken into up to three lines at spaces; a line that
-    // is still too wide is set smaller (down to the tick-label size), then clipped.
-    let (title, title_lines) = {
-        let full = Typesetter::new(face, m.title, mode);
-        let room = w - 2.0 * m.margin;
-        let lines = wrap_lines(&figure.title, 3, |line| full.width(line) <= room);
-        let wide = lines.iter().map(|l| full.width(l)).fold(0.0, f64::max);
-        let ts = if wide > room {
-            Typesetter::new(
-                face,
-                (m.title as f64 * room / wide).max(m.tick as f64) as f32,
-                mode,
-            )
-        } else {
-            full
-        };
-        (ts, lines)
-    };
+    let lay = layout(
+        face,
+        mode,
+        &m,
+        figure,
+        p,
+        (w, h),
+        p.align.map(|e| (e.top, e.bottom)),
+    );
+    let edges = p.align.unwrap_or(lay.edges);
+    let Layout {
+        title,
+        title_lines,
+        above,
+        above_w,
+        above_rows,
+        y_label_lines,
+        ..
+    } = lay;
     let gap = 0.45 * m.tick as f64;
     let tick_len = m.tick_len as f64;
-
-    // Layout, outside in: margin, axis label, tick labels, tick marks, then the axes.
-    let y_label_w = p
-        .y_ticks
-        .labels
-        .iter()
-        .map(|l| tick_label.width(l))
-        .fold(0.0, f64::max);
-    let has_x_desc = !figure.x_label.is_empty();
-    let has_y_desc = !figure.y_label.is_empty();
-    let left = m.margin
-        + if has_y_desc {
-            desc.line_height() + 0.4 * m.desc as f64
-        } else {
-            0.0
-        }
-        + y_label_w
-        + gap
-        + tick_len;
-    let title_bottom = m.margin
-        + if figure.title.is_empty() {
-            0.5 * m.tick as f64
-        } else {
-            title_lines.len() as f64 * title.line_height() + 0.35 * m.title as f64
-        };
-    // A legend above the axes: rows of entries between the title and the axes.
     let legend_text = Typesetter::new(face, m.legend, mode);
     let em = m.legend as f64;
-    let (l_pad, l_row, l_sample) = (
-        (0.6 * em).round() as i32,
-        (1.45 * em).round() as i32,
-        (2.4 * em).round() as i32,
-    );
-    let above: Vec<(Style, &String)> = if figure.legend == LegendPosition::Above {
-        legend_entries(figure, p)
-    } else {
-        Vec::new()
-    };
-    let above_w: Vec<f64> = above
-        .iter()
-        .map(|(_, label)| f64::from(l_sample + 2 * l_pad) + legend_text.width(label) + 1.2 * em)
-        .collect();
-    let above_rows = legend_rows(&above_w, w - 2.0 * m.margin);
-    let top = title_bottom + f64::from(l_row) * above_rows.len() as f64;
+    let (l_pad, l_row, l_sample) = legend_measures(em);
+    // The legend rows sit right above the axes (also when the axes are lowered to line up
+    // with a neighbour's).
+    let title_bottom = edges.top - f64::from(l_row) * above_rows.len() as f64;
     let x_desc_top_from_bottom = tick_len + gap + tick.digit_height() + 0.75 * m.desc as f64;
-    let bottom = h
-        - m.margin
-        - if has_x_desc {
-            desc.line_height() + 0.55 * m.desc as f64
-        } else {
-            0.0
-        }
-        - tick.digit_height()
-        - gap
-        - tick_len;
-    let last_x_w = p.x_ticks.labels.last().map_or(0.0, |l| tick_label.width(l));
-    let right = w - (1.5 * m.margin).max(0.5 * last_x_w + 0.5 * m.margin);
     let (l, r, t, b) = (
-        left.round() as i32,
-        right.round() as i32,
-        top.round() as i32,
-        bottom.round() as i32,
+        edges.left.round() as i32,
+        edges.right.round() as i32,
+        edges.top.round() as i32,
+        edges.bottom.round() as i32,
     );
     if r - l < 16 || b - t < 16 {
         return Err(err(&format_args!(
@@ -1887,21 +2154,22 @@ fn render<DB: DrawingBackend>(
     }
     // Equal scales: widen the shorter range about its centre, and tick it anew.
     let equal;
-    let (px_range, py_range, x_ticks, y_ticks) = if figure.equal_aspect && !figure.log_y {
-        let ux = (p.x.1 - p.x.0) / (r - l) as f64;
-        let uy = (p.y.1 - p.y.0) / (b - t) as f64;
-        let u = ux.max(uy);
-        let widen = |(lo, hi): (f64, f64), n: i32| {
-            let c = 0.5 * (lo + hi);
-            let half = 0.5 * u * n as f64;
-            (c - half, c + half)
+    let (px_range, py_range, x_ticks, y_ticks) =
+        if figure.equal_aspect && !figure.log_y && !figure.log_x {
+            let ux = (p.x.1 - p.x.0) / (r - l) as f64;
+            let uy = (p.y.1 - p.y.0) / (b - t) as f64;
+            let u = ux.max(uy);
+            let widen = |(lo, hi): (f64, f64), n: i32| {
+                let c = 0.5 * (lo + hi);
+                let half = 0.5 * u * n as f64;
+                (c - half, c + half)
+            };
+            let (xr, yr) = (widen(p.x, r - l), widen(p.y, b - t));
+            equal = axis_ticks(xr, yr, (false, false), p.size, p.scale);
+            (xr, yr, &equal.0, &equal.1)
+        } else {
+            (p.x, p.y, &p.x_ticks, &p.y_ticks)
         };
-        let (xr, yr) = (widen(p.x, r - l), widen(p.y, b - t));
-        equal = axis_ticks(xr, yr, false, p.size, p.scale);
-        (xr, yr, &equal.0, &equal.1)
-    } else {
-        (p.x, p.y, &p.x_ticks, &p.y_ticks)
-    };
     let sx = (r - l) as f64 / (px_range.1 - px_range.0);
     let sy = (b - t) as f64 / (py_range.1 - py_range.0);
     let px_x = |x: f64| l as f64 + (x - px_range.0) * sx;
@@ -1927,10 +2195,15 @@ fn render<DB: DrawingBackend>(
 
     // Bands, under the data.
     for band in &figure.bands {
-        if !(band.x0.is_finite() && band.x1.is_finite()) {
+        let (x0, x1) = if figure.log_x {
+            (band.x0.log10(), band.x1.log10())
+        } else {
+            (band.x0, band.x1)
+        };
+        if !(x0.is_finite() && x1.is_finite()) {
             continue;
         }
-        let (a, b2) = (px_x(band.x0.min(band.x1)), px_x(band.x0.max(band.x1)));
+        let (a, b2) = (px_x(x0.min(x1)), px_x(x0.max(x1)));
         if b2 < l as f64 || a > r as f64 {
             continue;
         }
@@ -2021,17 +2294,21 @@ fn render<DB: DrawingBackend>(
         }
     }
     let fw = m.frame;
-    for &v in &x_ticks.values {
+    let minor_len = (m.tick_len + 1) / 2;
+    let x_marks = x_ticks
+        .values
+        .iter()
+        .map(|&v| (v, m.tick_len))
+        .chain(x_ticks.minor.iter().map(|&v| (v, minor_len)));
+    for (v, len) in x_marks {
         let x = px_x(v).round() as i32;
         if x >= l && x <= r {
             for k in 0..fw {
                 let xx = x - (fw - 1) / 2 + k;
-                line1(area, (xx, b + fw), (xx, b + fw - 1 + m.tick_len), black)
-                    .map_err(|e| err(&e))?;
+                line1(area, (xx, b + fw), (xx, b + fw - 1 + len), black).map_err(|e| err(&e))?;
             }
         }
     }
-    let minor_len = (m.tick_len + 1) / 2;
     let y_marks = y_ticks
         .values
         .iter()
@@ -2094,7 +2371,7 @@ fn render<DB: DrawingBackend>(
     }
 
     // Axis labels and title.
-    if has_x_desc {
+    if !figure.x_label.is_empty() {
         desc.draw(
             area,
             &figure.x_label,
@@ -2105,12 +2382,16 @@ fn render<DB: DrawingBackend>(
         )
         .map_err(|e| err(&e))?;
     }
-    if has_y_desc {
-        // Turned text: its top (the ascender side) faces the left margin.
+    for (i, line) in y_label_lines.iter().enumerate() {
+        // Turned text: its top (the ascender side) faces the left margin; a second line to
+        // the right of the first.
         desc.draw(
             area,
-            &figure.y_label,
-            (m.margin + 0.1 * m.desc as f64, (t + b) as f64 / 2.0),
+            line,
+            (
+                m.margin + 0.1 * m.desc as f64 + i as f64 * desc.line_height(),
+                (t + b) as f64 / 2.0,
+            ),
             HAlign::Center,
             VAlign::CapTop,
             true,
@@ -3293,17 +3574,206 @@ mod tests {
 
     #[test]
     fn titles_wrap_at_spaces() {
-        let fits = |l: &str| l.chars().count() <= 10;
-        assert_eq!(wrap_lines("short", 3, fits), vec!["short"]);
+        let width = |l: &str| l.chars().count() as f64;
+        assert_eq!(wrap_lines("short", 3, 10.0, width), vec!["short"]);
         assert_eq!(
-            wrap_lines("aaaa bbbb cccc dddd", 3, fits),
+            wrap_lines("aaaa bbbb cccc dddd", 3, 10.0, width),
             vec!["aaaa bbbb", "cccc dddd"]
         );
         assert_eq!(
-            wrap_lines("aaaa bbbb cccc dddd eeee ffff gggg", 3, fits),
+            wrap_lines("aaaa bbbb cccc dddd eeee ffff gggg", 3, 10.0, width),
             vec!["aaaa bbbb", "cccc dddd", "eeee ffff gggg"]
         );
-        assert!(wrap_lines("", 3, fits).is_empty());
+        assert!(wrap_lines("", 3, 10.0, width).is_empty());
+    }
+
+    /// Renders a grid of panels into an RGB buffer through the same path as [`draw_panels`].
+    fn render_panels_rgb(
+        rows: usize,
+        cols: usize,
+        panels: &[(Figure, Vec<Series<'_>>)],
+    ) -> ((u32, u32), Vec<u8>) {
+        let path = Path::new("buffer.png");
+        let (size, prepared) = prepare_panels(path, rows, cols, panels).unwrap();
+        let cells: Vec<(&Figure, &Prepared)> =
+            panels.iter().map(|(f, _)| f).zip(&prepared).collect();
+        let mut buf = vec![0u8; (size.0 * size.1 * 3) as usize];
+        {
+            let root = BitMapBackend::with_buffer(&mut buf, size).into_drawing_area();
+            paint(path, &root, &Mode::Raster, Some((rows, cols)), &cells).unwrap();
+        }
+        (size, buf)
+    }
+
+    /// The leftmost and rightmost columns of `x0..x1` that are black over more than half of
+    /// the rows `y0..y1` (the axes frame's vertical sides).
+    fn frame_sides(buf: &[u8], w: u32, (x0, x1): (u32, u32), (y0, y1): (u32, u32)) -> (u32, u32) {
+        let black = |x: u32, y: u32| {
+            let i = ((y * w + x) * 3) as usize;
+            buf[i] < 40 && buf[i + 1] < 40 && buf[i + 2] < 40
+        };
+        let tall: Vec<u32> = (x0..x1)
+            .filter(|&x| (y0..y1).filter(|&y| black(x, y)).count() as u32 > (y1 - y0) / 2)
+            .collect();
+        (*tall.first().unwrap(), *tall.last().unwrap())
+    }
+
+    #[test]
+    fn stacked_panels_share_their_plotting_areas_left_and_right_edges() {
+        // Tick labels "0.5" against "−20000": different widths, one left edge.
+        let x = vec![0.0, 1.0, 2.0];
+        let panel = |y: Vec<f64>, label: &str| {
+            let f = Figure {
+                size: (1200, 460),
+                legend: LegendPosition::Hidden,
+                ..Figure::new("", "time (s)", label)
+            };
+            (
+                f,
+                vec![Series::new(
+                    x.clone(),
+                    y,
+                    Style::Line {
+                        color: Rgb::BLUE,
+                        width: 2,
+                    },
+                )],
+            )
+        };
+        let panels = vec![
+            panel(vec![0.0, 0.5, 1.0], "rudder δ (deg)"),
+            panel(vec![-20000.0, 0.0, 20000.0], "heading ψ (deg)"),
+            panel(
+                vec![-1.0, 0.0, 1.0],
+                "a much longer label that needs two lines here",
+            ),
+        ];
+        let ((w, h), buf) = render_panels_rgb(3, 1, &panels);
+        assert_eq!((w, h), (1200, 1380));
+        let sides: Vec<(u32, u32)> = (0..3)
+            .map(|k| frame_sides(&buf, w, (0, w), (k * 460 + 150, k * 460 + 300)))
+            .collect();
+        assert!(sides.iter().all(|s| *s == sides[0]), "{sides:?}");
+        // Unaligned, the first panel's axes would start further left (narrower labels).
+        let alone = {
+            let f = &panels[0];
+            let path = Path::new("buffer.png");
+            let scale = text_scale(f.0.size, f.0.size.0, 1);
+            let p = prepare(path, None, &f.0, &f.1, f.0.size, scale).unwrap();
+            let m = Metrics::new(scale);
+            layout(
+                typeface().unwrap(),
+                &Mode::Raster,
+                &m,
+                &f.0,
+                &p,
+                (1200.0, 460.0),
+                None,
+            )
+            .edges
+        };
+        assert!(
+            alone.left.round() < f64::from(sides[0].0) - 10.0,
+            "{alone:?} {sides:?}"
+        );
+    }
+
+    #[test]
+    fn side_by_side_panels_share_their_tops_and_bottoms() {
+        let x = vec![0.0, 1.0, 2.0];
+        let panel = |title: &str| {
+            let f = Figure {
+                legend: LegendPosition::Hidden,
+                ..Figure::new(title, "t", "y")
+            };
+            (
+                f,
+                vec![Series::new(
+                    x.clone(),
+                    x.clone(),
+                    Style::Line {
+                        color: Rgb::BLUE,
+                        width: 2,
+                    },
+                )],
+            )
+        };
+        let panels = vec![
+            panel("short"),
+            panel("a title long enough to be broken into two lines over this panel of 1200 px"),
+        ];
+        let (_, prepared) = prepare_panels(Path::new("b.png"), 1, 2, &panels).unwrap();
+        let (a, b) = (prepared[0].align.unwrap(), prepared[1].align.unwrap());
+        assert_eq!((a.top, a.bottom), (b.top, b.bottom));
+    }
+
+    #[test]
+    fn log_x_axes_tick_decades_and_skip_nonpositive_values() {
+        let f = Figure {
+            log_x: true,
+            ..Figure::new("", "wave amplitude f (m)", "y")
+        };
+        let s = vec![Series::new(
+            vec![-1.0, 0.0, 0.01, 0.1, 1.0, 10.0, 100.0],
+            vec![1.0, 1.0, 1.0, 2.0, 3.0, 4.0, 5.0],
+            Style::Line {
+                color: Rgb::BLUE,
+                width: 2,
+            },
+        )];
+        let path = Path::new("b.png");
+        let p = prepare(path, None, &f, &s, f.size, 1.0).unwrap();
+        // Plot coordinates are exponents: 10^-2 .. 10^2 plus 3 % of 4 decades.
+        assert!(
+            (p.x.0 + 2.12).abs() < 1e-9 && (p.x.1 - 2.12).abs() < 1e-9,
+            "{:?}",
+            p.x
+        );
+        assert_eq!(p.x_ticks.values, vec![-2.0, -1.0, 0.0, 1.0, 2.0]);
+        assert_eq!(p.x_ticks.labels, vec!["0.01", "0.1", "1", "10", "100"]);
+        assert!(!p.x_ticks.minor.is_empty());
+        let Geometry::Lines(lines) = &p.geometry[0].0 else {
+            panic!("a line")
+        };
+        // x = -1 and 0 are left out: one polyline from 0.01 on.
+        assert_eq!(lines.len(), 1);
+        assert_eq!(lines[0].first().unwrap().0, -2.0);
+        // Without a positive x there is no log axis.
+        let none = vec![Series::new(
+            vec![-1.0, 0.0],
+            vec![1.0, 2.0],
+            Style::Line {
+                color: Rgb::BLUE,
+                width: 2,
+            },
+        )];
+        assert!(matches!(
+            prepare(path, None, &f, &none, f.size, 1.0),
+            Err(PlotError::NoPositiveValue { axis: 'x', .. })
+        ));
+        // A log x range must be positive.
+        let bad = Figure {
+            x_range: Some((0.0, 1.0)),
+            ..f.clone()
+        };
+        assert!(matches!(
+            prepare(path, None, &bad, &s, f.size, 1.0),
+            Err(PlotError::InvalidRange { axis: 'x', .. })
+        ));
+    }
+
+    #[test]
+    fn wrapped_lines_are_balanced_and_break_after_punctuation() {
+        let width = |l: &str| l.chars().count() as f64;
+        // Greedy would leave "0.5" alone on the second line.
+        assert_eq!(
+            wrap_lines("Fig 6(b): gamma 0.05, alpha2 0.5, F 0.5", 2, 36.0, width),
+            vec!["Fig 6(b): gamma 0.05,", "alpha2 0.5, F 0.5"]
+        );
+        assert_eq!(
+            wrap_lines("aaaaa bbbbb ccccc d", 2, 17.0, width),
+            vec!["aaaaa bbbbb", "ccccc d"]
+        );
     }
 
     #[test]

@@ -43,7 +43,12 @@ pub fn simulate(
     };
     let py: Vec<f64> = poincare.iter().map(|s| s.1[0]).collect();
     let pv: Vec<f64> = poincare.iter().map(|s| s.1[1]).collect();
-    let tag = format!("{title}, Ω = {omega}");
+    // Ω after the run's title, unless the title already names it ("…, Omega = 0.85").
+    let tag = if title.contains(&format!("= {omega}")) {
+        title.to_string()
+    } else {
+        format!("{title}, Ω = {omega}")
+    };
     for &f in formats {
         let file = |stem: &str| dir.join(format!("{stem}.{}", f.extension()));
         let mut th = time_history_figure(&t, &yt, format!("Time history ({th_what}) — {tag}"));

@@ -188,10 +188,11 @@ pub fn bifurcation(path: &Path, result: &SweepResult, opts: &PlotOptions) -> Res
         (opts.width, opts.height),
     );
     let dot = dot_size(distinct);
+    // The legend (forward / backward) above the axes, off the data.
     let figure = Figure {
         x_range: Some(x_range),
         y_range: Some(y_range),
-        legend: LegendPosition::UpperRight,
+        legend: LegendPosition::Above,
         ..frame(opts, "Poincaré section y(2πn/Ω)")
     };
     let lambda: Vec<Pass> = dirs.iter().map(|&d| (d, lambda1(result, d))).collect();
@@ -223,8 +224,10 @@ pub fn bifurcation(path: &Path, result: &SweepResult, opts: &PlotOptions) -> Res
     }
     // Two panels sharing the parameter axis: the Poincaré points, then λ1.
     let cell = (opts.width, (opts.height * 7 / 10).max(300));
+    // The panels share the parameter axis: its label under the lower one only.
     let top = Figure {
         size: cell,
+        x_label: String::new(),
         ..figure
     };
     let l_range = padded_range(
@@ -237,7 +240,7 @@ pub fn bifurcation(path: &Path, result: &SweepResult, opts: &PlotOptions) -> Res
         x_range: Some(x_range),
         y_range: Some(l_range),
         size: cell,
-        legend: LegendPosition::UpperRight,
+        legend: LegendPosition::Hidden,
         ..Figure::new(
             "",
             opts.param_label.as_str(),
@@ -269,7 +272,8 @@ pub fn bifurcation(path: &Path, result: &SweepResult, opts: &PlotOptions) -> Res
                 radius: 3,
             },
         );
-        lower.push(if two { s.with_label(d.name()) } else { s });
+        // The upper panel's legend names the passes (same colours).
+        lower.push(s);
     }
     plot::draw_panels(path, 2, 1, &[(top, series), (bottom, lower)])
 }
@@ -311,10 +315,12 @@ pub fn amplitude(path: &Path, result: &SweepResult, opts: &PlotOptions) -> Resul
             .flat_map(|(_, (_, y))| y.iter().copied())
             .chain([0.0]),
     );
+    // A legend only for two passes (one entry, "independent", says nothing), above the axes.
+    let two = passes.len() > 1;
     let figure = Figure {
         x_range: Some(padded_range(result.points.iter().map(|p| p.param))),
         y_range: Some((0.0, y1)),
-        legend: LegendPosition::UpperRight,
+        legend: LegendPosition::Above,
         ..frame(opts, "amplitude (max y − min y)/2")
     };
     let scale = (opts.width as f64 / 1600.0)
@@ -329,7 +335,7 @@ pub fn amplitude(path: &Path, result: &SweepResult, opts: &PlotOptions) -> Resul
             } else {
                 (MarkerShape::Circle, px(12.0))
             };
-            Series::new(
+            let s = Series::new(
                 x,
                 y,
                 Style::Markers {
@@ -338,8 +344,8 @@ pub fn amplitude(path: &Path, result: &SweepResult, opts: &PlotOptions) -> Resul
                     size,
                     width: 2,
                 },
-            )
-            .with_label(d.name())
+            );
+            if two { s.with_label(d.name()) } else { s }
         })
         .collect();
     draw_or_empty(path, figure, series)

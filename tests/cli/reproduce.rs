@@ -142,7 +142,8 @@ fn table_verdicts() {
         ("table2", "T3", "reproduced"),
         ("table2", "K", "reproduced"),
         ("table2", "gamma", "reproduced after erratum 11"),
-        ("table2", "alpha1", "reproduced after erratum 8"),
+        // Eq 17 prints alpha1 = 1/a11: the number needs no erratum.
+        ("table2", "alpha1", "reproduced"),
         ("table2", "alpha2", "reproduced after erratum 11"),
         ("table2", "Delta", "reproduced"),
         ("table2", "F / f", "reproduced after erratum 9"),
@@ -150,6 +151,12 @@ fn table_verdicts() {
         (
             "table3",
             "very high, F at 14 m",
+            "reproduced after erratum 10",
+        ),
+        // Table 3 has no phenomenal row: the text's claim that F = 0.6 is phenomenal.
+        (
+            "table3",
+            "phenomenal band (above 14 m) starts below Fig 11(b)'s F = 0.6",
             "reproduced after erratum 10",
         ),
         ("fig2", "a", "not reproduced"),
