@@ -3605,15 +3605,15 @@ mod tests {
         (size, buf)
     }
 
-    /// The leftmost and rightmost columns of `x0..x1` that are black over more than half of
-    /// the rows `y0..y1` (the axes frame's vertical sides).
+    /// The leftmost and rightmost columns of `x0..x1` that are black in every row of `y0..y1`
+    /// (the axes frame's vertical sides; text and curves are broken or not black).
     fn frame_sides(buf: &[u8], w: u32, (x0, x1): (u32, u32), (y0, y1): (u32, u32)) -> (u32, u32) {
         let black = |x: u32, y: u32| {
             let i = ((y * w + x) * 3) as usize;
             buf[i] < 40 && buf[i + 1] < 40 && buf[i + 2] < 40
         };
         let tall: Vec<u32> = (x0..x1)
-            .filter(|&x| (y0..y1).filter(|&y| black(x, y)).count() as u32 > (y1 - y0) / 2)
+            .filter(|&x| (y0..y1).all(|y| black(x, y)))
             .collect();
         (*tall.first().unwrap(), *tall.last().unwrap())
     }

@@ -125,7 +125,8 @@ pub fn exceedance(path: &Path, f: &ExceedanceFigure<'_>) -> Result<(), PlotError
     );
     fig.y_range = Some((-0.03, 1.03));
     fig.x_range = Some((lo - 0.08 * span, hi + 0.08 * span));
-    fig.legend = LegendPosition::UpperLeft;
+    // Above the axes: the curves rise through the upper left corner.
+    fig.legend = LegendPosition::Above;
     plot::draw(path, &fig, &series)
 }
 
