@@ -8,8 +8,9 @@
 # shard (--resume) instead of starting it again. The kernel is pinned (YAWDYN_KERNEL, default
 # avx2) so that every node rounds the same way; `yawdyn merge` refuses shards of mixed kernels.
 #
-# Environment: YAWDYN (the binary, default `yawdyn` on PATH), YAWDYN_KERNEL (avx2, sse2,
-# avx512, portable or reference), YAWDYN_SHARDS (N, default SLURM_ARRAY_TASK_COUNT).
+# Environment: YAWDYN (the binary, default `yawdyn` on PATH), YAWDYN_COMMAND (sweep, map or
+# basins; default sweep), YAWDYN_KERNEL (avx2, sse2, avx512, portable or reference),
+# YAWDYN_SHARDS (N, default SLURM_ARRAY_TASK_COUNT).
 #SBATCH --job-name=yawdyn-sweep
 #SBATCH --ntasks=1
 #SBATCH --cpus-per-task=1
@@ -21,5 +22,11 @@ k=${SLURM_ARRAY_TASK_ID:?run as a task of a job array (sbatch --array=1-N)}
 n=${YAWDYN_SHARDS:-${SLURM_ARRAY_TASK_COUNT:?set YAWDYN_SHARDS}}
 export RAYON_NUM_THREADS=${SLURM_CPUS_PER_TASK:-1}
 
-exec "${YAWDYN:-yawdyn}" --set "sweep.kernel=${YAWDYN_KERNEL:-avx2}" \
-  sweep "$config" --shard "$k/$n" --out "$out/shard-$k" --resume
+cmd=${YAWDYN_COMMAND:-sweep}
+case $cmd in
+  sweep | map | basins) ;;
+  *) echo "YAWDYN_COMMAND=$cmd: must be sweep, map or basins" >&2; exit 2 ;;
+esac
+
+exec "${YAWDYN:-yawdyn}" --set "$cmd.kernel=${YAWDYN_KERNEL:-avx2}" \
+  "$cmd" "$config" --shard "$k/$n" --out "$out/shard-$k" --resume
