@@ -79,6 +79,67 @@ impl Command {
             Command::Compare => "compare",
         }
     }
+
+    /// The top-level tables of a run config that this command reads (a `--set` in any other
+    /// table would be silently ignored, so it is refused).
+    pub fn tables(self) -> Vec<&'static str> {
+        let mut t = vec![
+            "title",
+            "duffing",
+            "ship",
+            "autopilot",
+            "nomoto",
+            "maneuvering",
+            "wave",
+            "forcing",
+            "integrator",
+            "initial",
+            "output",
+        ];
+        t.extend_from_slice(match self {
+            Command::Params => &[],
+            Command::Simulate => &["time", "simulate", "lyapunov"],
+            // `[simulate] equation` is the Monte Carlo ensemble's model.
+            Command::Sweep => &["time", "sweep", "lyapunov", "monte_carlo", "simulate"],
+            Command::Map => &["time", "map", "lyapunov"],
+            Command::Basins => &["time", "basins", "lyapunov"],
+            Command::Hbm => &["hbm"],
+            Command::Turn => &["turn"],
+            Command::Trial => &["turn", "trial"],
+            Command::Compare => &["compare", "lyapunov"],
+        });
+        t
+    }
+}
+
+/// Refuses a `--set` whose table `command` does not read (`--set sweep.kernel=avx2` on a map
+/// config would otherwise change nothing and say nothing).
+fn check_overrides_read(src: &Source, command: Command) -> Result<(), ConfigError> {
+    let tables = command.tables();
+    for o in &src.overrides {
+        let Some(table) = o.key.first() else { continue };
+        if !tables.contains(&table.as_str()) {
+            let list: Vec<String> = tables
+                .iter()
+                .filter(|t| **t != "title")
+                .map(|t| format!("[{t}]"))
+                .collect();
+            return Err(ConfigError {
+                set: Some(o.text.clone()),
+                key: Some(o.key.join(".")),
+                ..ConfigError::file(
+                    &src.path,
+                    format!(
+                        "`yawdyn {}` does not read [{table}], so this override would change \
+                         nothing; it reads `title` and {}",
+                        command.name(),
+                        list.join(", ")
+                    ),
+                )
+            });
+        }
+    }
+    Ok(())
 }
 
 /// What every command's config has.
@@ -294,6 +355,7 @@ fn validate(src: Source, command: Command, options: LoadOptions) -> Result<Spec,
             task,
         });
     }
+    check_overrides_read(&src, command)?;
     let raw: RawConfig = src.parse()?;
     wave::check_command(&src, &raw, command)?;
     let mut title = raw.title.clone();

@@ -384,6 +384,51 @@ mod overrides {
         assert!(e.to_string().contains("--set integrator.method=rk5"), "{e}");
         assert!(e.to_string().contains("unknown variant `rk5`"), "{e}");
     }
+
+    /// A `--set` in a table the command does not read is refused, naming the override and the
+    /// tables the command reads; one in a table it reads goes on to the table's own checks.
+    #[test]
+    fn an_override_of_a_table_the_command_does_not_read_is_refused() {
+        let cfg = repo("configs/maps/omega-F.toml");
+        let e = load_with(&cfg, Command::Map, &sets(&["sweep.kernel=avx2"])).unwrap_err();
+        assert_eq!(e.set.as_deref(), Some("sweep.kernel=avx2"));
+        let m = e.to_string();
+        assert!(m.contains("`yawdyn map` does not read [sweep]"), "{m}");
+        assert!(m.contains("[map]") && m.contains("[lyapunov]"), "{m}");
+        // The map's own kernel key is read, and changes the run.
+        load_with(&cfg, Command::Map, &sets(&["map.kernel=reference"])).unwrap();
+        // Every top-level table of a run config.
+        let all = "duffing ship autopilot nomoto maneuvering wave forcing integrator initial output \
+                   time simulate lyapunov hbm sweep map monte_carlo basins turn trial compare";
+        for (command, file) in [
+            (Command::Params, "configs/paper/table2.toml"),
+            (Command::Simulate, "configs/paper/fig5bcd.toml"),
+            (Command::Sweep, "configs/paper/fig6b.toml"),
+            (Command::Map, "configs/maps/omega-F.toml"),
+            (Command::Basins, "configs/basins/fig6a-1.2.toml"),
+            (Command::Hbm, "configs/paper/fig3.toml"),
+            (Command::Turn, "configs/abkowitz/turn-paper.toml"),
+            (Command::Trial, "configs/abkowitz/trial-paper.toml"),
+            (Command::Compare, "configs/abkowitz/compare-paper.toml"),
+        ] {
+            let cfg = repo(file);
+            let read = command.tables();
+            for table in all.split_whitespace() {
+                let set = format!("{table}.zz_not_a_key=1");
+                let r = load_with(&cfg, command, &sets(&[&set]));
+                let refused = r
+                    .as_ref()
+                    .is_err_and(|e| e.to_string().contains("does not read"));
+                assert_eq!(
+                    refused,
+                    !read.contains(&table),
+                    "{} {file} --set {set}: {:?}",
+                    command.name(),
+                    r.err().map(|e| e.to_string())
+                );
+            }
+        }
+    }
 }
 
 // ---------------------------------------------------------------------------------------------

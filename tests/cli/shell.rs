@@ -287,6 +287,12 @@ fn set_overrides_a_key_for_every_config_command() {
             "--set turn.rudder_max_deg=95",
         ),
         (
+            "map",
+            "configs/maps/omega-F.toml",
+            "sweep.kernel=avx2",
+            "--set sweep.kernel=avx2: key `sweep.kernel`: `yawdyn map` does not read [sweep]",
+        ),
+        (
             "params",
             "configs/paper/table2.toml",
             "omega",
