@@ -83,6 +83,9 @@ pub struct Axis {
     pub spacing: Spacing,
     /// The values, by index.
     pub values: Vec<f64>,
+    /// A sea-state axis: Table 3's band names, by index (`values` are their representative
+    /// wave heights, m, and `parameter` is the wave height).
+    pub bands: Option<Vec<String>>,
 }
 
 impl Axis {
@@ -123,6 +126,15 @@ impl MapSpec {
     /// The axis indices `(ix, iy)` of cell `i` (row by row: `i = iy · nx + ix`).
     pub fn cell(&self, i: usize) -> (usize, usize) {
         (i % self.x.len(), i / self.x.len())
+    }
+
+    /// Table 3's band of cell `i` when an axis is a sea-state axis.
+    pub fn band(&self, i: usize) -> Option<&str> {
+        let (ix, iy) = self.cell(i);
+        fn on(a: &Axis, k: usize) -> Option<&str> {
+            a.bands.as_ref().map(|b| b[k].as_str())
+        }
+        on(&self.x, ix).or_else(|| on(&self.y, iy))
     }
 
     /// The parameter values `(x, y)` of cell `i`.
@@ -166,6 +178,17 @@ pub(super) fn map_spec(
                 ),
             )
         })?;
+        if pname == "sea_state" {
+            return band_axis(src, name, &a, ship);
+        }
+        if a.bands.is_some() {
+            return Err(src.error(
+                &key("bands"),
+                format!(
+                    "`bands` names Table 3's sea states of an axis with parameter =                      \"sea_state\", not {pname:?}"
+                ),
+            ));
+        }
         let parameter = parameter_of(src, &key("parameter"), pname, ship)?;
         let table = ["map", name];
         let grid = grid_of(
@@ -234,6 +257,7 @@ pub(super) fn map_spec(
             grid,
             spacing,
             values,
+            bands: None,
         })
     };
     let x = axis("x", &raw.x)?;
@@ -334,6 +358,127 @@ pub(super) fn map_spec(
         omega,
         kernel,
         states,
+    })
+}
+
+/// The sea-state axis `name` (`parameter = "sea_state"`, `bands = [...]` or `"table3"`):
+/// Table 3's bands in increasing order, each at its representative wave height (the height a
+/// `[wave] sea_state` without `wave_height_m` uses), so the axis is a `wave_height` axis whose
+/// values carry the bands' names.
+fn band_axis(
+    src: &Source,
+    name: &'static str,
+    a: &RawAxis,
+    ship: bool,
+) -> Result<Axis, ConfigError> {
+    use super::raw::RawBands;
+    use super::sea_state;
+    let key = |k: &'static str| ["map", name, k];
+    let parameter = parameter_of(src, &key("parameter"), "wave_height", ship).map_err(|_| {
+        src.error(
+            &key("parameter"),
+            "a sea-state axis sets the wave height through the ship's parameter chain: it \
+             needs a ship-derived run ([ship], [wave])",
+        )
+    })?;
+    for (k, given) in [
+        ("range", a.range.is_some()),
+        ("points", a.points.is_some()),
+        ("values", a.values.is_some()),
+        ("spacing", a.spacing.is_some()),
+    ] {
+        if given {
+            return Err(src.error(
+                &key(k),
+                format!(
+                    "a sea-state axis takes `bands` (Table 3's names, or \"table3\"), not `{k}`"
+                ),
+            ));
+        }
+    }
+    let with_height: Vec<String> = sea_state::sea_states()
+        .into_iter()
+        .filter(|s| s.representative_height_m.is_some())
+        .map(|s| s.name)
+        .collect();
+    let allowed = || {
+        format!(
+            "{} (or bands = \"table3\" for all of them)",
+            with_height.join(", ")
+        )
+    };
+    let names: Vec<String> = match &a.bands {
+        None => {
+            return Err(src.error(
+                &["map", name],
+                format!(
+                    "a sea-state axis needs `bands`: a list of Table 3's names, from {}",
+                    allowed()
+                ),
+            ));
+        }
+        Some(RawBands::Word(w)) if w == "table3" => with_height.clone(),
+        Some(RawBands::Word(w)) => {
+            return Err(src.error(
+                &key("bands"),
+                format!(
+                    "unknown bands {w:?}; give a list of names from {}",
+                    allowed()
+                ),
+            ));
+        }
+        Some(RawBands::Names(v)) => v.clone(),
+    };
+    if names.len() < 2 {
+        return Err(src.error(
+            &key("bands"),
+            format!(
+                "{} band(s): an axis needs at least 2, from {}",
+                names.len(),
+                allowed()
+            ),
+        ));
+    }
+    let mut bands = Vec::with_capacity(names.len());
+    let mut values = Vec::with_capacity(names.len());
+    for n in &names {
+        let state = sea_state::find(n).filter(|s| s.representative_height_m.is_some());
+        let Some(state) = state else {
+            return Err(src.error(
+                &key("bands"),
+                format!(
+                    "unknown sea state {n:?} (or one without a representative height); \
+                         allowed: {}",
+                    allowed()
+                ),
+            ));
+        };
+        let h = state.representative_height_m.unwrap_or(f64::NAN);
+        if values.last().is_some_and(|&last| !(h > last)) {
+            return Err(src.error(
+                &key("bands"),
+                format!(
+                    "the bands must be distinct and in Table 3's order ({}): {:?} comes after \
+                     {:?}",
+                    with_height.join(", "),
+                    state.name,
+                    bands.last().cloned().unwrap_or_default()
+                ),
+            ));
+        }
+        bands.push(state.name);
+        values.push(h);
+    }
+    let Ok(grid) = Grid::list(values.clone()) else {
+        unreachable!("representative heights are finite and increasing")
+    };
+    check_values(src, &key("bands"), parameter, &grid)?;
+    Ok(Axis {
+        parameter,
+        grid,
+        spacing: Spacing::Linear,
+        values,
+        bands: Some(bands),
     })
 }
 

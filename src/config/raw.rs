@@ -447,6 +447,19 @@ pub struct RawAxis {
     pub values: Option<Vec<f64>>,
     /// "linear" (default) or "log" (geometric spacing of `range`).
     pub spacing: Option<String>,
+    /// With `parameter = "sea_state"`: Table 3's bands by name, or `"table3"` for all of them
+    /// that have a representative height.
+    pub bands: Option<RawBands>,
+}
+
+/// `bands` of a sea-state axis: a list of names, or one word (`"table3"`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum RawBands {
+    /// `"table3"`.
+    Word(String),
+    /// `["calm", "smooth", ...]`.
+    Names(Vec<String>),
 }
 
 /// `[hbm]` as written.

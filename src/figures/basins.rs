@@ -90,6 +90,7 @@ pub fn basins(path: &Path, b: &BasinsFigure<'_>) -> Result<(), PlotError> {
         y: b.ydot0,
         x_log: false,
         y_log: false,
+        bands: [None, None],
     };
     draw_cells(
         path,

@@ -11,7 +11,7 @@
 //! log-spaced axis is drawn in log10 of the parameter. The legend sits above the axes, outside
 //! the map.
 
-use super::chart::{Figure, LegendPosition, PlotError, Rgb, Series, Style, draw};
+use super::chart::{Figure, LegendPosition, Note, PlotError, Rgb, Series, Style, draw};
 use crate::lyapunov::Regime;
 use crate::output::map::MapCell;
 use std::collections::BTreeMap;
@@ -49,6 +49,9 @@ pub struct MapFigure<'a> {
     pub p_max: usize,
     /// The cells, row by row (`i = iy · nx + ix`).
     pub cells: &'a [MapCell],
+    /// Table 3's band names of a sea-state axis, by index: `[x, y]` (`None`: a numeric axis).
+    /// Each band's name is written on its column or row of cells.
+    pub bands: [Option<&'a [String]>; 2],
 }
 
 /// Colours of periods 1, 2, ... (qualitative; period 1 a calm blue).
@@ -126,6 +129,8 @@ pub(crate) struct CellGrid<'a> {
     pub x_log: bool,
     /// Draw y in log10.
     pub y_log: bool,
+    /// Band names of a sea-state axis, by index: `[x, y]` (see [`MapFigure::bands`]).
+    pub bands: [Option<&'a [String]>; 2],
 }
 
 /// Draws the cells of `g` (cell `i` at `(x[i % nx], y[i / nx])`, `n` cells), each in the class
@@ -192,15 +197,41 @@ pub(crate) fn draw_cells(
         } else {
             format!("{}: {what}", g.title)
         },
-        x_label: log(g.x_label, g.x_log),
-        y_label: log(g.y_label, g.y_log),
+        x_label: band_label(log(g.x_label, g.x_log), g.bands[0].is_some()),
+        y_label: band_label(log(g.y_label, g.y_log), g.bands[1].is_some()),
         // The legend above the axes, outside the cells: the map fills its x range.
         x_range: Some((x0, x1)),
         y_range: Some(ys.range),
         legend: LegendPosition::Above,
+        notes: band_notes(g, &xs, &ys),
         ..Figure::default()
     };
     draw(path, &figure, &series)
+}
+
+/// The label of an axis, naming Table 3 on a sea-state axis.
+fn band_label(label: String, bands: bool) -> String {
+    if bands {
+        format!("sea state, Table 3 ({label})")
+    } else {
+        label
+    }
+}
+
+/// The names of a sea-state axis's bands, each at the start of its row (y) or column (x).
+fn band_notes(g: &CellGrid<'_>, xs: &Cells, ys: &Cells) -> Vec<Note> {
+    let mut notes = Vec::new();
+    if let Some(b) = g.bands[1] {
+        for (name, (c, h)) in b.iter().zip(ys.centre.iter().zip(&ys.width)) {
+            notes.push(Note::new(xs.range.0, c - 0.25 * h, name.clone()));
+        }
+    }
+    if let Some(b) = g.bands[0] {
+        for (name, (c, w)) in b.iter().zip(xs.centre.iter().zip(&xs.width)) {
+            notes.push(Note::new(c - 0.45 * w, ys.range.0, name.clone()));
+        }
+    }
+    notes
 }
 
 /// Draws `m` with each cell in the class `class(cell)` (see [`draw_cells`]).
@@ -218,6 +249,7 @@ fn draw_classes(
         y: m.y,
         x_log: m.x_log,
         y_log: m.y_log,
+        bands: m.bands,
     };
     draw_cells(
         path,

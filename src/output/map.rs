@@ -4,7 +4,7 @@
 //! `map.csv.partial` ([`RowSink`]); [`MapWriter::finish`] writes the ordered file atomically.
 //!
 //! Columns (see docs/outputs.md): `x,y,regime,period,lambda1,lambda1_stderr,amplitude,mean,
-//! max_abs_ydot,attractors,status,reason`, all but `attractors` of the cell's first initial
+//! max_abs_ydot,attractors,status,reason,sea_state`, all but `attractors` of the cell's first initial
 //! state; `attractors` is the number of distinct attractors its initial states reach
 //! ([`crate::analysis::attractors`]). `attractors.csv` ([`map_attractors_csv`]) has one row
 //! per cell and distinct attractor: `cell,x,y` and the columns of
@@ -24,7 +24,7 @@ use std::sync::Mutex;
 
 /// Header of `map.csv`.
 pub const MAP_HEADER: &str = "x,y,regime,period,lambda1,lambda1_stderr,amplitude,mean,\
-                              max_abs_ydot,attractors,status,reason";
+                              max_abs_ydot,attractors,status,reason,sea_state";
 /// File name of the map table.
 pub const MAP_FILE: &str = "map.csv";
 
@@ -58,6 +58,8 @@ pub struct MapCell {
     pub reason: String,
     /// The cell's work.
     pub stats: Stats,
+    /// Table 3's band of the cell on a sea-state axis (`None` without one).
+    pub sea_state: Option<String>,
 }
 
 impl MapCell {
@@ -83,6 +85,7 @@ impl MapCell {
                     status: r.status(),
                     reason: String::new(),
                     stats: r.stats,
+                    sea_state: None,
                 }
             }
             Err(e) => Self {
@@ -103,7 +106,18 @@ impl MapCell {
                 status: r.status(),
                 reason: e.to_string(),
                 stats: r.stats,
+                sea_state: None,
             },
+        }
+    }
+}
+
+impl MapCell {
+    /// The cell in Table 3's band `band` (a sea-state axis; `None`: no such axis).
+    pub fn in_band(self, band: Option<&str>) -> Self {
+        Self {
+            sea_state: band.map(str::to_string),
+            ..self
         }
     }
 }
@@ -135,6 +149,8 @@ pub fn map_row(out: &mut String, c: &MapCell) {
     out.push_str(c.status);
     out.push(',');
     out.push_str(&csv_field(&c.reason));
+    out.push(',');
+    out.push_str(c.sea_state.as_deref().unwrap_or(""));
     out.push('\n');
 }
 

@@ -4,21 +4,23 @@
 //! reduced at once to its [`Outcome`], then all clustered into distinct attractors
 //! ([`cluster`], labels in the order of first appearance in state order).
 //!
-//! The engine starts every point of one call from one state, so each state is one call of a
-//! one-point grid; the states run in parallel, in fixed chunks of [`STATES_PER_TASK`] (the
-//! results do not depend on the thread count: each state's result is a pure function of the
-//! model, the state and the options).
+//! The states go to the engine in blocks of [`STATES_PER_BLOCK`], each block one independent
+//! sweep whose grid numbers its states and whose point `i` starts from state `i`
+//! (`run::sweep::run_made_from`), so one kernel call fills its lanes with different initial
+//! states; the chunks of a block run in parallel. Each state's result is a pure function of the
+//! model, the state and the options, so neither the blocks, the chunks nor the thread count
+//! change a bit of it (the same bits as a one-state run from that state).
 
-use crate::analysis::attractors::{Attractor, Outcome, cluster};
+use crate::analysis::attractors::{Attractor, cluster};
 use crate::config::{BasinsSpec, RunSpec, SweepSpec};
-use crate::integrate::{IntegrationError, Stats};
+use crate::integrate::{IntegrationError, State, Stats};
 use crate::models::Duffing;
 use crate::output::basins::{AttractorRow, BasinCell, outcome_of};
 use crate::sweep::{Grid, Mode, Part, SweepParameter, SweepPoint};
-use rayon::prelude::*;
 
-/// Initial states per parallel task.
-pub const STATES_PER_TASK: usize = 16;
+/// Initial states per call of the sweep engine: only one block's Poincaré points are held at
+/// once.
+pub const STATES_PER_BLOCK: usize = crate::config::map::MAP_BLOCK_CELLS;
 
 /// A basins run's results.
 #[derive(Debug, Clone, PartialEq)]
@@ -47,46 +49,43 @@ where
 {
     let model = Duffing::new(spec.model.duffing(), basins.omega);
     let n = basins.states.len();
-    let Ok(grid) = Grid::list(vec![basins.omega]) else {
-        unreachable!("a validated Omega is finite")
-    };
-    let sweep = SweepSpec {
-        parameter: SweepParameter::Omega,
-        grid,
-        mode: Mode::Independent,
-        point: basins.point,
-        omega: None,
-        kernel: basins.kernel,
-    };
     let make = |_: f64| Ok(model);
-    let one = |i: usize| -> Result<(Outcome, Stats, &'static str), IntegrationError> {
-        let spec_i = RunSpec {
-            initial: basins.states.state(i),
-            ..spec.clone()
-        };
-        let run =
-            super::sweep::run_made(&spec_i, &sweep, Part::all(1), &make, &|_: &SweepPoint| {})?;
-        let p = &run.result.points[0].result;
-        on_state();
-        Ok((outcome_of(p), p.stats, run.kernel))
+    // Grid values are state indices (exact as f64 up to 2^53).
+    let x0 = |v: f64| {
+        let [y, ydot] = basins.states.state(v as usize);
+        State::<2>::new(y, ydot)
     };
-    let chunks: Vec<Result<Vec<_>, IntegrationError>> = (0..n.div_ceil(STATES_PER_TASK))
-        .into_par_iter()
-        .map(|c| {
-            (c * STATES_PER_TASK..((c + 1) * STATES_PER_TASK).min(n))
-                .map(one)
-                .collect()
-        })
-        .collect();
     let mut outcomes = Vec::with_capacity(n);
     let mut work = Stats::default();
     let mut kernel = "reference";
-    for c in chunks {
-        for (o, s, k) in c? {
-            outcomes.push(o);
-            work.add(&s);
-            kernel = k;
+    let mut start = 0;
+    while start < n {
+        let end = (start + STATES_PER_BLOCK).min(n);
+        let Ok(grid) = Grid::list((start..end).map(|i| i as f64).collect()) else {
+            unreachable!("state indices are finite and increasing")
+        };
+        let sweep = SweepSpec {
+            parameter: SweepParameter::Omega,
+            grid,
+            mode: Mode::Independent,
+            point: basins.point,
+            omega: None,
+            kernel: basins.kernel,
+        };
+        let run = super::sweep::run_made_from(
+            spec,
+            &sweep,
+            Part::all(end - start),
+            &make,
+            Some(&x0),
+            &|_: &SweepPoint| on_state(),
+        )?;
+        for p in &run.result.points {
+            outcomes.push(outcome_of(&p.result));
+            work.add(&p.result.stats);
         }
+        kernel = run.kernel;
+        start = end;
     }
     let (attractors, labels) = cluster(&outcomes, basins.point.period.rtol);
     let cells = outcomes

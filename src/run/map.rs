@@ -181,7 +181,7 @@ where
                     let slot = &mut b[i - start];
                     if k == 0 {
                         let (x, y) = map.cell_values(i);
-                        slot.0 = Some(MapCell::of(x, y, &p.result));
+                        slot.0 = Some(MapCell::of(x, y, &p.result).in_band(map.band(i)));
                     } else if let Some(c) = slot.0.as_mut() {
                         c.stats.add(&p.result.stats);
                     }

@@ -7,7 +7,7 @@ use crate::lyapunov::LyapunovOptions;
 use crate::models::{Duffing, Forced};
 use crate::sweep::{
     BatchSolver, Dp5Kernel, Grid, Part, ReferenceRk4, Rk4Kernel, StepperSolver, SweepOptions,
-    SweepPoint, SweepResult, WithLyapunov, run_part,
+    SweepPoint, SweepResult, WithLyapunov, run_part, run_part_from,
 };
 
 /// A sweep's result and how it was computed.
@@ -117,6 +117,28 @@ where
     MK: Fn(f64) -> Result<Duffing, String> + Sync,
     CB: Fn(&SweepPoint) + Sync,
 {
+    run_made_from(spec, sweep, part, make, None, on_point)
+}
+
+/// The initial state of an independent sweep's point at grid value `v`.
+pub(crate) type StartOf<'a> = &'a (dyn Fn(f64) -> crate::integrate::State<2> + Sync);
+
+/// [`run_made`] with, when `x0` is given, the point at grid value `v` started from `x0(v)`
+/// instead of `[initial]` (independent sweeps; [`crate::sweep::run_part_from`]): the engine of
+/// `yawdyn basins`, whose grid numbers its initial states, so one kernel call fills its lanes
+/// with different states.
+pub(crate) fn run_made_from<MK, CB>(
+    spec: &RunSpec,
+    sweep: &SweepSpec,
+    part: Part,
+    make: &MK,
+    x0: Option<StartOf<'_>>,
+    on_point: &CB,
+) -> Result<ConfigRun, IntegrationError>
+where
+    MK: Fn(f64) -> Result<Duffing, String> + Sync,
+    CB: Fn(&SweepPoint) + Sync,
+{
     let mut opts = SweepOptions {
         mode: sweep.mode,
         x0: crate::integrate::State::<2>::new(spec.initial[0], spec.initial[1]),
@@ -130,6 +152,7 @@ where
         make,
         opts: &opts,
         on_point,
+        x0,
         ig,
         lyapunov: spec.lyapunov,
     };
@@ -167,6 +190,7 @@ struct Go<'a, MK, CB> {
     make: &'a MK,
     opts: &'a SweepOptions,
     on_point: &'a CB,
+    x0: Option<StartOf<'a>>,
     ig: IntegratorSpec,
     lyapunov: Option<LyapunovOptions>,
 }
@@ -217,14 +241,25 @@ where
     }
 
     fn with<B: BatchSolver<Duffing>>(&self, solver: B) -> SweepResult {
-        run_part(
-            self.grid,
-            self.part.clone(),
-            self.make,
-            &solver,
-            self.opts,
-            self.on_point,
-        )
+        match self.x0 {
+            None => run_part(
+                self.grid,
+                self.part.clone(),
+                self.make,
+                &solver,
+                self.opts,
+                self.on_point,
+            ),
+            Some(x0) => run_part_from(
+                self.grid,
+                self.part.clone(),
+                self.make,
+                x0,
+                &solver,
+                self.opts,
+                self.on_point,
+            ),
+        }
     }
 
     /// Runs the sweep on `solver` as it is (it computes what `[lyapunov]` asks for itself).

@@ -96,7 +96,7 @@ const LOG2_FACC2: f64 = -std::f64::consts::LOG2_10;
 pub(crate) struct Dp5Job<'a> {
     pub points: &'a [Duffing],
     pub out: &'a mut [PointResult],
-    pub x0: [f64; 2],
+    pub x0: super::Starts<'a>,
     pub opts: &'a Dp5Options,
 }
 
@@ -664,7 +664,7 @@ fn run_with<L: Lanes, const V: usize, const TAN: bool>(job: Dp5Job<'_>) {
             if s.point[lane] == EMPTY {
                 s.clear(lane);
                 if let Some(i) = next_valid_point(points, out, &mut next, opts.record, x0) {
-                    s.load(lane, i, &points[i], x0, opts);
+                    s.load(lane, i, &points[i], x0.at(i), opts);
                 }
             }
             any_active |= s.point[lane] != EMPTY;

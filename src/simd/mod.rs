@@ -483,6 +483,14 @@ pub enum KernelError {
         /// Number of output slots.
         out: usize,
     },
+    /// [`Starts::Each`] does not have one state per point.
+    #[error("{starts} initial states for {points} points; pass one state per point")]
+    StartsLength {
+        /// Number of points.
+        points: usize,
+        /// Number of initial states.
+        starts: usize,
+    },
     /// The requested kernel needs an instruction set this CPU lacks.
     #[error("kernel {0:?} is not supported on this CPU; use Kernel::Auto")]
     Unsupported(Kernel),
@@ -507,17 +515,33 @@ pub fn sweep_rk4_with(
     opts: &Rk4Options,
     out: &mut [PointResult],
 ) -> Result<KernelInfo, KernelError> {
+    sweep_rk4_from(kernel, points, Starts::Same(x0), opts, out)
+}
+
+/// [`sweep_rk4_with`] with the initial state of each point given by `x0` ([`Starts::Each`]:
+/// one call fills the lanes with points from different states, e.g. the initial states of a
+/// basin grid at one parameter point). Each point's result is the one a call with its state
+/// alone gives, bit for bit.
+pub fn sweep_rk4_from(
+    kernel: Kernel,
+    points: &[DuffingPoint],
+    x0: Starts<'_>,
+    opts: &Rk4Options,
+    out: &mut [PointResult],
+) -> Result<KernelInfo, KernelError> {
     opts.validate()?;
+    x0.check(points.len())?;
     let (k, info, chunk) = prepare(kernel, Method::Rk4, points.len(), out.len(), opts.chunk, 2)?;
     let table = rk4::CosTable::new(opts.steps_per_period);
     points
         .par_chunks(chunk)
         .zip(out.par_chunks_mut(chunk))
-        .for_each(|(p, o)| {
+        .enumerate()
+        .for_each(|(c, (p, o))| {
             let job = rk4::Rk4Job {
                 points: p,
                 out: o,
-                x0,
+                x0: x0.chunk(c * chunk, p.len()),
                 opts,
                 table: &table,
             };
@@ -545,21 +569,74 @@ pub fn sweep_dp5_with(
     opts: &Dp5Options,
     out: &mut [PointResult],
 ) -> Result<KernelInfo, KernelError> {
+    sweep_dp5_from(kernel, points, Starts::Same(x0), opts, out)
+}
+
+/// [`sweep_dp5_with`] with the initial state of each point given by `x0` (see
+/// [`sweep_rk4_from`]).
+pub fn sweep_dp5_from(
+    kernel: Kernel,
+    points: &[DuffingPoint],
+    x0: Starts<'_>,
+    opts: &Dp5Options,
+    out: &mut [PointResult],
+) -> Result<KernelInfo, KernelError> {
     opts.validate()?;
+    x0.check(points.len())?;
     let (k, info, chunk) = prepare(kernel, Method::Dp5, points.len(), out.len(), opts.chunk, 8)?;
     points
         .par_chunks(chunk)
         .zip(out.par_chunks_mut(chunk))
-        .for_each(|(p, o)| {
+        .enumerate()
+        .for_each(|(c, (p, o))| {
             let job = dp5::Dp5Job {
                 points: p,
                 out: o,
-                x0,
+                x0: x0.chunk(c * chunk, p.len()),
                 opts,
             };
             dispatch::run_dp5(k, job);
         });
     Ok(info)
+}
+
+/// The initial states `[y, y']` of a kernel call's points.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Starts<'a> {
+    /// Every point from this state.
+    Same([f64; 2]),
+    /// Point `i` from `states[i]` (one state per point).
+    Each(&'a [[f64; 2]]),
+}
+
+impl<'a> Starts<'a> {
+    /// The state of point `i`.
+    #[inline]
+    pub(crate) fn at(&self, i: usize) -> [f64; 2] {
+        match self {
+            Starts::Same(x) => *x,
+            Starts::Each(v) => v[i],
+        }
+    }
+
+    /// The states of the `len` points from point `first` on.
+    fn chunk(&self, first: usize, len: usize) -> Starts<'a> {
+        match *self {
+            Starts::Same(x) => Starts::Same(x),
+            Starts::Each(v) => Starts::Each(&v[first..first + len]),
+        }
+    }
+
+    /// One state per point of `n`.
+    fn check(&self, n: usize) -> Result<(), KernelError> {
+        match self {
+            Starts::Each(v) if v.len() != n => Err(KernelError::StartsLength {
+                points: n,
+                starts: v.len(),
+            }),
+            _ => Ok(()),
+        }
+    }
 }
 
 /// Resolves the kernel, checks the lengths, and picks the chunk size.

@@ -62,7 +62,7 @@ impl CosTable {
 pub(crate) struct Rk4Job<'a> {
     pub points: &'a [Duffing],
     pub out: &'a mut [PointResult],
-    pub x0: [f64; 2],
+    pub x0: super::Starts<'a>,
     pub opts: &'a Rk4Options,
     pub table: &'a CosTable,
 }
@@ -275,12 +275,12 @@ pub(crate) fn next_valid_point(
     out: &mut [PointResult],
     next: &mut usize,
     record: u32,
-    x0: [f64; 2],
+    x0: super::Starts<'_>,
 ) -> Option<usize> {
     while *next < points.len() {
         let i = *next;
         *next += 1;
-        start_point(&mut out[i], record as usize, x0);
+        start_point(&mut out[i], record as usize, x0.at(i));
         match check_point(&points[i]) {
             Ok(()) => return Some(i),
             Err(e) => fail_point(&mut out[i], e, Stats::default()),
@@ -776,7 +776,7 @@ pub(crate) fn run<L: Lanes, const V: usize>(job: Rk4Job<'_>) {
             }
             s.clear(lane);
             if let Some(i) = next_valid_point(points, out, &mut next, opts.record, x0) {
-                s.load(lane, i, &points[i], x0, steps);
+                s.load(lane, i, &points[i], x0.at(i), steps);
             }
         }
         let mut any_active = false;

@@ -23,7 +23,7 @@ use super::run::{BatchSolver, Mode};
 use crate::integrate::{AdaptiveOptions, IntegrationError, Method, State};
 use crate::lyapunov::LyapunovOptions;
 use crate::models::Duffing;
-use crate::simd::{self, Dp5Options, Kernel, Rk4Options};
+use crate::simd::{self, Dp5Options, Kernel, Rk4Options, Starts};
 use std::str::FromStr;
 
 /// How `yawdyn sweep` integrates its points (`[sweep] kernel`).
@@ -189,6 +189,28 @@ impl BatchSolver<Duffing> for Rk4Kernel {
     }
 
     fn solve(&self, models: &[Duffing], x0: &State<2>, opts: &PointOptions) -> Vec<PointResult> {
+        self.solve_from(models, Starts::Same([x0[0], x0[1]]), opts)
+    }
+
+    fn solve_each(
+        &self,
+        models: &[Duffing],
+        x0: &[State<2>],
+        opts: &PointOptions,
+    ) -> Vec<PointResult> {
+        let starts: Vec<[f64; 2]> = x0.iter().map(|x| [x[0], x[1]]).collect();
+        self.solve_from(models, Starts::Each(&starts), opts)
+    }
+}
+
+impl Rk4Kernel {
+    /// The points of `models` from `x0` (one state, or one per model).
+    fn solve_from(
+        &self,
+        models: &[Duffing],
+        x0: Starts<'_>,
+        opts: &PointOptions,
+    ) -> Vec<PointResult> {
         let ko = Rk4Options {
             steps_per_period: self.steps,
             transient: opts.transient_periods,
@@ -200,7 +222,7 @@ impl BatchSolver<Duffing> for Rk4Kernel {
             lyapunov: self.lyapunov,
         };
         let mut out = vec![PointResult::default(); models.len()];
-        match simd::sweep_rk4_with(self.kernel, models, [x0[0], x0[1]], &ko, &mut out) {
+        match simd::sweep_rk4_from(self.kernel, models, x0, &ko, &mut out) {
             Ok(_) => out,
             Err(e) => all_failed(models.len(), &e),
         }
@@ -258,6 +280,28 @@ impl BatchSolver<Duffing> for Dp5Kernel {
     }
 
     fn solve(&self, models: &[Duffing], x0: &State<2>, opts: &PointOptions) -> Vec<PointResult> {
+        self.solve_from(models, Starts::Same([x0[0], x0[1]]), opts)
+    }
+
+    fn solve_each(
+        &self,
+        models: &[Duffing],
+        x0: &[State<2>],
+        opts: &PointOptions,
+    ) -> Vec<PointResult> {
+        let starts: Vec<[f64; 2]> = x0.iter().map(|x| [x[0], x[1]]).collect();
+        self.solve_from(models, Starts::Each(&starts), opts)
+    }
+}
+
+impl Dp5Kernel {
+    /// The points of `models` from `x0` (one state, or one per model).
+    fn solve_from(
+        &self,
+        models: &[Duffing],
+        x0: Starts<'_>,
+        opts: &PointOptions,
+    ) -> Vec<PointResult> {
         let ko = Dp5Options {
             tol: self.tol,
             h_max_fraction: 0.1,
@@ -271,7 +315,7 @@ impl BatchSolver<Duffing> for Dp5Kernel {
             lyapunov: self.lyapunov,
         };
         let mut out = vec![PointResult::default(); models.len()];
-        match simd::sweep_dp5_with(self.kernel, models, [x0[0], x0[1]], &ko, &mut out) {
+        match simd::sweep_dp5_from(self.kernel, models, x0, &ko, &mut out) {
             Ok(_) => out,
             Err(e) => all_failed(models.len(), &e),
         }

@@ -54,19 +54,41 @@ where
     }
 
     fn solve(&self, models: &[M], x0: &State<2>, opts: &PointOptions) -> Vec<PointResult> {
-        let mut out = self.inner.solve(models, x0, opts);
-        for (m, r) in models.iter().zip(out.iter_mut()) {
+        let out = self.inner.solve(models, x0, opts);
+        self.add_all(models, std::iter::repeat(x0), opts, out)
+    }
+
+    fn solve_each(&self, models: &[M], x0: &[State<2>], opts: &PointOptions) -> Vec<PointResult> {
+        let out = self.inner.solve_each(models, x0, opts);
+        self.add_all(models, x0.iter(), opts, out)
+    }
+}
+
+impl<B, F, St> WithLyapunov<B, F, St> {
+    /// The exponents added to every point of `out` that succeeded, model `i` from the `i`-th
+    /// state of `x0`.
+    fn add_all<'x, M>(
+        &self,
+        models: &[M],
+        x0: impl Iterator<Item = &'x State<2>>,
+        opts: &PointOptions,
+        mut out: Vec<PointResult>,
+    ) -> Vec<PointResult>
+    where
+        M: Linearised<2> + Forced,
+        St: Stepper<6>,
+        F: Fn(&M) -> Result<St, IntegrationError>,
+    {
+        for ((m, x), r) in models.iter().zip(x0).zip(out.iter_mut()) {
             if let Ok(resp) = &mut r.outcome
-                && let Err(e) = self.add(m, x0, opts, resp, &mut r.stats)
+                && let Err(e) = self.add(m, x, opts, resp, &mut r.stats)
             {
                 r.outcome = Err(PointError::Lyapunov(e));
             }
         }
         out
     }
-}
 
-impl<B, F, St> WithLyapunov<B, F, St> {
     fn add<M>(
         &self,
         m: &M,

@@ -58,4 +58,5 @@ pub use point::{
 };
 pub use run::{
     BatchSolver, Direction, Mode, Part, SweepOptions, SweepPoint, SweepResult, run, run_part,
+    run_part_from,
 };

@@ -43,6 +43,22 @@ pub trait BatchSolver<M>: Sync {
     /// result per model.
     fn solve(&self, models: &[M], x0: &State<2>, opts: &PointOptions) -> Vec<PointResult>;
 
+    /// The points for `models`, model `i` from `x0[i]` (one state per model): what
+    /// [`BatchSolver::solve`] gives each model from its own state. By default one call per run
+    /// of equal states; the SIMD kernels fill their lanes with the different states at once.
+    fn solve_each(&self, models: &[M], x0: &[State<2>], opts: &PointOptions) -> Vec<PointResult> {
+        let mut out = Vec::with_capacity(models.len());
+        let mut i = 0;
+        while i < models.len().min(x0.len()) {
+            let j = (i..models.len().min(x0.len()))
+                .find(|&j| x0[j] != x0[i])
+                .unwrap_or(models.len().min(x0.len()));
+            out.extend(self.solve(&models[i..j], &x0[i], opts));
+            i = j;
+        }
+        out
+    }
+
     /// One point (a chunk of one).
     fn solve_point(&self, model: &M, x0: &State<2>, opts: &PointOptions) -> PointResult {
         self.solve(std::slice::from_ref(model), x0, opts)
@@ -242,23 +258,31 @@ impl<'a, CB: Fn(&SweepPoint) + Sync + ?Sized> Ordered<'a, CB> {
 
 /// The independent points `range`: models built one by one, the buildable ones solved as one
 /// batch.
-fn independent_chunk<M, MF, P>(
+fn independent_chunk<M, MF, XF, P>(
     grid: &Grid,
     range: Vec<usize>,
     make: &MF,
+    start: Start<'_, XF>,
     solver: &P,
     opts: &SweepOptions,
 ) -> Vec<SweepPoint>
 where
     MF: Fn(f64) -> Result<M, String> + Sync + ?Sized,
+    XF: Fn(f64) -> State<2> + Sync + ?Sized,
     P: BatchSolver<M>,
 {
+    let x0_of = |i: usize| match start {
+        Start::Same => opts.x0,
+        Start::Each(f) => f(grid.value(i)),
+    };
     let mut models = Vec::with_capacity(range.len());
+    let mut starts = Vec::with_capacity(range.len());
     let mut built = Vec::with_capacity(range.len());
     for &i in &range {
         match make(grid.value(i)) {
             Ok(m) => {
                 models.push(m);
+                starts.push(x0_of(i));
                 built.push(Ok(()));
             }
             Err(e) => built.push(Err(e)),
@@ -267,7 +291,10 @@ where
     let mut solved = if models.is_empty() {
         Vec::new()
     } else {
-        solver.solve(&models, &opts.x0, &opts.point)
+        match start {
+            Start::Same => solver.solve(&models, &opts.x0, &opts.point),
+            Start::Each(_) => solver.solve_each(&models, &starts, &opts.point),
+        }
     }
     .into_iter();
     range
@@ -277,7 +304,7 @@ where
             index: i,
             param: grid.value(i),
             direction: Direction::Independent,
-            x0: opts.x0,
+            x0: x0_of(i),
             result: match b {
                 Ok(()) => solved.next().unwrap_or_default(),
                 Err(e) => PointResult::failed(PointError::Model(e)),
@@ -338,6 +365,21 @@ where
     }
     out.into_points()
 }
+
+/// Where the independent points of a sweep start: all from `opts.x0`, or each from its own
+/// state, a function of the grid value.
+enum Start<'a, XF: ?Sized> {
+    Same,
+    Each(&'a XF),
+}
+
+impl<XF: ?Sized> Clone for Start<'_, XF> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+
+impl<XF: ?Sized> Copy for Start<'_, XF> {}
 
 /// Points computed earlier (by pass and grid index), which [`run_part`] does not recompute.
 type Done = BTreeMap<(Direction, usize), SweepPoint>;
@@ -406,6 +448,57 @@ where
     P: BatchSolver<M>,
     CB: Fn(&SweepPoint) + Sync + ?Sized,
 {
+    run_part_with(
+        grid,
+        part,
+        make,
+        Start::<fn(f64) -> State<2>>::Same,
+        solver,
+        opts,
+        on_point,
+    )
+}
+
+/// [`run_part`] of an independent sweep whose point at grid value `v` starts from `x0(v)`
+/// instead of `opts.x0` (the states of a basin grid at one parameter point, numbered by the
+/// grid): the batch solvers get each chunk's points with their own states
+/// ([`BatchSolver::solve_each`]), so the SIMD kernels fill their lanes with different states.
+/// Each point is what [`run_part`] gives it with `opts.x0 = x0(v)`, bit for bit. `opts.mode`
+/// must be [`Mode::Independent`] (the continuation passes carry their state along the grid;
+/// other modes run as [`run_part`] does).
+pub fn run_part_from<M, MF, XF, P, CB>(
+    grid: &Grid,
+    part: Part,
+    make: &MF,
+    x0: &XF,
+    solver: &P,
+    opts: &SweepOptions,
+    on_point: &CB,
+) -> SweepResult
+where
+    MF: Fn(f64) -> Result<M, String> + Sync + ?Sized,
+    XF: Fn(f64) -> State<2> + Sync + ?Sized,
+    P: BatchSolver<M>,
+    CB: Fn(&SweepPoint) + Sync + ?Sized,
+{
+    run_part_with(grid, part, make, Start::Each(x0), solver, opts, on_point)
+}
+
+fn run_part_with<M, MF, XF, P, CB>(
+    grid: &Grid,
+    part: Part,
+    make: &MF,
+    start: Start<'_, XF>,
+    solver: &P,
+    opts: &SweepOptions,
+    on_point: &CB,
+) -> SweepResult
+where
+    MF: Fn(f64) -> Result<M, String> + Sync + ?Sized,
+    XF: Fn(f64) -> State<2> + Sync + ?Sized,
+    P: BatchSolver<M>,
+    CB: Fn(&SweepPoint) + Sync + ?Sized,
+{
     let n = grid.len();
     let (lo, hi) = (part.range.start.min(n), part.range.end.min(n));
     let dirs = opts.mode.directions();
@@ -451,7 +544,7 @@ where
                 let pts = if todo.is_empty() {
                     Vec::new()
                 } else {
-                    independent_chunk(grid, todo, make, solver, opts)
+                    independent_chunk(grid, todo, make, start, solver, opts)
                 };
                 out.done(k - k0, pts);
             });

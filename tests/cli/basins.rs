@@ -240,3 +240,119 @@ fn bad_basins_tables_exit_2_before_any_work() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("omega"));
 }
+
+/// The kernels with one initial state per point ([`yawdyn::simd::Starts::Each`]) give each
+/// point exactly what a call with its state alone gives, bit for bit (RK4 and DP5, with and
+/// without the tangent dynamics in the lanes, several chunks and a chunk shorter than the
+/// lanes); a list of the wrong length is refused.
+#[test]
+fn per_lane_initial_states_are_the_one_state_calls_bit_for_bit() {
+    use yawdyn::lyapunov::LyapunovOptions;
+    use yawdyn::models::{Duffing, DuffingParams};
+    use yawdyn::simd::{Dp5Options, Kernel, Rk4Options, Starts, sweep_dp5_from, sweep_rk4_from};
+    use yawdyn::sweep::PointResult;
+    let p = DuffingParams {
+        gamma: 0.05,
+        alpha1: 0.1,
+        alpha2: 0.5,
+        delta: 0.01,
+        forcing: 0.2,
+    };
+    let n = 23;
+    let models = vec![Duffing::new(p, 1.2); n];
+    let states: Vec<[f64; 2]> = (0..n)
+        .map(|i| [-3.0 + 0.27 * i as f64, 2.5 - 0.31 * (i % 7) as f64])
+        .collect();
+    let lyap = Some(LyapunovOptions::default());
+    for lyapunov in [None, lyap] {
+        let rk4 = Rk4Options {
+            steps_per_period: 64,
+            transient: 30,
+            record: 12,
+            chunk: 7,
+            lyapunov,
+            ..Rk4Options::default()
+        };
+        let dp5 = Dp5Options {
+            transient: 30,
+            record: 12,
+            chunk: 7,
+            lyapunov,
+            ..Dp5Options::default()
+        };
+        for kernel in Kernel::available() {
+            let mut each = vec![PointResult::default(); n];
+            sweep_rk4_from(kernel, &models, Starts::Each(&states), &rk4, &mut each).unwrap();
+            let mut each5 = vec![PointResult::default(); n];
+            sweep_dp5_from(kernel, &models, Starts::Each(&states), &dp5, &mut each5).unwrap();
+            for (i, x0) in states.iter().enumerate() {
+                let mut one = vec![PointResult::default()];
+                sweep_rk4_from(kernel, &models[..1], Starts::Same(*x0), &rk4, &mut one).unwrap();
+                assert_eq!(each[i], one[0], "rk4 {kernel:?} state {i}");
+                sweep_dp5_from(kernel, &models[..1], Starts::Same(*x0), &dp5, &mut one).unwrap();
+                assert_eq!(each5[i], one[0], "dp5 {kernel:?} state {i}");
+            }
+            // Different states give different results (the states reach the lanes).
+            assert_ne!(each[0], each[1]);
+        }
+    }
+    let mut out = vec![PointResult::default(); n];
+    let e = sweep_rk4_from(
+        Kernel::Auto,
+        &models,
+        Starts::Each(&states[..3]),
+        &Rk4Options::default(),
+        &mut out,
+    )
+    .unwrap_err();
+    assert!(
+        e.to_string().contains("3 initial states for 23 points"),
+        "{e}"
+    );
+}
+
+/// A basins run (its states in the kernel's lanes, several per call) gives every state what a
+/// one-point sweep from that state as `[initial]` gives, bit for bit: on the SIMD kernel and on
+/// the reference path (one call per state there), with lambda1.
+#[test]
+fn basin_cells_are_the_one_point_sweeps_from_their_states() {
+    for kernel in ["auto", "reference"] {
+        let text = format!(
+            "{FIG6A}[basins]\ny0 = {{ range = [-3.0, 3.0], points = 6 }}\n\
+             ydot0 = {{ range = [-3.0, 3.0], points = 5 }}\ntransient_periods = 60\n\
+             record_periods = 12\np_max = 4\nkernel = \"{kernel}\"\n"
+        );
+        let r = basins(&text);
+        assert_eq!(r.cells.len(), 30);
+        for c in r.cells.iter().step_by(7) {
+            let sweep_text = format!(
+                "{FIG6A}[initial]\ny = {:?}\nydot = {:?}\n[lyapunov]\nenabled = true\n\
+                 [sweep]\nparameter = \"omega\"\nvalues = [1.2]\ntransient_periods = 60\n\
+                 record_periods = 12\np_max = 4\nkernel = \"{kernel}\"\n",
+                c.y0, c.ydot0
+            )
+            .replace("[forcing]\nomega = 1.2\n", "");
+            let (srun, sweep) =
+                match config::load_str(Path::new("s.toml"), &sweep_text, config::Command::Sweep)
+                    .unwrap()
+                    .task
+                {
+                    Task::Sweep { run, sweep } => (run, sweep),
+                    other => panic!("{other:?}"),
+                };
+            let p = &yawdyn::run::run_config(&srun, &sweep, &|_| {})
+                .unwrap()
+                .points[0];
+            let resp = p.result.outcome.as_ref().unwrap();
+            assert_eq!(c.period, resp.periodicity.period());
+            assert_eq!(c.regime, resp.regime());
+            let l1 = resp.lyapunov.unwrap().lambda[0];
+            assert_eq!(
+                c.lambda1.to_bits(),
+                l1.to_bits(),
+                "{kernel}: {} vs {l1}",
+                c.lambda1
+            );
+        }
+    }
+}

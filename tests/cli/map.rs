@@ -276,3 +276,170 @@ fn a_map_with_several_initial_states_keeps_the_first_states_columns() {
     };
     assert_eq!(random(11), random(11));
 }
+
+/// The container ship of configs/maps/omega-sea-state.toml without its `[map]` (and a short
+/// run): `[wave] sea_state` is replaced by the axis.
+fn ship_preamble() -> String {
+    let text =
+        std::fs::read_to_string(crate::common::repo("configs/maps/omega-sea-state.toml")).unwrap();
+    let head = &text[..text.find("[map]").unwrap()];
+    head.replace("steps_per_period = 200", "steps_per_period = 64")
+}
+
+fn load_at(path: &str, text: &str, command: config::Command) -> config::Task {
+    config::load_str(&crate::common::repo(path), text, command)
+        .unwrap()
+        .task
+}
+
+/// A sea-state axis (Table 3's bands by name): each row of the map is the 1-D Omega sweep with
+/// `[wave] sea_state` set to that band, cell by cell, and `map.csv` names the band of each
+/// cell; `bands = "table3"` is every band with a representative height, in Table 3's order.
+#[test]
+fn a_sea_state_row_is_the_omega_sweep_in_that_band() {
+    let pre = ship_preamble();
+    let map_text = format!(
+        "{pre}[map]\nx = {{ parameter = \"omega\", range = [0.6, 1.4], points = 5 }}\n\
+         y = {{ parameter = \"sea_state\", bands = [\"smooth\", \"moderate\", \"rough\"] }}\n\
+         transient_periods = 120\nrecord_periods = 24\np_max = 8\n"
+    );
+    let Task::Map { run, map } = load_at("configs/maps/t.toml", &map_text, config::Command::Map)
+    else {
+        panic!("not a map")
+    };
+    assert_eq!(map.y.parameter, yawdyn::sweep::SweepParameter::WaveHeight);
+    assert_eq!(map.y.values, vec![0.4, 2.0, 3.2]);
+    let cells = run_map(&run, &map, &|_, _| {}, &|| {}).unwrap().cells;
+    assert_eq!(cells.len(), 15);
+    for (row, band) in ["smooth", "moderate", "rough"].iter().enumerate() {
+        let sweep_text = format!(
+            "{}[sweep]\nparameter = \"omega\"\nrange = [0.6, 1.4]\npoints = 5\n\
+             transient_periods = 120\nrecord_periods = 24\np_max = 8\n[lyapunov]\nenabled = true\n",
+            pre.replace("sea_state = \"slight\"", &format!("sea_state = \"{band}\""))
+        );
+        let Task::Sweep { run, sweep } =
+            load_at("configs/maps/s.toml", &sweep_text, config::Command::Sweep)
+        else {
+            panic!("not a sweep")
+        };
+        let points = yawdyn::run::run_config(&run, &sweep, &|_| {})
+            .unwrap()
+            .points;
+        for (c, p) in cells[5 * row..5 * row + 5].iter().zip(&points) {
+            assert_eq!(c.sea_state.as_deref(), Some(*band));
+            let r = p.result.outcome.as_ref().unwrap();
+            assert_eq!(c.x, p.param);
+            assert_eq!(c.period, Some(r.periodicity.period().unwrap_or(0)));
+            assert_eq!(c.amplitude, r.amplitude, "{band} omega {}", c.x);
+            assert_eq!(c.lambda1, r.lyapunov.unwrap().lambda[0]);
+        }
+    }
+    let csv = map_csv(&cells);
+    let mut lines = csv.lines();
+    assert!(lines.next().unwrap().ends_with(",reason,sea_state"));
+    assert!(lines.next().unwrap().ends_with(",smooth"), "{csv}");
+    // All of Table 3's bands with a representative height.
+    let all = map_text.replace(
+        "bands = [\"smooth\", \"moderate\", \"rough\"]",
+        "bands = \"table3\"",
+    );
+    let Task::Map { map, .. } = load_at("configs/maps/t.toml", &all, config::Command::Map) else {
+        panic!("not a map")
+    };
+    let names: Vec<String> = yawdyn::config::sea_state::sea_states()
+        .into_iter()
+        .filter(|s| s.representative_height_m.is_some())
+        .map(|s| s.name)
+        .collect();
+    assert_eq!(map.y.bands.as_deref(), Some(&names[..]));
+    assert_eq!(names.len(), 8);
+}
+
+/// Bad sea-state axes: an unknown band, the open band without a height, bands out of order,
+/// one band only, `range` on a sea-state axis, `bands` on a numeric axis, a model without a
+/// ship: exit 2, naming the key (and the allowed names), nothing written.
+#[test]
+fn bad_sea_state_axes_exit_2_naming_the_key_and_the_bands() {
+    let dir = tempfile::tempdir().unwrap();
+    let x = "x = { parameter = \"omega\", values = [0.8, 1.0] }\n";
+    let cases = [
+        (
+            "y = { parameter = \"sea_state\", bands = [\"calm\", \"stormy\"] }",
+            "map.y.bands",
+            "\"stormy\"",
+        ),
+        (
+            "y = { parameter = \"sea_state\", bands = [\"calm\", \"phenomenal\"] }",
+            "map.y.bands",
+            "allowed: calm, smooth",
+        ),
+        (
+            "y = { parameter = \"sea_state\", bands = [\"rough\", \"calm\"] }",
+            "map.y.bands",
+            "Table 3's order",
+        ),
+        (
+            "y = { parameter = \"sea_state\", bands = [\"rough\"] }",
+            "map.y.bands",
+            "at least 2",
+        ),
+        (
+            "y = { parameter = \"sea_state\", bands = \"all\" }",
+            "map.y.bands",
+            "table3",
+        ),
+        (
+            "y = { parameter = \"sea_state\", range = [0.1, 2.0], points = 3, bands = [\"calm\", \"rough\"] }",
+            "map.y.range",
+            "bands",
+        ),
+        (
+            "y = { parameter = \"wave_height\", values = [0.5, 1.0], bands = [\"calm\", \"rough\"] }",
+            "map.y.bands",
+            "sea_state",
+        ),
+    ];
+    // The ship file by its absolute path: the configs live in the temporary directory.
+    let ship = crate::common::repo("configs/ships/container-paper.toml");
+    let pre = ship_preamble().replace(
+        "\"../ships/container-paper.toml\"",
+        &format!("{:?}", ship.to_str().unwrap()),
+    );
+    for (i, (axis, key, says)) in cases.iter().enumerate() {
+        let cfg = dir.path().join(format!("bad{i}.toml"));
+        let text = format!("{pre}[map]\n{x}{axis}\ntransient_periods = 10\nrecord_periods = 4\n");
+        let out = dir.path().join(format!("out{i}"));
+        std::fs::write(&cfg, text).unwrap();
+        let o = yawdyn()
+            .args(["map", cfg.to_str().unwrap(), "--out", out.to_str().unwrap()])
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{axis}: {err}");
+        assert!(err.contains(&format!("key `{key}`")), "{axis}: {err}");
+        assert!(err.contains(says), "{axis}: {err}");
+        assert!(!out.exists(), "nothing written for bad input");
+    }
+    // Eq 17 given directly: no chain for the wave height.
+    let cfg = dir.path().join("duffing.toml");
+    std::fs::write(
+        &cfg,
+        format!("{FIG6}[map]\n{x}y = {{ parameter = \"sea_state\", bands = \"table3\" }}\n"),
+    )
+    .unwrap();
+    let o = yawdyn()
+        .args([
+            "map",
+            cfg.to_str().unwrap(),
+            "--out",
+            dir.path().join("o").to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("key `map.y.parameter`") && err.contains("ship-derived"),
+        "{err}"
+    );
+}

@@ -103,6 +103,7 @@ pub fn run(a: &MapArgs) -> Result<(), Failure> {
             y_log: map.y.spacing == config::map::Spacing::Log,
             p_max: map.point.period.p_max,
             cells: &run.cells,
+            bands: [map.x.bands.as_deref(), map.y.bands.as_deref()],
         };
         let file = |stem: &str| dir.join(format!("{stem}.{}", f.extension()));
         fig::periodicity(&file(fig::PERIODICITY_FILE), &m)?;
