@@ -13,7 +13,10 @@
 //! time (NaN when not computed or failed); amplitude, mean and max |y'| as in a sweep's
 //! `summary.csv` (NaN for a failed cell).
 
-use super::basins::{AttractorRow, push_attractor};
+use super::basins::{
+    AttractorRow, push_attractor, push_attractor_fields, read_attractor_fields, regime_named,
+};
+use super::journal::{Entry, Line, Tokens};
 use super::{OutputError, RowSink, csv_field, push_num};
 use crate::integrate::Stats;
 use crate::lyapunov::Regime;
@@ -163,6 +166,99 @@ pub fn map_csv(cells: &[MapCell]) -> String {
         map_row(&mut s, c);
     }
     s
+}
+
+/// A journal record of `yawdyn map`: a cell with all its initial states (its `map.csv` row and
+/// its distinct attractors).
+#[derive(Debug, Clone, PartialEq)]
+pub struct MapEntry {
+    /// The cell index.
+    pub index: usize,
+    /// The cell.
+    pub cell: MapCell,
+    /// Its distinct attractors, in label order.
+    pub attractors: Vec<AttractorRow>,
+}
+
+impl MapEntry {
+    /// The rows of `attractors.csv` of this cell.
+    pub fn rows(&self) -> impl Iterator<Item = CellAttractor> + '_ {
+        self.attractors.iter().map(|a| CellAttractor {
+            cell: self.index,
+            x: self.cell.x,
+            y: self.cell.y,
+            attractor: *a,
+        })
+    }
+}
+
+impl Entry for MapEntry {
+    const UNIT: &'static str = "cells";
+    fn index(&self) -> usize {
+        self.index
+    }
+    fn encode(&self) -> String {
+        let c = &self.cell;
+        let mut l = Line::new("M");
+        l.u(self.index as u64).stats(&c.stats);
+        l.f(c.x).f(c.y).word(c.regime.name()).opt(c.period);
+        for v in [
+            c.lambda1,
+            c.lambda1_stderr,
+            c.amplitude,
+            c.mean,
+            c.max_abs_ydot,
+        ] {
+            l.f(v);
+        }
+        l.u(c.attractors as u64).word(c.status).s(&c.reason);
+        l.s(c.sea_state.as_deref().unwrap_or(""));
+        l.u(self.attractors.len() as u64);
+        for a in &self.attractors {
+            push_attractor_fields(&mut l, a);
+        }
+        l.seal()
+    }
+    fn decode(line: &str) -> Option<Self> {
+        let mut t = Tokens::open(line, "M")?;
+        let index = t.n()?;
+        let stats = t.stats()?;
+        let (x, y) = (t.f()?, t.f()?);
+        let regime = regime_named(t.word()?)?;
+        let period = t.opt()?;
+        let v = [t.f()?, t.f()?, t.f()?, t.f()?, t.f()?];
+        let attractors = t.n()?;
+        let w = t.word()?;
+        let status = ["ok", "diverged", "failed"].into_iter().find(|s| *s == w)?;
+        let reason = t.s()?;
+        let band = t.s()?;
+        let n = t.n()?;
+        let mut rows = Vec::with_capacity(n.min(1 << 16));
+        for _ in 0..n {
+            rows.push(read_attractor_fields(&mut t)?);
+        }
+        t.end()?;
+        Some(MapEntry {
+            index,
+            cell: MapCell {
+                x,
+                y,
+                regime,
+                period,
+                lambda1: v[0],
+                lambda1_stderr: v[1],
+                amplitude: v[2],
+                mean: v[3],
+                max_abs_ydot: v[4],
+                attractors,
+                status,
+                reason,
+                stats,
+                sea_state: (!band.is_empty()).then_some(band),
+            },
+            attractors: rows,
+        })
+    }
 }
 
 /// Header of a map's `attractors.csv`.
@@ -375,11 +471,11 @@ pub struct MapResults {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sweep::PointError;
+    use crate::sweep::ModelError;
 
     #[test]
     fn failed_cells_are_rows_with_their_reason() {
-        let r = PointResult::failed(PointError::Model("chain, fails".into()));
+        let r = PointResult::failed(ModelError::Message("chain, fails".into()).into());
         let c = MapCell::of(0.5, 1.0, &r);
         assert_eq!(
             (c.regime, c.period, c.status),
@@ -390,7 +486,7 @@ mod tests {
         assert_eq!(lines[0], MAP_HEADER);
         assert_eq!(
             lines[1],
-            "0.5,1.0,failed,,NaN,NaN,NaN,NaN,NaN,1,failed,\"invalid model at this point: chain, fails\""
+            "0.5,1.0,failed,,NaN,NaN,NaN,NaN,NaN,1,failed,\"invalid model at this point: chain, fails\","
         );
         assert_eq!(lines.len(), 3);
         let t = MapTotals::of(&[MapCell::of(0.5, 1.0, &r)]);

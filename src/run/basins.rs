@@ -11,7 +11,7 @@
 //! model, the state and the options, so neither the blocks, the chunks nor the thread count
 //! change a bit of it (the same bits as a one-state run from that state).
 
-use crate::analysis::attractors::{Attractor, cluster};
+use crate::analysis::attractors::{Attractor, Outcome, cluster};
 use crate::config::{BasinsSpec, RunSpec, SweepSpec};
 use crate::integrate::{IntegrationError, State, Stats};
 use crate::models::Duffing;
@@ -37,6 +37,27 @@ pub struct BasinsRun {
     pub kernel: &'static str,
 }
 
+/// The one-point sweep the engine runs for each initial state of `basins`.
+fn engine_sweep(basins: &BasinsSpec) -> SweepSpec {
+    let Ok(grid) = Grid::list(vec![basins.omega]) else {
+        unreachable!("a validated Omega is finite")
+    };
+    SweepSpec {
+        parameter: SweepParameter::Omega,
+        grid,
+        mode: Mode::Independent,
+        point: basins.point,
+        omega: None,
+        kernel: basins.kernel,
+    }
+}
+
+/// The kernel a basins run of `spec` runs on, known before it runs (a resumed run or a shard
+/// must use the same one).
+pub fn basins_kernel_name(spec: &RunSpec, basins: &BasinsSpec) -> &'static str {
+    super::sweep::kernel_name(spec, &engine_sweep(basins))
+}
+
 /// Runs every initial state of `basins` over the run config `spec`; `on_state()` is called
 /// once per finished state (progress).
 pub fn run_basins<PB>(
@@ -46,6 +67,19 @@ pub fn run_basins<PB>(
 ) -> Result<BasinsRun, IntegrationError>
 where
     PB: Fn() + Sync,
+{
+    run_basins_with(spec, basins, &|_: usize, _: &Outcome, _: &Stats| on_state())
+}
+
+/// [`run_basins`], handing every finished state to `on_state(i, outcome, work)` (the sink of a
+/// resumable run).
+pub fn run_basins_with<PB>(
+    spec: &RunSpec,
+    basins: &BasinsSpec,
+    on_state: &PB,
+) -> Result<BasinsRun, IntegrationError>
+where
+    PB: Fn(usize, &Outcome, &Stats) + Sync,
 {
     let model = Duffing::new(spec.model.duffing(), basins.omega);
     let n = basins.states.len();
@@ -65,12 +99,8 @@ where
             unreachable!("state indices are finite and increasing")
         };
         let sweep = SweepSpec {
-            parameter: SweepParameter::Omega,
             grid,
-            mode: Mode::Independent,
-            point: basins.point,
-            omega: None,
-            kernel: basins.kernel,
+            ..engine_sweep(basins)
         };
         let run = super::sweep::run_made_from(
             spec,
@@ -78,7 +108,7 @@ where
             Part::all(end - start),
             &make,
             Some(&x0),
-            &|_: &SweepPoint| on_state(),
+            &|p: &SweepPoint| on_state(start + p.index, &outcome_of(&p.result), &p.result.stats),
         )?;
         for p in &run.result.points {
             outcomes.push(outcome_of(&p.result));
@@ -87,7 +117,19 @@ where
         kernel = run.kernel;
         start = end;
     }
-    let (attractors, labels) = cluster(&outcomes, basins.point.period.rtol);
+    Ok(basins_of(basins, &outcomes, work, kernel))
+}
+
+/// The basins run of the outcomes of every initial state of `basins` (in state order), with
+/// their work and kernel: the outcomes clustered into attractors, the states labelled.
+pub fn basins_of(
+    basins: &BasinsSpec,
+    outcomes: &[Outcome],
+    work: Stats,
+    kernel: &'static str,
+) -> BasinsRun {
+    let n = outcomes.len();
+    let (attractors, labels) = cluster(outcomes, basins.point.period.rtol);
     let cells = outcomes
         .iter()
         .zip(&labels)
@@ -105,11 +147,11 @@ where
         })
         .collect();
     let rows = attractors.iter().map(|a| AttractorRow::of(a, n)).collect();
-    Ok(BasinsRun {
+    BasinsRun {
         cells,
         attractors,
         rows,
         work,
         kernel,
-    })
+    }
 }
