@@ -4,7 +4,7 @@
 //! `map.csv.partial` ([`RowSink`]); [`MapWriter::finish`] writes the ordered file atomically.
 //!
 //! Columns (see docs/outputs.md): `x,y,regime,period,lambda1,lambda1_stderr,amplitude,mean,
-//! max_abs_ydot,attractors,status,reason`, all but `attractors` of the cell's first initial
+//! max_abs_ydot,attractors,status,reason,sea_state`, all but `attractors` of the cell's first initial
 //! state; `attractors` is the number of distinct attractors its initial states reach
 //! ([`crate::analysis::attractors`]). `attractors.csv` ([`map_attractors_csv`]) has one row
 //! per cell and distinct attractor: `cell,x,y` and the columns of
@@ -27,7 +27,7 @@ use std::sync::Mutex;
 
 /// Header of `map.csv`.
 pub const MAP_HEADER: &str = "x,y,regime,period,lambda1,lambda1_stderr,amplitude,mean,\
-                              max_abs_ydot,attractors,status,reason";
+                              max_abs_ydot,attractors,status,reason,sea_state";
 /// File name of the map table.
 pub const MAP_FILE: &str = "map.csv";
 
@@ -61,6 +61,8 @@ pub struct MapCell {
     pub reason: String,
     /// The cell's work.
     pub stats: Stats,
+    /// Table 3's band of the cell on a sea-state axis (`None` without one).
+    pub sea_state: Option<String>,
 }
 
 impl MapCell {
@@ -86,6 +88,7 @@ impl MapCell {
                     status: r.status(),
                     reason: String::new(),
                     stats: r.stats,
+                    sea_state: None,
                 }
             }
             Err(e) => Self {
@@ -106,7 +109,18 @@ impl MapCell {
                 status: r.status(),
                 reason: e.to_string(),
                 stats: r.stats,
+                sea_state: None,
             },
+        }
+    }
+}
+
+impl MapCell {
+    /// The cell in Table 3's band `band` (a sea-state axis; `None`: no such axis).
+    pub fn in_band(self, band: Option<&str>) -> Self {
+        Self {
+            sea_state: band.map(str::to_string),
+            ..self
         }
     }
 }
@@ -138,6 +152,8 @@ pub fn map_row(out: &mut String, c: &MapCell) {
     out.push_str(c.status);
     out.push(',');
     out.push_str(&csv_field(&c.reason));
+    out.push(',');
+    out.push_str(c.sea_state.as_deref().unwrap_or(""));
     out.push('\n');
 }
 
@@ -196,6 +212,7 @@ impl Entry for MapEntry {
             l.f(v);
         }
         l.u(c.attractors as u64).word(c.status).s(&c.reason);
+        l.s(c.sea_state.as_deref().unwrap_or(""));
         l.u(self.attractors.len() as u64);
         for a in &self.attractors {
             push_attractor_fields(&mut l, a);
@@ -214,6 +231,7 @@ impl Entry for MapEntry {
         let w = t.word()?;
         let status = ["ok", "diverged", "failed"].into_iter().find(|s| *s == w)?;
         let reason = t.s()?;
+        let band = t.s()?;
         let n = t.n()?;
         let mut rows = Vec::with_capacity(n.min(1 << 16));
         for _ in 0..n {
@@ -236,6 +254,7 @@ impl Entry for MapEntry {
                 status,
                 reason,
                 stats,
+                sea_state: (!band.is_empty()).then_some(band),
             },
             attractors: rows,
         })
@@ -467,7 +486,7 @@ mod tests {
         assert_eq!(lines[0], MAP_HEADER);
         assert_eq!(
             lines[1],
-            "0.5,1.0,failed,,NaN,NaN,NaN,NaN,NaN,1,failed,\"invalid model at this point: chain, fails\""
+            "0.5,1.0,failed,,NaN,NaN,NaN,NaN,NaN,1,failed,\"invalid model at this point: chain, fails\","
         );
         assert_eq!(lines.len(), 3);
         let t = MapTotals::of(&[MapCell::of(0.5, 1.0, &r)]);

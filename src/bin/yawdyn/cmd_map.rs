@@ -331,6 +331,7 @@ fn write_set(
                 y_log: map.y.spacing == config::map::Spacing::Log,
                 p_max: map.point.period.p_max,
                 cells: &cells,
+                bands: [map.x.bands.as_deref(), map.y.bands.as_deref()],
             };
             let file = |stem: &str| dir.join(format!("{stem}.{}", f.extension()));
             fig::periodicity(&file(fig::PERIODICITY_FILE), &m)?;
