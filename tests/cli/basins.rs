@@ -157,11 +157,14 @@ fn a_basins_run_writes_its_tables_record_and_figure() {
             "--out",
             out.to_str().unwrap(),
         ])
+        .env("YAWDYN_PROGRESS_SECS", "0")
         .output()
         .unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{err}");
     assert!(err.contains("basins: 3 x 2 initial states"), "{err}");
+    // Progress counts initial states, not sweep points.
+    assert!(err.contains("/6 initial states ("), "{err}");
     let csv = std::fs::read_to_string(out.join("basins.csv")).unwrap();
     assert_eq!(csv.lines().count(), 7);
     assert!(csv.starts_with("y0,ydot0,label,period,regime,lambda1\n-1.0,-1.5,0,"));

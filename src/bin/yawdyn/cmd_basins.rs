@@ -163,6 +163,7 @@ pub fn run(a: &BasinsArgs) -> Result<(), Failure> {
         range.len() as u64,
         (range.len() - todo.len()) as u64,
         a.quiet,
+        <BasinEntry as yawdyn::output::journal::Entry>::UNIT,
     );
     let t0 = Instant::now();
     let new = Mutex::new(Vec::with_capacity(todo.len()));

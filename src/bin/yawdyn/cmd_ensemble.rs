@@ -46,7 +46,7 @@ pub fn run(a: &SweepArgs, spec: &Spec, overrides: &[String]) -> Result<(), Failu
     )?;
     let variable = e.variable.name();
     let writer = MembersWriter::create(&dir, variable).map_err(input)?;
-    let pb = progress_bar(e.total() as u64, a.quiet);
+    let pb = progress_bar(e.total() as u64, a.quiet, "members");
     let t0 = Instant::now();
     let out = run_ensemble(run, e, &|r| {
         writer.record(r);

@@ -166,6 +166,11 @@ pub fn run(a: &MapArgs) -> Result<(), Failure> {
         (range.len() * k_states) as u64,
         ((range.len() - todo.len()) * k_states) as u64,
         a.quiet,
+        if k_states == 1 {
+            <MapEntry as yawdyn::output::journal::Entry>::UNIT
+        } else {
+            "runs (cells x initial states)"
+        },
     );
     let t0 = Instant::now();
     let (new, kernel) = run_map_cells(

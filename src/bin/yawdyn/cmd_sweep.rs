@@ -201,7 +201,7 @@ pub fn run(a: &SweepArgs) -> Result<(), Failure> {
     for p in &session.done {
         writer.record(p);
     }
-    let pb = Progress::new(total as u64, session.done.len() as u64, a.quiet);
+    let pb = Progress::new(total as u64, session.done.len() as u64, a.quiet, "points");
     let t0 = Instant::now();
     let part = Part {
         range: range.clone(),

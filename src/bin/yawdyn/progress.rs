@@ -1,6 +1,7 @@
 //! The sweep's progress on stderr: on a terminal a bar (one tick per point, with rate and
 //! ETA); otherwise (CI, batch jobs, redirected output) a plain line every few seconds:
-//! `progress: 1200/10000 points (12.0 %), 5.0 s, ETA 36.7 s`. Nothing with `--quiet`.
+//! `progress: 1200/10000 points (12.0 %), 5.0 s, ETA 36.7 s` (`cells` for a map, `initial
+//! states` for basins, `members` for an ensemble). Nothing with `--quiet`.
 //! `YAWDYN_PROGRESS_SECS` sets the interval of the plain lines (default 5 s).
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -20,6 +21,7 @@ pub struct Progress {
 
 struct Lines {
     total: u64,
+    unit: &'static str,
     pos: AtomicU64,
     /// Points that were done before this run started (a resumed run).
     first: u64,
@@ -29,8 +31,9 @@ struct Lines {
 }
 
 impl Progress {
-    /// Progress over `total` points of which `done` are done already.
-    pub fn new(total: u64, done: u64, quiet: bool) -> Self {
+    /// Progress over `total` items (`unit`: "points", "cells", ...) of which `done` are done
+    /// already.
+    pub fn new(total: u64, done: u64, quiet: bool, unit: &'static str) -> Self {
         let terminal = std::io::stderr().is_terminal();
         let lines = (!quiet && !terminal).then(|| {
             let every = std::env::var("YAWDYN_PROGRESS_SECS")
@@ -41,6 +44,7 @@ impl Progress {
             let now = Instant::now();
             Lines {
                 total,
+                unit,
                 pos: AtomicU64::new(done),
                 first: done,
                 start: now,
@@ -48,7 +52,7 @@ impl Progress {
                 every,
             }
         });
-        let bar = progress_bar(total, quiet);
+        let bar = progress_bar(total, quiet, unit);
         bar.set_position(done);
         Self { bar, lines }
     }
@@ -67,8 +71,9 @@ impl Progress {
         let rate = (pos - l.first) as f64 / t.max(1e-9);
         let eta = (l.total - pos) as f64 / rate.max(1e-9);
         eprintln!(
-            "progress: {pos}/{} points ({:.1} %), {t:.1} s, ETA {eta:.1} s",
+            "progress: {pos}/{} {} ({:.1} %), {t:.1} s, ETA {eta:.1} s",
             l.total,
+            l.unit,
             100.0 * pos as f64 / l.total.max(1) as f64
         );
     }
@@ -79,16 +84,16 @@ impl Progress {
     }
 }
 
-/// A progress bar over `total` points. Hidden (every call a no-op) when `quiet` is set or
+/// A progress bar over `total` items (`unit`). Hidden (every call a no-op) when `quiet` is set or
 /// stderr is not a terminal (CI, pipes, redirected output).
-pub fn progress_bar(total: u64, quiet: bool) -> ProgressBar {
+pub fn progress_bar(total: u64, quiet: bool, unit: &str) -> ProgressBar {
     if quiet || !std::io::stderr().is_terminal() {
         return ProgressBar::hidden();
     }
     let pb = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
-    let style = ProgressStyle::with_template(
-        "{spinner} [{elapsed_precise}] {wide_bar} {pos}/{len} points ({per_sec}, ETA {eta}) {msg}",
-    )
+    let style = ProgressStyle::with_template(&format!(
+        "{{spinner}} [{{elapsed_precise}}] {{wide_bar}} {{pos}}/{{len}} {unit} ({{per_sec}}, ETA {{eta}}) {{msg}}"
+    ))
     .unwrap_or_else(|_| ProgressStyle::default_bar());
     pb.set_style(style);
     pb
@@ -100,11 +105,11 @@ mod tests {
 
     #[test]
     fn quiet_bar_is_hidden() {
-        let pb = progress_bar(10, true);
+        let pb = progress_bar(10, true, "points");
         assert!(pb.is_hidden());
         pb.inc(1);
         pb.finish_and_clear();
-        let p = Progress::new(10, 3, true);
+        let p = Progress::new(10, 3, true, "cells");
         assert!(p.lines.is_none());
         p.inc();
         p.finish();
