@@ -179,29 +179,42 @@ impl Rk4Kernel {
     }
 }
 
-impl BatchSolver<Duffing> for Rk4Kernel {
-    fn kernel(&self) -> &'static str {
-        self.kernel.name()
-    }
+/// The [`BatchSolver`] of a lane kernel `$solver` (a `kernel: Kernel` field and a
+/// `solve_from(models, Starts, opts)` method) whose lanes per call are `Kernel::$batch()`.
+macro_rules! lane_batch_solver {
+    ($solver:ty, $batch:ident) => {
+        impl BatchSolver<Duffing> for $solver {
+            fn kernel(&self) -> &'static str {
+                self.kernel.name()
+            }
 
-    fn chunk_len(&self) -> usize {
-        chunk_len(self.kernel.rk4_batch())
-    }
+            fn chunk_len(&self) -> usize {
+                chunk_len(self.kernel.$batch())
+            }
 
-    fn solve(&self, models: &[Duffing], x0: &State<2>, opts: &PointOptions) -> Vec<PointResult> {
-        self.solve_from(models, Starts::Same([x0[0], x0[1]]), opts)
-    }
+            fn solve(
+                &self,
+                models: &[Duffing],
+                x0: &State<2>,
+                opts: &PointOptions,
+            ) -> Vec<PointResult> {
+                self.solve_from(models, Starts::Same([x0[0], x0[1]]), opts)
+            }
 
-    fn solve_each(
-        &self,
-        models: &[Duffing],
-        x0: &[State<2>],
-        opts: &PointOptions,
-    ) -> Vec<PointResult> {
-        let starts: Vec<[f64; 2]> = x0.iter().map(|x| [x[0], x[1]]).collect();
-        self.solve_from(models, Starts::Each(&starts), opts)
-    }
+            fn solve_each(
+                &self,
+                models: &[Duffing],
+                x0: &[State<2>],
+                opts: &PointOptions,
+            ) -> Vec<PointResult> {
+                let starts: Vec<[f64; 2]> = x0.iter().map(|x| [x[0], x[1]]).collect();
+                self.solve_from(models, Starts::Each(&starts), opts)
+            }
+        }
+    };
 }
+
+lane_batch_solver!(Rk4Kernel, rk4_batch);
 
 impl Rk4Kernel {
     /// The points of `models` from `x0` (one state, or one per model).
@@ -270,29 +283,7 @@ impl Dp5Kernel {
     }
 }
 
-impl BatchSolver<Duffing> for Dp5Kernel {
-    fn kernel(&self) -> &'static str {
-        self.kernel.name()
-    }
-
-    fn chunk_len(&self) -> usize {
-        chunk_len(self.kernel.dp5_batch())
-    }
-
-    fn solve(&self, models: &[Duffing], x0: &State<2>, opts: &PointOptions) -> Vec<PointResult> {
-        self.solve_from(models, Starts::Same([x0[0], x0[1]]), opts)
-    }
-
-    fn solve_each(
-        &self,
-        models: &[Duffing],
-        x0: &[State<2>],
-        opts: &PointOptions,
-    ) -> Vec<PointResult> {
-        let starts: Vec<[f64; 2]> = x0.iter().map(|x| [x[0], x[1]]).collect();
-        self.solve_from(models, Starts::Each(&starts), opts)
-    }
-}
+lane_batch_solver!(Dp5Kernel, dp5_batch);
 
 impl Dp5Kernel {
     /// The points of `models` from `x0` (one state, or one per model).

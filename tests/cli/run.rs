@@ -890,8 +890,16 @@ mod set_round_trip {
                     for (k, v) in &keys {
                         let arg = format!("{k}={}", value_text(v));
                         let o = Override::parse(&arg).unwrap();
-                        let set = load_with(&f, cmd, &[o])
-                            .unwrap_or_else(|e| panic!("{} {arg}: {e}", f.display()));
+                        let unread = !cmd.tables().contains(&o.key[0].as_str());
+                        let r = load_with(&f, cmd, &[o]);
+                        if unread && let Err(e) = &r {
+                            // A run config's table this command does not read: refused, not
+                            // ignored (a ship file's own keys are not a run config's tables).
+                            let e = e.to_string();
+                            assert!(e.contains("does not read"), "{} {arg}: {e}", f.display());
+                            continue;
+                        }
+                        let set = r.unwrap_or_else(|e| panic!("{} {arg}: {e}", f.display()));
                         assert_eq!(set.task, base.task, "{} --set {arg}", f.display());
                         checked += 1;
                     }

@@ -5,12 +5,13 @@
 //! and work); the states are clustered into attractors once all are done, so the labels are
 //! those of the uninterrupted run.
 
+use crate::Failure;
 use crate::cmd_common::{
-    Opened, Session, figure_formats, out_dir, resume_command, shard_part, write_manifest,
+    Opened, Session, engine_config_text, figure_formats, load_engine_config, out_dir,
+    resume_command, shard_part, write_manifest,
 };
 use crate::cmd_merge::Shards;
 use crate::progress::Progress;
-use crate::{Failure, input};
 use clap::Args;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -27,7 +28,6 @@ use yawdyn::output::basins::{
 use yawdyn::output::journal::Identity;
 use yawdyn::output::record::{ConfigText, Machine, Producer, RunRecord};
 use yawdyn::run::basins::{BasinsRun, basins_kernel_name, basins_of, run_basins_with};
-use yawdyn::sweep::ReferenceRk4;
 
 /// The journal and manifest mode of a basins run.
 pub const MODE: &str = "basins";
@@ -56,25 +56,9 @@ pub struct BasinsArgs {
     pub shard: Option<(usize, usize)>,
 }
 
-/// Loads and checks a basins config (everything that can be wrong with it is found before any
-/// work); `extra` overrides apply after the command line's (`merge` passes the shards').
+/// Loads and checks a basins config ([`load_engine_config`]).
 fn load(path: &Path, extra: &[config::Override]) -> Result<(Spec, Vec<String>), Failure> {
-    let loaded = crate::load_config_with(path, config::Command::Basins, extra)?;
-    let Task::Basins { run: spec, .. } = &loaded.task else {
-        unreachable!("a config loaded for basins has a basins task")
-    };
-    let ig = &spec.integrator;
-    match ig.method {
-        Method::Rk4 => {
-            ReferenceRk4::new(ig.steps_per_period as usize).map_err(input)?;
-        }
-        Method::Dopri5 | Method::Dop853 => {
-            ig.adaptive_for_period(1.0).validate().map_err(input)?;
-        }
-    }
-    let mut overrides = crate::override_texts();
-    overrides.extend(extra.iter().map(|o| o.text.clone()));
-    Ok((loaded, overrides))
+    load_engine_config(path, config::Command::Basins, extra)
 }
 
 /// A loaded basins config and what its run records.
@@ -91,9 +75,7 @@ impl<'a> Job<'a> {
         let Task::Basins { run, basins } = &spec.task else {
             unreachable!("a config loaded for basins has a basins task")
         };
-        let ship_file = run.model.ship().and_then(|s| s.ship_file.clone());
-        let text = ConfigText::new(&spec.common.source.text, overrides, ship_file.as_deref())
-            .map_err(input)?;
+        let text = engine_config_text(spec, overrides)?;
         Ok(Self {
             config,
             spec,

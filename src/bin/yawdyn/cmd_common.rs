@@ -427,3 +427,49 @@ pub fn write_manifest<T: serde::Serialize>(
     output::write_atomic(&dir.join(MANIFEST_FILE), m.to_toml().as_bytes())?;
     Ok(())
 }
+
+/// The run config of a map or basins task.
+fn engine_run(task: &yawdyn::config::Task) -> &yawdyn::config::RunSpec {
+    use yawdyn::config::Task;
+    match task {
+        Task::Map { run, .. } | Task::Basins { run, .. } => run,
+        _ => unreachable!("a config loaded for map or basins has its task"),
+    }
+}
+
+/// Loads and checks the config of a command on the ensemble engine (`map`, `basins`):
+/// everything that can be wrong with it, its integrator's step options included, is found
+/// before any work. `extra` overrides apply after the command line's (`merge` passes the
+/// shards'); returns the spec and every override's text, for the run record.
+pub fn load_engine_config(
+    path: &Path,
+    command: yawdyn::config::Command,
+    extra: &[yawdyn::config::Override],
+) -> Result<(yawdyn::config::Spec, Vec<String>), Failure> {
+    use yawdyn::integrate::Method;
+    let loaded = crate::load_config_with(path, command, extra)?;
+    let ig = &engine_run(&loaded.task).integrator;
+    match ig.method {
+        Method::Rk4 => {
+            yawdyn::sweep::ReferenceRk4::new(ig.steps_per_period as usize).map_err(input)?;
+        }
+        Method::Dopri5 | Method::Dop853 => {
+            ig.adaptive_for_period(1.0).validate().map_err(input)?;
+        }
+    }
+    let mut overrides = crate::override_texts();
+    overrides.extend(extra.iter().map(|o| o.text.clone()));
+    Ok((loaded, overrides))
+}
+
+/// The config text a map or basins run records and hashes: the file, its overrides and the
+/// ship file its model names.
+pub fn engine_config_text(
+    spec: &yawdyn::config::Spec,
+    overrides: &[String],
+) -> Result<output::record::ConfigText, Failure> {
+    let run = engine_run(&spec.task);
+    let ship_file = run.model.ship().and_then(|s| s.ship_file.clone());
+    output::record::ConfigText::new(&spec.common.source.text, overrides, ship_file.as_deref())
+        .map_err(input)
+}

@@ -3,12 +3,13 @@
 //! by `yawdyn merge`), one run per output directory at a time, as `sweep` ([`Session`]). The
 //! journal's unit is a cell with all its initial states ([`MapEntry`]).
 
+use crate::Failure;
 use crate::cmd_common::{
-    Opened, Session, figure_formats, out_dir, resume_command, shard_part, write_manifest,
+    Opened, Session, engine_config_text, figure_formats, load_engine_config, out_dir,
+    resume_command, shard_part, write_manifest,
 };
 use crate::cmd_merge::Shards;
 use crate::progress::Progress;
-use crate::{Failure, input};
 use clap::Args;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -25,7 +26,6 @@ use yawdyn::output::map::{
 };
 use yawdyn::output::record::{ConfigText, Machine, Producer, RunRecord};
 use yawdyn::run::map::{map_kernel_name, run_map_cells};
-use yawdyn::sweep::ReferenceRk4;
 
 /// The journal and manifest mode of a map.
 pub const MODE: &str = "map";
@@ -63,25 +63,9 @@ fn axis_record(a: &Axis) -> AxisRecord {
     }
 }
 
-/// Loads and checks a map config (everything that can be wrong with it is found before any
-/// work); `extra` overrides apply after the command line's (`merge` passes the shards').
+/// Loads and checks a map config ([`load_engine_config`]).
 fn load(path: &Path, extra: &[config::Override]) -> Result<(Spec, Vec<String>), Failure> {
-    let loaded = crate::load_config_with(path, config::Command::Map, extra)?;
-    let Task::Map { run: spec, .. } = &loaded.task else {
-        unreachable!("a config loaded for map has a map task")
-    };
-    let ig = &spec.integrator;
-    match ig.method {
-        Method::Rk4 => {
-            ReferenceRk4::new(ig.steps_per_period as usize).map_err(input)?;
-        }
-        Method::Dopri5 | Method::Dop853 => {
-            ig.adaptive_for_period(1.0).validate().map_err(input)?;
-        }
-    }
-    let mut overrides = crate::override_texts();
-    overrides.extend(extra.iter().map(|o| o.text.clone()));
-    Ok((loaded, overrides))
+    load_engine_config(path, config::Command::Map, extra)
 }
 
 /// A loaded map config and what its run records.
@@ -98,9 +82,7 @@ impl<'a> Job<'a> {
         let Task::Map { run, map } = &spec.task else {
             unreachable!("a config loaded for map has a map task")
         };
-        let ship_file = run.model.ship().and_then(|s| s.ship_file.clone());
-        let text = ConfigText::new(&spec.common.source.text, overrides, ship_file.as_deref())
-            .map_err(input)?;
+        let text = engine_config_text(spec, overrides)?;
         Ok(Self {
             config,
             spec,
