@@ -471,6 +471,22 @@ pub fn time_history(
     plot::draw_panels(path, 3, 1, &panels)
 }
 
+/// The title of `compare_<t3>`: the run's title (preceded by "Reduced Eq 15 vs Abkowitz"
+/// unless it names both models already, so that the comparison is said once) and the T3
+/// variant with its value.
+pub fn compare_title(run_title: &str, t3: &str, t3_value: f64) -> String {
+    let lower = run_title.to_lowercase();
+    let names_both = lower.contains("eq 15") && lower.contains("abkowitz");
+    let head = if run_title.is_empty() {
+        "Reduced Eq 15 vs Abkowitz".to_string()
+    } else if names_both {
+        run_title.to_string()
+    } else {
+        format!("Reduced Eq 15 vs Abkowitz — {run_title}")
+    };
+    format!("{head}, T3 {t3} ({t3_value:+.4})")
+}
+
 /// The reduced-vs-full overlay: yaw rates (deg/s) of both models at amplitude index `which` over
 /// the last `periods` wave periods (top), and the relative RMS and peak differences against the
 /// wave amplitude (bottom, both axes logarithmic).
@@ -506,7 +522,7 @@ pub fn compare(
         size: (1200, 700),
         legend: LegendPosition::Above,
         ..Figure::new(
-            format!("{title}: wave amplitude f = {} m", sr.f),
+            format!("{title}, wave amplitude {} m", sr.f),
             "time (s)",
             "yaw rate r (deg/s)",
         )
@@ -551,15 +567,16 @@ pub fn compare(
         };
         let mut series = Vec::new();
         for (k, color, shape, label) in [
+            // Black and grey: blue and red name the two models in the panel above.
             (
                 1,
-                Rgb::BLUE,
+                Rgb::BLACK,
                 MarkerShape::Circle,
                 "RMS(r_full − r_red) / RMS(r_full)",
             ),
             (
                 2,
-                Rgb::RED,
+                Rgb::GREY,
                 MarkerShape::Star,
                 "max|r_full − r_red| / max|r_full|",
             ),

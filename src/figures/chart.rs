@@ -631,7 +631,12 @@ pub fn phase_plane_figure<'a>(
         x_label: "y".into(),
         y_label: "dy/dt".into(),
         y_range,
-        legend: LegendPosition::Above,
+        // A legend only to name the Poincaré points (a lone "trajectory" says nothing).
+        legend: if poincare_y.is_empty() && poincare_v.is_empty() {
+            LegendPosition::Hidden
+        } else {
+            LegendPosition::Above
+        },
         ..Figure::default()
     };
     // Few distinct points (periodic motion) get big dots; a cloud (chaos) smaller ones.

@@ -232,9 +232,12 @@ pub fn frequency_response(
         (f64::from(figure.size.1) - 179.0 * k) / (1.1 * y1),
     );
     let mut short: (Vec<f64>, Vec<f64>) = (Vec::new(), Vec::new());
+    // Each response's polylines (its connected runs), for placing its label.
+    let mut curves: Vec<Vec<Vec<(f64, f64)>>> = Vec::new();
     for r in responses {
         let rs = runs(&r.points, |p| Some((p.omega, p.amplitude)));
         class_series(&rs, &mut series, &mut labelled);
+        curves.push(rs.iter().map(|(_, run)| run.clone()).collect());
         for (q, c) in short_runs(&rs, px, f64::from(MIN_WINDOW_PX)) {
             short.0.push(q);
             short.1.push(c);
@@ -318,13 +321,15 @@ pub fn frequency_response(
             message: "nothing to plot: no response point and no sweep point".into(),
         });
     }
-    // Each curve's "F = ..." label near its peak, in free space: no curve, marker, legend or
-    // other label under it.
-    let labels: Vec<((f64, f64), String)> = responses
+    // Each curve's "F = ..." label in free space next to its own curve (no other curve
+    // nearer), else called out with a leader ending in a dot on its curve.
+    let labels: Vec<(usize, (f64, f64), String)> = responses
         .iter()
-        .filter_map(|r| {
+        .enumerate()
+        .filter_map(|(i, r)| {
             r.peak.map(|pk| {
                 (
+                    i,
                     (pk.omega, pk.amplitude),
                     format!("F = {}", r.params.forcing),
                 )
@@ -334,22 +339,74 @@ pub fn frequency_response(
     let legend: Vec<&str> = series.iter().filter_map(|s| s.label.as_deref()).collect();
     let legend_rows = plot::legend_above_rows(figure.size, &legend);
     let mut layout = LabelLayout::new(&figure, &series, legend_rows);
-    for ((x, y), text) in labels {
-        let (ax, ay) = layout.place((x, y), &text);
-        if ((ax - x) * layout.sx).hypot((ay - y) * layout.sy) > 60.0 * layout.k {
-            // A thin leader from the peak to a label placed away from it.
+    let mut dots: (Vec<f64>, Vec<f64>) = (Vec::new(), Vec::new());
+    for (i, peak, text) in labels {
+        let others: Vec<Vec<(f64, f64)>> = curves
+            .iter()
+            .enumerate()
+            .filter(|(j, _)| *j != i)
+            .flat_map(|(_, c)| c.iter().cloned())
+            .collect();
+        let placed = layout.place_by_curve(peak, &text, &curves[i], &others);
+        if let Some((from, to)) = placed.leader {
             series.push(Series::new(
-                vec![x, ax],
-                vec![y, ay],
+                vec![from.0, to.0],
+                vec![from.1, to.1],
                 Style::Line {
-                    color: Rgb(90, 90, 90),
-                    width: 1,
+                    color: LEADER,
+                    width: 2,
                 },
             ));
+            dots.0.push(to.0);
+            dots.1.push(to.1);
         }
-        figure.notes.push(Note::new(ax, ay, text));
+        figure
+            .notes
+            .push(Note::new(placed.anchor.0, placed.anchor.1, text));
+    }
+    if !dots.0.is_empty() {
+        series.push(Series::new(
+            dots.0,
+            dots.1,
+            Style::Points {
+                color: LEADER,
+                radius: 5,
+            },
+        ));
     }
     plot::draw(path, &figure, &series)
+}
+
+/// The colour of a label's leader line and of the dot that ends it on the labelled curve.
+const LEADER: Rgb = Rgb(40, 40, 40);
+
+/// Where a curve's label went: the anchor of its text (data units, the lower left corner) and,
+/// when it stands away from its curve, the leader from the text's box to the curve.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Placement {
+    pub anchor: (f64, f64),
+    /// `(from the box, to the curve)`, data units.
+    pub leader: Option<((f64, f64), (f64, f64))>,
+}
+
+/// A box in pixels: (x0, y0, x1, y1).
+type PxBox = (f64, f64, f64, f64);
+
+/// Distance from `q` to the box `b`; 0 inside.
+fn box_distance(q: (f64, f64), b: PxBox) -> f64 {
+    let dx = (b.0 - q.0).max(q.0 - b.2).max(0.0);
+    let dy = (b.1 - q.1).max(q.1 - b.3).max(0.0);
+    dx.hypot(dy)
+}
+
+/// Whether the segments `a`–`b` and `c`–`d` cross.
+fn segments_cross(a: (f64, f64), b: (f64, f64), c: (f64, f64), d: (f64, f64)) -> bool {
+    let orient = |p: (f64, f64), q: (f64, f64), r: (f64, f64)| {
+        (q.0 - p.0) * (r.1 - p.1) - (q.1 - p.1) * (r.0 - p.0)
+    };
+    let (d1, d2) = (orient(c, d, a), orient(c, d, b));
+    let (d3, d4) = (orient(a, b, c), orient(a, b, d));
+    d1 * d2 < 0.0 && d3 * d4 < 0.0
 }
 
 /// Places text labels of a [`Figure`] in free space, in pixel estimates of its axes (the house
@@ -436,24 +493,174 @@ impl LabelLayout {
             let d = |q: &(f64, f64)| (q.0 - p.0).hypot(1.5 * (q.1 - p.1));
             d(a).total_cmp(&d(b))
         });
-        let free = |a: &(f64, f64)| {
-            let bx = (a.0, a.1, a.0 + bw, a.1 + bh);
-            bx.0 >= 0.0
-                && bx.1 >= 0.0
-                && bx.2 <= self.width
-                && bx.3 <= self.height
-                && !self.points.iter().any(|q| {
-                    let m = 6.0 * k;
-                    q.0 >= bx.0 - m && q.0 <= bx.2 + m && q.1 >= bx.1 - m && q.1 <= bx.3 + m
-                })
-                && !self
-                    .boxes
-                    .iter()
-                    .any(|o| bx.0 < o.2 && o.0 < bx.2 && bx.1 < o.3 && o.1 < bx.3)
-        };
+        let free = |a: &(f64, f64)| self.is_free((a.0, a.1, a.0 + bw, a.1 + bh));
         let a = candidates.into_iter().find(free).unwrap_or(p);
         self.boxes.push((a.0, a.1, a.0 + bw, a.1 + bh));
         (a.0 / self.sx + self.x0, a.1 / self.sy + self.y0)
+    }
+
+    /// Whether the box `bx` (pixels) is inside the axes and covers no data point and no
+    /// other label.
+    fn is_free(&self, bx: PxBox) -> bool {
+        let m = 6.0 * self.k;
+        bx.0 >= 0.0
+            && bx.1 >= 0.0
+            && bx.2 <= self.width
+            && bx.3 <= self.height
+            && !self
+                .points
+                .iter()
+                .any(|q| q.0 >= bx.0 - m && q.0 <= bx.2 + m && q.1 >= bx.1 - m && q.1 <= bx.3 + m)
+            && !self
+                .boxes
+                .iter()
+                .any(|o| bx.0 < o.2 && o.0 < bx.2 && bx.1 < o.3 && o.1 < bx.3)
+    }
+
+    /// Polylines (data units) in pixels, each segment filled every 4 px.
+    fn dense_px(&self, lines: &[Vec<(f64, f64)>]) -> Vec<(f64, f64)> {
+        let mut out = Vec::new();
+        for line in lines {
+            let px: Vec<(f64, f64)> = line.iter().map(|&q| self.to_px(q)).collect();
+            for (k, &p) in px.iter().enumerate() {
+                if !(p.0.is_finite() && p.1.is_finite()) {
+                    continue;
+                }
+                out.push(p);
+                if let Some(&q) = px.get(k + 1).filter(|q| q.0.is_finite() && q.1.is_finite()) {
+                    let n = ((q.0 - p.0).hypot(q.1 - p.1) / 4.0).ceil() as usize;
+                    for j in 1..n.min(2000) {
+                        let t = j as f64 / n as f64;
+                        out.push((p.0 + t * (q.0 - p.0), p.1 + t * (q.1 - p.1)));
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    fn to_px(&self, q: (f64, f64)) -> (f64, f64) {
+        ((q.0 - self.x0) * self.sx, (q.1 - self.y0) * self.sy)
+    }
+
+    fn to_data(&self, p: (f64, f64)) -> (f64, f64) {
+        (p.0 / self.sx + self.x0, p.1 / self.sy + self.y0)
+    }
+
+    /// Places the label `text` of the curve `own` (polylines, data units) among the curves
+    /// `others`: in a free box next to `own` with no other curve nearly as near (the box's
+    /// distance to any other curve at least 2.5 times its distance to `own`, plus a margin),
+    /// the nearest such box to `peak`; failing that, in a free box clear of the other curves
+    /// with a leader to the nearest point of `own`, the leader crossing as few other curves as
+    /// possible and then as short as possible; failing that (no free box at all), at
+    /// [`Self::place`]'s spot near `peak` with a leader to it. The box (and the leader) are
+    /// taken.
+    fn place_by_curve(
+        &mut self,
+        peak: (f64, f64),
+        text: &str,
+        own: &[Vec<(f64, f64)>],
+        others: &[Vec<(f64, f64)>],
+    ) -> Placement {
+        let k = self.k;
+        let (bw, bh) = (plot::text_width(text, 28.0 * k) + 12.0 * k, 30.0 * k);
+        let own_px = self.dense_px(own);
+        let other_px = self.dense_px(others);
+        let other_lines: Vec<Vec<(f64, f64)>> = others
+            .iter()
+            .map(|l| l.iter().map(|&q| self.to_px(q)).collect())
+            .collect();
+        let peak_px = self.to_px(peak);
+        // A leader should end where its curve stands clear of the others: a penalty, in
+        // pixels of leader length, for ends nearer than 20 px to another curve.
+        let clear = 20.0 * k;
+        let end_penalty: Vec<f64> = own_px
+            .iter()
+            .map(|q| {
+                let c = other_px
+                    .iter()
+                    .map(|o| (o.0 - q.0).hypot(o.1 - q.1))
+                    .fold(f64::INFINITY, f64::min);
+                4.0 * (clear - c).max(0.0)
+            })
+            .collect();
+        let nearest = |pts: &[(f64, f64)], bx| {
+            pts.iter()
+                .map(|&q| (box_distance(q, bx), q))
+                .min_by(|a, b| a.0.total_cmp(&b.0))
+        };
+        let step = 8.0 * k;
+        let (nx, ny) = (
+            (self.width / step).floor() as i32,
+            (self.height / step).floor() as i32,
+        );
+        // (score, box) of the best box beside the curve; (score, box, leader end) of the best
+        // called-out one.
+        let mut beside: Option<(f64, PxBox)> = None;
+        let mut called: Option<(f64, PxBox, (f64, f64))> = None;
+        for i in 0..=nx {
+            for j in 0..=ny {
+                let (x, y) = (step * f64::from(i), step * f64::from(j));
+                let bx = (x, y, x + bw, y + bh);
+                if !self.is_free(bx) {
+                    continue;
+                }
+                let Some((d_own, q)) = nearest(&own_px, bx) else {
+                    continue;
+                };
+                let d_other = nearest(&other_px, bx).map_or(f64::INFINITY, |d| d.0);
+                let centre = (x + bw / 2.0, y + bh / 2.0);
+                let to_peak = (centre.0 - peak_px.0).hypot(centre.1 - peak_px.1);
+                if d_own <= 16.0 * k && d_other >= 2.5 * d_own + 24.0 * k {
+                    if beside.is_none_or(|b| to_peak < b.0) {
+                        beside = Some((to_peak, bx));
+                    }
+                } else if beside.is_none() && d_other >= 24.0 * k {
+                    let (d_end, q) = own_px
+                        .iter()
+                        .zip(&end_penalty)
+                        .map(|(&q, &pen)| (box_distance(q, bx) + pen, q))
+                        .min_by(|a, b| a.0.total_cmp(&b.0))
+                        .unwrap_or((d_own, q));
+                    let from = (q.0.clamp(bx.0, bx.2), q.1.clamp(bx.1, bx.3));
+                    let crossings = other_lines
+                        .iter()
+                        .flat_map(|l| l.windows(2))
+                        .filter(|w| segments_cross(from, q, w[0], w[1]))
+                        .count();
+                    let score = 2000.0 * crossings as f64 + d_end + 0.2 * to_peak;
+                    if called.is_none_or(|c| score < c.0) {
+                        called = Some((score, bx, q));
+                    }
+                }
+            }
+        }
+        let (bx, end) = match (beside, called) {
+            (Some((_, bx)), _) => (bx, None),
+            (None, Some((_, bx, q))) => (bx, Some(q)),
+            (None, None) => {
+                let a = self.place(peak, text);
+                let a_px = self.to_px(a);
+                let bx = (a_px.0, a_px.1, a_px.0 + bw, a_px.1 + bh);
+                self.boxes.pop();
+                (bx, Some(peak_px))
+            }
+        };
+        self.boxes.push(bx);
+        let leader = end.map(|q| {
+            let from = (q.0.clamp(bx.0, bx.2), q.1.clamp(bx.1, bx.3));
+            let n = ((q.0 - from.0).hypot(q.1 - from.1) / 6.0).ceil() as usize;
+            for j in 0..=n {
+                let t = j as f64 / n.max(1) as f64;
+                self.points
+                    .push((from.0 + t * (q.0 - from.0), from.1 + t * (q.1 - from.1)));
+            }
+            (self.to_data(from), self.to_data(q))
+        });
+        Placement {
+            anchor: self.to_data((bx.0, bx.1)),
+            leader,
+        }
     }
 }
 

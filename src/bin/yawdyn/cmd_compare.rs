@@ -138,10 +138,8 @@ pub fn run(a: &CompareArgs) -> Result<(), Failure> {
     #[cfg(feature = "plot")]
     for f in figure_formats(&common.figures, a.quiet) {
         for (t3, c) in &named {
-            let title = format!(
-                "Reduced Eq 15 vs Abkowitz, T3 {t3} ({:+.4}) — {}",
-                c.chain.nomoto.T3, common.title
-            );
+            let title =
+                yawdyn::figures::abkowitz::compare_title(&common.title, t3, c.chain.nomoto.T3);
             yawdyn::figures::abkowitz::compare(
                 &dir.join(format!("compare_{t3}.{}", f.extension())),
                 c,

@@ -98,6 +98,7 @@ pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
         &figure_formats(&common.figures, a.quiet),
         &common.title,
         sim.omega,
+        figure_forcing(spec),
         &sim.samples,
         &sim.poincare,
         &spectrum,
@@ -109,6 +110,7 @@ pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
             &figure_formats(&common.figures, true),
             &common.title,
             r,
+            false,
         )?;
     }
     #[cfg(not(feature = "plot"))]
@@ -176,8 +178,8 @@ pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
     Ok(())
 }
 
-/// `equation = "abkowitz"`: the Abkowitz ship's run, its tables and `run.toml` (no Poincaré
-/// points, Lyapunov exponents or figures: stale ones of another equation are removed).
+/// `equation = "abkowitz"`: the Abkowitz ship's run, its tables, figures and `run.toml` (no
+/// Poincaré points or Lyapunov exponents: stale ones of another equation are removed).
 fn ship(
     a: &SimulateArgs,
     loaded: &config::Spec,
@@ -205,6 +207,25 @@ fn ship(
                 .with_context(|| format!("removing {}", stale.display()))?;
         }
     }
+    #[cfg(feature = "plot")]
+    {
+        let formats = figure_formats(&common.figures, a.quiet);
+        yawdyn::figures::simulate::ship(
+            dir,
+            &formats,
+            &common.title,
+            sim.omega,
+            figure_forcing(spec),
+            sim.period,
+            sim.time_unit_s,
+            &sim.samples,
+            &spectrum,
+        )?;
+        if let Some(r) = &sea {
+            yawdyn::figures::simulate::sea(dir, &formats, &common.title, r, true)?;
+        }
+    }
+    #[cfg(not(feature = "plot"))]
     figure_formats(&common.figures, a.quiet);
     let p = spec.model.duffing();
     let ig = &spec.integrator;
@@ -254,6 +275,18 @@ fn ship(
         }
     }
     Ok(())
+}
+
+/// Periodic forcing, or an irregular sea (`[wave] spectrum` other than `regular`): no
+/// Poincaré points in its figures.
+#[cfg(feature = "plot")]
+fn figure_forcing(spec: &yawdyn::config::RunSpec) -> yawdyn::figures::simulate::Forcing {
+    use yawdyn::figures::simulate::Forcing;
+    if spec.sea.as_ref().is_some_and(|s| s.is_irregular()) {
+        Forcing::Irregular
+    } else {
+        Forcing::Periodic
+    }
 }
 
 /// The sea statistics of the summary: per variable the mean, RMS, significant amplitude,
