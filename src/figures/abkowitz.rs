@@ -607,3 +607,23 @@ pub fn compare(
     let n = panels.len();
     plot::draw_panels(path, n, 1, &panels)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::compare_title;
+
+    #[test]
+    fn the_compare_title_names_the_models_once() {
+        let t = compare_title("Container ship: Eq 15 vs Abkowitz", "paper", -0.4064);
+        assert_eq!(t, "Container ship: Eq 15 vs Abkowitz, T3 paper (-0.4064)");
+        let t = compare_title("Container ship", "corrected", 0.4064);
+        assert_eq!(
+            t,
+            "Reduced Eq 15 vs Abkowitz — Container ship, T3 corrected (+0.4064)"
+        );
+        assert_eq!(
+            compare_title("", "paper", 0.0),
+            "Reduced Eq 15 vs Abkowitz, T3 paper (+0.0000)"
+        );
+    }
+}

@@ -816,6 +816,87 @@ mod tests {
         assert!(short_runs(&rs, (950.0, 200.0), 1.0).is_empty());
     }
 
+    /// Fig 3's geometry: a small resonance curve nested under a big one. The big curve's
+    /// label stands beside it (no leader) with no other curve near; the small one's, which
+    /// has no free space of its own, stands clear of the big curve with a leader ending on
+    /// the small curve, where that stands clear of the big one.
+    #[test]
+    fn each_label_belongs_to_its_own_curve() {
+        let bell = |height: f64, width: f64| -> Vec<(f64, f64)> {
+            (0..=400)
+                .map(|i| {
+                    let x = 0.4 + 1.0 * f64::from(i) / 400.0;
+                    (x, height / (1.0 + ((x - 0.82) / width).powi(2)))
+                })
+                .collect()
+        };
+        let (big, small) = (bell(1.75, 0.06), bell(0.75, 0.04));
+        let figure = Figure {
+            x_range: Some((0.38, 1.42)),
+            y_range: Some((0.0, 1.93)),
+            size: (1200, 800),
+            legend: LegendPosition::Above,
+            ..Figure::new("t", "Ω", "a")
+        };
+        let series: Vec<Series<'static>> = [&big, &small]
+            .iter()
+            .map(|c| {
+                let (x, y): (Vec<f64>, Vec<f64>) = c.iter().copied().unzip();
+                Series::new(x, y, class_style(Some(true)).0)
+            })
+            .collect();
+        let mut layout = LabelLayout::new(&figure, &series, 1);
+        let dist = |layout: &LabelLayout, anchor: (f64, f64), text: &str, curve: &[(f64, f64)]| {
+            let k = layout.k;
+            let a = layout.to_px(anchor);
+            let bx = (
+                a.0,
+                a.1,
+                a.0 + plot::text_width(text, 28.0 * k) + 12.0 * k,
+                a.1 + 30.0 * k,
+            );
+            layout
+                .dense_px(&[curve.to_vec()])
+                .into_iter()
+                .map(|q| box_distance(q, bx))
+                .fold(f64::INFINITY, f64::min)
+        };
+        let p = layout.place_by_curve(
+            (0.82, 1.75),
+            "F = 0.0358",
+            std::slice::from_ref(&big),
+            std::slice::from_ref(&small),
+        );
+        assert_eq!(p.leader, None, "{p:?}");
+        let (own, other) = (
+            dist(&layout, p.anchor, "F = 0.0358", &big),
+            dist(&layout, p.anchor, "F = 0.0358", &small),
+        );
+        assert!(own < 20.0 && other > 2.5 * own + 20.0, "{own} {other}");
+        let p = layout.place_by_curve(
+            (0.82, 0.75),
+            "F = 0.0143",
+            std::slice::from_ref(&small),
+            std::slice::from_ref(&big),
+        );
+        let (_, end) = p.leader.expect("a leader to the nested curve");
+        let on_small = small
+            .iter()
+            .map(|q| ((q.0 - end.0) * layout.sx).hypot((q.1 - end.1) * layout.sy))
+            .fold(f64::INFINITY, f64::min);
+        let off_big = big
+            .iter()
+            .map(|q| ((q.0 - end.0) * layout.sx).hypot((q.1 - end.1) * layout.sy))
+            .fold(f64::INFINITY, f64::min);
+        assert!(on_small < 3.0, "the leader ends on its curve: {on_small}");
+        assert!(off_big > 10.0, "where the other curve is not: {off_big}");
+        let other = dist(&layout, p.anchor, "F = 0.0143", &big);
+        assert!(
+            other > 20.0,
+            "the label stands clear of the other curve: {other}"
+        );
+    }
+
     #[test]
     fn classes_are_joined_with_breaks() {
         let runs = vec![

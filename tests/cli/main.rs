@@ -10,6 +10,7 @@ mod commands;
 mod config_fuzz;
 mod ensemble;
 mod faults;
+mod figures3;
 mod hbm;
 mod integrators;
 mod lyapunov;
