@@ -11,6 +11,9 @@
 # (--no-range, the same output as the peers). 500 transient + 200 recorded periods from rest. yawdyn runs on one thread
 # (RAYON_NUM_THREADS=1) for the CPU figures, plus once on all threads for the wall time.
 # scipy/numpy integrate a few points of the grid and are scaled to N (SCIPY_A, SCIPY_B).
+# yawdyn's scalar path (examples/bif_scalar.rs: integrate::Rk4 / Dopri5, one point after the
+# other, as Boost's program runs) integrates SCALAR_N points (default N; 0 skips it), per step
+# against Boost.
 # The reference for the accuracy column is Boost's runge_kutta_fehlberg78 at rtol = atol = 1e-13.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -18,6 +21,7 @@ N=${N:-1000}
 ROUNDS=${ROUNDS:-3}
 SCIPY_A=${SCIPY_A:-4}
 SCIPY_B=${SCIPY_B:-100}
+SCALAR_N=${SCALAR_N:-$N}
 OUT=${OUT:-target/peers}
 mkdir -p "$OUT"
 RES="$OUT/results.txt"
@@ -32,8 +36,9 @@ if ! python3 -c "import numpy, scipy" 2>/dev/null; then
   python3 -m pip install -q numpy scipy >&2
 fi
 
-cargo build --release --example bif >&2
+cargo build --release --example bif --example bif_scalar >&2
 BIF=target/release/examples/bif
+SCALAR=target/release/examples/bif_scalar
 g++ -O3 -march=native -DNDEBUG -o "$OUT/bif_odeint" benches/peers/bif_odeint.cpp
 ODE="$OUT/bif_odeint"
 
@@ -46,6 +51,10 @@ for round in $(seq "$ROUNDS"); do
   "$ODE" --method rk4 --n "$N" --dump "$OUT/boost_B.txt" | tee -a "$RES" >&2
   RAYON_NUM_THREADS=1 "$BIF" --variant A --n "$N" --dump "$OUT/yawdyn_A.txt" | tee -a "$RES" >&2
   "$ODE" --method dopri5 --n "$N" --tol 1e-9 --dump "$OUT/boost_A.txt" | tee -a "$RES" >&2
+  if [ "$SCALAR_N" -gt 0 ]; then
+    "$SCALAR" --variant B --n "$SCALAR_N" --dump "$OUT/yawdyn-scalar_B.txt" | tee -a "$RES" >&2
+    "$SCALAR" --variant A --n "$SCALAR_N" --dump "$OUT/yawdyn-scalar_A.txt" | tee -a "$RES" >&2
+  fi
 done
 "$BIF" --variant B --n "$N" | tee -a "$RES" >&2
 "$BIF" --variant A --n "$N" | tee -a "$RES" >&2

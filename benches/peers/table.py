@@ -47,6 +47,8 @@ def main():
         ("A", "yawdyn"): "yawdyn DP5 kernel ({kernel}){what}",
         ("A", "boost"): "Boost.Odeint runge_kutta_dopri5 (dense output)",
         ("A", "scipy"): "scipy solve_ivp RK45 ({subset} of N, scaled)",
+        ("B", "yawdyn-scalar"): "yawdyn scalar path, integrate::Rk4 ({n} points, one after the other)",
+        ("A", "yawdyn-scalar"): "yawdyn scalar path, integrate::Dopri5 ({n} points, one after the other)",
     }
     print("| variant | program | threads | steps | CPU s | wall s | ns/step | CPU ratio to yawdyn | max abs dP at Ω=1.8 |")
     print("|---|---|---|---|---|---|---|---|---|")
@@ -59,7 +61,7 @@ def main():
                 continue
             what = "" if tool != "yawdyn" else (
                 ", + mean and located extrema" if rng == "true" else ", Poincaré points only")
-            fields = {k: r.get(k, "?") for k in ["kernel", "subset"]}
+            fields = {k: r.get(k, "?") for k in ["kernel", "subset", "n"]}
             name = names[(v, tool)].format(what=what, **fields)
             ratio = float(r["cpu_s"]) / float(base["cpu_s"]) if base else float("nan")
             dump = os.path.join(out, f"{tool}_{variant}.txt")

@@ -465,8 +465,11 @@ impl<const N: usize> Stepper<N> for Dop853<N> {
                     + k[9] * A11_10)
                     * h),
             );
-            k[11] = sys.rhs(
+            // Stage 12 and the FSAL stage 13 share the time `t_new`: one time term for both.
+            let c_new = sys.time_term(t_new);
+            k[11] = sys.rhs_with_time_term(
                 t_new,
+                c_new,
                 &(x + (k[0] * A12_1
                     + k[3] * A12_4
                     + k[4] * A12_5
@@ -504,7 +507,7 @@ impl<const N: usize> Stepper<N> for Dop853<N> {
                 let h_next = self.ctrl.accept(h, err, rejected);
                 // A step clamped to `t_stop` says nothing against the proposal it replaced.
                 self.h = if clamped { h_next.max(h_prop) } else { h_next };
-                self.k[12] = sys.rhs(t_new, &x_new);
+                self.k[12] = sys.rhs_with_time_term(t_new, c_new, &x_new);
                 self.stats.rhs_evals += 1;
                 if self.dense {
                     self.prepare_dense(sys, t, &x, h, &x_new);

@@ -192,10 +192,12 @@ pub struct Dopri5<const N: usize> {
     /// `f(t, x)`, the first stage of the next step.
     f: State<N>,
     f_prev: State<N>,
-    /// Stages 2..=7 of the current attempt (stage 1 is `f`).
+    /// Stages 2..=7 of the last accepted step (stage 1 is `f_prev`), from which
+    /// [`Stepper::dense`] computes Hairer's coefficients `rcont2..rcont5` when it is called, so
+    /// that steps without a sample inside them do no dense-output work.
     k: [State<N>; 6],
-    /// Dense-output coefficients of the last accepted step (Hairer's `rcont2..rcont5`).
-    r: [State<N>; 4],
+    /// The size of the last accepted step (as used by its stages).
+    h_last: f64,
     stats: Stats,
 }
 
@@ -221,7 +223,7 @@ impl<const N: usize> Dopri5<N> {
             f: State::zeros(),
             f_prev: State::zeros(),
             k: [State::zeros(); 6],
-            r: [State::zeros(); 4],
+            h_last: 0.0,
             stats: Stats::default(),
         })
     }
@@ -242,6 +244,22 @@ impl<const N: usize> Dopri5<N> {
     }
 }
 
+impl<const N: usize> Dopri5<N> {
+    /// Hairer's `rcont2..rcont5` of the last accepted step (HNW I, Sec. II.6).
+    #[inline]
+    fn dense_coefficients(&self) -> [State<N>; 4] {
+        let (k, k1, h) = (&self.k, self.f_prev, self.h_last);
+        let ydiff = self.x - self.x_prev;
+        let bspl = k1 * h - ydiff;
+        [
+            ydiff,
+            bspl,
+            ydiff - k[5] * h - bspl,
+            (k1 * D1 + k[1] * D3 + k[2] * D4 + k[3] * D5 + k[4] * D6 + k[5] * D7) * h,
+        ]
+    }
+}
+
 impl<const N: usize> Stepper<N> for Dopri5<N> {
     fn name(&self) -> &'static str {
         "dopri5"
@@ -257,7 +275,8 @@ impl<const N: usize> Stepper<N> for Dopri5<N> {
         self.x_prev = *x0;
         self.f = f;
         self.f_prev = f;
-        self.r = [State::zeros(); 4];
+        self.k = [State::zeros(); 6];
+        self.h_last = 0.0;
         self.ctrl.reset();
         self.h = h;
     }
@@ -279,7 +298,9 @@ impl<const N: usize> Stepper<N> for Dopri5<N> {
             }
             let (h, t_new, clamped) = clamp_step(t, h_prop, t_stop);
 
-            let k = &mut self.k;
+            // The attempt's stages stay local until it is accepted, so that after an error the
+            // dense output still describes the last accepted step.
+            let mut k = [State::<N>::zeros(); 6];
             k[0] = sys.rhs(t + C2 * h, &(x + k1 * (h * A21)));
             k[1] = sys.rhs(t + C3 * h, &(x + (k1 * A31 + k[0] * A32) * h));
             k[2] = sys.rhs(t + C4 * h, &(x + (k1 * A41 + k[0] * A42 + k[1] * A43) * h));
@@ -287,12 +308,15 @@ impl<const N: usize> Stepper<N> for Dopri5<N> {
                 t + C5 * h,
                 &(x + (k1 * A51 + k[0] * A52 + k[1] * A53 + k[2] * A54) * h),
             );
-            k[4] = sys.rhs(
+            // Stages 6 and 7 share the time `t_new`: one time term for both.
+            let c_new = sys.time_term(t_new);
+            k[4] = sys.rhs_with_time_term(
                 t_new,
+                c_new,
                 &(x + (k1 * A61 + k[0] * A62 + k[1] * A63 + k[2] * A64 + k[3] * A65) * h),
             );
             let x_new = x + (k1 * B1 + k[1] * B3 + k[2] * B4 + k[3] * B5 + k[4] * B6) * h;
-            k[5] = sys.rhs(t_new, &x_new);
+            k[5] = sys.rhs_with_time_term(t_new, c_new, &x_new);
             self.stats.rhs_evals += 6;
 
             let e = (k1 * E1 + k[1] * E3 + k[2] * E4 + k[3] * E5 + k[4] * E6 + k[5] * E7) * h;
@@ -302,15 +326,8 @@ impl<const N: usize> Stepper<N> for Dopri5<N> {
                 let h_next = self.ctrl.accept(h, err, rejected);
                 // A step clamped to `t_stop` says nothing against the proposal it replaced.
                 self.h = if clamped { h_next.max(h_prop) } else { h_next };
-                let k = &self.k;
-                let ydiff = x_new - x;
-                let bspl = k1 * h - ydiff;
-                self.r = [
-                    ydiff,
-                    bspl,
-                    ydiff - k[5] * h - bspl,
-                    (k1 * D1 + k[1] * D3 + k[2] * D4 + k[3] * D5 + k[4] * D6 + k[5] * D7) * h,
-                ];
+                self.k = k;
+                self.h_last = h;
                 self.t_prev = t;
                 self.x_prev = x;
                 self.f_prev = k1;
@@ -359,7 +376,7 @@ impl<const N: usize> Stepper<N> for Dopri5<N> {
         }
         let s = (t - self.t_prev) / h;
         let s1 = 1.0 - s;
-        let r = &self.r;
+        let r = self.dense_coefficients();
         self.x_prev + (r[0] + (r[1] + (r[2] + r[3] * s1) * s) * s1) * s
     }
 
@@ -593,6 +610,51 @@ mod tests {
         assert!((st.dense(t0) - x0).amax() < 1e-15);
         assert!((st.dense(t0 + h) - x1).amax() < 1e-15);
         assert_eq!(st.stats().rhs_evals, 1 + 6);
+    }
+
+    /// `x' = 1` until `t = 1`, then `x' = 1e8`: steps across the jump are rejected until the
+    /// step size underflows.
+    struct Jump;
+    impl OdeSystem<1> for Jump {
+        fn rhs(&self, t: f64, _x: &State<1>) -> State<1> {
+            State::<1>::new(if t < 1.0 { 1.0 } else { 1e8 })
+        }
+    }
+
+    #[test]
+    fn dense_output_survives_the_rejected_attempts_of_a_failed_step() {
+        let opts = AdaptiveOptions {
+            h_min: 1e-4,
+            ..Default::default()
+        };
+        let mut st = Dopri5::<1>::new(opts).unwrap();
+        st.init(&Jump, 0.0, &State::<1>::zeros());
+        let probe = |st: &Dopri5<1>| {
+            let (t0, t1) = (st.t_prev(), st.t());
+            [0.3, 0.5, 0.8].map(|s| st.dense(t0 + s * (t1 - t0))[0].to_bits())
+        };
+        let (e, t0, t1, before) = loop {
+            let (t0, t1, before) = (st.t_prev(), st.t(), probe(&st));
+            let rejected = st.stats().rejected;
+            match st.step(&Jump, 2.0) {
+                Ok(()) => continue,
+                Err(e) => {
+                    assert!(st.stats().rejected > rejected, "no rejected attempt: {e}");
+                    break (e, t0, t1, before);
+                }
+            }
+        };
+        assert!(
+            matches!(e, IntegrationError::StepSizeUnderflow { .. }),
+            "{e}"
+        );
+        assert!(t0 < t1 && t1 < 1.0, "[{t0}, {t1}]");
+        // The failed step's attempts did not touch the last accepted step's dense output...
+        assert_eq!((st.t_prev(), st.t()), (t0, t1));
+        assert_eq!(probe(&st), before);
+        // ...which is that step's continuous extension (exact for x = t).
+        let mid = 0.5 * (t0 + t1);
+        assert!((st.dense(mid)[0] - mid).abs() < 1e-12);
     }
 
     #[test]

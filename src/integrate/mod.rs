@@ -19,6 +19,8 @@ mod dopri5;
 mod method;
 mod observers;
 mod rk4;
+#[cfg(test)]
+mod time_term_tests;
 
 pub use dop853::Dop853;
 pub use dopri5::Dopri5;
@@ -36,15 +38,44 @@ pub type State<const N: usize> = SVector<f64, N>;
 /// A first-order system `x' = f(t, x)`.
 ///
 /// Implementations must not allocate: they are called several times per step.
+///
+/// A system whose dependence on `t` goes through one number computed from `t` alone (Eq 17's
+/// `cos Ωt`, a wave moment `F(t)`) can say so with [`OdeSystem::time_term`] and
+/// [`OdeSystem::rhs_with_time_term`]: the methods evaluate the term once per distinct stage
+/// time (RK4's stages 2 and 3 share `t + h/2`, and its stage 4 and the next step's first stage
+/// share `t + h`; the last two stages of DOPRI5 and of DOP853 share `t + h`), which saves a
+/// cosine per repeated time and changes no bit of the results.
 pub trait OdeSystem<const N: usize> {
     /// The right-hand side `f(t, x)`.
     fn rhs(&self, t: f64, x: &State<N>) -> State<N>;
+
+    /// The part of `f` that depends on `t` only, as one number (default: `t` itself, unused).
+    #[inline(always)]
+    fn time_term(&self, t: f64) -> f64 {
+        t
+    }
+
+    /// `f(t, x)` from `term = self.time_term(t)`. Must equal [`OdeSystem::rhs`] bit for bit
+    /// (default: `self.rhs(t, x)`, ignoring `term`).
+    #[inline(always)]
+    fn rhs_with_time_term(&self, t: f64, term: f64, x: &State<N>) -> State<N> {
+        let _ = term;
+        self.rhs(t, x)
+    }
 }
 
 impl<const N: usize, T: OdeSystem<N> + ?Sized> OdeSystem<N> for &T {
     #[inline(always)]
     fn rhs(&self, t: f64, x: &State<N>) -> State<N> {
         (**self).rhs(t, x)
+    }
+    #[inline(always)]
+    fn time_term(&self, t: f64) -> f64 {
+        (**self).time_term(t)
+    }
+    #[inline(always)]
+    fn rhs_with_time_term(&self, t: f64, term: f64, x: &State<N>) -> State<N> {
+        (**self).rhs_with_time_term(t, term, x)
     }
 }
 

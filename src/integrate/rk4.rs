@@ -86,11 +86,16 @@ impl<const N: usize> Stepper<N> for Rk4<N> {
         let hh = 0.5 * h;
         let x = self.x;
         let k1 = self.f;
-        let k2 = sys.rhs(t + hh, &(x + k1 * hh));
-        let k3 = sys.rhs(t + hh, &(x + k2 * hh));
-        let k4 = sys.rhs(t_new, &(x + k3 * h));
+        // Stages 2 and 3 share a time, and so do stage 4 and the next step's first stage: one
+        // time term (Eq 17's cos Ωt) for each pair.
+        let t_mid = t + hh;
+        let c_mid = sys.time_term(t_mid);
+        let k2 = sys.rhs_with_time_term(t_mid, c_mid, &(x + k1 * hh));
+        let k3 = sys.rhs_with_time_term(t_mid, c_mid, &(x + k2 * hh));
+        let c_new = sys.time_term(t_new);
+        let k4 = sys.rhs_with_time_term(t_new, c_new, &(x + k3 * h));
         let x_new = x + (k1 + (k2 + k3) * 2.0 + k4) * (h / 6.0);
-        let f_new = sys.rhs(t_new, &x_new);
+        let f_new = sys.rhs_with_time_term(t_new, c_new, &x_new);
         self.stats.rhs_evals += 4;
         self.stats.accepted += 1;
         self.t_prev = t;

@@ -194,8 +194,16 @@ impl<S: Linearised<N>, const N: usize, const M: usize> Variational<S, N, M> {
 impl<S: Linearised<N>, const N: usize, const M: usize> OdeSystem<M> for Variational<S, N, M> {
     #[inline]
     fn rhs(&self, t: f64, z: &State<M>) -> State<M> {
+        self.rhs_with_time_term(t, self.sys.time_term(t), z)
+    }
+    #[inline(always)]
+    fn time_term(&self, t: f64) -> f64 {
+        self.sys.time_term(t)
+    }
+    #[inline]
+    fn rhs_with_time_term(&self, t: f64, term: f64, z: &State<M>) -> State<M> {
         let x = Self::state(z);
-        let f = self.sys.rhs(t, &x);
+        let f = self.sys.rhs_with_time_term(t, term, &x);
         let jac = self.sys.jacobian(t, &x);
         let mut out = State::<M>::zeros();
         for i in 0..N {

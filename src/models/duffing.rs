@@ -69,6 +69,14 @@ impl OdeSystem<2> for Duffing {
     fn rhs(&self, t: f64, x: &State<2>) -> State<2> {
         self.rhs_with_cos(x, (self.omega * t).cos())
     }
+    #[inline(always)]
+    fn time_term(&self, t: f64) -> f64 {
+        (self.omega * t).cos()
+    }
+    #[inline(always)]
+    fn rhs_with_time_term(&self, _t: f64, c: f64, x: &State<2>) -> State<2> {
+        self.rhs_with_cos(x, c)
+    }
 }
 
 impl crate::lyapunov::Linearised<2> for Duffing {

@@ -57,7 +57,15 @@ impl IrregularDuffing {
 impl OdeSystem<2> for IrregularDuffing {
     #[inline(always)]
     fn rhs(&self, t: f64, x: &State<2>) -> State<2> {
-        State::<2>::new(x[1], self.wave.value(t) - self.base.internal(x[0], x[1]))
+        self.rhs_with_time_term(t, self.wave.value(t), x)
+    }
+    #[inline(always)]
+    fn time_term(&self, t: f64) -> f64 {
+        self.wave.value(t)
+    }
+    #[inline(always)]
+    fn rhs_with_time_term(&self, _t: f64, f: f64, x: &State<2>) -> State<2> {
+        State::<2>::new(x[1], f - self.base.internal(x[0], x[1]))
     }
 }
 
@@ -102,6 +110,14 @@ impl OdeSystem<2> for IrregularReducedYaw {
     fn rhs(&self, t: f64, x: &State<2>) -> State<2> {
         // `f = 1`, so the base computes `(1 · f(t) − rest) / a11` = `(f(t) − rest) / a11`.
         self.base.rhs_with_cos(x, self.wave.value(t))
+    }
+    #[inline(always)]
+    fn time_term(&self, t: f64) -> f64 {
+        self.wave.value(t)
+    }
+    #[inline(always)]
+    fn rhs_with_time_term(&self, _t: f64, f: f64, x: &State<2>) -> State<2> {
+        self.base.rhs_with_cos(x, f)
     }
 }
 

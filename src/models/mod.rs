@@ -15,6 +15,8 @@ mod irregular;
 mod nomoto_pd;
 mod reduced;
 pub mod reference;
+#[cfg(test)]
+mod time_term_tests;
 
 pub use duffing::{Duffing, DuffingParams};
 pub use irregular::{IrregularDuffing, IrregularReducedYaw};

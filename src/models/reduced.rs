@@ -71,6 +71,14 @@ impl OdeSystem<2> for ReducedYaw {
     fn rhs(&self, t: f64, x: &State<2>) -> State<2> {
         self.rhs_with_cos(x, (self.omega_bar * t).cos())
     }
+    #[inline(always)]
+    fn time_term(&self, t: f64) -> f64 {
+        (self.omega_bar * t).cos()
+    }
+    #[inline(always)]
+    fn rhs_with_time_term(&self, _t: f64, c: f64, x: &State<2>) -> State<2> {
+        self.rhs_with_cos(x, c)
+    }
 }
 
 impl crate::lyapunov::Linearised<2> for ReducedYaw {
