@@ -63,6 +63,9 @@ pub(super) struct Controller {
     safety: f64,
     h_max: f64,
     err_prev: f64,
+    /// `err_prev^β`, computed when `err_prev` is set: off the chain from a step's error to the
+    /// next step size (the next step's stages do not wait for it), with the same bits.
+    err_prev_beta: f64,
 }
 
 impl Controller {
@@ -82,11 +85,20 @@ impl Controller {
             safety: opts.safety,
             h_max: opts.h_max,
             err_prev: 1e-4,
+            err_prev_beta: 1e-4f64.powf(beta),
         }
     }
 
     pub(super) fn reset(&mut self) {
-        self.err_prev = 1e-4;
+        self.set_err_prev(1e-4);
+    }
+
+    #[inline(always)]
+    fn set_err_prev(&mut self, e: f64) {
+        self.err_prev = e;
+        if self.beta != 0.0 {
+            self.err_prev_beta = e.powf(self.beta);
+        }
     }
 
     /// The next step size after a step of size `h` with scaled error `err <= 1` was accepted.
@@ -94,15 +106,15 @@ impl Controller {
     pub(super) fn accept(&mut self, h: f64, err: f64, after_reject: bool) -> f64 {
         let mut fac = err.powf(self.expo);
         if self.beta != 0.0 {
-            fac /= self.err_prev.powf(self.beta);
+            fac /= self.err_prev_beta;
         }
         // h_new = h * safety / fac, limited to [fac_min, fac_max] * h.
         let ratio = (self.safety / fac).clamp(self.fac_min, self.fac_max);
-        self.err_prev = err.max(1e-4);
         let mut h_new = (h * ratio).min(self.h_max);
         if after_reject {
             h_new = h_new.min(h);
         }
+        self.set_err_prev(err.max(1e-4));
         h_new
     }
 

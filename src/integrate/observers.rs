@@ -57,9 +57,23 @@ impl<const N: usize> Sampler<N> {
         self.next >= self.count
     }
 
+    /// Takes the samples due in the last step. The common case, no sample due, returns after
+    /// one comparison, inlined into the driver's loop, without loading the stepper's states.
+    #[inline(always)]
     fn take<St: Stepper<N>>(&mut self, st: &St) {
+        if self.next >= self.count {
+            return;
+        }
         let t1 = st.t();
         let snap = 1e-9 * (t1 - st.t_prev()).abs().max(f64::MIN_POSITIVE);
+        if self.time(self.next) > t1 + snap {
+            return;
+        }
+        self.take_due(st, t1, snap);
+    }
+
+    #[inline(never)]
+    fn take_due<St: Stepper<N>>(&mut self, st: &St, t1: f64, snap: f64) {
         while self.next < self.count {
             let tk = self.time(self.next);
             if tk > t1 + snap {
@@ -94,6 +108,7 @@ impl<const N: usize> Observer<N> for Sampler<N> {
         }
     }
 
+    #[inline]
     fn on_step<St: Stepper<N>>(&mut self, st: &St) -> ControlFlow<()> {
         self.take(st);
         ControlFlow::Continue(())
