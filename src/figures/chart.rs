@@ -1799,6 +1799,12 @@ fn wrap_lines(text: &str, max_lines: usize, room: f64, width: impl Fn(&str) -> f
     pick(true).or_else(|| pick(false)).unwrap_or(greedy)
 }
 
+/// The free space a title keeps from either side of the image: the margin and one em, so that
+/// no title line runs to the edge.
+fn title_pad(m: &Metrics) -> f64 {
+    m.margin + m.title as f64
+}
+
 /// The greedy part of [`wrap_lines`]: lines filled word by word while `fits`.
 fn wrap_greedy(text: &str, max_lines: usize, fits: impl Fn(&str) -> bool) -> Vec<String> {
     if text.is_empty() {
@@ -1948,7 +1954,7 @@ fn layout<'a>(
     // is still too wide is set smaller (down to the tick-label size), then clipped.
     let (title, title_lines) = {
         let full = Typesetter::new(face, m.title, mode);
-        let room = w - 2.0 * m.margin;
+        let room = w - 2.0 * title_pad(m);
         let lines = wrap_lines(&figure.title, 3, room, |line| full.width(line));
         let wide = lines.iter().map(|l| full.width(l)).fold(0.0, f64::max);
         let ts = if wide > room {
@@ -2407,8 +2413,8 @@ fn render<DB: DrawingBackend>(
         // Centred over the axes, shifted only as far as needed to stay inside the panel.
         let half = title.width(line) / 2.0;
         let title_x = ((l + r) as f64 / 2.0)
-            .min(w - m.margin - half)
-            .max(m.margin + half);
+            .min(w - title_pad(&m) - half)
+            .max(title_pad(&m) + half);
         title
             .draw(
                 area,
