@@ -56,6 +56,16 @@ fn last_periods(t: &[f64], omega: f64) -> (usize, bool) {
     (shown.saturating_sub(1), shown > 0)
 }
 
+/// The first sample the phase plane draws: every sample under a periodic forcing (the
+/// attractor, with its Poincaré points), the time history's window (from `first`) under an
+/// irregular sea.
+fn phase_plane_from(forcing: Forcing, first: usize) -> usize {
+    match forcing {
+        Forcing::Periodic => 0,
+        Forcing::Irregular => first,
+    }
+}
+
 /// The run's title with the reference frequency after it, unless the title already names it
 /// ("…, Omega = 0.85").
 fn tagged(title: &str, symbol: &str, omega: f64) -> String {
@@ -74,7 +84,9 @@ fn tagged(title: &str, symbol: &str, omega: f64) -> String {
 /// Writes the four figures into `dir` in each of `formats`; `samples` and `poincare` are
 /// `(t, [y, y'])`, `title` names the run and `omega` is Ω. The time history shows the last
 /// [`TIME_HISTORY_PERIODS`] forcing periods; the phase plane and the spectrum use every sample.
-/// Under [`Forcing::Irregular`] `poincare` is not drawn and the labels say "peak".
+/// Under [`Forcing::Irregular`] `poincare` is not drawn, the labels say "peak", and the phase
+/// plane shows the time history's window too ([`phase_plane_from`]: a long irregular record
+/// fills the plane with a solid band).
 #[allow(clippy::too_many_arguments)]
 pub fn simulate(
     dir: &Path,
@@ -115,7 +127,13 @@ pub fn simulate(
         if cut {
             th.0.x_label = format!("{} ({th_what})", th.0.x_label);
         }
-        let pp = phase_plane_figure(&y, &v, &py, &pv, format!("Phase plane — {tag}"));
+        let p0 = phase_plane_from(forcing, first);
+        let pp_title = if p0 > 0 {
+            format!("Phase plane ({th_what}) — {tag}")
+        } else {
+            format!("Phase plane — {tag}")
+        };
+        let pp = phase_plane_figure(&y[p0..], &v[p0..], &py, &pv, pp_title);
         let mut ps = spectrum_figure(
             spectrum,
             SPECTRUM_MAX_RATIO,
@@ -361,4 +379,21 @@ pub fn sea(
         )?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod phase_window_tests {
+    use super::*;
+
+    #[test]
+    fn an_irregular_phase_plane_shows_the_time_history_window() {
+        let t: Vec<f64> = (0..=1000).map(|i| i as f64 * 0.1).collect();
+        let (first, cut) = last_periods(&t, std::f64::consts::TAU);
+        assert!(cut && first > 0);
+        // 12 periods of 2π/Ω = 1 at 10 samples each (121 samples from t = 88 to 100), plus the
+        // one before the window.
+        assert_eq!(t.len() - first, 122);
+        assert_eq!(phase_plane_from(Forcing::Irregular, first), first);
+        assert_eq!(phase_plane_from(Forcing::Periodic, first), 0);
+    }
 }
