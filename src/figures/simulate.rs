@@ -85,8 +85,8 @@ fn tagged(title: &str, symbol: &str, omega: f64) -> String {
 /// `(t, [y, y'])`, `title` names the run and `omega` is Ω. The time history shows the last
 /// [`TIME_HISTORY_PERIODS`] forcing periods; the phase plane and the spectrum use every sample.
 /// Under [`Forcing::Irregular`] `poincare` is not drawn, the labels say "peak", and the phase
-/// plane shows the time history's window too ([`phase_plane_from`]: a long irregular record
-/// fills the plane with a solid band).
+/// plane shows the time history's window too (a long irregular record fills the plane with a
+/// solid band).
 #[allow(clippy::too_many_arguments)]
 pub fn simulate(
     dir: &Path,
