@@ -449,6 +449,7 @@ mod tests {
                 options: LyapunovOptions {
                     qr_per_period: 1,
                     blocks: 4,
+                    align_periods: None,
                 },
                 step: 0.005,
             }),

@@ -7,6 +7,10 @@
 //!                     # per period, and none below 2 periods; asked for, it is an error)
 //! qr_per_period = 1   # re-orthonormalisations per forcing period (1..=10000)
 //! blocks = 10         # blocks of the recorded window for the standard errors (2..=1000)
+//! align_periods = 20  # the tangent frame starts this many periods before the recorded
+//!                     # window (0..=the transient periods); default: at t = 0, aligning over
+//!                     # the whole transient. The SIMD RK4 kernel skips the tangent work
+//!                     # before it, so maps and sweeps with exponents run faster.
 //! ```
 
 use super::raw::RawConfig;
@@ -14,12 +18,13 @@ use super::source::{ConfigError, Source};
 use crate::lyapunov::LyapunovOptions;
 
 /// The validated `[lyapunov]` table for a command whose default is `default_on`, with
-/// `record` recorded periods (given under `record_key`): `None` when disabled.
+/// `transient` transient and `record` recorded periods (given under `record_key`): `None` when
+/// disabled.
 pub(super) fn lyapunov_spec(
     src: &Source,
     raw: &RawConfig,
     default_on: bool,
-    record: u64,
+    (transient, record): (u64, u64),
     record_key: &[&str],
 ) -> Result<Option<LyapunovOptions>, ConfigError> {
     let rl = raw.lyapunov.clone().unwrap_or_default();
@@ -38,6 +43,19 @@ pub(super) fn lyapunov_spec(
     let mut opts = LyapunovOptions {
         qr_per_period: int("qr_per_period", rl.qr_per_period, 1, 10_000)?,
         blocks: int("blocks", rl.blocks, 10, 1000)?,
+        align_periods: match rl.align_periods {
+            None => None,
+            Some(a) if (0..=transient as i64).contains(&a) => Some(a as u64),
+            Some(a) => {
+                return Err(src.error(
+                    &["lyapunov", "align_periods"],
+                    format!(
+                        "{a} is out of range: must be an integer in 0..={transient} (the \
+                         transient periods: the tangent frame starts within the transient)"
+                    ),
+                ));
+            }
+        },
     };
     if !rl.enabled.unwrap_or(default_on) {
         return Ok(None);

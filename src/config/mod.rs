@@ -371,12 +371,12 @@ fn validate(src: Source, command: Command, options: LoadOptions) -> Result<Spec,
         C::Simulate => {
             let mut run = spec::run_spec(&src, &raw)?;
             let omega = spec::require_omega(&src, &run)?;
-            let record = run.time.record_periods;
+            let periods = (run.time.transient_periods, run.time.record_periods);
             run.lyapunov = if run.equation == raw::Equation::Abkowitz {
                 abkowitz::check_simulate(&src, &raw, &run)?;
                 None
             } else {
-                lyapunov::lyapunov_spec(&src, &raw, true, record, &["time", "record_periods"])?
+                lyapunov::lyapunov_spec(&src, &raw, true, periods, &["time", "record_periods"])?
             };
             Task::Simulate { run, omega }
         }
@@ -388,25 +388,34 @@ fn validate(src: Source, command: Command, options: LoadOptions) -> Result<Spec,
         C::Sweep => {
             let mut run = spec::run_spec(&src, &raw)?;
             let sweep = sweep::sweep_spec(&src, &raw, &run)?;
-            let record = sweep.point.record_periods as u64;
+            let periods = (
+                sweep.point.transient_periods as u64,
+                sweep.point.record_periods as u64,
+            );
             run.lyapunov =
-                lyapunov::lyapunov_spec(&src, &raw, false, record, &["sweep", "record_periods"])?;
+                lyapunov::lyapunov_spec(&src, &raw, false, periods, &["sweep", "record_periods"])?;
             Task::Sweep { run, sweep }
         }
         C::Map => {
             let mut run = spec::run_spec(&src, &raw)?;
             let map = map::map_spec(&src, &raw, &run, options.force)?;
-            let record = map.point.record_periods as u64;
+            let periods = (
+                map.point.transient_periods as u64,
+                map.point.record_periods as u64,
+            );
             run.lyapunov =
-                lyapunov::lyapunov_spec(&src, &raw, true, record, &["map", "record_periods"])?;
+                lyapunov::lyapunov_spec(&src, &raw, true, periods, &["map", "record_periods"])?;
             Task::Map { run, map }
         }
         C::Basins => {
             let mut run = spec::run_spec(&src, &raw)?;
             let basins = basins::basins_spec(&src, &raw, &run, options.force)?;
-            let record = basins.point.record_periods as u64;
+            let periods = (
+                basins.point.transient_periods as u64,
+                basins.point.record_periods as u64,
+            );
             run.lyapunov =
-                lyapunov::lyapunov_spec(&src, &raw, true, record, &["basins", "record_periods"])?;
+                lyapunov::lyapunov_spec(&src, &raw, true, periods, &["basins", "record_periods"])?;
             Task::Basins { run, basins }
         }
         C::Hbm => {
@@ -429,7 +438,10 @@ fn validate(src: Source, command: Command, options: LoadOptions) -> Result<Spec,
                 &src,
                 &raw,
                 true,
-                compare.periods - compare.transient_periods,
+                (
+                    compare.transient_periods,
+                    compare.periods - compare.transient_periods,
+                ),
                 &["compare", "periods"],
             )?;
             crate::abkowitz::Abkowitz::new(&ship.ship, crate::abkowitz::SurgeMode::Frozen)

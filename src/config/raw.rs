@@ -70,6 +70,9 @@ pub struct RawLyapunov {
     pub qr_per_period: Option<i64>,
     /// Blocks of the recorded window for the standard errors (2..=1000, default 10).
     pub blocks: Option<i64>,
+    /// Periods before the recorded window at which the tangent frame starts (0..=the
+    /// transient periods; default: at t = 0).
+    pub align_periods: Option<i64>,
 }
 
 /// `[duffing]`: y'' + γ y' + α1 y + α2 y³ + Δ = F cos(Ω t) (Eq 17).

@@ -13,7 +13,7 @@
 
 use super::chart::{Figure, LegendPosition, Note, PlotError, Rgb, Series, Style, draw};
 use crate::lyapunov::Regime;
-use crate::output::map::MapCell;
+use crate::output::map::MapPixel;
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -48,7 +48,7 @@ pub struct MapFigure<'a> {
     /// The largest period detected.
     pub p_max: usize,
     /// The cells, row by row (`i = iy · nx + ix`).
-    pub cells: &'a [MapCell],
+    pub cells: &'a [MapPixel],
     /// Table 3's band names of a sea-state axis, by index: `[x, y]` (`None`: a numeric axis).
     /// Each band's name is written on its column or row of cells.
     pub bands: [Option<&'a [String]>; 2],
@@ -239,7 +239,7 @@ fn draw_classes(
     path: &Path,
     m: &MapFigure<'_>,
     what: &str,
-    class: impl Fn(&MapCell) -> (usize, Rgb, String),
+    class: impl Fn(&MapPixel) -> (usize, Rgb, String),
 ) -> Result<(), PlotError> {
     let g = CellGrid {
         title: &m.title,

@@ -49,6 +49,9 @@ pub struct LyapunovSummary {
     pub qr_per_period: u32,
     /// Blocks of the standard errors.
     pub blocks: u32,
+    /// Periods before the recorded window at which the tangent frame started (absent: at 0).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub align_periods: Option<u64>,
 }
 
 impl LyapunovSummary {
@@ -68,6 +71,7 @@ impl LyapunovSummary {
             lambda2_per_s: seconds_per_t.map(|s| e.lambda[1] / s),
             qr_per_period: opts.qr_per_period,
             blocks: opts.blocks,
+            align_periods: opts.align_periods,
         }
     }
 }

@@ -1,7 +1,8 @@
 //! `map.csv` of `yawdyn map`: one row per cell of a two-parameter map, in cell order (row by
 //! row: all x values at the first y, then the next y, ...), and the plain cell values the
-//! figures read. While the map runs, [`MapWriter`] appends every finished cell to
-//! `map.csv.partial` ([`RowSink`]); [`MapWriter::finish`] writes the ordered file atomically.
+//! figures read. While the map runs, [`MapSink`] appends each finished block of cells, in cell
+//! order, to `map.csv.partial` and `attractors.csv.partial` ([`RowSink`]) and renames them
+//! into place at the end.
 //!
 //! Columns (see docs/outputs.md): `x,y,regime,period,lambda1,lambda1_stderr,amplitude,mean,
 //! max_abs_ydot,attractors,status,reason,sea_state`, all but `attractors` of the cell's first initial
@@ -23,7 +24,6 @@ use crate::lyapunov::Regime;
 use crate::sweep::PointResult;
 use serde::Serialize;
 use std::path::Path;
-use std::sync::Mutex;
 
 /// Header of `map.csv`.
 pub const MAP_HEADER: &str = "x,y,regime,period,lambda1,lambda1_stderr,amplitude,mean,\
@@ -285,52 +285,124 @@ pub fn map_attractors_csv(rows: &[CellAttractor]) -> String {
     s.push_str(&map_attractors_header());
     s.push('\n');
     for r in rows {
-        s.push_str(&r.cell.to_string());
-        s.push(',');
-        push_num(&mut s, r.x);
-        s.push(',');
-        push_num(&mut s, r.y);
-        s.push(',');
-        push_attractor(&mut s, &r.attractor);
-        s.push('\n');
+        push_attractor_row(&mut s, r);
     }
     s
 }
 
-struct Partial {
-    sink: RowSink,
-    buf: String,
+/// Appends the `attractors.csv` line of `r` (with its line break).
+fn push_attractor_row(s: &mut String, r: &CellAttractor) {
+    s.push_str(&r.cell.to_string());
+    s.push(',');
+    push_num(s, r.x);
+    s.push(',');
+    push_num(s, r.y);
+    s.push(',');
+    push_attractor(s, &r.attractor);
+    s.push('\n');
 }
 
-/// Appends finished cells to `map.csv.partial`; safe to call from the worker threads.
-pub struct MapWriter {
-    partial: Mutex<Partial>,
+/// What a map's figures read of a cell: 40 bytes a cell, so that a map keeps no more of its
+/// cells than its figures draw ([`MapSink`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MapPixel {
+    /// The regime.
+    pub regime: Regime,
+    /// The detected period (as [`MapCell::period`]).
+    pub period: Option<usize>,
+    /// λ1 (NaN when not computed).
+    pub lambda1: f64,
+    /// The amplitude.
+    pub amplitude: f64,
+    /// The number of distinct attractors.
+    pub attractors: usize,
 }
 
-impl MapWriter {
-    /// Creates (truncates) `dir/map.csv.partial` with its header.
-    pub fn create(dir: &Path) -> Result<Self, OutputError> {
+impl MapPixel {
+    /// The figures' values of `c`.
+    pub fn of(c: &MapCell) -> Self {
+        Self {
+            regime: c.regime,
+            period: c.period,
+            lambda1: c.lambda1,
+            amplitude: c.amplitude,
+            attractors: c.attractors,
+        }
+    }
+}
+
+/// A map's `map.csv` and `attractors.csv`, written in cell order while it runs: each block of
+/// finished cells (in cell order) is appended to `NAME.partial` ([`RowSink`]) together with
+/// the cells of an interrupted run that come before it (`done`, from the journal), and
+/// [`MapSink::finish`] renames the partial files into place. Only each cell's [`MapPixel`] and
+/// the totals stay in memory, so a map's memory does not grow with its rows.
+pub struct MapSink {
+    map: RowSink,
+    attractors: RowSink,
+    done: std::iter::Peekable<std::vec::IntoIter<MapEntry>>,
+    pixels: Vec<MapPixel>,
+    totals: MapTotals,
+    rows: String,
+    attractor_rows: String,
+}
+
+impl MapSink {
+    /// Creates (truncates) `dir/map.csv.partial` and `dir/attractors.csv.partial`; `done` are
+    /// the cells already computed (any order), merged into the blocks by index.
+    pub fn create(dir: &Path, mut done: Vec<MapEntry>) -> Result<Self, OutputError> {
+        done.sort_by_key(|e| e.index);
         Ok(Self {
-            partial: Mutex::new(Partial {
-                sink: RowSink::create(&dir.join(MAP_FILE), MAP_HEADER)?,
-                buf: String::new(),
-            }),
+            map: RowSink::create(&dir.join(MAP_FILE), MAP_HEADER)?,
+            attractors: RowSink::create(
+                &dir.join(super::basins::ATTRACTORS_FILE),
+                &map_attractors_header(),
+            )?,
+            done: done.into_iter().peekable(),
+            pixels: Vec::new(),
+            totals: MapTotals::default(),
+            rows: String::new(),
+            attractor_rows: String::new(),
         })
     }
 
-    /// Appends the row of `c` and flushes (the first error is kept for [`MapWriter::finish`]).
-    pub fn record(&self, c: &MapCell) {
-        let mut guard = self.partial.lock().unwrap_or_else(|e| e.into_inner());
-        let p = &mut *guard;
-        p.buf.clear();
-        map_row(&mut p.buf, c);
-        p.sink.append(&p.buf);
+    /// Appends `block` (cells in increasing index order, none of them in `done`), preceded by
+    /// the cells of `done` with smaller indices.
+    pub fn push(&mut self, block: &[MapEntry]) {
+        for e in block {
+            while let Some(d) = self.done.next_if(|d| d.index < e.index) {
+                self.add(&d);
+            }
+            self.add(e);
+        }
+        self.flush();
     }
 
-    /// Writes the final `map.csv` of `cells` atomically and removes the partial file.
-    pub fn finish(self, cells: &[MapCell]) -> Result<(), OutputError> {
-        let p = self.partial.into_inner().unwrap_or_else(|e| e.into_inner());
-        p.sink.finish(map_csv(cells).as_bytes())
+    fn add(&mut self, e: &MapEntry) {
+        map_row(&mut self.rows, &e.cell);
+        for r in e.rows() {
+            push_attractor_row(&mut self.attractor_rows, &r);
+        }
+        self.pixels.push(MapPixel::of(&e.cell));
+        self.totals.add(&e.cell);
+    }
+
+    fn flush(&mut self) {
+        self.map.append(&self.rows);
+        self.attractors.append(&self.attractor_rows);
+        self.rows.clear();
+        self.attractor_rows.clear();
+    }
+
+    /// Appends the remaining cells of `done`, makes both files final (synced and renamed) and
+    /// returns every cell's figure values (in cell order) and the totals.
+    pub fn finish(mut self) -> Result<(Vec<MapPixel>, MapTotals), OutputError> {
+        while let Some(d) = self.done.next() {
+            self.add(&d);
+        }
+        self.flush();
+        self.map.finish_in_place()?;
+        self.attractors.finish_in_place()?;
+        Ok((self.pixels, self.totals))
     }
 }
 
@@ -365,24 +437,27 @@ pub struct MapTotals {
 impl MapTotals {
     /// The totals of `cells`.
     pub fn of(cells: &[MapCell]) -> Self {
-        let mut t = MapTotals {
-            cells: cells.len(),
-            ..Self::default()
-        };
+        let mut t = Self::default();
         for c in cells {
-            t.work.add(&c.stats);
-            t.multistable += usize::from(c.attractors > 1);
-            t.max_attractors = t.max_attractors.max(c.attractors);
-            match c.regime {
-                Regime::Periodic => t.periodic += 1,
-                Regime::QuasiPeriodic => t.quasi_periodic += 1,
-                Regime::Chaotic => t.chaotic += 1,
-                Regime::Undecided => t.undecided += 1,
-                Regime::Diverged => t.diverged += 1,
-                Regime::Failed => t.failed += 1,
-            }
+            t.add(c);
         }
         t
+    }
+
+    /// Counts one more cell.
+    pub fn add(&mut self, c: &MapCell) {
+        self.cells += 1;
+        self.work.add(&c.stats);
+        self.multistable += usize::from(c.attractors > 1);
+        self.max_attractors = self.max_attractors.max(c.attractors);
+        match c.regime {
+            Regime::Periodic => self.periodic += 1,
+            Regime::QuasiPeriodic => self.quasi_periodic += 1,
+            Regime::Chaotic => self.chaotic += 1,
+            Regime::Undecided => self.undecided += 1,
+            Regime::Diverged => self.diverged += 1,
+            Regime::Failed => self.failed += 1,
+        }
     }
 
     /// Whether every cell failed (or diverged).

@@ -550,6 +550,9 @@ pub struct LyapunovRecord {
     pub qr_per_period: u32,
     /// Blocks of the recorded window for the standard errors.
     pub blocks: u32,
+    /// Periods before the recorded window at which the tangent frame started (absent: at 0).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub align_periods: Option<u64>,
     /// Standard errors by which λ1 must exceed 0 for `chaotic` (and within which it is 0).
     pub zero_sigmas: f64,
     /// The absolute floor added to that threshold.
@@ -562,6 +565,7 @@ impl LyapunovRecord {
         Self {
             qr_per_period: opts.qr_per_period,
             blocks: opts.blocks,
+            align_periods: opts.align_periods,
             zero_sigmas: crate::lyapunov::ZERO_SIGMAS,
             lambda_floor: crate::lyapunov::LAMBDA_FLOOR,
         }

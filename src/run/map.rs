@@ -145,12 +145,14 @@ where
     PB: Fn() + Sync,
 {
     let all: Vec<usize> = (0..map.cells()).collect();
-    let (entries, kernel) = run_map_cells(
+    let mut entries = Vec::with_capacity(all.len());
+    let kernel = run_map_cells(
         spec,
         map,
         &all,
         &|e: &MapEntry| on_cell(e.index, &e.cell),
         on_run,
+        &mut |block| entries.extend(block),
     )?;
     let attractors = entries.iter().flat_map(MapEntry::rows).collect();
     Ok(MapRun {
@@ -161,9 +163,11 @@ where
 }
 
 /// Runs the cells `cells` (increasing indices) of `map` from each of its initial states over
-/// the run config `spec`: their entries in cell order and the kernel that ran. `on_cell` sees
-/// each cell once all its states are done (the unit a resumable run journals), `on_run()` is
-/// called once per finished (cell, state) pair (progress).
+/// the run config `spec`, and returns the kernel that ran. `on_cell` sees each cell once all
+/// its states are done (the unit a resumable run journals; from the worker threads, in any
+/// order), `on_run()` is called once per finished (cell, state) pair (progress), and
+/// `on_block` gets each block's entries in cell order, block after block (so that a caller
+/// can write them in order and keep none: [`crate::output::map::MapSink`]).
 ///
 /// The cells go in blocks of [`MAP_BLOCK_CELLS`]; within a block, state `k` runs over every
 /// cell of the block as one call of the sweep engine (so the SIMD lanes are filled with cells),
@@ -171,21 +175,22 @@ where
 /// cell's outcomes are clustered into attractors ([`cluster`]) when its last state is done. A
 /// cell's result is a function of the cell alone (not of the cells beside it in the lanes), so
 /// a resumed run that computes only the missing cells gives the bits of the whole run.
-pub fn run_map_cells<CB, PB>(
+pub fn run_map_cells<CB, PB, BB>(
     spec: &RunSpec,
     map: &MapSpec,
     cells: &[usize],
     on_cell: &CB,
     on_run: &PB,
-) -> Result<(Vec<MapEntry>, &'static str), IntegrationError>
+    on_block: &mut BB,
+) -> Result<&'static str, IntegrationError>
 where
     CB: Fn(&MapEntry) + Sync,
     PB: Fn() + Sync,
+    BB: FnMut(Vec<MapEntry>),
 {
     let models = CellModels::new(spec, map);
     let k_states = map.states.len();
     let rtol = map.point.period.rtol;
-    let mut entries = Vec::with_capacity(cells.len());
     let mut kernel = "reference";
     for chunk in cells.chunks(MAP_BLOCK_CELLS) {
         // Indices up to 2^53 are exact as f64.
@@ -250,9 +255,9 @@ where
         }
         let mut block_entries = done.into_inner().unwrap_or_else(|e| e.into_inner());
         block_entries.sort_by_key(|e| e.index);
-        entries.extend(block_entries);
+        on_block(block_entries);
     }
-    Ok((entries, kernel))
+    Ok(kernel)
 }
 
 #[cfg(test)]

@@ -14,6 +14,7 @@ mod figures3;
 mod hbm;
 mod integrators;
 mod lyapunov;
+mod lyapunov_align;
 mod map;
 mod map_resume;
 mod poincare_distinct;

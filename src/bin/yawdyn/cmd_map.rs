@@ -18,11 +18,9 @@ use yawdyn::config::map::Axis;
 use yawdyn::config::{self, MapSpec, RunSpec, Spec, Task};
 use yawdyn::integrate::Method;
 use yawdyn::output::Command;
-use yawdyn::output::basins::ATTRACTORS_FILE;
 use yawdyn::output::journal::Identity;
 use yawdyn::output::map::{
-    AxisRecord, MAP_FILE, MapCell, MapEntry, MapResolved, MapResults, MapTotals, MapWriter,
-    map_attractors_csv, map_csv,
+    AxisRecord, MAP_FILE, MapEntry, MapResolved, MapResults, MapSink, MapTotals,
 };
 use yawdyn::output::record::{ConfigText, Machine, Producer, RunRecord};
 use yawdyn::run::map::{map_kernel_name, run_map_cells};
@@ -119,7 +117,7 @@ pub fn run(a: &MapArgs) -> Result<(), Failure> {
         Command::Map,
     )?;
     let identity = job.identity((range.start, range.end));
-    let session: Session<MapEntry> = match Session::open(
+    let mut session: Session<MapEntry> = match Session::open(
         &dir,
         &identity,
         range.len(),
@@ -136,12 +134,11 @@ pub fn run(a: &MapArgs) -> Result<(), Failure> {
         }
     };
     let stage = session.stage();
-    let writer = MapWriter::create(&stage)?;
     let mut have = vec![false; range.len()];
     for e in &session.done {
-        writer.record(&e.cell);
         have[e.index - range.start] = true;
     }
+    let mut sink = MapSink::create(&stage, std::mem::take(&mut session.done))?;
     let todo: Vec<usize> = range.clone().filter(|&i| !have[i - range.start]).collect();
     let k_states = map.states.len();
     let pb = Progress::new(
@@ -155,15 +152,13 @@ pub fn run(a: &MapArgs) -> Result<(), Failure> {
         },
     );
     let t0 = Instant::now();
-    let (new, kernel) = run_map_cells(
+    let kernel = run_map_cells(
         job.run,
         map,
         &todo,
-        &|e: &MapEntry| {
-            writer.record(&e.cell);
-            session.record(e);
-        },
+        &|e: &MapEntry| session.record(e),
         &|| pb.inc(),
+        &mut |block| sink.push(&block),
     )
     .map_err(|e| session.bad_input(e))?;
     pb.finish();
@@ -173,22 +168,10 @@ pub fn run(a: &MapArgs) -> Result<(), Failure> {
     } else {
         kernel
     };
-    let mut entries = session.done.clone();
-    entries.extend(new);
-    entries.sort_by_key(|e| e.index);
     let wall = t0.elapsed().as_secs_f64();
     let shard = a.shard.map(|s| (s, &identity));
-    let totals = write_set(
-        &stage,
-        &job,
-        &entries,
-        kernel,
-        wall,
-        a.quiet,
-        shard,
-        Some(writer),
-    )
-    .map_err(|e| session.failed_run(e))?;
+    let totals = write_set(&stage, &job, sink, kernel, wall, a.quiet, shard)
+        .map_err(|e| session.failed_run(e))?;
     if a.shard.is_some() {
         session.keep_journal()?;
     }
@@ -238,21 +221,12 @@ pub fn merge(s: &Shards<'_>) -> Result<(), Failure> {
     let (spec, overrides) = load(&abs, &s.extra)?;
     let job = Job::new(&given, &spec, &overrides)?;
     s.check_hash(&job.text.hash())?;
-    let mut entries: Vec<MapEntry> = s.entries(1)?;
-    entries.sort_by_key(|e| e.index);
+    let entries: Vec<MapEntry> = s.entries(1)?;
     let kernel = s.kernel();
     let (dir, totals) = s.write(&spec.common.source.text, Command::Map, |stage| {
         let wall = s.t0.elapsed().as_secs_f64();
-        write_set(
-            stage,
-            &job,
-            &entries,
-            kernel,
-            wall,
-            s.args.quiet,
-            None,
-            None,
-        )
+        let sink = MapSink::create(stage, entries)?;
+        write_set(stage, &job, sink, kernel, wall, s.args.quiet, None)
     })?;
     s.summary(
         &format!(
@@ -272,36 +246,24 @@ pub fn merge(s: &Shards<'_>) -> Result<(), Failure> {
 }
 
 /// Writes the final set of a map (or a shard, with its manifest) into `dir` (the staging
-/// folder): `map.csv` (through `writer`, the rows recorded while the map ran, or formatted),
-/// `attractors.csv`, the figures (not for a shard), `run.toml`. `entries` are the cells in
-/// cell order. Returns the totals.
-#[allow(clippy::too_many_arguments)]
+/// folder): `map.csv` and `attractors.csv` (the rows `sink` holds, made final), the figures
+/// (not for a shard), `run.toml`. Returns the totals.
 fn write_set(
     dir: &Path,
     job: &Job<'_>,
-    entries: &[MapEntry],
+    sink: MapSink,
     kernel: &'static str,
     wall: f64,
     quiet: bool,
     shard: Option<((usize, usize), &Identity)>,
-    writer: Option<MapWriter>,
 ) -> Result<MapTotals, Failure> {
     let (spec, map, common) = (job.run, job.map, &job.spec.common);
     let ig = &spec.integrator;
-    let cells: Vec<MapCell> = entries.iter().map(|e| e.cell.clone()).collect();
-    let attractors: Vec<_> = entries.iter().flat_map(MapEntry::rows).collect();
-    match writer {
-        Some(w) => w.finish(&cells)?,
-        None => yawdyn::output::write_atomic(&dir.join(MAP_FILE), map_csv(&cells).as_bytes())?,
-    }
-    yawdyn::output::write_atomic(
-        &dir.join(ATTRACTORS_FILE),
-        map_attractors_csv(&attractors).as_bytes(),
-    )?;
+    let (cells, totals) = sink.finish()?;
     let k_states = map.states.len();
     let totals = MapTotals {
         initial_states: k_states,
-        ..MapTotals::of(&cells)
+        ..totals
     };
 
     #[cfg(feature = "plot")]

@@ -644,6 +644,11 @@ fn run_with<L: Lanes, const V: usize, const TAN: bool>(job: Dp5Job<'_>) {
         opts,
     } = job;
     let total = opts.transient + opts.record;
+    // The Lyapunov observer's frame starts (as the identity) at this period.
+    let frame_start = opts
+        .lyapunov
+        .map(|l| l.frame_start(opts.transient as u64))
+        .filter(|&n| n > 0);
     let k = Consts {
         rtol: L::splat(opts.tol.rtol),
         atol: L::splat(opts.tol.atol),
@@ -720,6 +725,12 @@ fn run_with<L: Lanes, const V: usize, const TAN: bool>(job: Dp5Job<'_>) {
                         Ok(logs) => {
                             [s.ta1[lane], s.ta2[lane]] = a;
                             [s.tb1[lane], s.tb2[lane]] = b;
+                            if frame_start == Some(n as u64) {
+                                // The frame starts again as the identity (the periods before
+                                // only kept it finite).
+                                (s.ta1[lane], s.ta2[lane], s.tb1[lane], s.tb2[lane]) =
+                                    (1.0, 0.0, 0.0, 1.0);
+                            }
                             s.tangent_fsal(lane);
                             if n > opts.transient {
                                 s.logs[lane].push(logs);

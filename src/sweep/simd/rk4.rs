@@ -768,6 +768,8 @@ pub(crate) fn run<L: Lanes, const V: usize>(job: Rk4Job<'_>) {
     let mut s = Slots::new();
     let mut uni = SharedForcing::new();
     let mut next = 0usize;
+    // The Lyapunov observer's frame starts (as the identity) at this period.
+    let frame_start = opts.lyapunov.map(|l| l.frame_start(opts.transient as u64));
     loop {
         // Refill idle lanes (all lanes are at a period boundary here).
         for lane in 0..nl {
@@ -781,12 +783,22 @@ pub(crate) fn run<L: Lanes, const V: usize>(job: Rk4Job<'_>) {
         }
         let mut any_active = false;
         let mut track = false;
+        // Whether any lane's tangent frame runs in this period (the others carry theirs
+        // along, unused, until their own start resets it).
+        let mut tan = false;
         for lane in 0..nl {
             if s.point[lane] == EMPTY {
                 continue;
             }
             any_active = true;
             track |= s.n[lane] >= opts.transient && opts.track_range;
+            if let Some(start) = frame_start {
+                let n = s.n[lane] as u64;
+                tan |= n >= start;
+                if n == start && n > 0 {
+                    (s.ta1[lane], s.ta2[lane], s.tb1[lane], s.tb2[lane]) = (1.0, 0.0, 0.0, 1.0);
+                }
+            }
             if s.n[lane] == opts.transient {
                 s.ymin[lane] = s.y[lane];
                 s.ymax[lane] = s.y[lane];
@@ -813,7 +825,7 @@ pub(crate) fn run<L: Lanes, const V: usize>(job: Rk4Job<'_>) {
             let (f, d) = fd.map_or((0.0, 0.0), |(a, b)| (f64::from_bits(a), f64::from_bits(b)));
             uni.set::<L>(f, d, table);
         }
-        match (track, shared, opts.lyapunov.is_some()) {
+        match (track, shared, tan) {
             (true, true, false) => run_period::<L, V, true, true, false>(&mut s, table, &uni),
             (true, false, false) => run_period::<L, V, true, false, false>(&mut s, table, &uni),
             (false, true, false) => run_period::<L, V, false, true, false>(&mut s, table, &uni),
@@ -849,8 +861,11 @@ pub(crate) fn run<L: Lanes, const V: usize>(job: Rk4Job<'_>) {
             if n > opts.transient {
                 push_sample(r, y, v);
             }
-            if let Some(l) = &opts.lyapunov {
-                // The Lyapunov observer: QR of the tangent frame at every period end.
+            if let (Some(l), Some(start)) = (&opts.lyapunov, frame_start)
+                && n as u64 > start
+            {
+                // The Lyapunov observer: QR of the tangent frame at every period end from its
+                // start.
                 let t = n as f64 * s.period[lane];
                 let mut a = [s.ta1[lane], s.ta2[lane]];
                 let mut b = [s.tb1[lane], s.tb2[lane]];
