@@ -525,6 +525,29 @@ pub fn draw(
     write_figure(path, figure.size, None, &[(figure, &prepared)])
 }
 
+/// The width and height in pixels of the axes rectangle that [`draw`] gives `figure` with
+/// `series`: the image less the title's lines as wrapped (up to three), the legend's rows above
+/// the axes, the axis labels and the tick labels. Callers that place text in data coordinates
+/// (curve labels in free space) measure distances in these pixels.
+pub fn axes_px(figure: &Figure, series: &[Series<'_>]) -> Result<(f64, f64), PlotError> {
+    let path = Path::new("axes.png");
+    check_size(path, figure.size)?;
+    let scale = text_scale(figure.size, figure.size.0, 1);
+    let prepared = prepare(path, None, figure, series, figure.size, scale)?;
+    let face = typeface().ok_or_else(|| PlotError::Render {
+        path: path.to_path_buf(),
+        message: "the embedded DejaVu Sans does not parse".into(),
+    })?;
+    let (w, h) = (f64::from(figure.size.0), f64::from(figure.size.1));
+    let m = Metrics::new(scale);
+    let e = layout(face, &Mode::Raster, &m, figure, &prepared, (w, h), None).edges;
+    // As [`render`] rounds them.
+    Ok((
+        e.right.round() - e.left.round(),
+        e.bottom.round() - e.top.round(),
+    ))
+}
+
 /// Renders a `rows × cols` grid of figures (row-major; fewer panels than cells leave the last
 /// cells blank) into the file `path` (PNG or SVG by its extension). Every cell is as large as the largest
 /// [`Figure::size`] among the panels, so the image is `cols · w × rows · h` pixels.
@@ -3687,6 +3710,59 @@ mod tests {
             alone.left.round() < f64::from(sides[0].0) - 10.0,
             "{alone:?} {sides:?}"
         );
+    }
+
+    /// The axes size that labels are placed in is the drawn frame's, also under a title
+    /// wrapped onto two lines and a legend above the axes (issue 14: Fig 4(a)'s label stood
+    /// off its curve when the layout assumed one title line).
+    #[test]
+    fn axes_px_is_the_drawn_frame_under_wrapped_titles() {
+        let x = vec![0.0, 1.0, 2.0];
+        let series = vec![
+            Series::new(
+                x.clone(),
+                vec![0.0, 0.5, 1.0],
+                Style::Line {
+                    color: Rgb::BLUE,
+                    width: 2,
+                },
+            )
+            .with_label("stable"),
+        ];
+        let figure = |title: &str| Figure {
+            legend: LegendPosition::Above,
+            ..Figure::new(title, "Ω", "amplitude")
+        };
+        let long = "Fig 4(a): gamma = 0.05, alpha1 = 0.1, alpha2 = 0.5 — one-harmonic balance \
+                    (Eqs 18-25)";
+        let mut heights = Vec::new();
+        for title in ["Fig 4(a)", long] {
+            let f = figure(title);
+            let (w, h) = f.size;
+            let (aw, ah) = axes_px(&f, &series).unwrap();
+            let buf = render_rgb(&f, &series).unwrap();
+            let (l, r) = frame_sides(&buf, w, (0, w), (h / 2 - 40, h / 2 + 40));
+            // The frame's top and bottom: the rows black over the middle columns.
+            let black = |x: u32, y: u32| {
+                let i = ((y * w + x) * 3) as usize;
+                buf[i] < 40 && buf[i + 1] < 40 && buf[i + 2] < 40
+            };
+            let wide: Vec<u32> = (0..h)
+                .filter(|&y| (w / 2 - 40..w / 2 + 40).all(|x| black(x, y)))
+                .collect();
+            let (t, b) = (wide[0], *wide.last().unwrap());
+            assert!(
+                (f64::from(r - l) - aw).abs() <= 3.0,
+                "{title}: {aw} vs {l}..{r}"
+            );
+            assert!(
+                (f64::from(b - t) - ah).abs() <= 3.0,
+                "{title}: {ah} vs {t}..{b}"
+            );
+            heights.push(ah);
+        }
+        // The second title line takes about a line of text off the axes.
+        assert!(heights[0] - heights[1] > 30.0, "{heights:?}");
     }
 
     #[test]

@@ -336,9 +336,7 @@ pub fn frequency_response(
             })
         })
         .collect();
-    let legend: Vec<&str> = series.iter().filter_map(|s| s.label.as_deref()).collect();
-    let legend_rows = plot::legend_above_rows(figure.size, &legend);
-    let mut layout = LabelLayout::new(&figure, &series, legend_rows);
+    let mut layout = LabelLayout::new(&figure, &series)?;
     let mut dots: (Vec<f64>, Vec<f64>) = (Vec::new(), Vec::new());
     for (i, peak, text) in labels {
         let others: Vec<Vec<(f64, f64)>> = curves
@@ -429,13 +427,12 @@ struct LabelLayout {
 }
 
 impl LabelLayout {
-    /// Axes area of a figure of `size`: its size less the house style's margins, which grow
-    /// with the text size ([`plot::text_px`]; 167 × 179 px at 28 px text), and less the
-    /// `legend_rows` rows of a legend above the axes.
-    fn new(figure: &Figure, series: &[Series<'_>], legend_rows: usize) -> Self {
-        let (w, h) = (f64::from(figure.size.0), f64::from(figure.size.1));
+    /// The axes of `figure` drawn with `series`, as the chart lays them out
+    /// ([`plot::axes_px`]: less the title's lines, the legend's rows, the axis and tick
+    /// labels).
+    fn new(figure: &Figure, series: &[Series<'_>]) -> Result<Self, PlotError> {
         let k = plot::text_px(figure.size, figure.size.0, 1) / 28.0;
-        let (width, height) = (w - 167.0 * k, h - 179.0 * k - 41.0 * k * legend_rows as f64);
+        let (width, height) = plot::axes_px(figure, series)?;
         let (x0, x1) = figure.x_range.unwrap_or((0.0, 1.0));
         let (y0, y1) = figure.y_range.unwrap_or((0.0, 1.0));
         let (sx, sy) = (width / (x1 - x0), height / (y1 - y0));
@@ -464,7 +461,7 @@ impl LabelLayout {
                 }
             }
         }
-        Self {
+        Ok(Self {
             x0,
             y0,
             sx,
@@ -474,7 +471,7 @@ impl LabelLayout {
             points,
             boxes: Vec::new(),
             k,
-        }
+        })
     }
 
     /// The anchor of `text` nearest to `near` (data units) whose box is free; `near` itself
@@ -550,7 +547,8 @@ impl LabelLayout {
     /// Places the label `text` of the curve `own` (polylines, data units) among the curves
     /// `others`: in a free box next to `own` with no other curve nearly as near (the box's
     /// distance to any other curve at least 2.5 times its distance to `own`, plus a margin),
-    /// the nearest such box to `peak`; failing that, in a free box clear of the other curves
+    /// the nearest such box to `peak`, moved within three grid steps to the free box nearest
+    /// `own`; failing that, in a free box clear of the other curves
     /// with a leader to the nearest point of `own`, the leader crossing as few other curves as
     /// possible and then as short as possible; failing that (no free box at all), at
     /// [`Self::place`]'s spot near `peak` with a leader to it. The box (and the leader) are
@@ -597,6 +595,8 @@ impl LabelLayout {
         // (score, box) of the best box beside the curve; (score, box, leader end) of the best
         // called-out one.
         let mut beside: Option<(f64, PxBox)> = None;
+        // Every box beside the curve: (distance to the curve, its centre, the box).
+        let mut besides: Vec<(f64, (f64, f64), PxBox)> = Vec::new();
         let mut called: Option<(f64, PxBox, (f64, f64))> = None;
         for i in 0..=nx {
             for j in 0..=ny {
@@ -612,6 +612,7 @@ impl LabelLayout {
                 let centre = (x + bw / 2.0, y + bh / 2.0);
                 let to_peak = (centre.0 - peak_px.0).hypot(centre.1 - peak_px.1);
                 if d_own <= 16.0 * k && d_other >= 2.5 * d_own + 24.0 * k {
+                    besides.push((d_own, centre, bx));
                     if beside.is_none_or(|b| to_peak < b.0) {
                         beside = Some((to_peak, bx));
                     }
@@ -634,6 +635,17 @@ impl LabelLayout {
                     }
                 }
             }
+        }
+        // The box nearest the peak, then moved as close to its curve as the free boxes around
+        // it allow (within three grid steps), so that the label does not stand off its curve.
+        if let Some((_, best)) = beside {
+            let c = (best.0 + bw / 2.0, best.1 + bh / 2.0);
+            let reach = 3.0 * step + 1e-9;
+            beside = besides
+                .iter()
+                .filter(|b| (b.1.0 - c.0).abs() <= reach && (b.1.1 - c.1).abs() <= reach)
+                .min_by(|a, b| a.0.total_cmp(&b.0))
+                .map(|b| (b.0, b.2));
         }
         let (bx, end) = match (beside, called) {
             (Some((_, bx)), _) => (bx, None),
@@ -845,7 +857,7 @@ mod tests {
                 Series::new(x, y, class_style(Some(true)).0)
             })
             .collect();
-        let mut layout = LabelLayout::new(&figure, &series, 1);
+        let mut layout = LabelLayout::new(&figure, &series).unwrap();
         let dist = |layout: &LabelLayout, anchor: (f64, f64), text: &str, curve: &[(f64, f64)]| {
             let k = layout.k;
             let a = layout.to_px(anchor);

@@ -172,7 +172,7 @@ fn short(mut fig: plot::Figure, what: &str) -> plot::Figure {
 
 /// The Abkowitz ship's run (`equation = "abkowitz"`): `time_history` (yaw rate r, heading ψ
 /// and rudder δ against time in seconds, the last [`TIME_HISTORY_PERIODS`] reference periods),
-/// `phase_plane` (r = dψ/dt against ψ), `spectrum` (of r, against ω/Ω) and the three side by
+/// `phase_plane` (r = dψ/dt against ψ; under an irregular sea over the same window), `spectrum` (of r, against ω/Ω) and the three side by
 /// side in `overview` (yaw rate, phase plane, spectrum), from the samples `timeseries.csv`
 /// holds. `period` is the reference period in prime time, `time_unit_s` the seconds per prime
 /// time unit. No Poincaré points: the ship's run records none.
@@ -197,8 +197,10 @@ pub fn ship(
     let r: Vec<f64> = recent.iter().map(|s| deg_s(s.x[2])).collect();
     let psi: Vec<f64> = recent.iter().map(|s| s.x[3].to_degrees()).collect();
     let delta: Vec<f64> = recent.iter().map(|s| s.delta.to_degrees()).collect();
-    let r_all: Vec<f64> = samples.iter().map(|s| deg_s(s.x[2])).collect();
-    let psi_all: Vec<f64> = samples.iter().map(|s| s.x[3].to_degrees()).collect();
+    // The phase plane: under an irregular sea the time history's window, as in [`simulate`].
+    let p0 = phase_plane_from(forcing, first);
+    let r_pp: Vec<f64> = samples[p0..].iter().map(|s| deg_s(s.x[2])).collect();
+    let psi_pp: Vec<f64> = samples[p0..].iter().map(|s| s.x[3].to_degrees()).collect();
     let x_label = if cut {
         format!(
             "time (s) (last {TIME_HISTORY_PERIODS} {})",
@@ -235,14 +237,21 @@ pub fn ship(
     let pp = Figure {
         legend: LegendPosition::Hidden,
         ..Figure::new(
-            format!("Phase plane — {tag}"),
+            if p0 > 0 {
+                format!(
+                    "Phase plane (last {TIME_HISTORY_PERIODS} {}) — {tag}",
+                    forcing.periods()
+                )
+            } else {
+                format!("Phase plane — {tag}")
+            },
             "heading ψ (deg)",
             "yaw rate r = dψ/dt (deg/s)",
         )
     };
     let pp_series = vec![Series::new(
-        &psi_all[..],
-        &r_all[..],
+        &psi_pp[..],
+        &r_pp[..],
         Style::Line {
             color: Rgb::LIGHT_BLUE,
             width: 1,

@@ -3,10 +3,11 @@
 //! into one folder, a write error during a run. Every resumed or merged output is compared
 //! byte for byte with an uninterrupted run, for 1 and 2 threads.
 
-use crate::common::{stderr, yawdyn_process as yawdyn};
+use crate::common::{
+    Case, journal, journal_entries, kill_and_resume, stderr, terminate_and_resume,
+    wait_for_entries, yawdyn_process as yawdyn,
+};
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Output, Stdio};
-use std::time::{Duration, Instant};
 
 /// The files of a finished sweep that must be byte-identical.
 const FILES: [&str; 4] = [
@@ -73,201 +74,53 @@ p_max = 8
 tolerance = 1e-6
 "#;
 
-struct Case {
-    _tmp: tempfile::TempDir,
-    root: PathBuf,
-    config: PathBuf,
-}
-
-impl Case {
-    fn new(config_text: &str) -> Self {
-        let tmp = tempfile::tempdir().unwrap();
-        let root = tmp.path().to_path_buf();
-        let config = root.join("sweep.toml");
-        std::fs::write(&config, config_text).unwrap();
-        Self {
-            _tmp: tmp,
-            root,
-            config,
-        }
-    }
-
-    fn dir(&self, name: &str) -> PathBuf {
-        self.root.join(name)
-    }
-
-    fn sweep(&self, out: &Path, threads: usize, extra: &[&str]) -> Command {
-        let mut c = yawdyn();
-        c.arg("sweep")
-            .arg(&self.config)
-            .arg("--out")
-            .arg(out)
-            .args(extra)
-            .env("RAYON_NUM_THREADS", threads.to_string())
-            .stdin(Stdio::null());
-        c
-    }
-
-    fn run(&self, out: &Path, threads: usize, extra: &[&str]) -> Output {
-        self.sweep(out, threads, extra).output().unwrap()
-    }
-
-    /// The uninterrupted run, for comparison.
-    fn reference(&self, threads: usize) -> PathBuf {
-        let d = self.dir(&format!("reference-{threads}"));
-        let o = self.run(&d, threads, &["--quiet"]);
-        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-        d
-    }
-}
-
-fn journal(dir: &Path) -> PathBuf {
-    dir.join(".yawdyn-run").join("points.journal")
-}
-
-/// Whole point lines in the journal (the header not counted).
-fn journal_points(dir: &Path) -> usize {
-    std::fs::read(journal(dir))
-        .map(|b| b.iter().filter(|&&c| c == b'\n').count().saturating_sub(1))
-        .unwrap_or(0)
-}
-
-/// Waits until the journal of `dir` holds `n` points (or the child ended); whether it did.
-fn wait_for_points(child: &mut Child, dir: &Path, n: usize) -> bool {
-    let t0 = Instant::now();
-    while t0.elapsed() < Duration::from_secs(600) {
-        if journal_points(dir) >= n {
-            return true;
-        }
-        if child.try_wait().unwrap().is_some() {
-            return false;
-        }
-        std::thread::sleep(Duration::from_millis(2));
-    }
-    panic!("no {n} points in {} after 600 s", dir.display());
-}
-
-/// Asserts that `dir` holds the same files as `reference`, byte for byte, and the same
-/// `run.toml` apart from `[machine]`.
-fn assert_same(reference: &Path, dir: &Path) {
-    for f in FILES {
-        let a = std::fs::read(reference.join(f)).unwrap();
-        let b = std::fs::read(dir.join(f)).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
-        assert!(
-            a == b,
-            "{f} differs between {} and {}",
-            reference.display(),
-            dir.display()
-        );
-    }
-    let record = |d: &Path| {
-        let text = std::fs::read_to_string(d.join("run.toml")).unwrap();
-        let mut t: toml::Table = text.parse().unwrap();
-        t.remove("machine");
-        t
-    };
-    assert_eq!(record(reference), record(dir));
-    assert!(
-        !dir.join(".yawdyn-run").exists(),
-        "the work area is removed"
-    );
-    assert!(!dir.join(".yawdyn.lock").exists(), "the lock is released");
-}
-
-fn no_final_files(dir: &Path) {
-    for f in FILES.iter().chain(&["run.toml"]) {
-        assert!(
-            !dir.join(f).exists(),
-            "{f} in {} before the run finished",
-            dir.display()
-        );
-    }
+/// The independent sweep of [`independent`] or the passes of [`BOTH`].
+fn case(text: &str) -> Case {
+    Case::new("sweep", text, &FILES)
 }
 
 #[test]
 fn kill_9_at_several_points_then_resume_gives_the_uninterrupted_bytes() {
-    let case = Case::new(&independent());
+    let case = case(&independent());
     let reference = case.reference(2);
     // (threads of the killed run, points done when it is killed, threads of the resumed run)
     for (k, (t_run, at, t_resume)) in [(1, 1, 2), (2, N * 5 / 16, 1), (2, N * 3 / 4, 2)]
         .into_iter()
         .enumerate()
     {
-        let d = case.dir(&format!("killed-{k}"));
-        let mut child = case.sweep(&d, t_run, &["--quiet"]).spawn().unwrap();
-        let killed = wait_for_points(&mut child, &d, at);
-        child.kill().unwrap();
-        child.wait().unwrap();
-        if !killed {
-            // Finished before the kill point (a very fast machine): nothing to resume.
-            eprintln!("skipped: the run finished before {at} points were saved");
-            continue;
-        }
-        no_final_files(&d);
-        let saved = journal_points(&d);
-        assert!(saved >= at, "{saved} points saved, {at} were on disk");
-        let o = case.run(&d, t_resume, &["--resume"]);
-        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-        let e = stderr(&o);
-        assert!(e.contains("stale lock") && e.contains("resuming"), "{e}");
-        assert_same(&reference, &d);
+        kill_and_resume(
+            &case,
+            &reference,
+            &format!("killed-{k}"),
+            at,
+            (t_run, t_resume),
+        );
     }
     // The reference with 1 thread is the same as with 2.
-    assert_same(&reference, &case.reference(1));
+    case.assert_same(&reference, &case.reference(1));
 }
 
 #[test]
 fn sigterm_stops_cleanly_and_the_run_resumes() {
-    let case = Case::new(&independent());
+    let case = case(&independent());
     let reference = case.reference(2);
-    let d = case.dir("terminated");
-    let mut child = case
-        .sweep(&d, 2, &[])
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    if !wait_for_points(&mut child, &d, N * 3 / 16) {
-        eprintln!("skipped: the run finished before the signal");
-        return;
-    }
-    let pid = child.id().to_string();
-    let k = Command::new("kill").args(["-TERM", &pid]).status().unwrap();
-    assert!(k.success());
-    let o = child.wait_with_output().unwrap();
-    if o.status.code() == Some(0) {
-        return; // finished before the signal arrived
-    }
-    assert_eq!(o.status.code(), Some(143), "{}", stderr(&o));
-    let e = stderr(&o);
-    assert!(
-        e.contains("interrupted by SIGTERM") && e.contains("--resume"),
-        "{e}"
-    );
-    assert!(
-        !d.join(".yawdyn.lock").exists(),
-        "the lock is released on SIGTERM"
-    );
-    no_final_files(&d);
-    let o = case.run(&d, 1, &["--resume"]);
-    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-    assert!(!stderr(&o).contains("stale lock"), "{}", stderr(&o));
-    assert_same(&reference, &d);
+    terminate_and_resume(&case, &reference, N * 3 / 16);
 }
 
 #[test]
 fn forward_and_backward_passes_resume_from_the_saved_final_states() {
-    let case = Case::new(BOTH);
+    let case = case(BOTH);
     let reference = case.reference(2);
     let d = case.dir("killed");
-    let mut child = case.sweep(&d, 2, &["--quiet"]).spawn().unwrap();
-    let killed = wait_for_points(&mut child, &d, 50);
+    let mut child = case.cmd(&d, 2, &["--quiet"]).spawn().unwrap();
+    let killed = wait_for_entries(&mut child, &d, 50);
     child.kill().unwrap();
     child.wait().unwrap();
     if killed {
-        assert!(journal_points(&d) <= 160);
+        assert!(journal_entries(&d) <= 160);
         let o = case.run(&d, 1, &["--resume", "--quiet"]);
         assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-        assert_same(&reference, &d);
+        case.assert_same(&reference, &d);
     }
     // Shards need independent points.
     let o = case.run(&case.dir("shard"), 1, &["--shard", "1/2"]);
@@ -277,11 +130,11 @@ fn forward_and_backward_passes_resume_from_the_saved_final_states() {
 
 #[test]
 fn a_torn_last_row_is_dropped_and_computed_again() {
-    let case = Case::new(&independent());
+    let case = case(&independent());
     let reference = case.reference(1);
     let d = case.dir("torn");
-    let mut child = case.sweep(&d, 2, &["--quiet"]).spawn().unwrap();
-    if !wait_for_points(&mut child, &d, N / 8) {
+    let mut child = case.cmd(&d, 2, &["--quiet"]).spawn().unwrap();
+    if !wait_for_entries(&mut child, &d, N / 8) {
         child.wait().unwrap();
         eprintln!("skipped: the run finished before the kill");
         return;
@@ -298,15 +151,15 @@ fn a_torn_last_row_is_dropped_and_computed_again() {
     let o = case.run(&d, 2, &["--resume"]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(stderr(&o).contains("torn last row"), "{}", stderr(&o));
-    assert_same(&reference, &d);
+    case.assert_same(&reference, &d);
 }
 
 #[test]
 fn resume_refuses_another_config_and_a_complete_result_is_left_alone() {
-    let case = Case::new(&independent());
+    let case = case(&independent());
     let d = case.dir("other");
-    let mut child = case.sweep(&d, 1, &["--quiet"]).spawn().unwrap();
-    let killed = wait_for_points(&mut child, &d, 20);
+    let mut child = case.cmd(&d, 1, &["--quiet"]).spawn().unwrap();
+    let killed = wait_for_entries(&mut child, &d, 20);
     child.kill().unwrap();
     child.wait().unwrap();
     if killed {
@@ -315,7 +168,7 @@ fn resume_refuses_another_config_and_a_complete_result_is_left_alone() {
         assert_eq!(o.status.code(), Some(2));
         let e = stderr(&o);
         assert!(e.contains("cannot resume") && e.contains("config"), "{e}");
-        assert!(journal_points(&d) >= 20, "the interrupted run is kept");
+        assert!(journal_entries(&d) >= 20, "the interrupted run is kept");
     }
     // A complete result, then a new run into the same folder killed half way: the complete
     // result is still there, whole.
@@ -325,14 +178,14 @@ fn resume_refuses_another_config_and_a_complete_result_is_left_alone() {
         .map(|f| std::fs::read(reference.join(f)).unwrap())
         .collect();
     let mut child = case
-        .sweep(
+        .cmd(
             &reference,
             2,
             &["--quiet", "--set", &format!("sweep.points={}", N - N / 16)],
         )
         .spawn()
         .unwrap();
-    let killed = wait_for_points(&mut child, &reference, N / 16);
+    let killed = wait_for_entries(&mut child, &reference, N / 16);
     child.kill().unwrap();
     child.wait().unwrap();
     for (f, b) in FILES.iter().zip(&before).filter(|_| killed) {
@@ -350,11 +203,11 @@ fn resume_refuses_another_config_and_a_complete_result_is_left_alone() {
 
 #[test]
 fn a_second_run_into_a_busy_folder_is_refused_before_any_work() {
-    let case = Case::new(&independent());
+    let case = case(&independent());
     let reference = case.reference(2);
     let d = case.dir("busy");
-    let mut first = case.sweep(&d, 1, &["--quiet"]).spawn().unwrap();
-    if !wait_for_points(&mut first, &d, 1) {
+    let mut first = case.cmd(&d, 1, &["--quiet"]).spawn().unwrap();
+    if !wait_for_entries(&mut first, &d, 1) {
         first.wait().unwrap();
         eprintln!("skipped: the first run finished before the second started");
         return;
@@ -372,7 +225,7 @@ fn a_second_run_into_a_busy_folder_is_refused_before_any_work() {
         assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     }
     assert!(first.wait().unwrap().success());
-    assert_same(&reference, &d);
+    case.assert_same(&reference, &d);
 }
 
 #[test]
@@ -380,7 +233,7 @@ fn a_write_error_exits_1_with_the_path_and_leaves_a_resumable_folder() {
     if !cfg!(debug_assertions) {
         return; // the fault is injected by debug builds only
     }
-    let case = Case::new(&independent());
+    let case = case(&independent());
     let reference = case.reference(2);
     // Into a folder that holds an earlier complete result of another config.
     let d = case.dir("full");
@@ -392,7 +245,7 @@ fn a_write_error_exits_1_with_the_path_and_leaves_a_resumable_folder() {
         .map(|f| std::fs::read(d.join(f)).unwrap())
         .collect();
     let o = case
-        .sweep(&d, 2, &["--quiet"])
+        .cmd(&d, 2, &["--quiet"])
         .env("YAWDYN_FAULT_WRITE_AFTER", (N / 4).to_string())
         .output()
         .unwrap();
@@ -408,16 +261,20 @@ fn a_write_error_exits_1_with_the_path_and_leaves_a_resumable_folder() {
         assert!(std::fs::read(d.join(f)).unwrap() == *b, "{f} changed");
     }
     assert!(!d.join(".yawdyn.lock").exists());
-    assert_eq!(journal_points(&d), N / 4, "the whole rows before the fault");
+    assert_eq!(
+        journal_entries(&d),
+        N / 4,
+        "the whole rows before the fault"
+    );
     let o = case.run(&d, 1, &["--resume"]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(stderr(&o).contains("torn last row"), "{}", stderr(&o));
-    assert_same(&reference, &d);
+    case.assert_same(&reference, &d);
 }
 
 #[test]
 fn shards_merge_into_the_unsharded_bytes_and_bad_sets_are_refused() {
-    let case = Case::new(&independent());
+    let case = case(&independent());
     let reference = case.reference(1);
     let shards: Vec<PathBuf> = (1..=4)
         .map(|k| {
@@ -445,7 +302,7 @@ fn shards_merge_into_the_unsharded_bytes_and_bad_sets_are_refused() {
     let out = case.dir("merged");
     let o = merge(&all, &out);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-    assert_same(&reference, &out);
+    case.assert_same(&reference, &out);
 
     // A shard missing: the indices are named.
     let bad = case.dir("bad");
@@ -507,10 +364,10 @@ fn shards_merge_into_the_unsharded_bytes_and_bad_sets_are_refused() {
 
 #[test]
 fn plain_progress_lines_off_a_terminal() {
-    let case = Case::new(&independent());
+    let case = case(&independent());
     let d = case.dir("progress");
     let o = case
-        .sweep(&d, 2, &["--set", "sweep.points=200"])
+        .cmd(&d, 2, &["--set", "sweep.points=200"])
         .env("YAWDYN_PROGRESS_SECS", "0")
         .output()
         .unwrap();
@@ -525,7 +382,7 @@ fn plain_progress_lines_off_a_terminal() {
         "{line}"
     );
     let o = case
-        .sweep(
+        .cmd(
             &case.dir("quiet"),
             2,
             &["--quiet", "--set", "sweep.points=40"],

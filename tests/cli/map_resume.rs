@@ -4,10 +4,12 @@
 //! result left whole by a run killed into its folder. Every resumed or merged output is compared
 //! byte for byte with an uninterrupted run, for 1 and 2 threads.
 
-use crate::common::{stderr, yawdyn_process as yawdyn};
+use crate::common::{
+    Case, kill_and_resume, record, stderr, terminate_and_resume, wait_for_entries,
+    yawdyn_process as yawdyn,
+};
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Output, Stdio};
-use std::time::{Duration, Instant};
+use std::process::{Output, Stdio};
 
 /// Natively the runs are long enough to be killed half way; under qemu (aarch64) smaller.
 const NATIVE: bool = cfg!(target_arch = "x86_64");
@@ -66,15 +68,6 @@ p_max = 4
 
 const BASINS_Y: usize = if NATIVE { 30 } else { 4 };
 
-/// A command and its config in a folder of its own.
-struct Case {
-    _tmp: tempfile::TempDir,
-    root: PathBuf,
-    config: PathBuf,
-    command: &'static str,
-    files: &'static [&'static str],
-}
-
 const MAP_FILES: &[&str] = &[
     "map.csv",
     "attractors.csv",
@@ -84,177 +77,19 @@ const MAP_FILES: &[&str] = &[
 ];
 const BASINS_FILES: &[&str] = &["basins.csv", "attractors.csv", "basins.png"];
 
-impl Case {
-    fn new(command: &'static str, text: &str) -> Self {
-        let tmp = tempfile::tempdir().unwrap();
-        let root = tmp.path().to_path_buf();
-        let config = root.join(format!("{command}.toml"));
-        std::fs::write(&config, text).unwrap();
-        let files = if command == "map" {
-            MAP_FILES
-        } else {
-            BASINS_FILES
-        };
-        Self {
-            _tmp: tmp,
-            root,
-            config,
-            command,
-            files,
-        }
-    }
-
-    fn map() -> Self {
-        Self::new("map", &map_config(MAP_X))
-    }
-
-    fn basins() -> Self {
-        Self::new("basins", &basins_config(BASINS_Y))
-    }
-
-    fn dir(&self, name: &str) -> PathBuf {
-        self.root.join(name)
-    }
-
-    fn cmd(&self, out: &Path, threads: usize, extra: &[&str]) -> Command {
-        let mut c = yawdyn();
-        c.arg(self.command)
-            .arg(&self.config)
-            .arg("--out")
-            .arg(out)
-            .args(extra)
-            .env("RAYON_NUM_THREADS", threads.to_string())
-            .stdin(Stdio::null());
-        c
-    }
-
-    fn run(&self, out: &Path, threads: usize, extra: &[&str]) -> Output {
-        self.cmd(out, threads, extra).output().unwrap()
-    }
-
-    fn reference(&self, threads: usize) -> PathBuf {
-        let d = self.dir(&format!("reference-{threads}"));
-        let o = self.run(&d, threads, &["--quiet"]);
-        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-        d
-    }
-
-    /// Asserts that `dir` holds the files of `reference`, byte for byte, and its `run.toml`
-    /// apart from `[machine]`; no work area, no lock.
-    fn assert_same(&self, reference: &Path, dir: &Path) {
-        for f in self.files {
-            let a = std::fs::read(reference.join(f)).unwrap();
-            let b = std::fs::read(dir.join(f)).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
-            assert!(
-                a == b,
-                "{f} differs: {} {}",
-                reference.display(),
-                dir.display()
-            );
-        }
-        assert_eq!(record(reference), record(dir));
-        assert!(
-            !dir.join(".yawdyn-run").exists(),
-            "the work area is removed"
-        );
-        assert!(!dir.join(".yawdyn.lock").exists(), "the lock is released");
-    }
-
-    fn no_final_files(&self, dir: &Path) {
-        for f in self.files.iter().chain(&["run.toml"]) {
-            assert!(!dir.join(f).exists(), "{f} before the run finished");
-        }
-    }
+/// The map of [`map_config`] with [`MAP_X`] points along x.
+fn map_case() -> Case {
+    Case::new("map", &map_config(MAP_X), MAP_FILES)
 }
 
-/// `run.toml` without `[machine]` (wall time, host).
-fn record(d: &Path) -> toml::Table {
-    let text = std::fs::read_to_string(d.join("run.toml")).unwrap();
-    let mut t: toml::Table = text.parse().unwrap();
-    t.remove("machine");
-    t
-}
-
-fn journal_entries(dir: &Path) -> usize {
-    std::fs::read(dir.join(".yawdyn-run").join("points.journal"))
-        .map(|b| b.iter().filter(|&&c| c == b'\n').count().saturating_sub(1))
-        .unwrap_or(0)
-}
-
-/// Waits until the journal of `dir` holds `n` entries (or the child ended); whether it did.
-fn wait_for(child: &mut Child, dir: &Path, n: usize) -> bool {
-    let t0 = Instant::now();
-    while t0.elapsed() < Duration::from_secs(600) {
-        if journal_entries(dir) >= n {
-            return true;
-        }
-        if child.try_wait().unwrap().is_some() {
-            return false;
-        }
-        std::thread::sleep(Duration::from_millis(2));
-    }
-    panic!("no {n} entries in {} after 600 s", dir.display());
-}
-
-/// Kills `case`'s run (threads `t_run`) with SIGKILL once `at` entries are saved, resumes it
-/// with `t_resume` threads and compares with `reference`.
-fn kill_and_resume(case: &Case, reference: &Path, name: &str, at: usize, threads: (usize, usize)) {
-    let d = case.dir(name);
-    let mut child = case.cmd(&d, threads.0, &["--quiet"]).spawn().unwrap();
-    let killed = wait_for(&mut child, &d, at);
-    child.kill().unwrap();
-    child.wait().unwrap();
-    if !killed {
-        eprintln!("skipped: the run finished before {at} entries were saved");
-        return;
-    }
-    case.no_final_files(&d);
-    let o = case.run(&d, threads.1, &["--resume"]);
-    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-    let e = stderr(&o);
-    assert!(e.contains("stale lock") && e.contains("resuming"), "{e}");
-    case.assert_same(reference, &d);
-}
-
-/// SIGTERM once `at` entries are saved: exit 143 with the resume hint, the lock released,
-/// nothing final written; then `--resume` gives the reference's bytes.
-fn terminate_and_resume(case: &Case, reference: &Path, at: usize) {
-    let d = case.dir("terminated");
-    let mut child = case.cmd(&d, 2, &[]).stderr(Stdio::piped()).spawn().unwrap();
-    if !wait_for(&mut child, &d, at) {
-        eprintln!("skipped: the run finished before the signal");
-        return;
-    }
-    let pid = child.id().to_string();
-    assert!(
-        Command::new("kill")
-            .args(["-TERM", &pid])
-            .status()
-            .unwrap()
-            .success()
-    );
-    let o = child.wait_with_output().unwrap();
-    if o.status.code() == Some(0) {
-        return; // finished before the signal arrived
-    }
-    assert_eq!(o.status.code(), Some(143), "{}", stderr(&o));
-    let e = stderr(&o);
-    assert!(
-        e.contains("interrupted by SIGTERM")
-            && e.contains(&format!("{} ", case.command))
-            && e.contains("--resume"),
-        "{e}"
-    );
-    assert!(!d.join(".yawdyn.lock").exists());
-    case.no_final_files(&d);
-    let o = case.run(&d, 1, &["--resume", "--quiet"]);
-    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-    case.assert_same(reference, &d);
+/// The basins of [`basins_config`] with [`BASINS_Y`] points along y0.
+fn basins_case() -> Case {
+    Case::new("basins", &basins_config(BASINS_Y), BASINS_FILES)
 }
 
 #[test]
 fn a_map_killed_or_terminated_resumes_to_the_uninterrupted_bytes() {
-    let case = Case::map();
+    let case = map_case();
     let reference = case.reference(2);
     let cells = MAP_X * 20;
     kill_and_resume(&case, &reference, "killed-a", cells / 4, (1, 2));
@@ -265,7 +100,7 @@ fn a_map_killed_or_terminated_resumes_to_the_uninterrupted_bytes() {
 
 #[test]
 fn basins_killed_or_terminated_resume_to_the_uninterrupted_bytes() {
-    let case = Case::basins();
+    let case = basins_case();
     let reference = case.reference(2);
     let states = BASINS_Y * 6;
     kill_and_resume(&case, &reference, "killed", states / 3, (2, 1));
@@ -300,7 +135,7 @@ fn merge<'a>(shards: impl IntoIterator<Item = &'a PathBuf>, out: &Path) -> Outpu
 
 #[test]
 fn map_shards_merge_into_the_unsharded_bytes_and_bad_sets_are_refused() {
-    let case = Case::new("map", &map_config(6));
+    let case = Case::new("map", &map_config(6), MAP_FILES);
     let reference = case.reference(2);
     let (shards, merged) = shards_and_merge(&case, 3);
     case.assert_same(&reference, &merged);
@@ -325,7 +160,11 @@ fn map_shards_merge_into_the_unsharded_bytes_and_bad_sets_are_refused() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("40..=59 (2 times)"), "{}", stderr(&o));
     // A shard of another config.
-    let other = Case::new("map", &map_config(6).replace("F = 0.3", "F = 0.31"));
+    let other = Case::new(
+        "map",
+        &map_config(6).replace("F = 0.3", "F = 0.31"),
+        MAP_FILES,
+    );
     let od = other.dir("other");
     let o = other.run(&od, 1, &["--quiet", "--shard", "3/3"]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
@@ -333,7 +172,7 @@ fn map_shards_merge_into_the_unsharded_bytes_and_bad_sets_are_refused() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("config hash"), "{}", stderr(&o));
     // A shard of a basins run.
-    let b = Case::new("basins", &basins_config(4));
+    let b = Case::new("basins", &basins_config(4), BASINS_FILES);
     let bd = b.dir("b");
     let o = b.run(&bd, 1, &["--quiet", "--shard", "1/2"]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
@@ -359,7 +198,7 @@ fn map_shards_merge_into_the_unsharded_bytes_and_bad_sets_are_refused() {
 
 #[test]
 fn basins_shards_merge_into_the_unsharded_bytes() {
-    let case = Case::new("basins", &basins_config(4));
+    let case = Case::new("basins", &basins_config(4), BASINS_FILES);
     let reference = case.reference(1);
     let (_, merged) = shards_and_merge(&case, 3);
     case.assert_same(&reference, &merged);
@@ -367,7 +206,7 @@ fn basins_shards_merge_into_the_unsharded_bytes() {
 
 #[test]
 fn resume_refuses_another_config_and_a_complete_result_is_left_alone() {
-    let case = Case::map();
+    let case = map_case();
     let reference = case.reference(2);
     let before: Vec<Vec<u8>> = case
         .files
@@ -382,7 +221,7 @@ fn resume_refuses_another_config_and_a_complete_result_is_left_alone() {
         .cmd(&reference, 2, &["--quiet", "--set", other])
         .spawn()
         .unwrap();
-    let killed = wait_for(&mut child, &reference, MAP_X * 2);
+    let killed = wait_for_entries(&mut child, &reference, MAP_X * 2);
     child.kill().unwrap();
     child.wait().unwrap();
     for (f, b) in case.files.iter().chain(&["run.toml"]).zip(&before) {
@@ -409,10 +248,10 @@ fn resume_refuses_another_config_and_a_complete_result_is_left_alone() {
 
 #[test]
 fn a_second_map_into_a_busy_folder_is_refused_before_any_work() {
-    let case = Case::map();
+    let case = map_case();
     let d = case.dir("busy");
     let mut first = case.cmd(&d, 1, &["--quiet"]).spawn().unwrap();
-    if !wait_for(&mut first, &d, 1) {
+    if !wait_for_entries(&mut first, &d, 1) {
         first.wait().unwrap();
         eprintln!("skipped: the first run finished before the second started");
         return;
@@ -425,7 +264,7 @@ fn a_second_map_into_a_busy_folder_is_refused_before_any_work() {
             "{}",
             stderr(&o)
         );
-        let b = Case::basins();
+        let b = basins_case();
         let o = yawdyn()
             .args(["basins"])
             .arg(&b.config)

@@ -5,8 +5,7 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use crate::common::repo;
-use crate::common::yawdyn;
+use crate::common::{assert_bad_input, repo, yawdyn};
 /// The paper's ship (Table 1 → Eq 17) with `wave` as its `[wave]` table and `rest` appended.
 pub(crate) fn ship_config(wave: &str, rest: &str) -> String {
     let ship = repo("configs/ships/container-paper.toml");
@@ -387,22 +386,7 @@ fn bad_wave_input_exits_2_with_the_key_and_the_range() {
     ];
     let tmp = tempfile::tempdir().unwrap();
     let run = |what: &str, text: String, cmd: &str, needle: &str| {
-        let p = tmp.path().join("bad.toml");
-        std::fs::write(&p, text).unwrap();
-        let out_dir = tmp.path().join(format!("out-{}", what.replace(' ', "-")));
-        let out = yawdyn()
-            .arg(cmd)
-            .arg(&p)
-            .arg("--out")
-            .arg(&out_dir)
-            .output()
-            .unwrap();
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{what}: {err}");
-        assert!(err.contains(needle), "{what}: {err:?} lacks {needle:?}");
-        assert!(err.contains("bad.toml:"), "{what}: {err}");
-        assert!(!out_dir.exists(), "{what}: wrote {}", out_dir.display());
-        assert!(!err.contains("panicked"), "{what}: {err}");
+        assert_bad_input(tmp.path(), what, &text, cmd, needle)
     };
     for (what, wave, needle) in cases {
         // An [integrator] table in `wave` goes after [time]'s keys (it opens its own table).

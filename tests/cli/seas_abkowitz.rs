@@ -7,7 +7,7 @@
 
 use std::path::Path;
 
-use crate::common::yawdyn;
+use crate::common::{assert_bad_input, yawdyn};
 use crate::seas::{assert_close, columns, ship_config, simulate, stats_row};
 
 const SHORT: &str = "[forcing]\nomega = 0.85\n[time]\ntransient_periods = 20\nrecord_periods = 10\n\
@@ -281,21 +281,6 @@ fn bad_abkowitz_input_is_refused() {
         ),
     ];
     for (what, text, cmd, needle) in cases {
-        let p = tmp.path().join("bad.toml");
-        std::fs::write(&p, text).unwrap();
-        let out_dir = tmp.path().join(format!("out-{}", what.replace(' ', "-")));
-        let out = yawdyn()
-            .arg(cmd)
-            .arg(&p)
-            .arg("--out")
-            .arg(&out_dir)
-            .output()
-            .unwrap();
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{what}: {err}");
-        assert!(err.contains(needle), "{what}: {err:?} lacks {needle:?}");
-        assert!(err.contains("bad.toml:"), "{what}: {err}");
-        assert!(!out_dir.exists(), "{what}: wrote {}", out_dir.display());
-        assert!(!err.contains("panicked"), "{what}: {err}");
+        assert_bad_input(tmp.path(), what, &text, cmd, needle);
     }
 }
