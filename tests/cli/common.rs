@@ -45,7 +45,8 @@ use std::time::{Duration, Instant};
 pub struct Case {
     _tmp: tempfile::TempDir,
     root: PathBuf,
-    config: PathBuf,
+    /// The config file.
+    pub config: PathBuf,
     /// The subcommand.
     pub command: &'static str,
     /// The result files that a resumed or merged run must write byte for byte.

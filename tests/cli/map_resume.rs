@@ -5,8 +5,7 @@
 //! byte for byte with an uninterrupted run, for 1 and 2 threads.
 
 use crate::common::{
-    Case, kill_and_resume, record, stderr, terminate_and_resume, wait_for_entries,
-    yawdyn_process as yawdyn,
+    Case, kill_and_resume, stderr, terminate_and_resume, wait_for_entries, yawdyn_process as yawdyn,
 };
 use std::path::{Path, PathBuf};
 use std::process::{Output, Stdio};
