@@ -428,6 +428,7 @@ impl Kernel {
         match (self.resolve(), method) {
             (Kernel::Avx512, Method::Rk4) => x86v::AVX512_RK4,
             (Kernel::Avx512, Method::Dp5) => x86v::AVX512_DP5_MULTI * x86v::AVX512_DP5_GROUPS,
+            (Kernel::Avx2, Method::Rk4) => x86v::AVX2_RK4,
             (Kernel::Avx2 | Kernel::Sse2, _) => 4,
             (Kernel::Portable, _) => 2,
             _ => 1,
@@ -444,6 +445,12 @@ mod x86v {
     /// DP5: vectors interleaved per attempt (`Multi`), and attempts per group.
     pub(super) const AVX512_DP5_MULTI: usize = 2;
     pub(super) const AVX512_DP5_GROUPS: usize = 2;
+    /// Vectors per RK4 group on AVX2 (16 ymm registers). Measured on BIF B on the AMD EPYC of
+    /// `BENCHMARKS.md` (FMA latency 5 cycles, one step's dependency chain about 68 cycles, so 6
+    /// vectors would be needed to reach the FMA-pipe bound): 3, 4, 5, 6 vectors and 2 × 2 or
+    /// 4 × 1 interleaved (`Multi`) ran in 0.33, 0.25-0.26, 0.29, 0.45, 0.25-0.26, 0.27 s;
+    /// beyond 4 the spills of the 16 registers cost more than the latency they hide.
+    pub(super) const AVX2_RK4: usize = 4;
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -736,7 +743,7 @@ mod dispatch {
         }
         #[target_feature(enable = "avx2,fma")]
         pub(super) fn rk4_avx2(job: rk4::Rk4Job<'_>) {
-            rk4::run::<Avx2, 4>(job)
+            rk4::run::<Avx2, { x86v::AVX2_RK4 }>(job)
         }
         pub(super) fn rk4_sse2(job: rk4::Rk4Job<'_>) {
             rk4::run::<Sse2, 4>(job)
