@@ -448,8 +448,8 @@ mod x86v {
     /// Vectors per RK4 group on AVX2 (16 ymm registers). Measured on BIF B on the AMD EPYC of
     /// `BENCHMARKS.md` (FMA latency 5 cycles, one step's dependency chain about 68 cycles, so 6
     /// vectors would be needed to reach the FMA-pipe bound): 3, 4, 5, 6 vectors and 2 × 2 or
-    /// 4 × 1 interleaved (`Multi`) ran in 0.33, 0.25-0.26, 0.29, 0.45, 0.25-0.26, 0.27 s;
-    /// beyond 4 the spills of the 16 registers cost more than the latency they hide.
+    /// 4 × 1 interleaved (`Multi`) ran in 0.33, 0.25-0.26, 0.29, 0.45, 0.25-0.26, 0.27 s; no
+    /// register allocation at 4 vectors measured faster (not even a spill-free hand-written one).
     pub(super) const AVX2_RK4: usize = 4;
 }
 
