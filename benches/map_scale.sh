@@ -5,7 +5,7 @@
 # the size of map.csv. Run it on an otherwise idle machine for the wall time.
 #
 #   benches/map_scale.sh            # 10^5 cells (Y = 100 rows of F)
-#   Y=1000 benches/map_scale.sh     # the full 10^6 cells (about 4 CPU-minutes)
+#   Y=1000 benches/map_scale.sh     # the full 10^6 cells (about 10 CPU-minutes)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 Y=${Y:-100}

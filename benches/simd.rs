@@ -65,6 +65,7 @@ fn rk4_lyapunov(c: &mut Criterion) {
         lyapunov: Some(yawdyn::lyapunov::LyapunovOptions {
             qr_per_period: 1,
             blocks: 5,
+            align_periods: None,
         }),
         ..Rk4Options::default()
     };
@@ -96,6 +97,7 @@ fn dp5_lyapunov(c: &mut Criterion) {
     let l = yawdyn::lyapunov::LyapunovOptions {
         qr_per_period: 1,
         blocks: 2,
+        align_periods: None,
     };
     dp5_group(c, "simd_dp5_lyapunov_bif_256x6periods", Some(l));
 }

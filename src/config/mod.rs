@@ -183,7 +183,7 @@ impl Common {
 #[derive(Debug, Clone, PartialEq)]
 pub enum ParamsInput {
     /// A run config.
-    Run(RunSpec),
+    Run(Box<RunSpec>),
     /// A ship file.
     ShipFile(Box<ShipData>),
 }
@@ -367,7 +367,7 @@ fn validate(src: Source, command: Command, options: LoadOptions) -> Result<Spec,
             }
             ship_task(&src, &raw, command, ship)?
         }
-        C::Params => Task::Params(ParamsInput::Run(spec::run_spec(&src, &raw)?)),
+        C::Params => Task::Params(ParamsInput::Run(Box::new(spec::run_spec(&src, &raw)?))),
         C::Simulate => {
             let mut run = spec::run_spec(&src, &raw)?;
             let omega = spec::require_omega(&src, &run)?;

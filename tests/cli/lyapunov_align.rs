@@ -69,10 +69,7 @@ fn an_alignment_over_the_whole_transient_is_the_default_bit_for_bit() {
         let plain = Rk4Kernel::new(k, 200).unwrap();
         let a = sweep_with(
             &g,
-            &plain
-                .clone()
-                .with_lyapunov(LyapunovOptions::default())
-                .unwrap(),
+            &plain.with_lyapunov(LyapunovOptions::default()).unwrap(),
         );
         let b = sweep_with(&g, &plain.with_lyapunov(aligned(TRANSIENT as u64)).unwrap());
         assert_eq!(exponents(&a), exponents(&b), "{k:?}");
@@ -187,10 +184,7 @@ fn the_dp5_kernels_and_the_reference_path_agree_with_a_short_alignment() {
 fn a_short_alignment_gives_the_exponents_of_a_long_one() {
     let g = grid();
     let k = Rk4Kernel::new(Kernel::Auto, 200).unwrap();
-    let long = sweep_with(
-        &g,
-        &k.clone().with_lyapunov(LyapunovOptions::default()).unwrap(),
-    );
+    let long = sweep_with(&g, &k.with_lyapunov(LyapunovOptions::default()).unwrap());
     let short = sweep_with(&g, &k.with_lyapunov(aligned(20)).unwrap());
     for (pl, ps) in long.points.iter().zip(&short.points) {
         let (rl, rs) = (

@@ -292,7 +292,10 @@ fn write_set(
         }
     }
     #[cfg(not(feature = "plot"))]
-    figure_formats(&common.figures, quiet);
+    {
+        figure_formats(&common.figures, quiet);
+        drop(cells);
+    }
 
     if let Some((k_of, identity)) = shard {
         write_manifest(dir, k_of, identity, job.config, &job.text, &totals)?;
