@@ -1770,9 +1770,9 @@ impl TickLabel<'_> {
 /// `text` broken at spaces into the fewest lines (at most `max_lines`, the last one taking the
 /// rest) no wider than `room` by `width`, filled greedily; one line when even a single word
 /// does not fit. When every line fits, the breaks are then moved so that the widest line is as
-/// narrow as possible, preferring breaks after a comma, colon or before a dash when that costs
-/// at most a quarter of the width ("…, alpha2 0.5, / Delta 0.01, F 0.5" rather than "…, F /
-/// 0.5").
+/// narrow as possible, preferring breaks after a comma, colon or dash when that costs at most
+/// a quarter of the width ("…, alpha2 0.5, / Delta 0.01, F 0.5" rather than "…, F / 0.5").
+/// No line starts with a dash: a lone dash stays with the word before it ("name — / details").
 /// No line for an empty text.
 fn wrap_lines(text: &str, max_lines: usize, room: f64, width: impl Fn(&str) -> f64) -> Vec<String> {
     let greedy = wrap_greedy(text, max_lines, |l| width(l) <= room);
@@ -1780,7 +1780,7 @@ fn wrap_lines(text: &str, max_lines: usize, room: f64, width: impl Fn(&str) -> f
     if !(2..=3).contains(&n) || greedy.iter().any(|l| width(l) > room) {
         return greedy;
     }
-    let words: Vec<&str> = text.split(' ').collect();
+    let words = wrap_words(text);
     let k = words.len();
     // Every split into `n` lines that fit: (widest line, breaks after punctuation, lines).
     let mut all: Vec<(f64, bool, Vec<String>)> = Vec::new();
@@ -1794,7 +1794,7 @@ fn wrap_lines(text: &str, max_lines: usize, room: f64, width: impl Fn(&str) -> f
         let widest = lines.iter().map(|l| width(l)).fold(0.0, f64::max);
         let punct = breaks
             .iter()
-            .all(|&b| words[b - 1].ends_with([',', ':', ';']) || words[b] == "—");
+            .all(|&b| words[b - 1].ends_with([',', ':', ';', '—', '–']));
         if widest <= room {
             all.push((widest, punct, lines));
         }
@@ -1828,6 +1828,22 @@ fn title_pad(m: &Metrics) -> f64 {
     m.margin + m.title as f64
 }
 
+/// The words of `text` between which [`wrap_lines`] may break: split at spaces, with a lone
+/// dash ("—", "–", "-") kept on the word before it, so that no line starts with a dash.
+fn wrap_words(text: &str) -> Vec<String> {
+    let mut words: Vec<String> = Vec::new();
+    for w in text.split(' ') {
+        match words.last_mut() {
+            Some(last) if matches!(w, "—" | "–" | "-") => {
+                last.push(' ');
+                last.push_str(w);
+            }
+            _ => words.push(w.to_string()),
+        }
+    }
+    words
+}
+
 /// The greedy part of [`wrap_lines`]: lines filled word by word while `fits`.
 fn wrap_greedy(text: &str, max_lines: usize, fits: impl Fn(&str) -> bool) -> Vec<String> {
     if text.is_empty() {
@@ -1836,7 +1852,7 @@ fn wrap_greedy(text: &str, max_lines: usize, fits: impl Fn(&str) -> bool) -> Vec
     if fits(text) {
         return vec![text.to_string()];
     }
-    let words: Vec<&str> = text.split(' ').collect();
+    let words = wrap_words(text);
     let mut lines: Vec<String> = Vec::new();
     let mut current = String::new();
     for (i, word) in words.iter().enumerate() {
@@ -3861,6 +3877,36 @@ mod tests {
             wrap_lines("aaaaa bbbbb ccccc d", 2, 17.0, width),
             vec!["aaaaa bbbbb", "ccccc d"]
         );
+    }
+
+    /// Issue 14 (reviewer): "JONSWAP rough sea / — Container ship…" started a line with the
+    /// dash. A lone dash stays with the word before it, and a break after it is preferred.
+    #[test]
+    fn no_wrapped_line_starts_with_a_dash() {
+        let width = |l: &str| l.chars().count() as f64;
+        let title = "JONSWAP rough sea — Container ship, Hs 4 m, Tp 9 s, U 7.7 m/s";
+        for room in [20.0, 25.0, 30.0, 36.0, 45.0, 55.0] {
+            for max_lines in [2, 3] {
+                let lines = wrap_lines(title, max_lines, room, width);
+                assert_eq!(lines.join(" "), title);
+                assert!(
+                    lines.iter().all(|l| !l.starts_with(['—', '–', '-'])),
+                    "{room}: {lines:?}"
+                );
+            }
+        }
+        assert_eq!(
+            wrap_lines(
+                "Fig 3: container ship seas — one-harmonic balance",
+                2,
+                30.0,
+                width
+            ),
+            vec!["Fig 3: container ship seas —", "one-harmonic balance"]
+        );
+        // Greedy filling (more lines than the balancing handles) keeps the dash too.
+        let lines = wrap_lines("aaaa — bbbb — cccc — dddd — eeee", 5, 6.0, width);
+        assert!(lines.iter().all(|l| !l.starts_with('—')), "{lines:?}");
     }
 
     #[test]

@@ -116,6 +116,47 @@ fn runs<T: Copy>(
     out
 }
 
+/// The stability runs of one curve (an eigenvalue's real part or a multiplier's modulus against
+/// Ω, from `runs`) with each joining segment coloured where the value crosses `threshold`:
+/// the segment from the last point of one run to the first point of the next (the next run
+/// starts with a copy of that last point) is split at its crossing of `threshold`
+/// (interpolated linearly, or in the logarithm when `log`, as it is drawn), the part at
+/// each end taking that end's class. A joining segment that does not cross the threshold is
+/// drawn in the unstable style if either end is unstable, so that no stable-coloured line
+/// reaches the unstable side.
+fn split_at_threshold(mut runs: Vec<Run>, threshold: f64, log: bool) -> Vec<Run> {
+    let g = |v: f64| {
+        if log {
+            v.ln() - threshold.ln()
+        } else {
+            v - threshold
+        }
+    };
+    for k in 1..runs.len() {
+        let (before, after) = runs.split_at_mut(k);
+        let (prev_class, prev) = &mut before[k - 1];
+        let (class, run) = &mut after[0];
+        let (Some(&a), Some(&b)) = (prev.last(), run.get(1)) else {
+            continue;
+        };
+        if run[0] != a {
+            continue; // a fresh start (a new branch or after a gap), not a join
+        }
+        let (ga, gb) = (g(a.1), g(b.1));
+        if ga.is_finite() && gb.is_finite() && ga != gb && (ga <= 0.0) != (gb <= 0.0) {
+            let t = ga / (ga - gb);
+            let c = (a.0 + t * (b.0 - a.0), threshold);
+            prev.push(c);
+            run[0] = c;
+        } else if *prev_class == Some(false) && *class != Some(false) {
+            // The whole joining segment goes to the unstable run before it.
+            prev.push(b);
+            run.remove(0);
+        }
+    }
+    runs
+}
+
 /// Appends the runs of class `class` to `(x, y)`, separated by NaN (a break in the line).
 fn append_class(xy: &mut (Vec<f64>, Vec<f64>), runs: &[Run], class: Option<bool>) {
     for (_, run) in runs.iter().filter(|(s, _)| *s == class) {
@@ -216,11 +257,7 @@ pub fn frequency_response(
         size: (1200, 800),
         // Above the axes: with every branch found the corners are not free.
         legend: LegendPosition::Above,
-        ..Figure::new(
-            title,
-            "Ω (forcing frequency)",
-            "amplitude (max y − min y)/2",
-        )
+        ..Figure::new(title, super::omega_label(), "amplitude (max y − min y)/2")
     };
     let mut series: Vec<Series<'static>> = Vec::new();
     let mut labelled = [false; 3];
@@ -719,7 +756,7 @@ pub fn stability(path: &Path, responses: &[Response], title: &str) -> Result<(),
             log_y: multipliers,
             size: (1200, 800),
             legend: LegendPosition::Above,
-            ..Figure::new(panel_title, "Ω", ylabel)
+            ..Figure::new(panel_title, super::omega_label(), ylabel)
         };
         // Ω windows with an unstable solution shaded, at least MIN_WINDOW_PX wide.
         figure.bands = unstable_windows(&r.points)
@@ -768,6 +805,7 @@ pub fn stability(path: &Path, responses: &[Response], title: &str) -> Result<(),
                         .and_then(|s| s.values.get(i))
                         .map(|v| (p.omega, value(v)))
                 });
+                let rs = split_at_threshold(rs, threshold, multipliers);
                 class_series(&rs, &mut series, &mut labelled);
             }
         }
@@ -906,6 +944,68 @@ mod tests {
         assert!(
             other > 20.0,
             "the label stands clear of the other curve: {other}"
+        );
+    }
+
+    /// Issue 14 (reviewer): at a fold the segment from the last stable point to the first
+    /// unstable one was drawn in the stable colour up to Re λ > 0. Split at the crossing of 0,
+    /// each part in its end's class; a join that does not cross is drawn unstable.
+    #[test]
+    fn stability_colour_changes_at_the_threshold_crossing() {
+        let pts = [
+            point(0.80, true, 0),
+            point(0.82, true, 0),
+            point(0.84, false, 0),
+            point(0.86, false, 0),
+            point(0.88, true, 0),
+        ];
+        // One eigenvalue crossing 0 between 0.82 and 0.84 (from -0.01 to 0.03), and back
+        // between 0.86 and 0.88 (from 0.02 to -0.02).
+        let re = [-0.02, -0.01, 0.03, 0.02, -0.02];
+        let rs = runs(&pts, |p| {
+            let i = pts.iter().position(|q| q.omega == p.omega)?;
+            Some((p.omega, re[i]))
+        });
+        let rs = split_at_threshold(rs, 0.0, false);
+        let close = |a: (f64, f64), b: (f64, f64)| (a.0 - b.0).abs() < 1e-12 && a.1.abs() < 1e-12;
+        assert_eq!(rs.len(), 3);
+        // The stable run ends at the crossing (Ω = 0.8225), the unstable one starts there.
+        let c1 = (0.82 + 0.02 * 0.25, 0.0);
+        let c2 = (0.86 + 0.02 * 0.5, 0.0);
+        assert_eq!(rs[0].0, Some(true));
+        assert!(close(*rs[0].1.last().unwrap(), c1), "{:?}", rs[0].1);
+        assert_eq!(rs[1].0, Some(false));
+        assert!(
+            close(rs[1].1[0], c1) && close(*rs[1].1.last().unwrap(), c2),
+            "{:?}",
+            rs[1].1
+        );
+        assert_eq!(rs[2].0, Some(true));
+        assert!(close(rs[2].1[0], c2), "{:?}", rs[2].1);
+        // No stable point above 0, no unstable point below the stable side's ends.
+        for (class, run) in &rs {
+            if *class == Some(true) {
+                assert!(run.iter().all(|p| p.1 <= 1e-12), "{run:?}");
+            }
+        }
+        // An eigenvalue that stays negative: the joins go to the unstable run.
+        let rs = runs(&pts, |p| Some((p.omega, -0.05)));
+        let rs = split_at_threshold(rs, 0.0, false);
+        assert_eq!(rs[0].1.last().unwrap().0, 0.82);
+        assert_eq!(rs[1].1.first().unwrap().0, 0.82);
+        assert_eq!(rs[1].1.last().unwrap().0, 0.88);
+        assert_eq!(rs[2].1, vec![(0.88, -0.05)]);
+        // Multipliers on a log axis: the crossing of |μ| = 1 is interpolated in ln |μ|.
+        let mu = [0.5, 0.5, 4.0, 4.0, 0.5];
+        let rs = runs(&pts, |p| {
+            let i = pts.iter().position(|q| q.omega == p.omega)?;
+            Some((p.omega, mu[i]))
+        });
+        let rs = split_at_threshold(rs, 1.0, true);
+        let c = *rs[0].1.last().unwrap();
+        assert!(
+            (c.0 - (0.82 + 0.02 / 3.0)).abs() < 1e-12 && c.1 == 1.0,
+            "{c:?}"
         );
     }
 

@@ -24,10 +24,29 @@ pub use chart::PlotError;
 
 use std::path::{Path, PathBuf};
 
+/// The axis label of the nondimensional forcing frequency Ω, the same in every command's
+/// figures (`sweep`, `map`, `hbm`): the swept parameter's own label, `"Ω [-]"`.
+pub fn omega_label() -> &'static str {
+    crate::sweep::SweepParameter::Omega.label()
+}
+
 /// The files of figure `stem` in `dir`, one per format (`dir/stem.png`, `dir/stem.svg`).
 pub fn paths(dir: &Path, stem: &str, formats: &[Format]) -> Vec<PathBuf> {
     formats
         .iter()
         .map(|f| dir.join(format!("{stem}.{}", f.extension())))
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    /// Issue 14 (reviewer): sweep figures said "Ω [-]", hbm figures "Ω (forcing frequency)".
+    #[test]
+    fn one_forcing_frequency_label() {
+        assert_eq!(super::omega_label(), "Ω [-]");
+        assert_eq!(
+            super::sweep::PlotOptions::default().param_label,
+            super::omega_label()
+        );
+    }
 }

@@ -68,7 +68,7 @@ pub struct PlotOptions {
     pub width: u32,
     /// Height in pixels. Default 1000.
     pub height: u32,
-    /// Axis label of the swept parameter. Default `"Ω"`.
+    /// Axis label of the swept parameter. Default [`super::omega_label`] (`"Ω [-]"`).
     pub param_label: String,
     /// A caption above the plot (empty for none). Default empty.
     pub title: String,
@@ -79,7 +79,7 @@ impl Default for PlotOptions {
         Self {
             width: 1600,
             height: 1000,
-            param_label: "Ω".into(),
+            param_label: super::omega_label().into(),
             title: String::new(),
         }
     }
