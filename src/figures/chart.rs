@@ -1829,12 +1829,13 @@ fn title_pad(m: &Metrics) -> f64 {
 }
 
 /// The words of `text` between which [`wrap_lines`] may break: split at spaces, with a lone
-/// dash ("—", "–", "-") kept on the word before it, so that no line starts with a dash.
+/// dash ("—", "–", "-") kept on the word before it, so that no line starts with a dash, and
+/// "name = value" kept together.
 fn wrap_words(text: &str) -> Vec<String> {
     let mut words: Vec<String> = Vec::new();
     for w in text.split(' ') {
         match words.last_mut() {
-            Some(last) if matches!(w, "—" | "–" | "-") => {
+            Some(last) if matches!(w, "—" | "–" | "-" | "=") || last.ends_with(" =") => {
                 last.push(' ');
                 last.push_str(w);
             }
@@ -3903,6 +3904,13 @@ mod tests {
                 width
             ),
             vec!["Fig 3: container ship seas —", "one-harmonic balance"]
+        );
+        // "alpha2 = 0.5" is not broken at its "=".
+        let lines = wrap_lines("Fig 4(a): gamma = 0.05, alpha2 = 0.5 — HBM", 3, 16.0, width);
+        assert!(lines.iter().all(|l| !l.ends_with('=')), "{lines:?}");
+        assert!(
+            lines.iter().all(|l| !l.starts_with(['=', '—'])),
+            "{lines:?}"
         );
         // Greedy filling (more lines than the balancing handles) keeps the dash too.
         let lines = wrap_lines("aaaa — bbbb — cccc — dddd — eeee", 5, 6.0, width);
