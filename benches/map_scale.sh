@@ -6,14 +6,18 @@
 #
 #   benches/map_scale.sh            # 10^5 cells (Y = 100 rows of F)
 #   Y=1000 benches/map_scale.sh     # the full 10^6 cells (about 10 CPU-minutes)
+#   BIN=path/to/yawdyn benches/map_scale.sh   # a binary built already (no cargo build)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 Y=${Y:-100}
 OUT=${OUT:-target/map-scale}
-cargo build --release --quiet
+if [ -z "${BIN:-}" ]; then
+    cargo build --release --quiet
+    BIN=target/release/yawdyn
+fi
 rm -rf "$OUT"
 log=$(mktemp)
-/usr/bin/time -v target/release/yawdyn map configs/maps/scale/omega-F-1000.toml \
+/usr/bin/time -v "$BIN" map configs/maps/scale/omega-F-1000.toml \
     --set "map.y.points=$Y" --out "$OUT" --quiet 2> "$log"
 get() { grep -F "$1" "$log" | sed 's/.*: //'; }
 wall=$(get "Elapsed (wall clock)")

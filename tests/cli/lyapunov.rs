@@ -267,6 +267,8 @@ fn bad_lyapunov_options_are_refused_with_the_key_and_the_range() {
         ("lyapunov.blocks=1", "2..=1000"),
         ("lyapunov.blocks=50", "too short to estimate"),
         ("lyapunov.blocks=500", "lyapunov.blocks"),
+        ("lyapunov.align_periods=41", "0..=40"),
+        ("lyapunov.align_periods=-1", "lyapunov.align_periods"),
     ] {
         let out = dir.path().join("never");
         let a = yawdyn()
