@@ -20,6 +20,24 @@ fn fig6b() -> DuffingParams {
 }
 
 fn sweep(grid: &Grid, steps: usize, mode: Mode, transient: u32, record: u32) -> SweepResult {
+    sweep_with(
+        grid,
+        steps,
+        mode,
+        transient,
+        record,
+        LyapunovOptions::default(),
+    )
+}
+
+fn sweep_with(
+    grid: &Grid,
+    steps: usize,
+    mode: Mode,
+    transient: u32,
+    record: u32,
+    lyapunov: LyapunovOptions,
+) -> SweepResult {
     let make = SweepParameter::Omega.duffing_factory(fig6b(), 1.0).unwrap();
     let mut opts = SweepOptions {
         mode,
@@ -30,9 +48,22 @@ fn sweep(grid: &Grid, steps: usize, mode: Mode, transient: u32, record: u32) -> 
     let solver = WithLyapunov::new(
         ReferenceRk4::new(steps).unwrap(),
         move |m: &Duffing| Rk4::<6>::new(m.forcing_period() / steps as f64),
-        LyapunovOptions::default(),
+        lyapunov,
     );
     run(grid, &make, &solver, &opts, &|_| {})
+}
+
+/// The frames the kernel tests run: from `t = 0` (the default) and from 20 periods before the
+/// recorded window (`align_periods`, which the RK4 kernel implements by skipping the tangent
+/// work before it and the reference paths by resetting the frame).
+fn frame_starts() -> [LyapunovOptions; 2] {
+    [
+        LyapunovOptions::default(),
+        LyapunovOptions {
+            align_periods: Some(20),
+            ..LyapunovOptions::default()
+        },
+    ]
 }
 
 /// `tr J = −γ`: on every point of a sweep over Fig 6(b)'s whole Ω range the two exponents
@@ -312,21 +343,25 @@ fn lyapunov_off_leaves_the_state_columns_and_adds_nan_exponents() {
 /// The tangent dynamics in the SIMD lanes (every kernel this CPU runs, the portable and scalar
 /// ones included) give the reference path's exponents: to 1e-10 on periodic points (where the
 /// rounding differences of the two trajectories are contracted), with the same Poincaré points
-/// as the kernel without tangent dynamics bit for bit.
+/// as the kernel without tangent dynamics bit for bit; for a frame from `t = 0` and for one
+/// aligned over the last 20 transient periods.
 #[test]
 fn the_simd_kernels_agree_with_the_reference_path() {
     use yawdyn::simd::Kernel;
     use yawdyn::sweep::Rk4Kernel;
     let grid = Grid::list(vec![0.5, 0.8, 1.25, 1.6, 1.9]).unwrap();
-    let reference = sweep(&grid, 200, Mode::Independent, 150, 50);
     let make = SweepParameter::Omega.duffing_factory(fig6b(), 1.0).unwrap();
     let mut opts = SweepOptions::default();
     opts.point.transient_periods = 150;
     opts.point.record_periods = 50;
     let mut compared = 0;
-    for k in Kernel::available() {
+    for (l, k) in frame_starts()
+        .into_iter()
+        .flat_map(|l| Kernel::available().into_iter().map(move |k| (l, k)))
+    {
+        let reference = sweep_with(&grid, 200, Mode::Independent, 150, 50, l);
         let plain = Rk4Kernel::new(k, 200).unwrap();
-        let tangent = plain.with_lyapunov(LyapunovOptions::default()).unwrap();
+        let tangent = plain.with_lyapunov(l).unwrap();
         let a = run(&grid, &make, &plain, &opts, &|_| {});
         let b = run(&grid, &make, &tangent, &opts, &|_| {});
         for ((pa, pb), pr) in a.points.iter().zip(&b.points).zip(&reference.points) {
@@ -345,7 +380,7 @@ fn the_simd_kernels_agree_with_the_reference_path() {
             for j in 0..2 {
                 assert!(
                     (eb.lambda[j] - er.lambda[j]).abs() <= 1e-10,
-                    "{k:?} Omega {}: lambda{} {} vs reference {}",
+                    "{k:?} {l:?} Omega {}: lambda{} {} vs reference {}",
                     pa.param,
                     j + 1,
                     eb.lambda[j],
@@ -357,7 +392,7 @@ fn the_simd_kernels_agree_with_the_reference_path() {
         }
     }
     assert!(
-        compared >= 3 * Kernel::available().len(),
+        compared >= 2 * 3 * Kernel::available().len(),
         "{compared} periodic points compared"
     );
 }
@@ -391,7 +426,8 @@ fn every_kernel_point_has_lambda1_plus_lambda2_equal_to_minus_gamma() {
 /// reference path (the scalar Dormand–Prince stepper of the variational system controlling the
 /// state, [`yawdyn::integrate::Dopri5::controlling`]) to the integration tolerance on periodic
 /// points, where the two paths' trajectories differ by the controllers' rounding only; λ1 + λ2
-/// = −γ on every point.
+/// = −γ on every point; for a frame from `t = 0` and for one aligned over the last 20
+/// transient periods (the kernels and the reference path reset it at the same period).
 #[test]
 fn the_dp5_kernels_agree_with_the_reference_path() {
     use yawdyn::integrate::{AdaptiveOptions, Dopri5};
@@ -411,47 +447,49 @@ fn the_dp5_kernels_agree_with_the_reference_path() {
         h_max: m.forcing_period() / 10.0,
         ..tol
     };
-    let reference = WithLyapunov::new(
-        StepperSolver::new("dopri5", move |m: &Duffing| Dopri5::new(for_period(m))),
-        move |m: &Duffing| Dopri5::<6>::new(for_period(m)).map(|s| s.controlling(2)),
-        LyapunovOptions::default(),
-    );
-    let reference = run(&grid, &make, &reference, &opts, &|_| {});
     let mut compared = 0;
-    for k in Kernel::available() {
-        let plain = Dp5Kernel::new(k, tol).unwrap();
-        let tangent = plain.with_lyapunov(LyapunovOptions::default()).unwrap();
-        let a = run(&grid, &make, &plain, &opts, &|_| {});
-        let b = run(&grid, &make, &tangent, &opts, &|_| {});
-        for ((pa, pb), pr) in a.points.iter().zip(&b.points).zip(&reference.points) {
-            let (ra, rb, rr) = (
-                pa.result.outcome.as_ref().unwrap(),
-                pb.result.outcome.as_ref().unwrap(),
-                pr.result.outcome.as_ref().unwrap(),
-            );
-            assert_eq!(ra.poincare, rb.poincare, "{k:?} {}", pa.param);
-            assert_eq!(pa.result.stats, pb.result.stats, "{k:?} {}", pa.param);
-            assert_eq!(ra.periodicity, rr.periodicity, "{k:?} {}", pa.param);
-            let (eb, er) = (rb.lyapunov.unwrap(), rr.lyapunov.unwrap());
-            assert!(eb.sum_error.abs() <= 1e-8, "{k:?} {}: {eb:?}", pa.param);
-            if ra.periodicity.period().is_none() {
-                continue;
-            }
-            compared += 1;
-            for j in 0..2 {
-                assert!(
-                    (eb.lambda[j] - er.lambda[j]).abs() <= 1e-8,
-                    "{k:?} Omega {}: lambda{} {} vs reference {}",
-                    pa.param,
-                    j + 1,
-                    eb.lambda[j],
-                    er.lambda[j]
+    for l in frame_starts() {
+        let reference = WithLyapunov::new(
+            StepperSolver::new("dopri5", move |m: &Duffing| Dopri5::new(for_period(m))),
+            move |m: &Duffing| Dopri5::<6>::new(for_period(m)).map(|s| s.controlling(2)),
+            l,
+        );
+        let reference = run(&grid, &make, &reference, &opts, &|_| {});
+        for k in Kernel::available() {
+            let plain = Dp5Kernel::new(k, tol).unwrap();
+            let tangent = plain.with_lyapunov(l).unwrap();
+            let a = run(&grid, &make, &plain, &opts, &|_| {});
+            let b = run(&grid, &make, &tangent, &opts, &|_| {});
+            for ((pa, pb), pr) in a.points.iter().zip(&b.points).zip(&reference.points) {
+                let (ra, rb, rr) = (
+                    pa.result.outcome.as_ref().unwrap(),
+                    pb.result.outcome.as_ref().unwrap(),
+                    pr.result.outcome.as_ref().unwrap(),
                 );
+                assert_eq!(ra.poincare, rb.poincare, "{k:?} {}", pa.param);
+                assert_eq!(pa.result.stats, pb.result.stats, "{k:?} {}", pa.param);
+                assert_eq!(ra.periodicity, rr.periodicity, "{k:?} {}", pa.param);
+                let (eb, er) = (rb.lyapunov.unwrap(), rr.lyapunov.unwrap());
+                assert!(eb.sum_error.abs() <= 1e-8, "{k:?} {}: {eb:?}", pa.param);
+                if ra.periodicity.period().is_none() {
+                    continue;
+                }
+                compared += 1;
+                for j in 0..2 {
+                    assert!(
+                        (eb.lambda[j] - er.lambda[j]).abs() <= 1e-8,
+                        "{k:?} {l:?} Omega {}: lambda{} {} vs reference {}",
+                        pa.param,
+                        j + 1,
+                        eb.lambda[j],
+                        er.lambda[j]
+                    );
+                }
             }
         }
     }
     assert!(
-        compared >= 3 * Kernel::available().len(),
+        compared >= 2 * 3 * Kernel::available().len(),
         "{compared} periodic points compared"
     );
 }

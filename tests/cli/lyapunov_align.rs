@@ -1,17 +1,19 @@
 //! `[lyapunov] align_periods`: the tangent frame starts as the identity a given number of
 //! periods before the recorded window. Every path (the reference integrator, the SIMD RK4 and
-//! DP5 kernels on every ISA this CPU runs) implements the same definition, the RK4 kernel's
+//! DP5 kernels on every ISA this CPU runs) implements the same definition (the kernels against
+//! the reference paths: `lyapunov::the_simd_kernels_agree_with_the_reference_path` and
+//! `lyapunov::the_dp5_kernels_agree_with_the_reference_path` run both frames), the RK4 kernel's
 //! lanes do not depend on their neighbours (lanes that have not reached their frame's start
 //! skip it while others run theirs), and the exponents agree with those of a frame aligned over
 //! the whole transient.
 
-use yawdyn::integrate::{AdaptiveOptions, Dopri5, Rk4};
+use yawdyn::integrate::Rk4;
 use yawdyn::lyapunov::{Exponents, LyapunovOptions};
 use yawdyn::models::{Duffing, DuffingParams, Forced as _};
 use yawdyn::simd::Kernel;
 use yawdyn::sweep::{
-    BatchSolver, Dp5Kernel, Grid, ReferenceRk4, Rk4Kernel, StepperSolver, SweepOptions,
-    SweepParameter, SweepResult, WithLyapunov, run,
+    BatchSolver, Grid, ReferenceRk4, Rk4Kernel, SweepOptions, SweepParameter, SweepResult,
+    WithLyapunov, run,
 };
 
 const TRANSIENT: u32 = 150;
@@ -82,96 +84,6 @@ fn an_alignment_over_the_whole_transient_is_the_default_bit_for_bit() {
     let a = sweep_with(&g, &reference_rk4(LyapunovOptions::default()));
     let b = sweep_with(&g, &reference_rk4(aligned(TRANSIENT as u64)));
     assert_eq!(exponents(&a), exponents(&b));
-}
-
-/// The SIMD RK4 kernels (which skip the tangent work before the frame's start) and the
-/// reference path (which integrates the variational system throughout and resets the frame)
-/// give the same exponents to 1e-10 on periodic points, and the kernel's Poincaré points are
-/// those of the kernel without exponents, bit for bit.
-#[test]
-fn the_rk4_kernels_and_the_reference_path_agree_with_a_short_alignment() {
-    let g = grid();
-    let reference = sweep_with(&g, &reference_rk4(aligned(20)));
-    let mut compared = 0;
-    for k in Kernel::available() {
-        let plain = Rk4Kernel::new(k, 200).unwrap();
-        let a = sweep_with(&g, &plain);
-        let b = sweep_with(&g, &plain.with_lyapunov(aligned(20)).unwrap());
-        for ((pa, pb), pr) in a.points.iter().zip(&b.points).zip(&reference.points) {
-            let (ra, rb, rr) = (
-                pa.result.outcome.as_ref().unwrap(),
-                pb.result.outcome.as_ref().unwrap(),
-                pr.result.outcome.as_ref().unwrap(),
-            );
-            assert_eq!(ra.poincare, rb.poincare, "{k:?} {}", pa.param);
-            if ra.periodicity.period().is_none() {
-                continue;
-            }
-            compared += 1;
-            let (eb, er) = (rb.lyapunov.unwrap(), rr.lyapunov.unwrap());
-            for j in 0..2 {
-                assert!(
-                    (eb.lambda[j] - er.lambda[j]).abs() <= 1e-10,
-                    "{k:?} Omega {}: lambda{} {} vs reference {}",
-                    pa.param,
-                    j + 1,
-                    eb.lambda[j],
-                    er.lambda[j]
-                );
-            }
-        }
-    }
-    assert!(compared >= 4 * Kernel::available().len(), "{compared}");
-}
-
-/// The DP5 kernels reset their frame at the same period as the reference Dormand–Prince path.
-#[test]
-fn the_dp5_kernels_and_the_reference_path_agree_with_a_short_alignment() {
-    let tol = AdaptiveOptions {
-        rtol: 1e-11,
-        atol: 1e-11,
-        ..AdaptiveOptions::default()
-    };
-    let for_period = move |m: &Duffing| AdaptiveOptions {
-        h_max: m.forcing_period() / 10.0,
-        ..tol
-    };
-    let g = grid();
-    let reference = WithLyapunov::new(
-        StepperSolver::new("dopri5", move |m: &Duffing| Dopri5::new(for_period(m))),
-        move |m: &Duffing| Dopri5::<6>::new(for_period(m)).map(|s| s.controlling(2)),
-        aligned(20),
-    );
-    let reference = sweep_with(&g, &reference);
-    for k in Kernel::available() {
-        let b = sweep_with(
-            &g,
-            &Dp5Kernel::new(k, tol)
-                .unwrap()
-                .with_lyapunov(aligned(20))
-                .unwrap(),
-        );
-        for (pb, pr) in b.points.iter().zip(&reference.points) {
-            let (rb, rr) = (
-                pb.result.outcome.as_ref().unwrap(),
-                pr.result.outcome.as_ref().unwrap(),
-            );
-            if rr.periodicity.period().is_none() {
-                continue;
-            }
-            let (eb, er) = (rb.lyapunov.unwrap(), rr.lyapunov.unwrap());
-            for j in 0..2 {
-                assert!(
-                    (eb.lambda[j] - er.lambda[j]).abs() <= 1e-8,
-                    "{k:?} Omega {}: lambda{} {} vs reference {}",
-                    pb.param,
-                    j + 1,
-                    eb.lambda[j],
-                    er.lambda[j]
-                );
-            }
-        }
-    }
 }
 
 /// 20 periods of alignment give the exponents of a frame aligned over 150, to the finite-time

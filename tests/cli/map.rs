@@ -1,6 +1,6 @@
-//! `yawdyn map`: a row of a two-parameter map is the 1-D sweep at that value, the cells do not
-//! depend on the thread count, failing cells are rows, and bad `[map]` tables are refused
-//! (exit 2) before any work.
+//! `yawdyn map`: the rows F = 0.2 and F = 0.5 of a two-parameter map are the 1-D sweeps at
+//! those values, the cells do not depend on the thread count, failing cells are rows, and bad
+//! `[map]` tables are refused (exit 2) before any work.
 
 use std::path::Path;
 use yawdyn::config::{self, Task};
@@ -25,43 +25,74 @@ fn load_map(text: &str) -> (config::RunSpec, config::MapSpec) {
     }
 }
 
+/// Rows F = 0.2 and F = 0.5 of the map (Fig 6(a) and 6(b)'s forcings) are the 1-D Omega
+/// sweeps of the same model at those F, cell by cell: period, regime, lambda1, amplitude,
+/// max |y'| and the representative Poincare point of the cell's attractor.
 #[test]
-fn the_row_f_05_is_the_omega_sweep_at_f_05() {
+fn the_rows_f_02_and_f_05_are_the_omega_sweeps_at_those_f() {
     let (run, map) = load_map(&format!("{FIG6}{MAP}"));
     assert!(run.lyapunov.is_some(), "maps compute lambda1 by default");
-    let cells = run_map(&run, &map, &|_, _| {}, &|| {}).unwrap().cells;
+    let out = run_map(&run, &map, &|_, _| {}, &|| {}).unwrap();
+    let cells = out.cells;
     assert_eq!(cells.len(), 18);
-    // The same model at F = 0.5 swept over the same Omega values.
-    let sweep_text = format!(
-        "{}[lyapunov]\nenabled = true\n[sweep]\nparameter = \"omega\"\nrange = [0.3, 1.9]\n\
-         points = 9\ntransient_periods = 150\nrecord_periods = 40\np_max = 8\n",
-        FIG6.replace("F = 0.3", "F = 0.5")
+    assert_eq!(
+        out.attractors.len(),
+        18,
+        "one state: one attractor per cell"
     );
-    let (srun, sweep) =
-        match config::load_str(Path::new("s.toml"), &sweep_text, config::Command::Sweep)
-            .unwrap()
-            .task
-        {
-            Task::Sweep { run, sweep } => (run, sweep),
-            other => panic!("{other:?}"),
-        };
-    let points = yawdyn::run::run_config(&srun, &sweep, &|_| {})
-        .unwrap()
-        .points;
-    let row = &cells[9..];
     let mut periods = Vec::new();
-    for (c, p) in row.iter().zip(&points) {
-        let r = p.result.outcome.as_ref().unwrap();
-        assert_eq!((c.x, c.y), (p.param, 0.5));
-        assert_eq!(c.period, Some(r.periodicity.period().unwrap_or(0)));
-        assert_eq!(c.regime, r.regime());
-        let l1 = r.lyapunov.unwrap().lambda[0];
-        assert!((c.lambda1 - l1).abs() <= 1e-12, "{} vs {l1}", c.lambda1);
-        assert_eq!(c.amplitude, r.amplitude);
-        assert_eq!(c.max_abs_ydot, r.max_abs_ydot);
-        periods.push(c.period.unwrap());
+    for (f, rows) in [(0.2, 0..9), (0.5, 9..18)] {
+        // The same model at this F swept over the same Omega values.
+        let sweep_text = format!(
+            "{}[lyapunov]\nenabled = true\n[sweep]\nparameter = \"omega\"\nrange = [0.3, 1.9]\n\
+             points = 9\ntransient_periods = 150\nrecord_periods = 40\np_max = 8\n",
+            FIG6.replace("F = 0.3", &format!("F = {f}"))
+        );
+        let (srun, sweep) =
+            match config::load_str(Path::new("s.toml"), &sweep_text, config::Command::Sweep)
+                .unwrap()
+                .task
+            {
+                Task::Sweep { run, sweep } => (run, sweep),
+                other => panic!("{other:?}"),
+            };
+        let points = yawdyn::run::run_config(&srun, &sweep, &|_| {})
+            .unwrap()
+            .points;
+        for ((c, a), p) in cells[rows.clone()]
+            .iter()
+            .zip(&out.attractors[rows])
+            .zip(&points)
+        {
+            let r = p.result.outcome.as_ref().unwrap();
+            assert_eq!((c.x, c.y), (p.param, f));
+            assert_eq!(c.period, Some(r.periodicity.period().unwrap_or(0)));
+            assert_eq!(c.regime, r.regime());
+            let l1 = r.lyapunov.unwrap().lambda[0];
+            assert!((c.lambda1 - l1).abs() <= 1e-12, "{} vs {l1}", c.lambda1);
+            assert_eq!(c.amplitude, r.amplitude);
+            assert_eq!(c.max_abs_ydot, r.max_abs_ydot);
+            // The representative point: the largest-y point of the last cycle (the last
+            // point without a period).
+            let keep = c.period.unwrap().max(1);
+            let cycle = &r.poincare[r.poincare.len() - keep..];
+            let rep = cycle
+                .iter()
+                .copied()
+                .reduce(|b, q| if q[0] > b[0] { q } else { b })
+                .unwrap();
+            let got = a.attractor.point;
+            for k in 0..2 {
+                assert!(
+                    (got[k] - rep[k]).abs() <= 1e-12 * rep[k].abs().max(1.0),
+                    "F = {f}, Omega = {}: {got:?} vs {rep:?}",
+                    c.x
+                );
+            }
+            periods.push(c.period.unwrap());
+        }
     }
-    // Not a trivial row: more than one period on it.
+    // Not trivial rows: more than one period on them.
     periods.sort_unstable();
     periods.dedup();
     assert!(periods.len() > 1, "{periods:?}");
