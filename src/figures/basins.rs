@@ -102,6 +102,7 @@ pub fn basins(path: &Path, b: &BasinsFigure<'_>) -> Result<(), PlotError> {
             (l, colours[l], labels[l].clone())
         },
         vec![points],
+        None,
     )
 }
 

@@ -296,6 +296,20 @@ pub struct Figure {
     pub equal_aspect: bool,
     /// Vertical bands under the data (e.g. unstable windows).
     pub bands: Vec<Band>,
+    /// A binned colour scale right of the axes (maps); `None`: none.
+    pub colour_bar: Option<ColourBar>,
+}
+
+/// A binned colour scale drawn as a vertical bar right of the axes and as tall as they are:
+/// bin `k` (the lowest values at the bottom) filled with `colours[k]` between its edges
+/// `edges[k]` and `edges[k + 1]`, which are labelled beside the bar (every other one, or
+/// fewer, where they would crowd).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ColourBar {
+    /// The bins' colours, lowest values first.
+    pub colours: Vec<Rgb>,
+    /// The `colours.len() + 1` bin edges as printed, lowest first.
+    pub edges: Vec<String>,
 }
 
 /// A vertical band over the full height of the axes between two abscissae (e.g. an unstable
@@ -353,6 +367,7 @@ impl Default for Figure {
             notes: Vec::new(),
             equal_aspect: false,
             bands: Vec::new(),
+            colour_bar: None,
         }
     }
 }
@@ -2074,7 +2089,20 @@ fn layout<'a>(
         + gap
         + tick_len;
     let last_x_w = p.x_ticks.labels.last().map_or(0.0, |l| tick_label.width(l));
-    let right = w - (1.5 * m.margin).max(0.5 * last_x_w + 0.5 * m.margin);
+    let right = match &figure.colour_bar {
+        Some(bar) => {
+            let label_w = bar
+                .edges
+                .iter()
+                .map(|l| legend_text.width(l))
+                .fold(0.0, f64::max)
+                .ceil();
+            let (gap, bar_w, pad) = colour_bar_measures(em);
+            let room = (gap + bar_w + pad + label_w).max(0.5 * last_x_w);
+            w - m.margin - room
+        }
+        None => w - (1.5 * m.margin).max(0.5 * last_x_w + 0.5 * m.margin),
+    };
     Layout {
         title,
         title_lines,
@@ -2502,6 +2530,9 @@ fn render<DB: DrawingBackend>(
     }
 
     draw_legend(area, mode, figure, p, &m, face, (l, r, t, b)).map_err(|e| err(&e))?;
+    if let Some(bar) = &figure.colour_bar {
+        draw_colour_bar(area, mode, bar, &m, face, (r, t, b)).map_err(|e| err(&e))?;
+    }
     Ok(())
 }
 
@@ -2786,6 +2817,71 @@ fn draw_legend<E: std::error::Error + Send + Sync>(
             &text,
             (left + pad, cy),
             (sample, pad),
+        )?;
+    }
+    Ok(())
+}
+
+/// The gap between the axes and a [`ColourBar`], the bar's width and the gap between the bar
+/// and its labels, for legend text of `em` px.
+fn colour_bar_measures(em: f64) -> (f64, f64, f64) {
+    (1.0 * em, 1.1 * em, 0.4 * em)
+}
+
+/// Draws `bar` right of the axes whose right edge is `r` and whose top and bottom are `t`, `b`.
+fn draw_colour_bar<E: std::error::Error + Send + Sync>(
+    area: &DrawingArea<impl DrawingBackend<ErrorType = E>, Shift>,
+    mode: &Mode,
+    bar: &ColourBar,
+    m: &Metrics,
+    face: &'static FontRef<'static>,
+    (r, t, b): (i32, i32, i32),
+) -> Result<(), DrawingAreaErrorKind<E>> {
+    let n = bar.colours.len();
+    if n == 0 {
+        return Ok(());
+    }
+    let em = m.legend as f64;
+    let (gap, bar_w, pad) = colour_bar_measures(em);
+    let x0 = r + gap.round() as i32;
+    let x1 = x0 + bar_w.round() as i32;
+    let edge_y = |k: usize| b as f64 - (b - t) as f64 * k as f64 / n as f64;
+    for (k, c) in bar.colours.iter().enumerate() {
+        let (y0, y1) = (edge_y(k + 1).round() as i32, edge_y(k).round() as i32);
+        area.draw(&Rectangle::new(
+            [(x0, y0), (x1, y1)],
+            c.to_plotters().filled(),
+        ))?;
+    }
+    let border = RGBColor(110, 110, 110);
+    for (a, c) in [
+        ((x0, t), (x1, t)),
+        ((x1, t), (x1, b)),
+        ((x1, b), (x0, b)),
+        ((x0, b), (x0, t)),
+    ] {
+        line1(area, a, c, border)?;
+    }
+    // Label every `step`-th edge so that labels are at least 1.3 em apart.
+    let spacing = (b - t) as f64 / n as f64;
+    let step = ((1.3 * em / spacing).ceil() as usize).max(1);
+    let text = Typesetter::new(face, m.legend, mode);
+    let tick = (0.3 * em).round() as i32;
+    for (k, label) in bar.edges.iter().enumerate().step_by(step) {
+        let y = edge_y(k);
+        line1(
+            area,
+            (x1, y.round() as i32),
+            (x1 + tick, y.round() as i32),
+            border,
+        )?;
+        text.draw(
+            area,
+            label,
+            (f64::from(x1) + pad, y),
+            HAlign::Left,
+            VAlign::DigitMiddle,
+            false,
         )?;
     }
     Ok(())
@@ -3621,6 +3717,55 @@ mod tests {
         let x = (0..w).find(|&x| tinted(x, h / 2)).unwrap();
         let rows = (0..h).filter(|&y| tinted(x, y)).count();
         assert!(rows as f64 > 0.5 * h as f64, "{rows} tinted rows");
+    }
+
+    #[test]
+    fn a_colour_bar_stands_right_of_the_axes_lowest_bin_at_the_bottom() {
+        let (c0, c1) = (Rgb(10, 200, 30), Rgb(200, 20, 150));
+        let series = [Series::new(
+            vec![0.0, 1.0],
+            vec![0.0, 1.0],
+            Style::Line {
+                color: Rgb::BLUE,
+                width: 1,
+            },
+        )];
+        let plain = Figure {
+            x_range: Some((0.0, 1.0)),
+            y_range: Some((0.0, 1.0)),
+            ..Figure::new("", "x", "y")
+        };
+        let fig = Figure {
+            colour_bar: Some(ColourBar {
+                colours: vec![c0, c1],
+                edges: vec!["0".into(), "0.5".into(), "\u{2212}1.000".into()],
+            }),
+            ..plain.clone()
+        };
+        let buf = render_rgb(&fig, &series).unwrap();
+        let (w, h) = fig.size;
+        let is = |x: u32, y: u32, c: Rgb| {
+            let i = ((y * w + x) * 3) as usize;
+            (buf[i], buf[i + 1], buf[i + 2]) == (c.0, c.1, c.2)
+        };
+        // The axes make room for the bar: they are narrower.
+        let (width_plain, _) = axes_px(&plain, &series).unwrap();
+        let (width, _) = axes_px(&fig, &series).unwrap();
+        assert!(width < width_plain - 50.0, "{width} vs {width_plain}");
+        // Columns right of the data (the diagonal ends at the axes' right edge) holding the
+        // first colour near the bottom and the second near the top of the bar.
+        let col = |c: Rgb, y: u32| (0..w).filter(|&x| is(x, y, c)).collect::<Vec<_>>();
+        let (low, high) = (col(c0, (0.75 * h as f64) as u32), col(c1, h / 3));
+        assert!(!low.is_empty() && !high.is_empty());
+        assert_eq!(low, high, "one bar, the same columns");
+        let data_right = (0..w)
+            .filter(|&x| (0..h).any(|y| is(x, y, Rgb::BLUE)))
+            .max()
+            .unwrap();
+        assert!(low[0] > data_right, "{} left of {data_right}", low[0]);
+        assert!(col(c0, h / 3).is_empty() && col(c1, (0.75 * h as f64) as u32).is_empty());
+        // Its labels fit in the image: the longest ends before the right border.
+        assert!(*low.last().unwrap() < w - 60);
     }
 
     #[test]

@@ -3,15 +3,18 @@
 //! - [`periodicity`]: the period 1..p_max (one colour each), quasi-periodic, chaotic,
 //!   undecided, diverged or failed, with a legend of the classes present;
 //! - [`lambda1`]: λ1 on a diverging blue–white–red scale centred on 0 (symmetric about 0 up to
-//!   the largest |λ1|), in [`SCALE_BINS`] bins with their ranges in the legend;
+//!   the largest |λ1|), in [`SCALE_BINS`] bins, read from a colour bar right of the map;
 //! - [`amplitude`]: the amplitude on a sequential scale from 0 to the largest amplitude;
 //! - [`multistability`]: the number of distinct attractors the cell's initial states reach.
 //!
 //! Each cell spans half-way to its neighbours (so uneven `values` fill the plane too); a
-//! log-spaced axis is drawn in log10 of the parameter. The legend sits above the axes, outside
-//! the map.
+//! log-spaced axis is drawn in log10 of the parameter. The legend of the classes sits above
+//! the axes and the colour bar of a binned scale right of them, both outside the map.
 
-use super::chart::{Figure, LegendPosition, Note, PlotError, Rgb, Series, Style, draw};
+use super::chart::{
+    ColourBar, Figure, LegendPosition, Note, PlotError, Rgb, Series, Style, axes_px, draw, text_px,
+    text_width,
+};
 use crate::lyapunov::Regime;
 use crate::output::map::MapPixel;
 use std::collections::BTreeMap;
@@ -135,7 +138,9 @@ pub(crate) struct CellGrid<'a> {
 
 /// Draws the cells of `g` (cell `i` at `(x[i % nx], y[i / nx])`, `n` cells), each in the class
 /// `class(i)`: `(key, colour, legend label)`, the key ordering the legend; `extra` series are
-/// drawn on top in plot coordinates.
+/// drawn on top in plot coordinates. Classes with a label are in the legend above the axes,
+/// outside the cells (the map fills its x range); a binned scale's classes (empty labels) are
+/// read from `colour_bar` right of the axes.
 pub(crate) fn draw_cells(
     path: &Path,
     g: &CellGrid<'_>,
@@ -143,6 +148,7 @@ pub(crate) fn draw_cells(
     n: usize,
     class: impl Fn(usize) -> (usize, Rgb, String),
     extra: Vec<Series<'_>>,
+    colour_bar: Option<ColourBar>,
 ) -> Result<(), PlotError> {
     let (xs, ys) = (cells_of(g.x, g.x_log), cells_of(g.y, g.y_log));
     let nx = g.x.len();
@@ -175,7 +181,7 @@ pub(crate) fn draw_cells(
                     height: f64::from_bits(h),
                 },
             );
-            if labelled.insert(k) {
+            if !label.is_empty() && labelled.insert(k) {
                 s.with_label(label)
             } else {
                 s
@@ -199,13 +205,17 @@ pub(crate) fn draw_cells(
         },
         x_label: band_label(log(g.x_label, g.x_log), g.bands[0].is_some()),
         y_label: band_label(log(g.y_label, g.y_log), g.bands[1].is_some()),
-        // The legend above the axes, outside the cells: the map fills its x range.
         x_range: Some((x0, x1)),
         y_range: Some(ys.range),
         legend: LegendPosition::Above,
-        notes: band_notes(g, &xs, &ys),
+        colour_bar,
         ..Figure::default()
     };
+    let mut figure = figure;
+    if g.bands.iter().any(Option::is_some) {
+        let axes = axes_px(&figure, &series)?;
+        figure.notes = band_notes(g, &xs, &ys, axes, text_px(figure.size, figure.size.0, 1));
+    }
     draw(path, &figure, &series)
 }
 
@@ -218,17 +228,32 @@ fn band_label(label: String, bands: bool) -> String {
     }
 }
 
-/// The names of a sea-state axis's bands, each at the start of its row (y) or column (x).
-fn band_notes(g: &CellGrid<'_>, xs: &Cells, ys: &Cells) -> Vec<Note> {
+/// The names of a sea-state axis's bands, each at the start of its row (y) or column (x), on
+/// axes of `axes` pixels (width, height) with notes `text` px high. A name that would touch the
+/// one before it (Table 3's calm, smooth and slight bands are thin on a metre axis) is left
+/// out; the axis still gives every band's height.
+fn band_notes(g: &CellGrid<'_>, xs: &Cells, ys: &Cells, axes: (f64, f64), text: f64) -> Vec<Note> {
     let mut notes = Vec::new();
     if let Some(b) = g.bands[1] {
+        let px = axes.1 / (ys.range.1 - ys.range.0);
+        let mut last = f64::NEG_INFINITY;
         for (name, (c, h)) in b.iter().zip(ys.centre.iter().zip(&ys.width)) {
-            notes.push(Note::new(xs.range.0, c - 0.25 * h, name.clone()));
+            let y = c - 0.25 * h;
+            if (y - last) * px >= 1.2 * text {
+                notes.push(Note::new(xs.range.0, y, name.clone()));
+                last = y;
+            }
         }
     }
     if let Some(b) = g.bands[0] {
+        let px = axes.0 / (xs.range.1 - xs.range.0);
+        let mut end = f64::NEG_INFINITY;
         for (name, (c, w)) in b.iter().zip(xs.centre.iter().zip(&xs.width)) {
-            notes.push(Note::new(c - 0.45 * w, ys.range.0, name.clone()));
+            let x = c - 0.45 * w;
+            if x * px >= end + 0.5 * text {
+                notes.push(Note::new(x, ys.range.0, name.clone()));
+                end = x * px + text_width(name, text);
+            }
         }
     }
     notes
@@ -239,6 +264,7 @@ fn draw_classes(
     path: &Path,
     m: &MapFigure<'_>,
     what: &str,
+    colour_bar: Option<ColourBar>,
     class: impl Fn(&MapPixel) -> (usize, Rgb, String),
 ) -> Result<(), PlotError> {
     let g = CellGrid {
@@ -258,6 +284,7 @@ fn draw_classes(
         m.cells.len(),
         |i| class(&m.cells[i]),
         Vec::new(),
+        colour_bar,
     )
 }
 
@@ -270,7 +297,7 @@ pub fn multistability(path: &Path, m: &MapFigure<'_>) -> Result<(), PlotError> {
         Rgb(117, 107, 177),
         Rgb(40, 20, 80),
     ];
-    draw_classes(path, m, "distinct attractors", |c| {
+    draw_classes(path, m, "distinct attractors", None, |c| {
         let n = c.attractors.max(1);
         let k = n.min(COUNT.len());
         let label = match n {
@@ -285,19 +312,26 @@ pub fn multistability(path: &Path, m: &MapFigure<'_>) -> Result<(), PlotError> {
 /// The periodicity map (see the module docs).
 pub fn periodicity(path: &Path, m: &MapFigure<'_>) -> Result<(), PlotError> {
     let extra = m.p_max + 1;
-    draw_classes(path, m, "periodicity", |c| match (c.regime, c.period) {
-        (Regime::Periodic, Some(p)) if p >= 1 => (p, period_colour(p), format!("period {p}")),
-        (Regime::QuasiPeriodic, _) => (extra, QUASI, "quasi-periodic".into()),
-        (Regime::Chaotic, _) => (extra + 1, CHAOTIC, "chaotic".into()),
-        (Regime::Diverged, _) => (extra + 3, DIVERGED, "diverged".into()),
-        (Regime::Failed, _) => (extra + 4, FAILED, "failed".into()),
-        _ => (extra + 2, UNDECIDED, "undecided".into()),
+    draw_classes(path, m, "periodicity", None, |c| {
+        match (c.regime, c.period) {
+            (Regime::Periodic, Some(p)) if p >= 1 => (p, period_colour(p), format!("period {p}")),
+            (Regime::QuasiPeriodic, _) => (extra, QUASI, "quasi-periodic".into()),
+            (Regime::Chaotic, _) => (extra + 1, CHAOTIC, "chaotic".into()),
+            (Regime::Diverged, _) => (extra + 3, DIVERGED, "diverged".into()),
+            (Regime::Failed, _) => (extra + 4, FAILED, "failed".into()),
+            _ => (extra + 2, UNDECIDED, "undecided".into()),
+        }
     })
 }
 
-/// A number for a legend: three significant digits.
+/// A number for a legend: three decimals, with a typographic minus and no "−0.000".
 fn short(v: f64) -> String {
-    format!("{v:.3}")
+    let s = format!("{v:.3}");
+    match s.strip_prefix('-') {
+        Some(rest) if rest.bytes().all(|b| b == b'0' || b == b'.') => rest.to_string(),
+        Some(rest) => format!("\u{2212}{rest}"),
+        None => s,
+    }
 }
 
 /// The bin of `v` in `SCALE_BINS` equal bins of `[lo, hi]`.
@@ -311,6 +345,40 @@ fn lerp(a: Rgb, b: Rgb, t: f64) -> Rgb {
     Rgb(f(a.0, b.0), f(a.1, b.1), f(a.2, b.2))
 }
 
+/// A binned continuous scale: [`SCALE_BINS`] equal bins of `[lo, hi]`, bin `k` coloured
+/// `colour(t)` at its centre `t = (k + 1/2) / SCALE_BINS`.
+struct Scale {
+    lo: f64,
+    hi: f64,
+    colours: Vec<Rgb>,
+}
+
+impl Scale {
+    fn new(lo: f64, hi: f64, colour: impl Fn(f64) -> Rgb) -> Self {
+        let colours = (0..SCALE_BINS)
+            .map(|k| colour((k as f64 + 0.5) / SCALE_BINS as f64))
+            .collect();
+        Self { lo, hi, colours }
+    }
+
+    /// The class of a value (no legend label: the colour bar shows the bins).
+    fn class(&self, v: f64) -> (usize, Rgb, String) {
+        let k = bin(v, self.lo, self.hi);
+        (k, self.colours[k], String::new())
+    }
+
+    /// The colour bar: the bins' colours and their edges.
+    fn bar(&self) -> ColourBar {
+        let w = (self.hi - self.lo) / SCALE_BINS as f64;
+        ColourBar {
+            colours: self.colours.clone(),
+            edges: (0..=SCALE_BINS)
+                .map(|k| short(self.lo + w * k as f64))
+                .collect(),
+        }
+    }
+}
+
 /// The λ1 map (see the module docs); cells without λ1 are grey.
 pub fn lambda1(path: &Path, m: &MapFigure<'_>) -> Result<(), PlotError> {
     let top = m
@@ -321,26 +389,22 @@ pub fn lambda1(path: &Path, m: &MapFigure<'_>) -> Result<(), PlotError> {
         .fold(0.0, f64::max)
         .max(1e-6);
     let (blue, white, red) = (Rgb(33, 102, 172), Rgb(247, 247, 247), Rgb(178, 24, 43));
-    draw_classes(path, m, "largest Lyapunov exponent", |c| {
-        if !c.lambda1.is_finite() {
-            return (SCALE_BINS, UNDECIDED, "no λ1".into());
-        }
-        let k = bin(c.lambda1, -top, top);
-        // Bin centre in [-1, 1].
-        let t = (k as f64 + 0.5) / SCALE_BINS as f64 * 2.0 - 1.0;
-        let colour = if t < 0.0 {
-            lerp(white, blue, -t)
+    let scale = Scale::new(-top, top, |t| {
+        // The bin centre in [-1, 1]: blue below 0, red above.
+        let u = 2.0 * t - 1.0;
+        if u < 0.0 {
+            lerp(white, blue, -u)
         } else {
-            lerp(white, red, t)
-        };
-        let w = 2.0 * top / SCALE_BINS as f64;
-        let lo = -top + w * k as f64;
-        // Highest λ1 first in the legend.
-        (
-            SCALE_BINS - 1 - k,
-            colour,
-            format!("{} .. {}", short(lo), short(lo + w)),
-        )
+            lerp(white, red, u)
+        }
+    });
+    let bar = Some(scale.bar());
+    draw_classes(path, m, "largest Lyapunov exponent", bar, |c| {
+        if c.lambda1.is_finite() {
+            scale.class(c.lambda1)
+        } else {
+            (SCALE_BINS, UNDECIDED, "no λ1".into())
+        }
     })
 }
 
@@ -354,24 +418,20 @@ pub fn amplitude(path: &Path, m: &MapFigure<'_>) -> Result<(), PlotError> {
         .fold(0.0, f64::max)
         .max(1e-12);
     let (low, mid, high) = (Rgb(255, 255, 204), Rgb(65, 182, 196), Rgb(37, 52, 148));
-    draw_classes(path, m, "amplitude", |c| {
-        if !c.amplitude.is_finite() {
-            return (SCALE_BINS, FAILED, "failed".into());
-        }
-        let k = bin(c.amplitude, 0.0, top);
-        let t = (k as f64 + 0.5) / SCALE_BINS as f64;
-        let colour = if t < 0.5 {
+    let scale = Scale::new(0.0, top, |t| {
+        if t < 0.5 {
             lerp(low, mid, 2.0 * t)
         } else {
             lerp(mid, high, 2.0 * t - 1.0)
-        };
-        let w = top / SCALE_BINS as f64;
-        let lo = w * k as f64;
-        (
-            SCALE_BINS - 1 - k,
-            colour,
-            format!("{} .. {}", short(lo), short(lo + w)),
-        )
+        }
+    });
+    let bar = Some(scale.bar());
+    draw_classes(path, m, "amplitude", bar, |c| {
+        if c.amplitude.is_finite() {
+            scale.class(c.amplitude)
+        } else {
+            (SCALE_BINS, FAILED, "failed".into())
+        }
     })
 }
 
@@ -387,6 +447,13 @@ mod tests {
         assert_eq!(c.centre, vec![0.0, 1.25, 3.0]);
         let l = cells_of(&[1.0, 10.0, 100.0], true);
         assert_eq!(l.centre, vec![0.0, 1.0, 2.0]);
+    }
+
+    #[test]
+    fn legend_numbers_have_a_minus_sign_and_no_negative_zero() {
+        assert_eq!(short(-0.0002), "0.000");
+        assert_eq!(short(-0.0156), "\u{2212}0.016");
+        assert_eq!(short(0.0156), "0.016");
     }
 
     #[test]
