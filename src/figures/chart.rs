@@ -2797,16 +2797,7 @@ fn draw_legend<E: std::error::Error + Send + Sync>(
         [(left, top), (left + box_w, top + box_h)],
         WHITE.mix(0.92).filled(),
     ))?;
-    let border = RGBColor(110, 110, 110);
-    let (x1, y1) = (left + box_w, top + box_h);
-    for (a, c) in [
-        ((left, top), (x1, top)),
-        ((x1, top), (x1, y1)),
-        ((x1, y1), (left, y1)),
-        ((left, y1), (left, top)),
-    ] {
-        line1(area, a, c, border)?;
-    }
+    box_border(area, (left, top), (left + box_w, top + box_h))?;
     for (i, (style, label)) in entries.iter().enumerate() {
         let cy = top + pad / 2 + row * i as i32 + row / 2;
         legend_entry(
@@ -2818,6 +2809,26 @@ fn draw_legend<E: std::error::Error + Send + Sync>(
             (left + pad, cy),
             (sample, pad),
         )?;
+    }
+    Ok(())
+}
+
+/// The grey of the legend's and the colour bar's borders.
+const LEGEND_BORDER: RGBColor = RGBColor(110, 110, 110);
+
+/// The one-pixel grey border of the box from `(x0, y0)` to `(x1, y1)`.
+fn box_border<E: std::error::Error + Send + Sync>(
+    area: &DrawingArea<impl DrawingBackend<ErrorType = E>, Shift>,
+    (x0, y0): (i32, i32),
+    (x1, y1): (i32, i32),
+) -> Result<(), DrawingAreaErrorKind<E>> {
+    for (a, c) in [
+        ((x0, y0), (x1, y0)),
+        ((x1, y0), (x1, y1)),
+        ((x1, y1), (x0, y1)),
+        ((x0, y1), (x0, y0)),
+    ] {
+        line1(area, a, c, LEGEND_BORDER)?;
     }
     Ok(())
 }
@@ -2853,15 +2864,8 @@ fn draw_colour_bar<E: std::error::Error + Send + Sync>(
             c.to_plotters().filled(),
         ))?;
     }
-    let border = RGBColor(110, 110, 110);
-    for (a, c) in [
-        ((x0, t), (x1, t)),
-        ((x1, t), (x1, b)),
-        ((x1, b), (x0, b)),
-        ((x0, b), (x0, t)),
-    ] {
-        line1(area, a, c, border)?;
-    }
+    box_border(area, (x0, t), (x1, b))?;
+    let border = LEGEND_BORDER;
     // Label every `step`-th edge so that labels are at least 1.3 em apart.
     let spacing = (b - t) as f64 / n as f64;
     let step = ((1.3 * em / spacing).ceil() as usize).max(1);
