@@ -83,6 +83,22 @@ pub fn text_width(text: &str, px: f64) -> f64 {
     }
 }
 
+/// How far a [`Note`]'s text stands right of and above its anchor, in ems of its text.
+const NOTE_OFFSET_EM: f64 = 0.3;
+
+/// The box the glyphs of a [`Note`] `text` set at `px` pixels (the size [`text_px`] gives)
+/// cover, in pixels from the note's anchor, x right and y up: `(left, bottom, right, top)`,
+/// from the text's start to its advance width and from its baseline to the digits' height (the
+/// capitals'). Descenders, which the curve labels ("F = 0.2") do not have, reach below it.
+pub fn note_glyph_box(text: &str, px: f64) -> (f64, f64, f64, f64) {
+    let off = NOTE_OFFSET_EM * px;
+    let height = match typeface() {
+        Some(face) => Typesetter::new(face, px as f32, &Mode::Raster).digit_height(),
+        None => 0.7 * px,
+    };
+    (off, off, off + text_width(text, px), off + height)
+}
+
 /// The number of rows of a [`LegendPosition::Above`] legend with entries `labels` in a single
 /// figure of `size` pixels, for callers that estimate the axes' height.
 pub fn legend_above_rows(size: (u32, u32), labels: &[&str]) -> usize {
@@ -2494,7 +2510,7 @@ fn render<DB: DrawingBackend>(
 
     // Notes, over the data, under the legend.
     let note = Typesetter::new(face, m.legend, mode);
-    let off = 0.3 * m.legend as f64;
+    let off = NOTE_OFFSET_EM * m.legend as f64;
     for (q, text) in &p.notes {
         let (x, y) = (px_x(q.0) + off, px_y(q.1) - off - note.digit_height());
         note.draw(area, text, (x, y), HAlign::Left, VAlign::CapTop, false)
@@ -2873,6 +2889,25 @@ fn legend_rows(widths: &[f64], room: f64) -> Vec<Vec<usize>> {
     rows
 }
 
+/// Renders into an RGB buffer (row-major, 3 bytes a pixel) through the same path as [`draw`],
+/// for tests that look at the pixels.
+#[cfg(test)]
+pub(crate) fn render_rgb(figure: &Figure, series: &[Series<'_>]) -> Result<Vec<u8>, PlotError> {
+    let path = Path::new("buffer.png");
+    check_size(path, figure.size)?;
+    let scale = text_scale(figure.size, figure.size.0, 1);
+    let prepared = prepare(path, None, figure, series, figure.size, scale)?;
+    let (w, h) = figure.size;
+    let mut buf = vec![0u8; (w * h * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, figure.size).into_drawing_area();
+        root.fill(&WHITE).unwrap();
+        render(path, &root, &Mode::Raster, figure, &prepared)?;
+        root.present().unwrap();
+    }
+    Ok(buf)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -2958,23 +2993,6 @@ mod tests {
         let mut want: Vec<String> = names.iter().map(|s| s.to_string()).collect();
         want.sort();
         assert_eq!(found, want);
-    }
-
-    /// Renders into an RGB buffer through the same path as [`draw`].
-    fn render_rgb(figure: &Figure, series: &[Series<'_>]) -> Result<Vec<u8>, PlotError> {
-        let path = Path::new("buffer.png");
-        check_size(path, figure.size)?;
-        let scale = text_scale(figure.size, figure.size.0, 1);
-        let prepared = prepare(path, None, figure, series, figure.size, scale)?;
-        let (w, h) = figure.size;
-        let mut buf = vec![0u8; (w * h * 3) as usize];
-        {
-            let root = BitMapBackend::with_buffer(&mut buf, figure.size).into_drawing_area();
-            root.fill(&WHITE).unwrap();
-            render(path, &root, &Mode::Raster, figure, &prepared)?;
-            root.present().unwrap();
-        }
-        Ok(buf)
     }
 
     fn dark_pixels(buf: &[u8], w: u32, rows: std::ops::Range<u32>) -> usize {

@@ -232,6 +232,17 @@ pub fn frequency_response(
     sweep: Option<&[SweepPoint]>,
     title: &str,
 ) -> Result<(), PlotError> {
+    let (figure, series) = response_figure(path, responses, sweep, title)?;
+    plot::draw(path, &figure, &series)
+}
+
+/// The figure [`frequency_response`] draws, with its curves' labels placed.
+fn response_figure(
+    path: &Path,
+    responses: &[Response],
+    sweep: Option<&[SweepPoint]>,
+    title: &str,
+) -> Result<(Figure, Vec<Series<'static>>), PlotError> {
     let sweep_ok: Vec<&SweepPoint> = sweep
         .unwrap_or(&[])
         .iter()
@@ -409,7 +420,7 @@ pub fn frequency_response(
             },
         ));
     }
-    plot::draw(path, &figure, &series)
+    Ok((figure, series))
 }
 
 /// The colour of a label's leader line and of the dot that ends it on the labelled curve.
@@ -444,9 +455,27 @@ fn segments_cross(a: (f64, f64), b: (f64, f64), c: (f64, f64), d: (f64, f64)) ->
     d1 * d2 < 0.0 && d3 * d4 < 0.0
 }
 
+/// The clear space around a label's glyphs, in ems of its text: no curve, marker, leader or
+/// other label comes nearer (the centre line of a curve stands its half width farther). At
+/// 0.5 em (19 px in a 1200 px wide figure, 1.4 mm in print) a label reads as set apart from
+/// the curve it names, not as touching it.
+pub(crate) const LABEL_CLEAR_EM: f64 = 0.5;
+
+/// How far a label may stand from its own curve, beyond [`LABEL_CLEAR_EM`], and still be
+/// beside it (no leader), in ems.
+const BESIDE_EM: f64 = 0.7;
+
+/// A label beside its curve stands at least this many times as far from every other curve
+/// (plus [`LABEL_CLEAR_EM`]), so that it reads as its own curve's.
+const BESIDE_RATIO: f64 = 2.0;
+
+/// The gap between a label's glyphs and the start of its leader, in ems.
+const LEADER_GAP_EM: f64 = 0.25;
+
 /// Places text labels of a [`Figure`] in free space, in pixel estimates of its axes (the house
-/// style's margins and legend font): a label's box must not cover a data point (or the middle
-/// of a segment between two), the legend, another label or the axes' edge.
+/// style's margins and note font): a label's glyph box ([`plot::note_glyph_box`]) keeps
+/// [`LABEL_CLEAR_EM`] from every data point (and every segment between two, and every marker's
+/// drawn extent), from the axes' edge and from the other labels.
 struct LabelLayout {
     x0: f64,
     y0: f64,
@@ -455,12 +484,25 @@ struct LabelLayout {
     sy: f64,
     width: f64,
     height: f64,
-    /// Occupied points, in pixels from the axes' lower left corner.
-    points: Vec<(f64, f64)>,
-    /// Occupied boxes (x0, y0, x1, y1), pixels.
-    boxes: Vec<(f64, f64, f64, f64)>,
-    /// The text size relative to 28 px.
-    k: f64,
+    /// Occupied points, in pixels from the axes' lower left corner, with the half width of
+    /// what is drawn there (a line's, a marker's).
+    points: Vec<(f64, f64, f64)>,
+    /// Taken glyph boxes (x0, y0, x1, y1), pixels.
+    boxes: Vec<PxBox>,
+    /// The labels' text size, pixels.
+    em: f64,
+}
+
+/// The half width in pixels of what `style` draws at a point.
+fn drawn_radius(style: &Style) -> f64 {
+    let r = match *style {
+        Style::Line { width, .. } | Style::Dashed { width, .. } => f64::from(width) / 2.0,
+        Style::Points { radius, .. } => f64::from(radius),
+        Style::Markers { size, width, .. } => f64::from(size + width) / 2.0,
+        Style::Dots { size, .. } => f64::from(size) / 2.0,
+        _ => 1.0,
+    };
+    r.max(1.0)
 }
 
 impl LabelLayout {
@@ -468,13 +510,14 @@ impl LabelLayout {
     /// ([`plot::axes_px`]: less the title's lines, the legend's rows, the axis and tick
     /// labels).
     fn new(figure: &Figure, series: &[Series<'_>]) -> Result<Self, PlotError> {
-        let k = plot::text_px(figure.size, figure.size.0, 1) / 28.0;
+        let em = plot::text_px(figure.size, figure.size.0, 1);
         let (width, height) = plot::axes_px(figure, series)?;
         let (x0, x1) = figure.x_range.unwrap_or((0.0, 1.0));
         let (y0, y1) = figure.y_range.unwrap_or((0.0, 1.0));
         let (sx, sy) = (width / (x1 - x0), height / (y1 - y0));
         let mut points = Vec::new();
         for s in series {
+            let r = drawn_radius(&s.style);
             let px: Vec<(f64, f64)> =
                 s.x.iter()
                     .zip(s.y.iter())
@@ -484,16 +527,18 @@ impl LabelLayout {
                 if !(p.0.is_finite() && p.1.is_finite()) {
                     continue;
                 }
-                points.push(p);
+                points.push((p.0, p.1, r));
+                let joined = matches!(s.style, Style::Line { .. } | Style::Dashed { .. });
                 if let Some(&q) = px.get(k + 1)
+                    && joined
                     && q.0.is_finite()
                     && q.1.is_finite()
                 {
                     // Fill long segments so that a label cannot sit on a line between points.
-                    let n = (((q.0 - p.0).hypot(q.1 - p.1)) / 6.0).ceil() as usize;
-                    for j in 1..n.min(400) {
+                    let n = (((q.0 - p.0).hypot(q.1 - p.1)) / 4.0).ceil() as usize;
+                    for j in 1..n.min(2000) {
                         let t = j as f64 / n as f64;
-                        points.push((p.0 + t * (q.0 - p.0), p.1 + t * (q.1 - p.1)));
+                        points.push((p.0 + t * (q.0 - p.0), p.1 + t * (q.1 - p.1), r));
                     }
                 }
             }
@@ -507,48 +552,71 @@ impl LabelLayout {
             height,
             points,
             boxes: Vec::new(),
-            k,
+            em,
         })
+    }
+
+    /// The glyph box (pixels) of `text` anchored at `anchor` (pixels).
+    fn glyph_box(&self, anchor: (f64, f64), text: &str) -> PxBox {
+        let g = plot::note_glyph_box(text, self.em);
+        (
+            anchor.0 + g.0,
+            anchor.1 + g.1,
+            anchor.0 + g.2,
+            anchor.1 + g.3,
+        )
+    }
+
+    /// The anchor (pixels) whose glyph box is `bx`.
+    fn anchor_of(&self, bx: PxBox, text: &str) -> (f64, f64) {
+        let g = plot::note_glyph_box(text, self.em);
+        (bx.0 - g.0, bx.1 - g.1)
+    }
+
+    /// The clear space around glyphs, pixels.
+    fn clear(&self) -> f64 {
+        LABEL_CLEAR_EM * self.em
     }
 
     /// The anchor of `text` nearest to `near` (data units) whose box is free; `near` itself
     /// when none is. The box is taken.
     fn place(&mut self, near: (f64, f64), text: &str) -> (f64, f64) {
-        let k = self.k;
-        let (bw, bh) = (plot::text_width(text, 28.0 * k) + 12.0 * k, 30.0 * k);
-        let p = ((near.0 - self.x0) * self.sx, (near.1 - self.y0) * self.sy);
+        let p = self.to_px(near);
+        let step = 0.4 * self.em;
         let mut candidates: Vec<(f64, f64)> = Vec::new();
         for i in -20..=20 {
             for j in -16..=6 {
-                candidates.push((p.0 + 15.0 * k * f64::from(i), p.1 + 15.0 * k * f64::from(j)));
+                candidates.push((p.0 + step * f64::from(i), p.1 + step * f64::from(j)));
             }
         }
         candidates.sort_by(|a, b| {
             let d = |q: &(f64, f64)| (q.0 - p.0).hypot(1.5 * (q.1 - p.1));
             d(a).total_cmp(&d(b))
         });
-        let free = |a: &(f64, f64)| self.is_free((a.0, a.1, a.0 + bw, a.1 + bh));
-        let a = candidates.into_iter().find(free).unwrap_or(p);
-        self.boxes.push((a.0, a.1, a.0 + bw, a.1 + bh));
-        (a.0 / self.sx + self.x0, a.1 / self.sy + self.y0)
+        let a = candidates
+            .into_iter()
+            .find(|&a| self.is_free(self.glyph_box(a, text)))
+            .unwrap_or(p);
+        self.boxes.push(self.glyph_box(a, text));
+        self.to_data(a)
     }
 
-    /// Whether the box `bx` (pixels) is inside the axes and covers no data point and no
-    /// other label.
+    /// Whether the glyph box `bx` (pixels) stands inside the axes and clear of every data
+    /// point and every other label by [`LABEL_CLEAR_EM`].
     fn is_free(&self, bx: PxBox) -> bool {
-        let m = 6.0 * self.k;
-        bx.0 >= 0.0
-            && bx.1 >= 0.0
-            && bx.2 <= self.width
-            && bx.3 <= self.height
+        let m = self.clear();
+        bx.0 >= m
+            && bx.1 >= m
+            && bx.2 <= self.width - m
+            && bx.3 <= self.height - m
             && !self
                 .points
                 .iter()
-                .any(|q| q.0 >= bx.0 - m && q.0 <= bx.2 + m && q.1 >= bx.1 - m && q.1 <= bx.3 + m)
+                .any(|q| box_distance((q.0, q.1), bx) < m + q.2)
             && !self
                 .boxes
                 .iter()
-                .any(|o| bx.0 < o.2 && o.0 < bx.2 && bx.1 < o.3 && o.1 < bx.3)
+                .any(|o| bx.0 < o.2 + m && o.0 < bx.2 + m && bx.1 < o.3 + m && o.1 < bx.3 + m)
     }
 
     /// Polylines (data units) in pixels, each segment filled every 4 px.
@@ -582,14 +650,15 @@ impl LabelLayout {
     }
 
     /// Places the label `text` of the curve `own` (polylines, data units) among the curves
-    /// `others`: in a free box next to `own` with no other curve nearly as near (the box's
-    /// distance to any other curve at least 2.5 times its distance to `own`, plus a margin),
+    /// `others`, its glyph box always [`Self::is_free`]: in a box beside `own` (at most
+    /// [`BESIDE_EM`] beyond the clear space) with no other curve nearly as near (the box's
+    /// distance to any other curve at least [`BESIDE_RATIO`] times its distance to `own`, plus
+    /// the clear space),
     /// the nearest such box to `peak`, moved within three grid steps to the free box nearest
-    /// `own`; failing that, in a free box clear of the other curves
-    /// with a leader to the nearest point of `own`, the leader crossing as few other curves as
-    /// possible and then as short as possible; failing that (no free box at all), at
-    /// [`Self::place`]'s spot near `peak` with a leader to it. The box (and the leader) are
-    /// taken.
+    /// `own`; failing that, in a free box 0.85 em clear of the other curves with a leader to
+    /// the nearest point of `own`, the leader crossing as few other curves as possible and
+    /// then as short as possible; failing that (no free box at all), at [`Self::place`]'s
+    /// spot near `peak` with a leader to it. The box (and the leader) are taken.
     fn place_by_curve(
         &mut self,
         peak: (f64, f64),
@@ -597,8 +666,9 @@ impl LabelLayout {
         own: &[Vec<(f64, f64)>],
         others: &[Vec<(f64, f64)>],
     ) -> Placement {
-        let k = self.k;
-        let (bw, bh) = (plot::text_width(text, 28.0 * k) + 12.0 * k, 30.0 * k);
+        let em = self.em;
+        let g = plot::note_glyph_box(text, em);
+        let (bw, bh) = (g.2 - g.0, g.3 - g.1);
         let own_px = self.dense_px(own);
         let other_px = self.dense_px(others);
         let other_lines: Vec<Vec<(f64, f64)>> = others
@@ -607,8 +677,8 @@ impl LabelLayout {
             .collect();
         let peak_px = self.to_px(peak);
         // A leader should end where its curve stands clear of the others: a penalty, in
-        // pixels of leader length, for ends nearer than 20 px to another curve.
-        let clear = 20.0 * k;
+        // pixels of leader length, for ends nearer than 0.7 em to another curve.
+        let clear_end = 0.7 * em;
         let end_penalty: Vec<f64> = own_px
             .iter()
             .map(|q| {
@@ -616,7 +686,7 @@ impl LabelLayout {
                     .iter()
                     .map(|o| (o.0 - q.0).hypot(o.1 - q.1))
                     .fold(f64::INFINITY, f64::min);
-                4.0 * (clear - c).max(0.0)
+                4.0 * (clear_end - c).max(0.0)
             })
             .collect();
         let nearest = |pts: &[(f64, f64)], bx| {
@@ -624,11 +694,13 @@ impl LabelLayout {
                 .map(|&q| (box_distance(q, bx), q))
                 .min_by(|a, b| a.0.total_cmp(&b.0))
         };
-        let step = 8.0 * k;
+        let step = 0.25 * em;
         let (nx, ny) = (
             (self.width / step).floor() as i32,
             (self.height / step).floor() as i32,
         );
+        let beside_max = self.clear() + BESIDE_EM * em + 2.0;
+        let apart = 0.85 * em;
         // (score, box) of the best box beside the curve; (score, box, leader end) of the best
         // called-out one.
         let mut beside: Option<(f64, PxBox)> = None;
@@ -648,19 +720,19 @@ impl LabelLayout {
                 let d_other = nearest(&other_px, bx).map_or(f64::INFINITY, |d| d.0);
                 let centre = (x + bw / 2.0, y + bh / 2.0);
                 let to_peak = (centre.0 - peak_px.0).hypot(centre.1 - peak_px.1);
-                if d_own <= 16.0 * k && d_other >= 2.5 * d_own + 24.0 * k {
+                if d_own <= beside_max && d_other >= BESIDE_RATIO * d_own + self.clear() {
                     besides.push((d_own, centre, bx));
                     if beside.is_none_or(|b| to_peak < b.0) {
                         beside = Some((to_peak, bx));
                     }
-                } else if beside.is_none() && d_other >= 24.0 * k {
+                } else if beside.is_none() && d_other >= apart {
                     let (d_end, q) = own_px
                         .iter()
                         .zip(&end_penalty)
                         .map(|(&q, &pen)| (box_distance(q, bx) + pen, q))
                         .min_by(|a, b| a.0.total_cmp(&b.0))
                         .unwrap_or((d_own, q));
-                    let from = (q.0.clamp(bx.0, bx.2), q.1.clamp(bx.1, bx.3));
+                    let from = self.leader_start(bx, q);
                     let crossings = other_lines
                         .iter()
                         .flat_map(|l| l.windows(2))
@@ -689,27 +761,39 @@ impl LabelLayout {
             (None, Some((_, bx, q))) => (bx, Some(q)),
             (None, None) => {
                 let a = self.place(peak, text);
-                let a_px = self.to_px(a);
-                let bx = (a_px.0, a_px.1, a_px.0 + bw, a_px.1 + bh);
+                let bx = self.glyph_box(self.to_px(a), text);
                 self.boxes.pop();
                 (bx, Some(peak_px))
             }
         };
         self.boxes.push(bx);
         let leader = end.map(|q| {
-            let from = (q.0.clamp(bx.0, bx.2), q.1.clamp(bx.1, bx.3));
-            let n = ((q.0 - from.0).hypot(q.1 - from.1) / 6.0).ceil() as usize;
+            let from = self.leader_start(bx, q);
+            let n = ((q.0 - from.0).hypot(q.1 - from.1) / 4.0).ceil() as usize;
             for j in 0..=n {
                 let t = j as f64 / n.max(1) as f64;
-                self.points
-                    .push((from.0 + t * (q.0 - from.0), from.1 + t * (q.1 - from.1)));
+                self.points.push((
+                    from.0 + t * (q.0 - from.0),
+                    from.1 + t * (q.1 - from.1),
+                    1.0,
+                ));
             }
             (self.to_data(from), self.to_data(q))
         });
         Placement {
-            anchor: self.to_data((bx.0, bx.1)),
+            anchor: self.to_data(self.anchor_of(bx, text)),
             leader,
         }
+    }
+
+    /// Where a leader from the glyph box `bx` to `q` starts: the point of the box grown by
+    /// [`LEADER_GAP_EM`] nearest to `q`.
+    fn leader_start(&self, bx: PxBox, q: (f64, f64)) -> (f64, f64) {
+        let gap = LEADER_GAP_EM * self.em;
+        (
+            q.0.clamp(bx.0 - gap, bx.2 + gap),
+            q.1.clamp(bx.1 - gap, bx.3 + gap),
+        )
     }
 }
 
@@ -897,14 +981,7 @@ mod tests {
             .collect();
         let mut layout = LabelLayout::new(&figure, &series).unwrap();
         let dist = |layout: &LabelLayout, anchor: (f64, f64), text: &str, curve: &[(f64, f64)]| {
-            let k = layout.k;
-            let a = layout.to_px(anchor);
-            let bx = (
-                a.0,
-                a.1,
-                a.0 + plot::text_width(text, 28.0 * k) + 12.0 * k,
-                a.1 + 30.0 * k,
-            );
+            let bx = layout.glyph_box(layout.to_px(anchor), text);
             layout
                 .dense_px(&[curve.to_vec()])
                 .into_iter()
@@ -922,7 +999,17 @@ mod tests {
             dist(&layout, p.anchor, "F = 0.0358", &big),
             dist(&layout, p.anchor, "F = 0.0358", &small),
         );
-        assert!(own < 20.0 && other > 2.5 * own + 20.0, "{own} {other}");
+        // Beside its curve with the clear space kept (0.5 em to the line's edge), and the
+        // other curve much farther.
+        let em = layout.em;
+        assert!(
+            own >= LABEL_CLEAR_EM * em + 1.5 && own <= (LABEL_CLEAR_EM + BESIDE_EM) * em + 2.0,
+            "{own} (em {em})"
+        );
+        assert!(
+            other >= BESIDE_RATIO * own + LABEL_CLEAR_EM * em,
+            "{own} {other}"
+        );
         let p = layout.place_by_curve(
             (0.82, 0.75),
             "F = 0.0143",
@@ -942,8 +1029,109 @@ mod tests {
         assert!(off_big > 10.0, "where the other curve is not: {off_big}");
         let other = dist(&layout, p.anchor, "F = 0.0143", &big);
         assert!(
-            other > 20.0,
+            other >= 0.85 * em,
             "the label stands clear of the other curve: {other}"
+        );
+        // Nor does it come near its own curve but through the leader.
+        let own = dist(&layout, p.anchor, "F = 0.0143", &small);
+        assert!(own >= LABEL_CLEAR_EM * em, "{own}");
+    }
+
+    /// Issue 14 (reviewer): Fig 4(a)'s "F = 0.08" stood about 10 px from a curve. On the
+    /// rendered pixels of the real Fig 4(a) (the paper's one-harmonic balance, both forcing
+    /// levels), every pixel of the labels' text (the pixels that change when the labels are
+    /// drawn) stands at least 0.4 em from every other drawn pixel (curves, fold markers, the
+    /// frame; not the light grid), and each label stands beside its own curve, without a
+    /// leader, much nearer to it than to the other curve.
+    #[test]
+    fn fig4a_labels_keep_clear_of_every_curve_on_the_pixels() {
+        use crate::hbm::HbmOptions;
+        use crate::models::DuffingParams;
+        let o = HbmOptions {
+            omega_min: 0.1,
+            omega_max: 2.5,
+            ..HbmOptions::default()
+        };
+        let responses: Vec<Response> = [0.08, 0.2]
+            .iter()
+            .map(|&forcing| {
+                let p = DuffingParams {
+                    gamma: 0.05,
+                    alpha1: 0.1,
+                    alpha2: 0.5,
+                    delta: 0.0,
+                    forcing,
+                };
+                crate::hbm::frequency_response(&p, &o).unwrap()
+            })
+            .collect();
+        let title = "Fig 4(a): gamma = 0.05, alpha1 = 0.1, alpha2 = 0.5 — one-harmonic balance";
+        let (figure, series) =
+            response_figure(Path::new("fig4a.png"), &responses, None, title).unwrap();
+        assert_eq!(figure.notes.len(), 2);
+        assert!(
+            !series
+                .iter()
+                .any(|s| matches!(s.style, Style::Line { color, .. } if color == LEADER)),
+            "a label needed a leader"
+        );
+        // Beside its own curve: measured on the layout's pixels.
+        let layout = LabelLayout::new(&figure, &series).unwrap();
+        let em = layout.em;
+        let curve = |r: &Response| -> Vec<Vec<(f64, f64)>> {
+            runs(&r.points, |p| Some((p.omega, p.amplitude)))
+                .into_iter()
+                .map(|(_, run)| run)
+                .collect()
+        };
+        for (i, note) in figure.notes.iter().enumerate() {
+            assert_eq!(note.text, format!("F = {}", responses[i].params.forcing));
+            let bx = layout.glyph_box(layout.to_px((note.x, note.y)), &note.text);
+            let d = |r: &Response| {
+                layout
+                    .dense_px(&curve(r))
+                    .into_iter()
+                    .map(|q| box_distance(q, bx))
+                    .fold(f64::INFINITY, f64::min)
+            };
+            let (own, other) = (d(&responses[i]), d(&responses[1 - i]));
+            assert!(
+                own <= (LABEL_CLEAR_EM + BESIDE_EM) * em + 2.0 && other >= BESIDE_RATIO * own,
+                "{}: own curve {own} px, other {other} px",
+                note.text
+            );
+        }
+        // On the pixels.
+        let with = plot::render_rgb(&figure, &series).unwrap();
+        let mut bare = figure.clone();
+        bare.notes.clear();
+        let without = plot::render_rgb(&bare, &series).unwrap();
+        let (w, h) = figure.size;
+        let (mut text, mut drawn) = (Vec::new(), Vec::new());
+        for y in 0..h {
+            for x in 0..w {
+                let i = ((y * w + x) * 3) as usize;
+                if with[i..i + 3] != without[i..i + 3] {
+                    text.push((f64::from(x), f64::from(y)));
+                } else if without[i..i + 3].iter().any(|&c| c < 200) {
+                    drawn.push((f64::from(x), f64::from(y)));
+                }
+            }
+        }
+        assert!(text.len() > 300, "the labels are drawn: {} px", text.len());
+        let nearest = text
+            .iter()
+            .map(|t| {
+                drawn
+                    .iter()
+                    .filter(|d| (d.0 - t.0).abs() < 3.0 * em && (d.1 - t.1).abs() < 3.0 * em)
+                    .map(|d| (d.0 - t.0).hypot(d.1 - t.1))
+                    .fold(f64::INFINITY, f64::min)
+            })
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            nearest >= 0.4 * em,
+            "a label's text is {nearest} px from a drawn pixel (em {em} px)"
         );
     }
 

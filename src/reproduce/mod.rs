@@ -5,7 +5,9 @@
 //! [`Section`] per table or figure of the paper. A section names the runs it needs
 //! ([`Item`]: a command and a config), the [`Check`]s (a printed value or claim against a
 //! [`Source`], a value read back from the run's output files) and the [`Claim`]s (a period
-//! named at one Ω, checked on the run's Poincaré points). This module knows nothing of configs:
+//! named at one Ω, checked on the run's Poincaré points) and the [`Agreement`]s (a sweep's
+//! amplitudes against an `hbm` run's stable branches at the same Ω, [`compare_amplitudes`]).
+//! This module knows nothing of configs:
 //! it reads the output folders the commands wrote ([`evaluate`]) and renders the report
 //! ([`report`]).
 //!
@@ -16,6 +18,8 @@
 //! - *reproduced after erratum N* when the check depends on an erratum: either the computed
 //!   value matches the printed one only under the erratum's reading (the check has `erratum`
 //!   and no `expected`), or it matches the erratum's corrected value (`expected`);
+//! - an agreement is *reproduced* when every sweep point is period 1 and lies within the
+//!   row's relative `tolerance` of a stable branch at its Ω;
 //! - *not reproduced* otherwise, with the computed value and the difference as evidence.
 
 pub mod report;
@@ -23,7 +27,7 @@ pub mod report;
 use crate::analysis::period::{PeriodOptions, Periodicity, detect_period};
 use serde::Deserialize;
 use std::collections::{BTreeMap, BTreeSet};
-use std::fmt;
+use std::fmt::{self, Write as _};
 use std::path::{Path, PathBuf};
 
 /// The manifest: every section of the report.
@@ -63,6 +67,9 @@ pub struct Section {
     /// Periods named at one Ω.
     #[serde(default)]
     pub claim: Vec<Claim>,
+    /// Time integration against harmonic balance at the same Ω.
+    #[serde(default)]
+    pub agreement: Vec<Agreement>,
 }
 
 /// One run: a command on a config, written into `DIR/<name>/`.
@@ -242,6 +249,31 @@ pub struct Claim {
     pub note: Option<String>,
 }
 
+/// A sweep's amplitudes against the stable branches of an `hbm` run at the same Ω (Fig 3(a):
+/// "numerical solutions of Eq 17 agree with the HBM"), evaluated by [`compare_amplitudes`].
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Agreement {
+    /// The sweep run (its `summary.csv`).
+    pub item: String,
+    /// The hbm run (its `branch.csv`).
+    pub hbm: String,
+    /// The forcing F of the branches compared (the `forcing` column of `branch.csv`).
+    pub forcing: f64,
+    /// Row label.
+    pub what: String,
+    /// The claim as the paper words it.
+    pub printed: String,
+    /// The largest relative amplitude difference accepted, `|A_sweep − A_hbm| / A_hbm`.
+    pub tolerance: f64,
+    /// The erratum the row depends on.
+    #[serde(default)]
+    pub erratum: Option<u32>,
+    /// A remark shown in the row.
+    #[serde(default)]
+    pub note: Option<String>,
+}
+
 /// A manifest that is not consistent.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{0}")]
@@ -378,6 +410,28 @@ impl Manifest {
                     ));
                 }
             }
+            for a in &s.agreement {
+                let what = format!("agreement `{}`", a.what);
+                known(&a.item, &what)?;
+                known(&a.hbm, &what)?;
+                erratum(a.erratum, &what)?;
+                if items.get(&a.item) != Some(&ItemCommand::Sweep)
+                    || items.get(&a.hbm) != Some(&ItemCommand::Hbm)
+                {
+                    return err(format!(
+                        "section `{}`, {what}: `item` must name a sweep run and `hbm` an hbm \
+                         run (`{}`, `{}`)",
+                        s.name, a.item, a.hbm
+                    ));
+                }
+                if !(a.forcing.is_finite() && a.tolerance.is_finite() && a.tolerance > 0.0) {
+                    return err(format!(
+                        "section `{}`, {what}: `forcing` must be a finite number and \
+                         `tolerance` a finite number > 0",
+                        s.name
+                    ));
+                }
+            }
         }
         Ok(())
     }
@@ -420,6 +474,12 @@ impl Manifest {
                         )));
                     }
                 }
+            }
+        }
+        // An agreement's hbm run, before the overlays (that run may draw some).
+        for a in self.section.iter().flat_map(|s| &s.agreement) {
+            if sel.contains(&a.item) {
+                sel.insert(a.hbm.clone());
             }
         }
         for (_, i) in self.items() {
@@ -688,6 +748,12 @@ pub fn evaluate(manifest: &Manifest, selected: &BTreeSet<String>, dir: &Path) ->
             .iter()
             .filter(|c| selected.contains(&c.item))
             .map(|c| check_row(c, dir))
+            .chain(
+                s.agreement
+                    .iter()
+                    .filter(|a| selected.contains(&a.item) && selected.contains(&a.hbm))
+                    .map(|a| agreement_row(a, dir)),
+            )
             .collect();
         let claims: Vec<ClaimRow> = s
             .claim
@@ -942,6 +1008,309 @@ fn read_csv(text: &str, src: &Source) -> Result<Value, String> {
     })
 }
 
+/// One point of a sweep's `summary.csv`, as [`compare_amplitudes`] reads it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepAmplitude {
+    /// Ω (`param`).
+    pub omega: f64,
+    /// `independent`, `forward` or `backward`.
+    pub direction: String,
+    /// `(max y − min y)/2`.
+    pub amplitude: f64,
+    /// The detected period (`None` for a failed point).
+    pub period: Option<usize>,
+    /// Whether the point's `status` is `ok`.
+    pub ok: bool,
+}
+
+/// One point of an hbm run's `branch.csv` (one forcing level).
+#[derive(Debug, Clone, PartialEq)]
+pub struct BranchAmplitude {
+    /// The branch the point belongs to (`branch`; one branch when the column is absent).
+    pub branch: String,
+    /// Ω.
+    pub omega: f64,
+    /// `(max y − min y)/2`.
+    pub amplitude: f64,
+    /// The stability verdict (`None`: not computed).
+    pub stable: Option<bool>,
+}
+
+/// The sweep point farthest from the harmonic balance.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Mismatch {
+    /// Ω of the point.
+    pub omega: f64,
+    /// Its sweep direction.
+    pub direction: String,
+    /// The sweep's amplitude.
+    pub sweep: f64,
+    /// The stable branch's amplitude at the same Ω (the nearest one, where two coexist).
+    pub hbm: f64,
+    /// `|sweep − hbm| / hbm`.
+    pub relative: f64,
+}
+
+/// The result of [`compare_amplitudes`].
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct AmplitudeComparison {
+    /// The sweep points compared with a stable branch.
+    pub compared: usize,
+    /// The largest relative difference among them.
+    pub worst: Option<Mismatch>,
+    /// The points that could not be compared: (Ω, direction, why).
+    pub unmatched: Vec<(f64, String, &'static str)>,
+}
+
+impl AmplitudeComparison {
+    /// Whether every sweep point lies on a stable branch within `tolerance` (and there is at
+    /// least one point).
+    pub fn agrees(&self, tolerance: f64) -> bool {
+        self.unmatched.is_empty()
+            && self.compared > 0
+            && self.worst.as_ref().is_some_and(|m| m.relative <= tolerance)
+    }
+}
+
+/// Compares each sweep point with the stable parts of the branches at its Ω: on every segment
+/// between consecutive points of one branch whose Ω interval holds the point, the branch
+/// amplitude is interpolated linearly in Ω when both ends are stable, and is the stable end's
+/// amplitude when the other end is unstable (the last step before a fold); the nearest of
+/// these amplitudes is the one the point lies on (two stable solutions coexist between
+/// folds). A failed point, a point that is not period 1 and a
+/// point at an Ω with no stable branch are `unmatched`: they disagree.
+pub fn compare_amplitudes(
+    sweep: &[SweepAmplitude],
+    branch: &[BranchAmplitude],
+) -> AmplitudeComparison {
+    // (Ω interval, the amplitude at Ω): linear between two stable points; the stable end's
+    // amplitude on a segment whose other end is unstable (the last step before a fold).
+    type Segment = ((f64, f64), [(f64, f64); 2], Option<usize>);
+    let segments: Vec<Segment> = branch
+        .windows(2)
+        .filter(|w| w[0].branch == w[1].branch)
+        .filter(|w| {
+            w.iter()
+                .all(|q| q.omega.is_finite() && q.amplitude.is_finite())
+        })
+        .filter_map(|w| {
+            let ends = [(w[0].omega, w[0].amplitude), (w[1].omega, w[1].amplitude)];
+            let span = (w[0].omega.min(w[1].omega), w[0].omega.max(w[1].omega));
+            match (w[0].stable == Some(true), w[1].stable == Some(true)) {
+                (true, true) => Some((span, ends, None)),
+                (true, false) => Some((span, ends, Some(0))),
+                (false, true) => Some((span, ends, Some(1))),
+                (false, false) => None,
+            }
+        })
+        .collect();
+    let at = |(_, [a, b], end): &Segment, omega: f64, amplitude: f64| match end {
+        Some(k) => [a, b][*k].1,
+        None if a.0 == b.0 => {
+            if (a.1 - amplitude).abs() <= (b.1 - amplitude).abs() {
+                a.1
+            } else {
+                b.1
+            }
+        }
+        None => a.1 + (b.1 - a.1) * (omega - a.0) / (b.0 - a.0),
+    };
+    let mut out = AmplitudeComparison::default();
+    for p in sweep {
+        let why = if !p.ok || !p.amplitude.is_finite() {
+            Some("failed")
+        } else if p.period != Some(1) {
+            Some("not period 1")
+        } else {
+            None
+        };
+        if let Some(why) = why {
+            out.unmatched.push((p.omega, p.direction.clone(), why));
+            continue;
+        }
+        let nearest = segments
+            .iter()
+            .filter(|s| s.0.0 <= p.omega && p.omega <= s.0.1)
+            .map(|s| at(s, p.omega, p.amplitude))
+            .min_by(|x, y| (x - p.amplitude).abs().total_cmp(&(y - p.amplitude).abs()));
+        let Some(hbm) = nearest else {
+            out.unmatched.push((
+                p.omega,
+                p.direction.clone(),
+                "no stable HBM branch at this Omega",
+            ));
+            continue;
+        };
+        out.compared += 1;
+        let d = (p.amplitude - hbm).abs();
+        let relative = if d == 0.0 { 0.0 } else { d / hbm.abs() };
+        if out.worst.as_ref().is_none_or(|w| relative > w.relative) {
+            out.worst = Some(Mismatch {
+                omega: p.omega,
+                direction: p.direction.clone(),
+                sweep: p.amplitude,
+                hbm,
+                relative,
+            });
+        }
+    }
+    out
+}
+
+/// The rows of `dir/<item>/<file>` as maps from column name to cell.
+fn csv_rows(dir: &Path, item: &str, file: &str) -> Result<Vec<BTreeMap<String, String>>, String> {
+    let path = dir.join(item).join(file);
+    let mut r = csv::Reader::from_path(&path).map_err(|e| format!("{item}/{file}: {e}"))?;
+    let header = r
+        .headers()
+        .map_err(|e| format!("{item}/{file}: {e}"))?
+        .clone();
+    r.records()
+        .map(|rec| {
+            let rec = rec.map_err(|e| format!("{item}/{file}: {e}"))?;
+            Ok(header
+                .iter()
+                .zip(rec.iter())
+                .map(|(h, c)| (h.to_string(), c.to_string()))
+                .collect())
+        })
+        .collect()
+}
+
+/// The cell `name` of a row, or an error naming the file and column.
+fn cell<'a>(row: &'a BTreeMap<String, String>, name: &str, file: &str) -> Result<&'a str, String> {
+    row.get(name)
+        .map(String::as_str)
+        .ok_or_else(|| format!("{file}: no column `{name}`"))
+}
+
+/// The points of `dir/<item>/summary.csv`.
+pub fn read_sweep_amplitudes(dir: &Path, item: &str) -> Result<Vec<SweepAmplitude>, String> {
+    let file = format!("{item}/summary.csv");
+    csv_rows(dir, item, "summary.csv")?
+        .iter()
+        .map(|r| {
+            let num = |n: &str| -> Result<f64, String> {
+                cell(r, n, &file)?
+                    .trim()
+                    .parse()
+                    .map_err(|_| format!("{file}: `{n}` is not a number"))
+            };
+            Ok(SweepAmplitude {
+                omega: num("param")?,
+                direction: cell(r, "direction", &file)?.to_string(),
+                amplitude: num("amplitude").unwrap_or(f64::NAN),
+                period: cell(r, "period", &file)?.trim().parse().ok(),
+                ok: cell(r, "status", &file)? == "ok",
+            })
+        })
+        .collect()
+}
+
+/// The points of `dir/<item>/branch.csv` at forcing `forcing`, in file order.
+pub fn read_branch_amplitudes(
+    dir: &Path,
+    item: &str,
+    forcing: f64,
+) -> Result<Vec<BranchAmplitude>, String> {
+    let file = format!("{item}/branch.csv");
+    let mut out = Vec::new();
+    for r in csv_rows(dir, item, "branch.csv")? {
+        let num = |n: &str| -> Result<f64, String> {
+            cell(&r, n, &file)?
+                .trim()
+                .parse()
+                .map_err(|_| format!("{file}: `{n}` is not a number"))
+        };
+        if num("forcing")? != forcing {
+            continue;
+        }
+        out.push(BranchAmplitude {
+            branch: r.get("branch").cloned().unwrap_or_default(),
+            omega: num("omega")?,
+            amplitude: num("amplitude")?,
+            stable: match cell(&r, "stable", &file)? {
+                "true" => Some(true),
+                "false" => Some(false),
+                _ => None,
+            },
+        });
+    }
+    if out.is_empty() {
+        return Err(format!(
+            "{file}: no row with forcing = {}",
+            fmt_num(forcing)
+        ));
+    }
+    Ok(out)
+}
+
+fn agreement_row(a: &Agreement, dir: &Path) -> CheckRow {
+    let mut row = CheckRow {
+        item: a.item.clone(),
+        what: a.what.clone(),
+        printed: a.printed.clone(),
+        computed: "-".into(),
+        difference: String::new(),
+        verdict: Verdict::NotReproduced,
+        erratum: a.erratum,
+        note: a.note.clone(),
+    };
+    let data = read_sweep_amplitudes(dir, &a.item)
+        .and_then(|s| Ok((s, read_branch_amplitudes(dir, &a.hbm, a.forcing)?)));
+    let (sweep, branch) = match data {
+        Ok(x) => x,
+        Err(e) => {
+            row.difference = format!("cannot read: {e}");
+            return row;
+        }
+    };
+    let c = compare_amplitudes(&sweep, &branch);
+    let holds = c.agrees(a.tolerance);
+    if let Some(m) = &c.worst {
+        row.computed = format!(
+            "largest |A_sweep − A_HBM| / A_HBM = {} at Ω = {} ({}: sweep {}, HBM {})",
+            fmt_num(m.relative),
+            fmt_num(m.omega),
+            m.direction,
+            fmt_num(m.sweep),
+            fmt_num(m.hbm)
+        );
+        row.difference = format!(
+            "{} {} {} over {} points",
+            fmt_num(m.relative),
+            if m.relative <= a.tolerance {
+                "≤"
+            } else {
+                ">"
+            },
+            fmt_num(a.tolerance),
+            c.compared
+        );
+    }
+    if let Some((w, d, why)) = c.unmatched.first() {
+        if !row.difference.is_empty() {
+            row.difference.push_str("; ");
+        }
+        let _ = write!(
+            row.difference,
+            "{} of {} points not compared (first: Ω = {}, {d}: {why})",
+            c.unmatched.len(),
+            sweep.len(),
+            fmt_num(*w)
+        );
+    }
+    if holds {
+        row.verdict = a.erratum.map_or(Verdict::Reproduced, Verdict::AfterErratum);
+    } else {
+        if row.difference.is_empty() {
+            row.difference = "no sweep point".into();
+        }
+        row.difference.push_str(": does not hold");
+    }
+    row
+}
+
 /// The Poincaré points of `dir/<item>/poincare.csv` at the `param` nearest to `omega` (of the
 /// first sweep direction listed there, for a forward-and-backward sweep).
 pub fn poincare_near(dir: &Path, item: &str, omega: f64) -> Result<(f64, Vec<[f64; 2]>), String> {
@@ -1100,6 +1469,147 @@ mod tests {
             column: Some(column.into()),
             reduce,
         }
+    }
+
+    fn sweep_point(omega: f64, direction: &str, amplitude: f64) -> SweepAmplitude {
+        SweepAmplitude {
+            omega,
+            direction: direction.into(),
+            amplitude,
+            period: Some(1),
+            ok: true,
+        }
+    }
+
+    /// A bent resonance curve as continuation traces it: the lower stable branch from Ω = 0.5
+    /// to a fold at 0.9, the unstable middle branch back to a fold at 0.8, the upper stable
+    /// branch on to 1.0 (amplitudes linear in Ω on each part).
+    fn bent_branch() -> Vec<BranchAmplitude> {
+        let mut b = Vec::new();
+        let mut push = |omega: f64, amplitude: f64, stable: bool| {
+            b.push(BranchAmplitude {
+                branch: "0".into(),
+                omega,
+                amplitude,
+                stable: Some(stable),
+            })
+        };
+        for i in 0..=4 {
+            let w = 0.5 + 0.1 * f64::from(i); // 0.5 .. 0.9, amplitude 0.1 .. 0.5
+            push(w, w - 0.4, true);
+        }
+        push(0.85, 0.8, false);
+        push(0.8, 1.2, true);
+        for i in 1..=2 {
+            let w = 0.8 + 0.1 * f64::from(i); // upper branch: 1.2 -> 2.0 at 1.0
+            push(w, 1.2 + 4.0 * (w - 0.8), true);
+        }
+        b
+    }
+
+    #[test]
+    fn sweep_points_are_compared_with_the_stable_branch_they_lie_on() {
+        let b = bent_branch();
+        // Between the folds two stable solutions coexist: a forward sweep on the lower one,
+        // a backward sweep on the upper one; each is compared with its own.
+        let sweep = vec![
+            sweep_point(0.55, "forward", 0.15 * 1.001),
+            sweep_point(0.85, "forward", 0.45),
+            sweep_point(0.85, "backward", 1.4 * 0.99),
+            sweep_point(1.0, "backward", 2.0),
+        ];
+        let c = compare_amplitudes(&sweep, &b);
+        assert_eq!(c.compared, 4);
+        assert!(c.unmatched.is_empty(), "{c:?}");
+        let w = c.worst.clone().unwrap();
+        assert_eq!((w.omega, w.direction.as_str()), (0.85, "backward"));
+        assert!(
+            (w.hbm - 1.4).abs() < 1e-12 && (w.relative - 0.01).abs() < 1e-9,
+            "{w:?}"
+        );
+        assert!(c.agrees(0.02));
+        assert!(!c.agrees(0.005));
+        // On the unstable middle solution (amplitude 0.8 at 0.85): the nearest stable
+        // amplitude there, 0.5 (the stable end of the step to the unstable point), is 0.3
+        // away, so it disagrees.
+        let c = compare_amplitudes(&[sweep_point(0.85, "forward", 0.8)], &b);
+        assert!(c.worst.unwrap().relative > 0.3);
+        // A point beyond the branches, a failed point and a period-2 point are not compared,
+        // and an agreement needs every point.
+        let mut p2 = sweep_point(0.6, "forward", 0.2);
+        p2.period = Some(2);
+        let mut failed = sweep_point(0.7, "forward", f64::NAN);
+        failed.ok = false;
+        failed.period = None;
+        let c = compare_amplitudes(&[sweep_point(1.2, "forward", 2.8), p2, failed], &b);
+        assert_eq!(c.compared, 0);
+        let why: Vec<&str> = c.unmatched.iter().map(|u| u.2).collect();
+        assert_eq!(
+            why,
+            [
+                "no stable HBM branch at this Omega",
+                "not period 1",
+                "failed"
+            ]
+        );
+        assert!(!c.agrees(1.0));
+        // Segments never join two branches: a gap between branches is no branch.
+        let mut split = b.clone();
+        for q in split.iter_mut().skip(8) {
+            q.branch = "1".into();
+        }
+        let c = compare_amplitudes(&[sweep_point(0.95, "backward", 1.8)], &split);
+        assert_eq!(c.unmatched.len(), 1, "{c:?}");
+    }
+
+    /// The report row: read from the runs' files, with the verdict of the tolerance.
+    #[test]
+    fn agreement_row_reads_the_runs_and_can_fail() {
+        let dir = tempfile::tempdir().unwrap();
+        let (sw, hb) = (dir.path().join("sw"), dir.path().join("hb"));
+        std::fs::create_dir_all(&sw).unwrap();
+        std::fs::create_dir_all(&hb).unwrap();
+        let mut branch = String::from("forcing,point,omega,amplitude,stable,branch\n");
+        for (i, q) in bent_branch().iter().enumerate() {
+            branch.push_str(&format!(
+                "0.03,{i},{},{},{},0\n",
+                q.omega,
+                q.amplitude,
+                q.stable.unwrap()
+            ));
+            // Another forcing level far away, which must not be used.
+            branch.push_str(&format!("0.01,{i},{},9.0,true,0\n", q.omega));
+        }
+        std::fs::write(hb.join("branch.csv"), branch).unwrap();
+        let summary = |a: f64| {
+            format!(
+                "param,direction,period,amplitude,status\n0.6,forward,1,0.2,ok\n\
+                 0.9,backward,1,{a},ok\n"
+            )
+        };
+        let agreement = Agreement {
+            item: "sw".into(),
+            hbm: "hb".into(),
+            forcing: 0.03,
+            what: "w".into(),
+            printed: "agree".into(),
+            tolerance: 0.02,
+            erratum: None,
+            note: None,
+        };
+        std::fs::write(sw.join("summary.csv"), summary(1.61)).unwrap();
+        let row = agreement_row(&agreement, dir.path());
+        assert_eq!(row.verdict, Verdict::Reproduced, "{row:?}");
+        assert!(row.difference.contains("over 2 points"), "{row:?}");
+        std::fs::write(sw.join("summary.csv"), summary(1.7)).unwrap();
+        let row = agreement_row(&agreement, dir.path());
+        assert_eq!(row.verdict, Verdict::NotReproduced, "{row:?}");
+        assert!(row.computed.contains("Ω = 0.9"), "{row:?}");
+        assert!(row.difference.ends_with("does not hold"), "{row:?}");
+        let mut other = agreement.clone();
+        other.forcing = 0.02;
+        let row = agreement_row(&other, dir.path());
+        assert!(row.difference.contains("no row with forcing"), "{row:?}");
     }
 
     #[test]

@@ -164,6 +164,18 @@ fn table_verdicts() {
         ("fig2", "c", "not reproduced"),
         ("fig2", "d", "not reproduced"),
         ("fig3", "folds, F = 0.0358", "reproduced"),
+        // Fig 3(a): every sweep point on a stable HBM branch within 2 % (computed from the
+        // runs' files: src/reproduce's unit tests show the same row failing).
+        (
+            "fig3-sweep-smooth",
+            "time integration against the stable HBM branch, F = 0.0143",
+            "reproduced",
+        ),
+        (
+            "fig3-sweep-slight",
+            "time integration against the stable HBM branch, F = 0.0358",
+            "reproduced",
+        ),
         ("fig4b", "peak amplitude, F = 0.2", "reproduced"),
         ("fig4b", "peak amplitude, F = 0.08", "reproduced"),
     ] {
@@ -308,6 +320,19 @@ fn bad_input_exits_2_before_any_work() {
     let out = with_manifest(&bad, &dir);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("`fig4a` is not a sweep item"));
+    assert!(!dir.exists());
+
+    // An agreement whose run is not a sweep.
+    let text = std::fs::read_to_string(manifest()).unwrap().replace(
+        "item = \"fig3-sweep-smooth\"\nhbm = \"fig3\"",
+        "item = \"fig4a\"\nhbm = \"fig3\"",
+    );
+    let bad = tmp.path().join("bad-agreement.toml");
+    std::fs::write(&bad, text).unwrap();
+    let out = with_manifest(&bad, &dir);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("`item` must name a sweep run"), "{err}");
     assert!(!dir.exists());
 }
 
