@@ -457,9 +457,15 @@ fn segments_cross(a: (f64, f64), b: (f64, f64), c: (f64, f64), d: (f64, f64)) ->
 
 /// The clear space around a label's glyphs, in ems of its text: no curve, marker, leader or
 /// other label comes nearer (the centre line of a curve stands its half width farther). At
-/// 0.5 em (19 px in a 1200 px wide figure, 1.4 mm in print) a label reads as set apart from
+/// 0.45 em (17 px in a 1200 px wide figure, 1.3 mm in print) a label reads as set apart from
 /// the curve it names, not as touching it.
-pub(crate) const LABEL_CLEAR_EM: f64 = 0.5;
+pub(crate) const LABEL_CLEAR_EM: f64 = 0.45;
+
+/// The clear space between a label's glyphs and the axes' frame, in ems (the frame is no
+/// curve a label could be read as naming). At least the glyphs' offset from the note's anchor
+/// ([`plot::note_glyph_box`], 0.3 em), so that the anchor lies inside the axes (a note whose
+/// anchor does not is not drawn; the search grid starts 1 px inside this).
+const FRAME_CLEAR_EM: f64 = 0.3;
 
 /// How far a label may stand from its own curve, beyond [`LABEL_CLEAR_EM`], and still be
 /// beside it (no leader), in ems.
@@ -601,14 +607,16 @@ impl LabelLayout {
         self.to_data(a)
     }
 
-    /// Whether the glyph box `bx` (pixels) stands inside the axes and clear of every data
-    /// point and every other label by [`LABEL_CLEAR_EM`].
+    /// Whether the glyph box `bx` (pixels) stands inside the axes, [`FRAME_CLEAR_EM`] from
+    /// their frame, and clear of every data point and every other label by
+    /// [`LABEL_CLEAR_EM`].
     fn is_free(&self, bx: PxBox) -> bool {
         let m = self.clear();
-        bx.0 >= m
-            && bx.1 >= m
-            && bx.2 <= self.width - m
-            && bx.3 <= self.height - m
+        let edge = FRAME_CLEAR_EM * self.em;
+        bx.0 >= edge
+            && bx.1 >= edge
+            && bx.2 <= self.width - edge
+            && bx.3 <= self.height - edge
             && !self
                 .points
                 .iter()
@@ -707,9 +715,10 @@ impl LabelLayout {
         // Every box beside the curve: (distance to the curve, its centre, the box).
         let mut besides: Vec<(f64, (f64, f64), PxBox)> = Vec::new();
         let mut called: Option<(f64, PxBox, (f64, f64))> = None;
+        let start = FRAME_CLEAR_EM * em + 1.0;
         for i in 0..=nx {
             for j in 0..=ny {
-                let (x, y) = (step * f64::from(i), step * f64::from(j));
+                let (x, y) = (start + step * f64::from(i), start + step * f64::from(j));
                 let bx = (x, y, x + bw, y + bh);
                 if !self.is_free(bx) {
                     continue;
@@ -1040,9 +1049,9 @@ mod tests {
     /// Issue 14 (reviewer): Fig 4(a)'s "F = 0.08" stood about 10 px from a curve. On the
     /// rendered pixels of the real Fig 4(a) (the paper's one-harmonic balance, both forcing
     /// levels), every pixel of the labels' text (the pixels that change when the labels are
-    /// drawn) stands at least 0.4 em from every other drawn pixel (curves, fold markers, the
-    /// frame; not the light grid), and each label stands beside its own curve, without a
-    /// leader, much nearer to it than to the other curve.
+    /// drawn) stands at least 0.4 em from every pixel of a curve and 0.25 em from everything
+    /// else drawn (fold markers, the frame; not the light grid), and each label stands beside
+    /// its own curve, without a leader, much nearer to it than to the other curve.
     #[test]
     fn fig4a_labels_keep_clear_of_every_curve_on_the_pixels() {
         use crate::hbm::HbmOptions;
@@ -1084,8 +1093,14 @@ mod tests {
                 .map(|(_, run)| run)
                 .collect()
         };
+        let (xr, yr) = (figure.x_range.unwrap(), figure.y_range.unwrap());
         for (i, note) in figure.notes.iter().enumerate() {
             assert_eq!(note.text, format!("F = {}", responses[i].params.forcing));
+            // Its anchor inside the axes, or it would not be drawn.
+            assert!(
+                note.x > xr.0 && note.x < xr.1 && note.y > yr.0 && note.y < yr.1,
+                "{note:?} outside {xr:?} x {yr:?}"
+            );
             let bx = layout.glyph_box(layout.to_px((note.x, note.y)), &note.text);
             let d = |r: &Response| {
                 layout
@@ -1107,31 +1122,48 @@ mod tests {
         bare.notes.clear();
         let without = plot::render_rgb(&bare, &series).unwrap();
         let (w, h) = figure.size;
+        // Drawn pixels: (x, y, whether coloured: a curve, not the black frame or markers).
         let (mut text, mut drawn) = (Vec::new(), Vec::new());
         for y in 0..h {
             for x in 0..w {
                 let i = ((y * w + x) * 3) as usize;
-                if with[i..i + 3] != without[i..i + 3] {
+                let c = &without[i..i + 3];
+                if with[i..i + 3] != *c {
                     text.push((f64::from(x), f64::from(y)));
-                } else if without[i..i + 3].iter().any(|&c| c < 200) {
-                    drawn.push((f64::from(x), f64::from(y)));
+                } else if c.iter().any(|&v| v < 200) {
+                    let (lo, hi) = (c.iter().min().unwrap(), c.iter().max().unwrap());
+                    drawn.push((f64::from(x), f64::from(y), hi - lo > 40));
                 }
             }
         }
-        assert!(text.len() > 300, "the labels are drawn: {} px", text.len());
-        let nearest = text
-            .iter()
-            .map(|t| {
-                drawn
-                    .iter()
-                    .filter(|d| (d.0 - t.0).abs() < 3.0 * em && (d.1 - t.1).abs() < 3.0 * em)
-                    .map(|d| (d.0 - t.0).hypot(d.1 - t.1))
-                    .fold(f64::INFINITY, f64::min)
-            })
-            .fold(f64::INFINITY, f64::min);
+        // Both labels drawn: their pixels lie on both sides of the middle of the image.
+        let mid = f64::from(w) / 2.0;
         assert!(
-            nearest >= 0.4 * em,
-            "a label's text is {nearest} px from a drawn pixel (em {em} px)"
+            text.iter().filter(|t| t.0 < mid).count() > 150
+                && text.iter().filter(|t| t.0 > mid).count() > 150,
+            "the labels are drawn: {} px",
+            text.len()
+        );
+        let nearest = |coloured_only: bool| {
+            text.iter()
+                .map(|t| {
+                    drawn
+                        .iter()
+                        .filter(|d| d.2 || !coloured_only)
+                        .filter(|d| (d.0 - t.0).abs() < 3.0 * em && (d.1 - t.1).abs() < 3.0 * em)
+                        .map(|d| (d.0 - t.0).hypot(d.1 - t.1))
+                        .fold(f64::INFINITY, f64::min)
+                })
+                .fold(f64::INFINITY, f64::min)
+        };
+        let (curves, anything) = (nearest(true), nearest(false));
+        assert!(
+            curves >= 0.4 * em,
+            "a label's text is {curves} px from a curve (em {em} px)"
+        );
+        assert!(
+            anything >= 0.25 * em,
+            "a label's text is {anything} px from the frame or a marker (em {em} px)"
         );
     }
 
