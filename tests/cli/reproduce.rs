@@ -117,6 +117,17 @@ fn quick_report_has_every_section_figure_and_record() {
     // The item's own record names the item's overrides.
     let cap = std::fs::read_to_string(dir.join("fig6b-caption/run.toml")).unwrap();
     assert!(cap.contains("duffing.alpha2=0.7"), "{cap}");
+    // Fig 3(a)'s agreement rows: the --quick sweeps keep the full transient, so every point is
+    // decided (period 1) and lies on a stable HBM branch.
+    for (run, f) in [
+        ("fig3-sweep-smooth", "0.0143"),
+        ("fig3-sweep-slight", "0.0358"),
+    ] {
+        let what = format!("time integration against the stable HBM branch, F = {f}");
+        let r = row(&md, run, &what);
+        assert_eq!(verdict(r, false), "reproduced", "{r}");
+        assert!(r.contains("over 42 points"), "{r}");
+    }
     // Every row of the claims of Fig 6 is there, with a verdict.
     for (run, omega) in [
         ("fig6a", "0.86"),
