@@ -117,6 +117,17 @@ fn quick_report_has_every_section_figure_and_record() {
     // The item's own record names the item's overrides.
     let cap = std::fs::read_to_string(dir.join("fig6b-caption/run.toml")).unwrap();
     assert!(cap.contains("duffing.alpha2=0.7"), "{cap}");
+    // Fig 3(a)'s agreement rows: the --quick sweeps keep the full transient, so every point is
+    // decided (period 1) and lies on a stable HBM branch.
+    for (run, f) in [
+        ("fig3-sweep-smooth", "0.0143"),
+        ("fig3-sweep-slight", "0.0358"),
+    ] {
+        let what = format!("time integration against the stable HBM branch, F = {f}");
+        let r = row(&md, run, &what);
+        assert_eq!(verdict(r, false), "reproduced", "{r}");
+        assert!(r.contains("over 42 points"), "{r}");
+    }
     // Every row of the claims of Fig 6 is there, with a verdict.
     for (run, omega) in [
         ("fig6a", "0.86"),
@@ -164,6 +175,18 @@ fn table_verdicts() {
         ("fig2", "c", "not reproduced"),
         ("fig2", "d", "not reproduced"),
         ("fig3", "folds, F = 0.0358", "reproduced"),
+        // Fig 3(a): every sweep point on a stable HBM branch within 2 % (computed from the
+        // runs' files: src/reproduce's unit tests show the same row failing).
+        (
+            "fig3-sweep-smooth",
+            "time integration against the stable HBM branch, F = 0.0143",
+            "reproduced",
+        ),
+        (
+            "fig3-sweep-slight",
+            "time integration against the stable HBM branch, F = 0.0358",
+            "reproduced",
+        ),
         ("fig4b", "peak amplitude, F = 0.2", "reproduced"),
         ("fig4b", "peak amplitude, F = 0.08", "reproduced"),
     ] {
@@ -308,6 +331,19 @@ fn bad_input_exits_2_before_any_work() {
     let out = with_manifest(&bad, &dir);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("`fig4a` is not a sweep item"));
+    assert!(!dir.exists());
+
+    // An agreement whose run is not a sweep.
+    let text = std::fs::read_to_string(manifest()).unwrap().replace(
+        "item = \"fig3-sweep-smooth\"\nhbm = \"fig3\"",
+        "item = \"fig4a\"\nhbm = \"fig3\"",
+    );
+    let bad = tmp.path().join("bad-agreement.toml");
+    std::fs::write(&bad, text).unwrap();
+    let out = with_manifest(&bad, &dir);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("`item` must name a sweep run"), "{err}");
     assert!(!dir.exists());
 }
 
