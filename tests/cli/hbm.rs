@@ -415,11 +415,12 @@ fn special_of(r: &Response, kind: SpecialKind) -> Vec<f64> {
 
 #[test]
 fn fig4a_lower_branch_and_both_period_doublings_are_found() {
-    // Issue 14: Fig 4(a), F = 0.2 (Δ = 0.01 as in Figs 6-7), with the default range
-    // [0.2, 2.0]. Started only at omega_min the lower branch is reached through the upper one;
-    // here the range is cut to [0.8, 0.95] so that the lower branch and its two period
-    // doublings (Ω ≈ 0.8468, 0.8857) connect to the ends only through excursions out of the
-    // range, and the resonant upper branch is found as well.
+    // Issue 14: Fig 4(a), F = 0.2 (Δ = 0.01 as in Figs 6-7). First with the range cut to
+    // [0.8, 0.95], so that the lower branch and its two period doublings (Ω ≈ 0.8468, 0.8857)
+    // connect to the ends only through excursions out of the range (started only at
+    // omega_min the lower branch would be reached through the upper one), and the resonant
+    // upper branch is found as well; then on configs/paper/fig4a.toml's range [0.1, 2.5] with
+    // the default options (adaptive harmonics, orbit search).
     let p = fig4a(0.2, 0.01);
     let o = HbmOptions {
         harmonics: 15,
@@ -450,16 +451,14 @@ fn fig4a_lower_branch_and_both_period_doublings_are_found() {
     assert_eq!(a.len(), 3, "{a:?}");
     assert!(a[0] < 0.4 && a[2] > 1.0, "{a:?}");
     assert!(r.branches.len() >= 2, "{:?}", r.branches);
-    // The full default range, adaptive H: every PD of the lower branch, once each.
-    let o = HbmOptions {
-        harmonics_tol: Some(1e-6),
-        steps_per_period: 512,
-        orbit_search: false,
-        ..opts(Method::Multi, 0.7, 2.0)
-    };
-    let r = frequency_response(&p, &o).unwrap();
+    // The figure's whole range, default options: both PDs of the lower branch, once each
+    // (other period doublings, of the low-Ω superharmonic resonances, may be found too).
+    let r = frequency_response(&p, &opts(Method::Multi, 0.1, 2.5)).unwrap();
     let pd = special_of(&r, SpecialKind::PeriodDoubling);
-    assert_eq!(pd.len(), 2, "{pd:?}");
+    for w in [0.846783, 0.885716] {
+        let n = pd.iter().filter(|&&q| (q - w).abs() < 1e-5).count();
+        assert_eq!(n, 1, "PD at {w}: {pd:?}");
+    }
     assert!(
         r.points
             .iter()

@@ -143,6 +143,59 @@ fn quick_report_has_every_section_figure_and_record() {
     }
 }
 
+/// Every named claim of Figs 6 and 11 (period n or chaos at a named Ω, the counts of the
+/// bifurcation diagrams) with its verdict in the full (not `--quick`) runs: what the shipped
+/// configs compute, including the claims the paper's figures do not bear out (from rest at the
+/// grid Ω nearest 0.3255 Fig 6(b) is on a period-3 orbit, at 1.0991 not yet periodic; the
+/// caption's α2 = 0.7 gives period 1 at every named Ω but 1.8). Figs 7-10's claims:
+/// [`named_claims_of_figs_5_7_8_to_10`].
+#[test]
+fn named_claims_of_figs_6_and_11_have_their_verdicts() {
+    let tmp = tempfile::tempdir().unwrap();
+    let md = reproduce(tmp.path(), &["--only", "fig6,fig11"]);
+    let ok = "reproduced";
+    let e15 = "reproduced after erratum 15";
+    let no = "not reproduced";
+    for (run, omega, v) in [
+        ("fig6a", "0.86", e15),
+        ("fig6a", "1.2", no),
+        ("fig6b", "0.3255", no),
+        ("fig6b", "0.633", e15),
+        ("fig6b", "1.1", no),
+        ("fig6b", "1.8", e15),
+        ("fig6a-caption", "0.86", no),
+        ("fig6a-caption", "1.2", no),
+        ("fig6b-caption", "0.3255", no),
+        ("fig6b-caption", "0.633", no),
+        ("fig6b-caption", "1.1", no),
+        ("fig6b-caption", "1.8", ok),
+    ] {
+        let r = row(&md, run, omega);
+        assert_eq!(verdict(r, true), v, "{r}");
+    }
+    for (run, quantity, v) in [
+        ("fig6a", "period-2 points, F = 0.2", e15),
+        ("fig6a", "period-3 points, F = 0.2", no),
+        ("fig6b", "chaotic Omega (lambda1 > 0), F = 0.5", e15),
+        ("fig6b", "period-3 points, F = 0.5", e15),
+        (
+            "fig6b-caption",
+            "chaotic Omega (lambda1 > 0), F = 0.5, alpha2 = 0.7",
+            ok,
+        ),
+        ("fig11a", "chaotic Omega (lambda1 > 0), (a)", ok),
+        ("fig11b", "Omega with no period up to 16, (b)", ok),
+        (
+            "fig11b",
+            "Omega with no period up to 16, (b) against (a)",
+            no,
+        ),
+    ] {
+        let r = row(&md, run, quantity);
+        assert_eq!(verdict(r, false), v, "{r}");
+    }
+}
+
 #[test]
 fn table_verdicts() {
     let tmp = tempfile::tempdir().unwrap();
