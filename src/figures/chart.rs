@@ -317,15 +317,33 @@ pub struct Figure {
 }
 
 /// A binned colour scale drawn as a vertical bar right of the axes and as tall as they are:
-/// bin `k` (the lowest values at the bottom) filled with `colours[k]` between its edges
-/// `edges[k]` and `edges[k + 1]`, which are labelled beside the bar (every other one, or
-/// fewer, where they would crowd).
+/// `[lo, hi]` in `colours.len()` equal bins, bin `k` (the lowest values at the bottom) filled
+/// with `colours[k]`, with round-number ticks labelled beside it (as an axis's).
 #[derive(Debug, Clone, PartialEq)]
 pub struct ColourBar {
     /// The bins' colours, lowest values first.
     pub colours: Vec<Rgb>,
-    /// The `colours.len() + 1` bin edges as printed, lowest first.
-    pub edges: Vec<String>,
+    /// The value at the bar's bottom.
+    pub lo: f64,
+    /// The value at its top.
+    pub hi: f64,
+}
+
+impl ColourBar {
+    /// The ticks of a bar `height` px tall with legend text of `em` px: round numbers at least
+    /// 1.5 em apart.
+    fn ticks(&self, height: f64, em: f64) -> Ticks {
+        let n = ((height / (1.5 * em)).floor() as usize).clamp(2, 10);
+        if self.hi > self.lo && self.lo.is_finite() && self.hi.is_finite() {
+            linear_ticks(self.lo, self.hi, n)
+        } else {
+            Ticks {
+                values: Vec::new(),
+                labels: Vec::new(),
+                minor: Vec::new(),
+            }
+        }
+    }
 }
 
 /// A vertical band over the full height of the axes between two abscissae (e.g. an unstable
@@ -2108,7 +2126,8 @@ fn layout<'a>(
     let right = match &figure.colour_bar {
         Some(bar) => {
             let label_w = bar
-                .edges
+                .ticks(bottom - top, em)
+                .labels
                 .iter()
                 .map(|l| legend_text.width(l))
                 .fold(0.0, f64::max)
@@ -2881,20 +2900,13 @@ fn draw_colour_bar<E: std::error::Error + Send + Sync>(
         ))?;
     }
     box_border(area, (x0, t), (x1, b))?;
-    let border = LEGEND_BORDER;
-    // Label every `step`-th edge so that labels are at least 1.3 em apart.
-    let spacing = (b - t) as f64 / n as f64;
-    let step = ((1.3 * em / spacing).ceil() as usize).max(1);
     let text = Typesetter::new(face, m.legend, mode);
     let tick = (0.3 * em).round() as i32;
-    for (k, label) in bar.edges.iter().enumerate().step_by(step) {
-        let y = edge_y(k);
-        line1(
-            area,
-            (x1, y.round() as i32),
-            (x1 + tick, y.round() as i32),
-            border,
-        )?;
+    let ticks = bar.ticks((b - t) as f64, em);
+    for (v, label) in ticks.values.iter().zip(&ticks.labels) {
+        let y = b as f64 - (b - t) as f64 * (v - bar.lo) / (bar.hi - bar.lo);
+        let yi = y.round() as i32;
+        line1(area, (x1, yi), (x1 + tick, yi), LEGEND_BORDER)?;
         text.draw(
             area,
             label,
@@ -3760,7 +3772,8 @@ mod tests {
         let fig = Figure {
             colour_bar: Some(ColourBar {
                 colours: vec![c0, c1],
-                edges: vec!["0".into(), "0.5".into(), "\u{2212}1.000".into()],
+                lo: -1.0,
+                hi: 1.0,
             }),
             ..plain.clone()
         };

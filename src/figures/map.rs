@@ -324,16 +324,6 @@ pub fn periodicity(path: &Path, m: &MapFigure<'_>) -> Result<(), PlotError> {
     })
 }
 
-/// A number for a legend: three decimals, with a typographic minus and no "−0.000".
-fn short(v: f64) -> String {
-    let s = format!("{v:.3}");
-    match s.strip_prefix('-') {
-        Some(rest) if rest.bytes().all(|b| b == b'0' || b == b'.') => rest.to_string(),
-        Some(rest) => format!("\u{2212}{rest}"),
-        None => s,
-    }
-}
-
 /// The bin of `v` in `SCALE_BINS` equal bins of `[lo, hi]`.
 fn bin(v: f64, lo: f64, hi: f64) -> usize {
     let t = if hi > lo { (v - lo) / (hi - lo) } else { 0.5 };
@@ -367,14 +357,12 @@ impl Scale {
         (k, self.colours[k], String::new())
     }
 
-    /// The colour bar: the bins' colours and their edges.
+    /// The colour bar of the bins.
     fn bar(&self) -> ColourBar {
-        let w = (self.hi - self.lo) / SCALE_BINS as f64;
         ColourBar {
             colours: self.colours.clone(),
-            edges: (0..=SCALE_BINS)
-                .map(|k| short(self.lo + w * k as f64))
-                .collect(),
+            lo: self.lo,
+            hi: self.hi,
         }
     }
 }
@@ -447,13 +435,6 @@ mod tests {
         assert_eq!(c.centre, vec![0.0, 1.25, 3.0]);
         let l = cells_of(&[1.0, 10.0, 100.0], true);
         assert_eq!(l.centre, vec![0.0, 1.0, 2.0]);
-    }
-
-    #[test]
-    fn legend_numbers_have_a_minus_sign_and_no_negative_zero() {
-        assert_eq!(short(-0.0002), "0.000");
-        assert_eq!(short(-0.0156), "\u{2212}0.016");
-        assert_eq!(short(0.0156), "0.016");
     }
 
     #[test]
