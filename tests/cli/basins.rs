@@ -9,7 +9,7 @@ use yawdyn::lyapunov::Regime;
 use yawdyn::output::basins::{attractors_csv, basins_csv};
 use yawdyn::run::basins::{BasinsRun, run_basins};
 
-use crate::common::yawdyn;
+use crate::common::{sweep_points, yawdyn};
 const FIG5A: &str = "[duffing]\ngamma = 0.0228\nalpha1 = 0.6457\nalpha2 = 0.0716\n\
                      delta = 0.0106\nF = 0.0358\n[integrator]\nmethod = \"rk4\"\n\
                      steps_per_period = 200\n";
@@ -60,14 +60,7 @@ fn the_hysteresis_band_has_two_attractors_the_two_sweep_branches() {
         "{FIG5A}[sweep]\nparameter = \"omega\"\nrange = [0.5, 1.1]\npoints = 121\nmode = \"both\"\n\
          transient_periods = 500\nrecord_periods = 200\np_max = 16\n"
     );
-    let (srun, s) = match config::load_str(Path::new("s.toml"), &sweep, config::Command::Sweep)
-        .unwrap()
-        .task
-    {
-        Task::Sweep { run, sweep } => (run, sweep),
-        other => panic!("{other:?}"),
-    };
-    let pts = yawdyn::run::run_config(&srun, &s, &|_| {}).unwrap().points;
+    let pts = sweep_points(&sweep);
     let at = |d: yawdyn::sweep::Direction| {
         let p = pts
             .iter()
@@ -335,17 +328,7 @@ fn basin_cells_are_the_one_point_sweeps_from_their_states() {
                 c.y0, c.ydot0
             )
             .replace("[forcing]\nomega = 1.2\n", "");
-            let (srun, sweep) =
-                match config::load_str(Path::new("s.toml"), &sweep_text, config::Command::Sweep)
-                    .unwrap()
-                    .task
-                {
-                    Task::Sweep { run, sweep } => (run, sweep),
-                    other => panic!("{other:?}"),
-                };
-            let p = &yawdyn::run::run_config(&srun, &sweep, &|_| {})
-                .unwrap()
-                .points[0];
+            let p = &sweep_points(&sweep_text)[0];
             let resp = p.result.outcome.as_ref().unwrap();
             assert_eq!(c.period, resp.periodicity.period());
             assert_eq!(c.regime, resp.regime());

@@ -260,3 +260,19 @@ pub fn assert_bad_input(dir: &Path, what: &str, text: &str, cmd: &str, needle: &
     assert!(!out_dir.exists(), "{what}: wrote {}", out_dir.display());
     assert!(!err.contains("panicked"), "{what}: {err}");
 }
+
+/// The points of the sweep that the sweep config `text` describes (loaded as `yawdyn sweep`
+/// would, then run through the library).
+pub fn sweep_points(text: &str) -> Vec<yawdyn::sweep::SweepPoint> {
+    use yawdyn::config::{self, Task};
+    let (run, sweep) = match config::load_str(Path::new("s.toml"), text, config::Command::Sweep)
+        .unwrap()
+        .task
+    {
+        Task::Sweep { run, sweep } => (run, sweep),
+        other => panic!("not a sweep task: {other:?}"),
+    };
+    yawdyn::run::run_config(&run, &sweep, &|_| {})
+        .unwrap()
+        .points
+}

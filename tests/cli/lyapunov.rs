@@ -53,6 +53,19 @@ fn sweep_with(
     run(grid, &make, &solver, &opts, &|_| {})
 }
 
+/// The responses of three points that must have one (the kernel tests: plain, with the tangent
+/// frame, reference).
+fn responses(
+    p: [&yawdyn::sweep::SweepPoint; 3],
+) -> (
+    &yawdyn::sweep::Response,
+    &yawdyn::sweep::Response,
+    &yawdyn::sweep::Response,
+) {
+    let r = p.map(|q| q.result.outcome.as_ref().unwrap());
+    (r[0], r[1], r[2])
+}
+
 /// The frames the kernel tests run: from `t = 0` (the default) and from 20 periods before the
 /// recorded window (`align_periods`, which the RK4 kernel implements by skipping the tangent
 /// work before it and the reference paths by resetting the frame).
@@ -365,11 +378,7 @@ fn the_simd_kernels_agree_with_the_reference_path() {
         let a = run(&grid, &make, &plain, &opts, &|_| {});
         let b = run(&grid, &make, &tangent, &opts, &|_| {});
         for ((pa, pb), pr) in a.points.iter().zip(&b.points).zip(&reference.points) {
-            let (ra, rb, rr) = (
-                pa.result.outcome.as_ref().unwrap(),
-                pb.result.outcome.as_ref().unwrap(),
-                pr.result.outcome.as_ref().unwrap(),
-            );
+            let (ra, rb, rr) = responses([pa, pb, pr]);
             assert_eq!(ra.poincare, rb.poincare, "{k:?} {}", pa.param);
             assert_eq!(ra.periodicity, rr.periodicity, "{k:?} {}", pa.param);
             if ra.periodicity.period().is_none() {
@@ -461,11 +470,7 @@ fn the_dp5_kernels_agree_with_the_reference_path() {
             let a = run(&grid, &make, &plain, &opts, &|_| {});
             let b = run(&grid, &make, &tangent, &opts, &|_| {});
             for ((pa, pb), pr) in a.points.iter().zip(&b.points).zip(&reference.points) {
-                let (ra, rb, rr) = (
-                    pa.result.outcome.as_ref().unwrap(),
-                    pb.result.outcome.as_ref().unwrap(),
-                    pr.result.outcome.as_ref().unwrap(),
-                );
+                let (ra, rb, rr) = responses([pa, pb, pr]);
                 assert_eq!(ra.poincare, rb.poincare, "{k:?} {}", pa.param);
                 assert_eq!(pa.result.stats, pb.result.stats, "{k:?} {}", pa.param);
                 assert_eq!(ra.periodicity, rr.periodicity, "{k:?} {}", pa.param);

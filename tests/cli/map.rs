@@ -7,7 +7,7 @@ use yawdyn::config::{self, Task};
 use yawdyn::output::map::map_csv;
 use yawdyn::run::map::run_map;
 
-use crate::common::yawdyn;
+use crate::common::{sweep_points, yawdyn};
 const FIG6: &str = "[duffing]\ngamma = 0.05\nalpha1 = 0.1\nalpha2 = 0.5\ndelta = 0.01\nF = 0.3\n\
                     [integrator]\nmethod = \"rk4\"\nsteps_per_period = 100\n";
 
@@ -48,17 +48,7 @@ fn the_rows_f_02_and_f_05_are_the_omega_sweeps_at_those_f() {
              points = 9\ntransient_periods = 150\nrecord_periods = 40\np_max = 8\n",
             FIG6.replace("F = 0.3", &format!("F = {f}"))
         );
-        let (srun, sweep) =
-            match config::load_str(Path::new("s.toml"), &sweep_text, config::Command::Sweep)
-                .unwrap()
-                .task
-            {
-                Task::Sweep { run, sweep } => (run, sweep),
-                other => panic!("{other:?}"),
-            };
-        let points = yawdyn::run::run_config(&srun, &sweep, &|_| {})
-            .unwrap()
-            .points;
+        let points = sweep_points(&sweep_text);
         for ((c, a), p) in cells[rows.clone()]
             .iter()
             .zip(&out.attractors[rows])
