@@ -197,7 +197,7 @@ pub(crate) fn draw_cells(
         }
     };
     let (x0, x1) = xs.range;
-    let figure = Figure {
+    let mut figure = Figure {
         title: if g.title.is_empty() {
             what.to_string()
         } else {
@@ -211,7 +211,6 @@ pub(crate) fn draw_cells(
         colour_bar,
         ..Figure::default()
     };
-    let mut figure = figure;
     if g.bands.iter().any(Option::is_some) {
         let axes = axes_px(&figure, &series)?;
         figure.notes = band_notes(g, &xs, &ys, axes, text_px(figure.size, figure.size.0, 1));
